@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(rampart VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(RAMPART_BUILD_TESTS "Build the test suite" ON)
+option(RAMPART_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+set(RAMPART_SDPLIB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/sdplib"
+    CACHE PATH "SDPLIB folder read in place by tests and benchmarks")
+
+include(GNUInstallDirs)
+
+# Dependencies: Debian packages only (deps/debian-packages.txt).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED CONFIG NAMES nlopt_cxx)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(CHOLMOD REQUIRED)
+find_package(Matio REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
+
+add_subdirectory(model)
+add_subdirectory(design)
+add_subdirectory(verify)
+add_subdirectory(cli)
+
+if(RAMPART_BUILD_TESTS)
+  enable_testing()
+  find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+  add_subdirectory(tests)
+endif()
+if(RAMPART_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Install and the exported CMake package: find_package(rampart) gives rampart:: targets.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/rampart DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rampartTargets NAMESPACE rampart::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rampart)
+configure_package_config_file(cmake/rampartConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rampartConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rampart)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rampartConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersion.cmake
+              cmake/FindCHOLMOD.cmake cmake/FindMatio.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rampart)

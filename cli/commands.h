@@ -1,0 +1,18 @@
+// Each subcommand registers itself on the CLI11 app and sets the exit code
+// through the shared `result` when it runs. One file per subcommand: cmd_<name>.cc.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rampart::cli {
+
+/// Filled by the subcommand that ran.
+struct CommandResult {
+  int exit_code = 0;
+};
+
+void RegisterSimulate(CLI::App& app, CommandResult& result);
+void RegisterDemo(CLI::App& app, CommandResult& result);
+void RegisterSdp(CLI::App& app, CommandResult& result);
+
+}  // namespace rampart::cli

@@ -1,0 +1,104 @@
+// Primal-dual interior-point solver for the SDPA standard form of problem.h
+// (docs/sdp-solver.md: the method, the direction, the infeasibility tests).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/sdp/problem.h"
+
+namespace rampart::sdp {
+
+/// Solver status; each value documents its exact test in docs/sdp-solver.md.
+enum class SolverStatus {
+  kNotRun,
+  kSolved,                ///< relative gap and relative infeasibilities below the tolerances
+  kAlmostSolved,          ///< the same below the reduced tolerances
+  kPrimalInfeasible,      ///< a dual improving ray certifies primal infeasibility
+  kDualInfeasible,        ///< a primal improving ray certifies dual infeasibility
+  kMaxIterations,
+  kMaxTime,
+  kNumericalError,
+  kInsufficientProgress,
+};
+std::string ToString(SolverStatus status);
+/// Parses the names printed by ToString ("Solved", ...); returns false when unknown.
+bool FromString(const std::string& name, SolverStatus* status);
+
+enum class SchurFactorization { kAutomatic, kDenseCholesky, kSparseCholmod };
+std::string ToString(SchurFactorization f);
+
+enum class SearchDirection { kHkm, kNt };
+std::string ToString(SearchDirection d);
+
+struct SolverOptions {
+  double relative_gap_tolerance = 1e-8;
+  double primal_infeasibility_tolerance = 1e-8;  ///< relative
+  double dual_infeasibility_tolerance = 1e-8;    ///< relative
+  double reduced_relative_gap_tolerance = 1e-5;  ///< for kAlmostSolved
+  double reduced_infeasibility_tolerance = 1e-5; ///< for kAlmostSolved
+  double infeasibility_certificate_tolerance = 1e-8;
+  int max_iterations = 100;
+  double max_time_seconds = 1e10;
+  SearchDirection direction = SearchDirection::kHkm;
+  SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
+  int verbosity = 0;  ///< 0 silent, 1 per-iteration log to stderr
+  bool IsValid(std::string* error) const;
+};
+
+/// One row of the per-iteration log (the table CSDP prints).
+struct IterationLog {
+  int iteration = 0;
+  double primal_objective = 0.0;
+  double dual_objective = 0.0;
+  double relative_gap = 0.0;
+  double primal_infeasibility = 0.0;
+  double dual_infeasibility = 0.0;
+  double mu = 0.0;
+  double primal_step = 0.0;
+  double dual_step = 0.0;
+  double sigma = 0.0;
+  double seconds = 0.0;
+};
+
+struct SolverSummary {
+  SolverStatus status = SolverStatus::kNotRun;
+  std::string message = "Solve was not called.";
+  double primal_objective = 0.0;   ///< c' x
+  double dual_objective = 0.0;     ///< tr(F_0 Y)
+  /// The six DIMACS error measures (Mittelmann's definitions, docs/sdp-solver.md).
+  double dimacs_errors[6] = {0, 0, 0, 0, 0, 0};
+  int iterations = 0;
+  SchurFactorization schur_factorization_used = SchurFactorization::kDenseCholesky;
+  SearchDirection direction = SearchDirection::kHkm;
+  int factorization_retries = 0;
+  double total_seconds = 0.0;
+  double schur_seconds = 0.0;          ///< forming M
+  double factorization_seconds = 0.0;  ///< factoring M
+  double step_seconds = 0.0;           ///< directions and step lengths
+  /// For kPrimalInfeasible / kDualInfeasible: the residual of the ray stored in the
+  /// Solution, normalised as documented.
+  double certificate_residual = 0.0;
+  std::vector<IterationLog> log;
+
+  bool IsSolved() const { return status == SolverStatus::kSolved; }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+/// Solution of the primal (x, X) and dual (Y) problems. For kPrimalInfeasible Y is
+/// the certificate (Y >= 0, tr(F_i Y) = 0, tr(F_0 Y) > 0, scaled to tr(F_0 Y) = 1);
+/// for kDualInfeasible x is the ray (sum F_i x_i >= 0, c'x < 0, scaled to c'x = -1).
+struct Solution {
+  Eigen::VectorXd x;
+  BlockMatrix X;
+  BlockMatrix Y;
+};
+
+/// Solves `problem`. Never throws on a numerical outcome (that is the status);
+/// throws std::invalid_argument when the problem or the options are invalid.
+SolverSummary Solve(const Problem& problem, const SolverOptions& options, Solution* solution);
+
+}  // namespace rampart::sdp

@@ -1,0 +1,36 @@
+# Test suite: Boost.Test through CTest. One executable per module folder; every
+# *_test.cc file is one Boost.Test suite named after the file and one CTest entry.
+set(RAMPART_TEST_ENV
+  "RAMPART_SDPLIB_DIR=${RAMPART_SDPLIB_DIR}"
+  "RAMPART_CLI=$<TARGET_FILE:rampart>"
+  "RAMPART_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+function(rampart_add_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  set(exe rampart_${folder}_tests)
+  add_executable(${exe} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cc ${sources})
+  target_link_libraries(${exe} PRIVATE ${ARGN} Boost::unit_test_framework)
+  target_compile_definitions(${exe} PRIVATE BOOST_TEST_DYN_LINK)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(src ${sources})
+    get_filename_component(stem ${src} NAME_WE)
+    add_test(NAME ${folder}.${stem} COMMAND ${exe} --run_test=${stem} --log_level=test_suite)
+    set_tests_properties(${folder}.${stem} PROPERTIES ENVIRONMENT "${RAMPART_TEST_ENV}")
+  endforeach()
+endfunction()
+
+rampart_add_test_folder(model rampart_model)
+rampart_add_test_folder(sdp rampart_sdp rampart_model)
+rampart_add_test_folder(cli rampart_model)
+if(RAMPART_DESIGN_TARGET)
+  rampart_add_test_folder(design rampart_design)
+endif()
+if(RAMPART_VERIFY_TARGET)
+  rampart_add_test_folder(verify rampart_verify ${RAMPART_DESIGN_TARGET})
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/install/CMakeLists.txt)
+  add_subdirectory(install)
+endif()
