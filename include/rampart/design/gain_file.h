@@ -1,0 +1,68 @@
+// Observer gain files: versioned JSON (schema in docs/file-formats.md) and the same
+// content as a MATLAB v5 .mat file. A gain file carries its own certificate, which
+// `rampart check-gains` recomputes from the stored numbers alone.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/model/actm.h"
+
+namespace rampart::design {
+
+/// The certificate recomputed from stored numbers, independent of the solver.
+/// Every LMI block B must satisfy lambda_max(B) <= -required_margin, where
+/// required_margin = margin_factor * lambda_min(P) (relative to the scale of P).
+struct Certificate {
+  struct Block {
+    std::string name;            ///< e.g. "decrease (LMI 1)", "output (LMI 2)"
+    double max_eigenvalue = 0.0; ///< recomputed with Y = P L from the stored L and P
+  };
+  std::vector<Block> blocks;
+  double p_min_eigenvalue = 0.0;
+  double margin_factor = 0.0;
+  double required_margin = 0.0;
+  bool holds = false;
+};
+
+/// Everything needed to run and to re-certify the observer
+///   xhat[k+1] = A xhat[k] + f(xhat[k], u[k]) - (A - I)... see docs/lmi-derivations.md
+/// and its L-infinity bound
+///   |z[k]| <= sqrt( mu1 (1 - alpha)^k e[0]' P e[0] + (mu0 mu1 + mu2) |w|_inf^2 ).
+struct GainFile {
+  std::string format = "rampart-gains";
+  int version = 1;
+  std::string formulation;          ///< "printed", "derived" or "multiplier"
+  model::Region region;             ///< where the certificate holds
+  Eigen::MatrixXd L;                ///< n x p observer gain
+  Eigen::MatrixXd P;                ///< n x n Lyapunov matrix (scale as certified)
+  Eigen::MatrixXd Y;                ///< n x p, Y = P L
+  Eigen::MatrixXd A;                ///< n x n linear part used in the design
+  Eigen::MatrixXd C;                ///< p x n
+  Eigen::MatrixXd Bw;               ///< n x q
+  Eigen::MatrixXd Dw;               ///< p x q
+  Eigen::MatrixXd Z;                ///< nz x n performance output z = Z e
+  double alpha = 0.0, mu0 = 0.0, mu1 = 0.0, mu2 = 0.0, mu = 0.0;
+  double gamma = 0.0;               ///< Lipschitz constant (Lipschitz formulations)
+  double epsilon = 0.0;             ///< S-procedure multiplier (Lipschitz formulations)
+  Eigen::VectorXd multipliers;      ///< one per min node (multiplier formulation)
+  std::string scenario_json;        ///< the scenario it was designed for, verbatim
+  std::vector<std::string> sensor_names;  ///< 1-based names, row order of C
+  std::string solver_summary_json;  ///< the SDP solver's summary
+  double design_seconds = 0.0;      ///< wall time to compute the gain
+  Certificate certificate;
+};
+
+/// Reads and validates a gain file; throws rampart::InputError naming the file and field.
+GainFile ReadGainFile(const std::string& path);
+/// Writes atomically (temp file + rename). Refuses (throws std::runtime_error) when
+/// RecheckCertificate(gains) does not hold.
+void WriteGainFile(const GainFile& gains, const std::string& path);
+/// Writes the same content as a MATLAB v5 .mat file (libmatio), atomically.
+void WriteGainMat(const GainFile& gains, const std::string& path);
+/// Recomputes the certificate from the stored numbers alone.
+Certificate RecheckCertificate(const GainFile& gains);
+
+}  // namespace rampart::design
