@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(rampart_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(rampart REQUIRED)
+add_executable(rampart_consumer main.cc)
+target_link_libraries(rampart_consumer PRIVATE rampart::model rampart::sdp)
