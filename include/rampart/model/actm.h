@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -38,6 +39,10 @@ struct Network {
   FundamentalDiagram fd;
   std::vector<int> on_ramp_sections;      ///< sorted 0-based sections with an on-ramp (size NI)
   std::vector<int> off_ramp_sections;     ///< sorted 0-based sections with an off-ramp (size NO)
+  /// Lanes per section (size N), or empty for one lane everywhere. A section with
+  /// `a` lanes has critical density a rho_c, jam density a rho_m, capacity a v_f rho_c
+  /// (speeds unchanged). Ramps always have one lane.
+  std::vector<int> lanes;
 
   int NumOnRamps() const { return static_cast<int>(on_ramp_sections.size()); }
   int NumOffRamps() const { return static_cast<int>(off_ramp_sections.size()); }
@@ -47,11 +52,24 @@ struct Network {
   int OffRampStateIndex(int off_ramp) const { return num_sections + NumOnRamps() + off_ramp; }
   /// Human-readable 1-based name of state j: "section 3", "on-ramp 2 (section 4)", ...
   std::string StateName(int j) const;
+  /// Lanes of section i (1 when `lanes` is empty).
+  int Lanes(int section) const { return lanes.empty() ? 1 : lanes[section]; }
+  /// Critical and jam density [veh/m] of state j (section j scaled by its lanes; ramps one lane).
+  double CriticalDensity(int j) const;
+  double JamDensity(int j) const;
+  /// Jam densities of all states, size n: the upper corner of the invariant box [0, rho_m]^n.
+  Eigen::VectorXd JamDensities() const;
+  /// Critical densities of all states, size n.
+  Eigen::VectorXd CriticalDensities() const;
+  /// The on-ramp (0-based, -1 if none) and off-ramp of a section.
+  int OnRampOfSection(int section) const;
+  int OffRampOfSection(int section) const;
 
-  /// Throws std::invalid_argument naming the field when a parameter is impossible:
+  /// Throws rampart::InputError (a std::invalid_argument) naming `source` and the
+  /// field (scenario-file names, docs/file-formats.md) when a parameter is impossible:
   /// CFL v_f T / l <= 1 (and w_c T / l <= 1), positive lengths and speeds,
-  /// 0 < rho_c < rho_m, ramp sections in range, sorted and unique.
-  void Validate() const;
+  /// 0 < rho_c < rho_m, ramp sections in range, sorted and unique, lanes >= 1.
+  void Validate(const std::string& source = "network") const;
   /// Relative mismatch of the fundamental diagram's continuity assumption
   /// v_f rho_c = w_c (rho_m - rho_c); 0.0047 for the paper's numbers.
   double ContinuityMismatch() const;
@@ -101,14 +119,6 @@ struct MinNode {
   int free_flow_branch = 0;    ///< the branch active in uncongested traffic
 };
 
-/// The min structure of f at given inputs (branch coefficients depend on beta, xi, u).
-struct MinGraph {
-  std::vector<MinNode> nodes;
-  /// f = (T / l) * output * v: sparse n x num_nodes matrix given as dense (small n).
-  Eigen::MatrixXd output;
-  int NumNodes() const { return static_cast<int>(nodes.size()); }
-};
-
 /// A regime: one active branch per node.
 struct Regime {
   std::vector<int> active;  ///< size num_nodes
@@ -122,7 +132,62 @@ struct RegimeAffine {
   Eigen::VectorXd offset;
   Eigen::MatrixXd inequalities;
   Eigen::VectorXd bounds;
+  /// For each row of `inequalities`: the node and the non-active branch it compares with.
+  std::vector<std::pair<int, int>> row_node_branch;
 };
+
+/// The min structure of f at given inputs (branch coefficients depend on beta, xi, u).
+///
+/// The node list and every node's branch list have a fixed shape for a network
+/// (independent of the inputs), so a Regime or a Region's `allowed` table is valid
+/// for every step. A branch whose coefficient would divide by zero (beta = 0 or
+/// beta = 1, docs/model.md) is kept as an *omitted* branch: constant = +infinity,
+/// no coefficients; it is never active.
+///
+/// Nodes, in topological order (docs/model.md section "min graph"):
+///   S_i       supply of section i              [capacity (free flow), w_c (rho_m - rho_i)]
+///   r_j       merge flow of on-ramp j          [v_f rhohat_j (free), xi (rho_m - rho_i), (xi/w_c) v_f rho_c]
+///   Scheck_l  supply of off-ramp l             [capacity (free), w_c (rho_m - rhocheck_l)]
+///   q_0       inflow into section 1            [f_in (free), S_1 - r_1]
+///   o_i       total outflow of section i       [v_f rho_i (free), capacity,
+///                                               (off-ramp only) Scheck_l / beta,
+///                                               (S_{i+1} - r_{i+1}) / (1 - beta), or f_out / (1 - beta) for i = N]
+///   rhat_j    inflow into on-ramp j            [fhat_j (free), capacity, w_c (rho_m - rhohat_j)]
+///   scheck_l  outflow of off-ramp l            [v_f rhocheck_l (free), capacity, fcheck_l]
+/// Mainline flow q_i = (1 - beta_i) o_i, off-ramp flow s_i = beta_i o_i.
+struct MinGraph {
+  std::vector<MinNode> nodes;
+  /// f = (T / l) * output * v + linear_part * x: sparse n x num_nodes matrix given as dense (small n).
+  Eigen::MatrixXd output;
+  /// T / l [1/m * s].
+  double scale = 0.0;
+  /// I - A (n x n) when the model's A is not the identity; empty (0 x 0) when A = I.
+  Eigen::MatrixXd linear_part;
+
+  /// Node indices by role (0-based; -1 where the network has no such element).
+  std::vector<int> section_supply;    ///< S_i, size N
+  std::vector<int> on_ramp_merge;     ///< r_j, size NI
+  std::vector<int> off_ramp_supply;   ///< Scheck_l, size NO
+  int inflow = -1;                    ///< q_0
+  std::vector<int> section_outflow;   ///< o_i, size N
+  std::vector<int> on_ramp_inflow;    ///< rhat_j, size NI
+  std::vector<int> off_ramp_outflow;  ///< scheck_l, size NO
+
+  int NumNodes() const { return static_cast<int>(nodes.size()); }
+  /// Generic evaluation (the reference for ActmModel::EvaluateF): node values v
+  /// (size num_nodes) and, if `active` is not null, the active branch of every node
+  /// (ties go to the lowest branch index).
+  void EvaluateNodes(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd* values,
+                     Regime* active = nullptr) const;
+  /// f(x) from the graph: (T / l) output v(x) + linear_part x, size n.
+  Eigen::VectorXd EvaluateF(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// Affine form of f on a regime (see RegimeAffine). Throws std::invalid_argument
+  /// when the regime has the wrong size, an index out of range or an omitted branch.
+  RegimeAffine Affine(const Regime& regime) const;
+  /// Jacobian of f (n x n) with the given active branches.
+  Eigen::MatrixXd Jacobian(const Regime& regime) const;
+};
+
 
 /// An operating region: a box of states and the set of branches each node may take.
 struct Region {
@@ -135,6 +200,11 @@ struct Region {
 /// Entry-wise interval enclosure of the Jacobian of f over a box.
 struct JacobianEnclosure {
   Eigen::MatrixXd lower, upper;  ///< n x n
+  /// True when some node has no allowed branch that can be active on the box: the
+  /// region is empty, lower = upper = 0 (vacuously valid).
+  bool region_empty = false;
+  /// possibly_active[j][b]: branch b of node j may be active somewhere in the region.
+  std::vector<std::vector<bool>> possibly_active;
   /// |J|_2 <= || max(|lower|, |upper|) ||_2: a certified Lipschitz bound on the box.
   double SpectralNormUpperBound() const;
 };
@@ -142,7 +212,15 @@ struct JacobianEnclosure {
 /// The model: F(x, u) = A x + f(x, u), A = I by default (paper eq. state_space_gen).
 class ActmModel {
  public:
-  explicit ActmModel(Network network);  // validates
+  explicit ActmModel(Network network);  // validates; A = I
+  /// With a chosen linear part: F(x, u) = A x + f(x, u) keeps the ACTM dynamics F
+  /// and moves the rest into f = F - A x. `state_matrix` is n x n. Throws
+  /// rampart::InputError on a wrong size or a non-finite entry.
+  ActmModel(Network network, const Eigen::Ref<const Eigen::MatrixXd>& state_matrix);
+
+  /// A (n x n): the identity unless set by the constructor.
+  Eigen::MatrixXd StateMatrix() const;
+  bool state_matrix_is_identity() const { return linear_part_.size() == 0; }
 
   const Network& network() const { return network_; }
   int num_states() const { return network_.NumStates(); }
@@ -151,13 +229,16 @@ class ActmModel {
   /// Checks sizes and ranges of the step inputs; throws std::invalid_argument naming the field.
   void ValidateInputs(const StepInputs& inputs) const;
 
-  /// f(x, u) (paper section II). `f` must have size n. No allocation.
+  /// f(x, u) = F(x, u) - A x (paper section II; with A = I, f is the paper's flow
+  /// term (T / l)(inflow - outflow) of every cell). `f` must have size n. No
+  /// allocation; inputs are not validated here (call ValidateInputs once).
   void EvaluateF(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
                  Eigen::Ref<Eigen::VectorXd> f) const;
-  /// x[k+1] = x + f(x, u) (A = I).
+  /// x[k+1] = F(x, u) = A x + f(x, u). `x_next` may not alias `x`. No allocation when A = I.
   void Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
             Eigen::Ref<Eigen::VectorXd> x_next) const;
-  /// Boundary inflow minus outflow [veh/s] of the step (for conservation checks).
+  /// Boundary inflow minus outflow [veh/s] of the step (for conservation checks):
+  /// q_0 + sum_j rhat_j - q_N - sum_l scheck_l.
   double NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
                          const StepInputs& inputs) const;
 
@@ -183,7 +264,18 @@ class ActmModel {
                 const StepInputs& inputs) const;
 
  private:
+  // The hand-written kernel: writes the flow term (T/l)(in - out) of every state
+  // into `flow` (may be null) and returns the net boundary flow.
+  double Kernel(const double* x, const StepInputs& inputs, double* flow) const;
+
   Network network_;
+  int num_sections_ = 0, num_on_ = 0, num_off_ = 0;
+  double scale_ = 0.0;                // T / l
+  std::vector<double> capacity_;      // per section: lanes v_f rho_c
+  std::vector<double> jam_;           // per section: lanes rho_m
+  std::vector<int> on_of_section_;    // on-ramp index or -1
+  std::vector<int> off_of_section_;   // off-ramp index or -1
+  Eigen::MatrixXd linear_part_;       // I - A, empty when A = I
 };
 
 }  // namespace rampart::model
