@@ -246,7 +246,8 @@ void ActmModel::ValidateInputs(const StepInputs& inputs) const {
 // functions), (on-ramp flow), (ramp inflow outflow); docs/model.md. One pass from
 // upstream to downstream; the supply of section i+1 is computed one iteration
 // ahead and carried.
-double ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow) const {
+void ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow, double* inflow,
+                       double* outflow) const {
   const int nsec = num_sections_;
   const int on_base = nsec;
   const int off_base = nsec + num_on_;
@@ -264,7 +265,7 @@ double ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow
   const int* on_of = on_of_section_.data();
   const int* off_of = off_of_section_.data();
 
-  double net = 0.0;
+  double in = 0.0, out_total = 0.0;
   // Merge flow r_i of the on-ramp j of section i, eq. (on-ramp flow).
   auto merge = [&](int i, int j) {
     const double xij = xi[j];
@@ -273,7 +274,7 @@ double ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow
   double r_cur = on_of[0] >= 0 ? merge(0, on_of[0]) : 0.0;
   // sigma_1 = min(w_c (rho_m - rho_1), v_f rho_c) - r_1, q_0 = min(f_in, sigma_1).
   double q_up = std::min(u[0], std::min(wc * (jam[0] - x[0]), cap[0]) - r_cur);
-  net += q_up;
+  in += q_up;
   for (int i = 0; i < nsec; ++i) {
     double r_next = 0.0;
     double sigma_next;
@@ -299,7 +300,7 @@ double ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow
       q_down = (1.0 - b) * out;
       const double s_flow = b * out;
       const double s_exit = Min3(vf * x[s], ramp_cap, u[2 + num_on_ + l]);
-      net -= s_exit;
+      out_total += s_exit;
       if (flow) flow[s] = c * (s_flow - s_exit);
     } else {
       out = q_down = std::min(demand, sigma_next);
@@ -309,32 +310,42 @@ double ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow
     if (j >= 0) {
       const int s = on_base + j;
       const double r_hat = Min3(wc * (ramp_jam - x[s]), ramp_cap, u[2 + j]);
-      net += r_hat;
+      in += r_hat;
       if (flow) flow[s] = c * (r_hat - r_cur);
     }
     q_up = q_down;
     r_cur = r_next;
   }
-  net -= q_up;  // q_N leaves the stretch
-  return net;
+  out_total += q_up;  // q_N leaves the stretch
+  *inflow = in;
+  *outflow = out_total;
 }
 
 void ActmModel::EvaluateF(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
                           Eigen::Ref<Eigen::VectorXd> f) const {
-  Kernel(x.data(), inputs, f.data());
+  double in, out;
+  Kernel(x.data(), inputs, f.data(), &in, &out);
   if (linear_part_.size() != 0) f.noalias() += linear_part_ * x;
 }
 
 void ActmModel::Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
                      Eigen::Ref<Eigen::VectorXd> x_next) const {
   // F = A x + f = A x + flow + (I - A) x = x + flow, whatever A is.
-  Kernel(x.data(), inputs, x_next.data());
+  double in, out;
+  Kernel(x.data(), inputs, x_next.data(), &in, &out);
   x_next += x;
 }
 
 double ActmModel::NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
                                   const StepInputs& inputs) const {
-  return Kernel(x.data(), inputs, nullptr);
+  double in, out;
+  Kernel(x.data(), inputs, nullptr, &in, &out);
+  return in - out;
+}
+
+void ActmModel::BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const StepInputs& inputs, double* inflow, double* outflow) const {
+  Kernel(x.data(), inputs, nullptr, inflow, outflow);
 }
 
 // ---------------------------------------------------------------------------

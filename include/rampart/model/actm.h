@@ -241,6 +241,10 @@ class ActmModel {
   /// q_0 + sum_j rhat_j - q_N - sum_l scheck_l.
   double NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
                          const StepInputs& inputs) const;
+  /// The two parts of NetBoundaryFlow [veh/s]: inflow = q_0 + sum_j rhat_j,
+  /// outflow = q_N + sum_l scheck_l.
+  void BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+                     double* inflow, double* outflow) const;
 
   /// The min graph at these inputs.
   MinGraph BuildMinGraph(const StepInputs& inputs) const;
@@ -265,8 +269,9 @@ class ActmModel {
 
  private:
   // The hand-written kernel: writes the flow term (T/l)(in - out) of every state
-  // into `flow` (may be null) and returns the net boundary flow.
-  double Kernel(const double* x, const StepInputs& inputs, double* flow) const;
+  // into `flow` (may be null) and the boundary inflow and outflow [veh/s].
+  void Kernel(const double* x, const StepInputs& inputs, double* flow, double* inflow,
+              double* outflow) const;
 
   Network network_;
   int num_sections_ = 0, num_on_ = 0, num_off_ = 0;

@@ -17,7 +17,8 @@ class InputError : public std::invalid_argument {
   InputError(const std::string& file, const std::string& field, const std::string& expected_what)
       : std::invalid_argument(Format(file, field, expected_what)),
         file_(file),
-        field_(field) {}
+        field_(field),
+        detail_(expected_what) {}
   /// Formats "expected EXPECTED, got GOT".
   InputError(const std::string& file, const std::string& field, const std::string& expected,
              const std::string& got)
@@ -25,6 +26,8 @@ class InputError : public std::invalid_argument {
 
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
+  /// The text after the field: "expected ..., got ...".
+  const std::string& detail() const { return detail_; }
 
  private:
   static std::string Format(const std::string& file, const std::string& field,
@@ -36,6 +39,7 @@ class InputError : public std::invalid_argument {
   }
   std::string file_;
   std::string field_;
+  std::string detail_;
 };
 
 }  // namespace rampart
