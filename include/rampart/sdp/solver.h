@@ -41,6 +41,8 @@ struct SolverOptions {
   double reduced_infeasibility_tolerance = 1e-5; ///< for kAlmostSolved
   double infeasibility_certificate_tolerance = 1e-8;
   int max_iterations = 100;
+  /// Steps are this fraction of the largest step that keeps X and Y positive definite.
+  double step_fraction_to_boundary = 0.98;
   double max_time_seconds = 1e10;
   SearchDirection direction = SearchDirection::kHkm;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
@@ -81,6 +83,15 @@ struct SolverSummary {
   /// For kPrimalInfeasible / kDualInfeasible: the residual of the ray stored in the
   /// Solution, normalised as documented.
   double certificate_residual = 0.0;
+  /// Final relative measures (docs/sdp-solver.md, "Status tests"):
+  /// |c'x - tr(F_0 Y)| / (1 + |c'x| + |tr(F_0 Y)|), ||sum F_i x_i - F_0 - X||_F / (1 + ||F_0||_F),
+  /// ||(c_i - tr(F_i Y))_i||_2 / (1 + ||c||_2).
+  double relative_gap = 0.0;
+  double primal_infeasibility = 0.0;
+  double dual_infeasibility = 0.0;
+  int num_variables = 0;          ///< m
+  int total_dimension = 0;        ///< sum of the block orders
+  double schur_density = 1.0;     ///< fraction of structurally non-zero entries of M
   std::vector<IterationLog> log;
 
   bool IsSolved() const { return status == SolverStatus::kSolved; }

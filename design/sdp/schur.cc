@@ -1,0 +1,342 @@
+// Schur complement formation and factorisation (schur.h, docs/sdp-solver.md).
+#include "schur.h"
+
+#include <suitesparse/cholmod.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace rampart::sdp::internal {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+ConstraintStructure::ConstraintStructure(const Problem& problem) {
+  const int m = problem.num_variables();
+  const int nb = static_cast<int>(problem.blocks.size());
+  std::vector<int> dense_index(nb, -1), diagonal_index(nb, -1);
+  for (int b = 0; b < nb; ++b) {
+    if (problem.blocks[b].type == BlockType::kSymmetric) {
+      dense_index[b] = static_cast<int>(dense_blocks.size());
+      dense_blocks.push_back(DenseBlock{b, problem.blocks[b].size, {}});
+    } else {
+      diagonal_index[b] = static_cast<int>(diagonal_blocks.size());
+      DiagonalBlock d;
+      d.block = b;
+      d.n = problem.blocks[b].size;
+      d.by_coordinate.resize(d.n);
+      diagonal_blocks.push_back(std::move(d));
+    }
+  }
+  occurrences.resize(m);
+  std::vector<int> part_of_block(nb, -1);
+  for (int j = 0; j < m; ++j) {
+    std::fill(part_of_block.begin(), part_of_block.end(), -1);
+    for (const Entry& e : problem.constraint_matrices[j + 1]) {
+      if (e.value == 0.0) continue;
+      if (dense_index[e.block] >= 0) {
+        DenseBlock& blk = dense_blocks[dense_index[e.block]];
+        if (part_of_block[e.block] < 0) {
+          part_of_block[e.block] = static_cast<int>(blk.parts.size());
+          blk.parts.push_back(DenseBlockPart{});
+          blk.parts.back().constraint = j;
+          occurrences[j].dense.emplace_back(dense_index[e.block], part_of_block[e.block]);
+        }
+        DenseBlockPart& part = blk.parts[part_of_block[e.block]];
+        part.rows.push_back(e.row);
+        part.cols.push_back(e.col);
+        part.values.push_back(e.value);
+        if (e.row != e.col) {
+          part.rows.push_back(e.col);
+          part.cols.push_back(e.row);
+          part.values.push_back(e.value);
+        }
+      } else {
+        const int d = diagonal_index[e.block];
+        diagonal_blocks[d].by_coordinate[e.row].emplace_back(j, e.value);
+        occurrences[j].diagonal.emplace_back(d, e.row, e.value);
+      }
+    }
+  }
+  // Row sets and the GEMM/sparse choice. With E_p the number of entries of the parts
+  // q <= p, the sparse path costs ~|S| E_p multiply-adds in short dot products, the
+  // GEMM path n^2 |S| vectorised ones (counted at a quarter) plus E_p.
+  for (DenseBlock& blk : dense_blocks) {
+    long long entries_so_far = 0;
+    for (DenseBlockPart& part : blk.parts) {
+      part.row_set = part.rows;
+      std::sort(part.row_set.begin(), part.row_set.end());
+      part.row_set.erase(std::unique(part.row_set.begin(), part.row_set.end()),
+                         part.row_set.end());
+      part.row_pos.resize(part.rows.size());
+      for (size_t e = 0; e < part.rows.size(); ++e) {
+        part.row_pos[e] = static_cast<int>(
+            std::lower_bound(part.row_set.begin(), part.row_set.end(), part.rows[e]) -
+            part.row_set.begin());
+      }
+      entries_so_far += static_cast<long long>(part.rows.size());
+      const double s = static_cast<double>(part.row_set.size());
+      const double n = blk.n;
+      part.gemm_path = s > 1 && s * entries_so_far > 0.25 * n * n * s + entries_so_far;
+    }
+  }
+  // Upper pattern of M.
+  column_start.assign(m + 1, 0);
+  std::vector<int> marker(m, -1), column;
+  for (int j = 0; j < m; ++j) {
+    column.clear();
+    auto add = [&](int i) {
+      if (marker[i] != j) {
+        marker[i] = j;
+        column.push_back(i);
+      }
+    };
+    add(j);
+    for (auto [db, p] : occurrences[j].dense) {
+      for (int q = 0; q <= p; ++q) add(dense_blocks[db].parts[q].constraint);
+    }
+    for (auto [d, k, v] : occurrences[j].diagonal) {
+      for (auto [i, u] : diagonal_blocks[d].by_coordinate[k]) {
+        if (i > j) break;
+        add(i);
+      }
+    }
+    std::sort(column.begin(), column.end());
+    row_index.insert(row_index.end(), column.begin(), column.end());
+    column_start[j + 1] = static_cast<int>(row_index.size());
+  }
+}
+
+double ConstraintStructure::MDensity() const {
+  const double m = static_cast<double>(occurrences.size());
+  if (m == 0) return 1.0;
+  return (2.0 * static_cast<double>(row_index.size()) - m) / (m * m);
+}
+
+/// CHOLMOD factorisation of the upper pattern, analysed once.
+class SchurFactorizer {
+ public:
+  SchurFactorizer(int m, const std::vector<int>& column_start, const std::vector<int>& row_index)
+      : m_(m) {
+    cholmod_start(&common_);
+    common_.print = 0;
+    common_.error_handler = nullptr;
+    A_ = cholmod_allocate_sparse(m, m, row_index.size(), 1, 1, 1, CHOLMOD_REAL, &common_);
+    if (A_ == nullptr) throw std::runtime_error("CHOLMOD: cannot allocate the Schur matrix");
+    std::copy(column_start.begin(), column_start.end(), static_cast<int*>(A_->p));
+    std::copy(row_index.begin(), row_index.end(), static_cast<int*>(A_->i));
+    std::fill_n(static_cast<double*>(A_->x), row_index.size(), 0.0);
+    L_ = cholmod_analyze(A_, &common_);
+    B_ = cholmod_allocate_dense(m, 1, m, CHOLMOD_REAL, &common_);
+    if (L_ == nullptr || B_ == nullptr) throw std::runtime_error("CHOLMOD: analysis failed");
+  }
+  ~SchurFactorizer() {
+    cholmod_free_dense(&X_, &common_);
+    cholmod_free_dense(&Y_, &common_);
+    cholmod_free_dense(&E_, &common_);
+    cholmod_free_dense(&B_, &common_);
+    cholmod_free_factor(&L_, &common_);
+    cholmod_free_sparse(&A_, &common_);
+    cholmod_finish(&common_);
+  }
+  bool Factor(const std::vector<double>& values) {
+    std::copy(values.begin(), values.end(), static_cast<double*>(A_->x));
+    const int ok = cholmod_factorize(A_, L_, &common_);
+    return ok && common_.status == CHOLMOD_OK && static_cast<int>(L_->minor) == m_;
+  }
+  void Solve(double* rhs) {
+    std::copy_n(rhs, m_, static_cast<double*>(B_->x));
+    cholmod_solve2(CHOLMOD_A, L_, B_, nullptr, &X_, nullptr, &Y_, &E_, &common_);
+    std::copy_n(static_cast<const double*>(X_->x), m_, rhs);
+  }
+
+ private:
+  int m_;
+  cholmod_common common_;
+  cholmod_sparse* A_ = nullptr;
+  cholmod_factor* L_ = nullptr;
+  cholmod_dense* B_ = nullptr;
+  cholmod_dense* X_ = nullptr;
+  cholmod_dense* Y_ = nullptr;
+  cholmod_dense* E_ = nullptr;
+};
+
+SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requested)
+    : structure_(problem), m_(problem.num_variables()), used_(requested) {
+  density_ = structure_.MDensity();
+  if (used_ == SchurFactorization::kAutomatic) {
+    used_ = (m_ >= 100 && density_ < 0.10) ? SchurFactorization::kSparseCholmod
+                                           : SchurFactorization::kDenseCholesky;
+  }
+  if (used_ == SchurFactorization::kDenseCholesky) {
+    M_ = MatrixXd::Zero(m_, m_);
+    llt_ = Eigen::LLT<MatrixXd, Eigen::Upper>(m_);
+  } else {
+    values_.assign(structure_.row_index.size(), 0.0);
+    column_ = VectorXd::Zero(m_);
+    cholmod_ = std::make_unique<SchurFactorizer>(m_, structure_.column_start, structure_.row_index);
+  }
+  original_diagonal_ = VectorXd::Zero(m_);
+  rhs_copy_ = VectorXd::Zero(m_);
+  residual_ = VectorXd::Zero(m_);
+  for (const auto& blk : structure_.dense_blocks) {
+    a_rows_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
+    t_rows_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
+    g_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
+  }
+}
+
+SchurComplement::~SchurComplement() = default;
+
+// M_ij = tr(F_i A F_j B), column by column (rows i <= j). For column j and a symmetric
+// block: T = (F_j B)(S_j, :) and AS = A(S_j, :) cost n nnz(F_j); then
+// (A F_j B)(c, r) = AS(:, c) . T(:, r), and tr(F_i A F_j B) = sum_(r,c) F_i(r,c) G(c,r).
+void SchurComplement::Form(const BlockMatrix& A, const BlockMatrix& B) {
+  const bool dense = used_ == SchurFactorization::kDenseCholesky;
+  for (int j = 0; j < m_; ++j) {
+    double* col = dense ? M_.col(j).data() : column_.data();
+    if (dense) M_.col(j).head(j + 1).setZero();
+    for (auto [db, p] : structure_.occurrences[j].dense) {
+      const ConstraintStructure::DenseBlock& blk = structure_.dense_blocks[db];
+      const ConstraintStructure::DenseBlockPart& pj = blk.parts[p];
+      const MatrixXd& Ab = A.blocks[blk.block];
+      const MatrixXd& Bb = B.blocks[blk.block];
+      const int s = static_cast<int>(pj.row_set.size());
+      auto T = t_rows_[db].topRows(s);
+      auto AS = a_rows_[db].topRows(s);
+      T.setZero();
+      for (size_t e = 0; e < pj.values.size(); ++e) {
+        T.row(pj.row_pos[e]).noalias() += pj.values[e] * Bb.col(pj.cols[e]).transpose();
+      }
+      for (int q = 0; q < s; ++q) AS.row(q) = Ab.col(pj.row_set[q]).transpose();
+      if (pj.gemm_path) {
+        MatrixXd& G = g_[db];
+        G.noalias() = AS.transpose() * T;
+        for (int q = 0; q <= p; ++q) {
+          const ConstraintStructure::DenseBlockPart& pi = blk.parts[q];
+          double sum = 0.0;
+          for (size_t e = 0; e < pi.values.size(); ++e) {
+            sum += pi.values[e] * G(pi.cols[e], pi.rows[e]);
+          }
+          col[pi.constraint] += sum;
+        }
+      } else {
+        for (int q = 0; q <= p; ++q) {
+          const ConstraintStructure::DenseBlockPart& pi = blk.parts[q];
+          double sum = 0.0;
+          for (size_t e = 0; e < pi.values.size(); ++e) {
+            sum += pi.values[e] * AS.col(pi.cols[e]).dot(T.col(pi.rows[e]));
+          }
+          col[pi.constraint] += sum;
+        }
+      }
+    }
+    for (auto [d, k, v] : structure_.occurrences[j].diagonal) {
+      const ConstraintStructure::DiagonalBlock& blk = structure_.diagonal_blocks[d];
+      const double w = v * A.blocks[blk.block](k, 0) * B.blocks[blk.block](k, 0);
+      for (auto [i, u] : blk.by_coordinate[k]) {
+        if (i > j) break;
+        col[i] += u * w;
+      }
+    }
+    if (!dense) {
+      for (int t = structure_.column_start[j]; t < structure_.column_start[j + 1]; ++t) {
+        const int i = structure_.row_index[t];
+        values_[t] = column_[i];
+        column_[i] = 0.0;
+      }
+    }
+  }
+}
+
+bool SchurComplement::Factor(int* retries) {
+  const bool dense = used_ == SchurFactorization::kDenseCholesky;
+  double max_diagonal = 0.0;
+  for (int j = 0; j < m_; ++j) {
+    const double djj = dense ? M_(j, j) : values_[structure_.column_start[j + 1] - 1];
+    original_diagonal_[j] = djj;
+    max_diagonal = std::max(max_diagonal, std::fabs(djj));
+  }
+  if (!(max_diagonal > 0.0) || !std::isfinite(max_diagonal)) max_diagonal = 1.0;
+  double delta = 0.0;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 0) {
+      delta = attempt == 1 ? 1e-12 : delta * 100.0;
+      if (delta > 1e-4) return false;
+      ++*retries;
+      for (int j = 0; j < m_; ++j) {
+        const double v = original_diagonal_[j] * (1.0 + delta) + 1e-3 * delta * max_diagonal;
+        if (dense) {
+          M_(j, j) = v;
+        } else {
+          values_[structure_.column_start[j + 1] - 1] = v;
+        }
+      }
+    }
+    bool ok;
+    if (dense) {
+      llt_.compute(M_);
+      ok = llt_.info() == Eigen::Success;
+    } else {
+      ok = cholmod_->Factor(values_);
+    }
+    if (ok) {
+      regularized_ = attempt > 0;
+      if (regularized_) {
+        // Keep the unregularised M for iterative refinement in Solve.
+        for (int j = 0; j < m_; ++j) {
+          if (dense) {
+            M_(j, j) = original_diagonal_[j];
+          } else {
+            values_[structure_.column_start[j + 1] - 1] = original_diagonal_[j];
+          }
+        }
+      }
+      return true;
+    }
+  }
+}
+
+void SchurComplement::Multiply(const VectorXd& v, VectorXd* out) const {
+  if (used_ == SchurFactorization::kDenseCholesky) {
+    out->noalias() = M_.selfadjointView<Eigen::Upper>() * v;
+    return;
+  }
+  out->setZero();
+  for (int j = 0; j < m_; ++j) {
+    for (int t = structure_.column_start[j]; t < structure_.column_start[j + 1]; ++t) {
+      const int i = structure_.row_index[t];
+      (*out)[i] += values_[t] * v[j];
+      if (i != j) (*out)[j] += values_[t] * v[i];
+    }
+  }
+}
+
+void SchurComplement::SolveOnce(VectorXd* rhs) {
+  if (used_ == SchurFactorization::kDenseCholesky) {
+    llt_.solveInPlace(*rhs);
+  } else {
+    cholmod_->Solve(rhs->data());
+  }
+}
+
+// Iterative refinement against the unregularised M: one or two steps recover the
+// accuracy lost to rounding and to the regularisation of the factor.
+void SchurComplement::Solve(VectorXd* rhs) {
+  rhs_copy_ = *rhs;
+  SolveOnce(rhs);
+  double previous = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < 3; ++step) {
+    Multiply(*rhs, &residual_);
+    residual_ = rhs_copy_ - residual_;
+    const double r = residual_.norm();
+    if (!(r < 0.5 * previous) || r <= 1e-15 * rhs_copy_.norm()) break;
+    previous = r;
+    SolveOnce(&residual_);
+    *rhs += residual_;
+  }
+}
+
+}  // namespace rampart::sdp::internal

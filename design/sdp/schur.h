@@ -1,0 +1,102 @@
+// Internal: the Schur complement M of the interior-point method and its factorisation
+// (docs/sdp-solver.md, "Schur complement"). Not a public header.
+//
+// For scaling matrices A, B (block diagonal, symmetric positive definite) the solver
+// needs   M_ij = tr(F_i A F_j B),  i, j = 1..m,
+// with (A, B) = (X^-1, Y) for the HKM direction and (W^-1, W^-1) for NT. M is symmetric
+// positive definite when the F_i are linearly independent.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Cholesky>
+
+#include "rampart/sdp/problem.h"
+#include "rampart/sdp/solver.h"
+
+namespace rampart::sdp::internal {
+
+/// The sparse structure of the F_i, built once from the problem (entries of zero value
+/// are dropped).
+struct ConstraintStructure {
+  /// One F_j restricted to one symmetric block, both triangles listed ("full" list).
+  struct DenseBlockPart {
+    int constraint = 0;            ///< j in 0..m-1 (F_{j+1})
+    std::vector<int> rows, cols;   ///< full symmetric entry list
+    std::vector<double> values;
+    std::vector<int> row_set;      ///< distinct rows S_j, sorted
+    std::vector<int> row_pos;      ///< per entry: position of rows[e] in row_set
+    bool gemm_path = false;        ///< form G = A F_j B densely (GEMM) when j is the column
+  };
+  struct DenseBlock {
+    int block = 0;
+    int n = 0;
+    std::vector<DenseBlockPart> parts;  ///< sorted by constraint
+  };
+  struct DiagonalBlock {
+    int block = 0;
+    int n = 0;
+    /// by_coordinate[k]: (constraint, value) of every F_j with a non-zero at k, sorted.
+    std::vector<std::vector<std::pair<int, double>>> by_coordinate;
+  };
+  /// Per constraint j: where it appears.
+  struct Occurrence {
+    std::vector<std::pair<int, int>> dense;  ///< (index into dense_blocks, index into parts)
+    /// (index into diagonal_blocks, coordinate, value)
+    std::vector<std::tuple<int, int, double>> diagonal;
+  };
+  std::vector<DenseBlock> dense_blocks;
+  std::vector<DiagonalBlock> diagonal_blocks;
+  std::vector<Occurrence> occurrences;  ///< size m
+  /// Upper-triangular pattern of M in compressed columns (rows i <= j of column j).
+  std::vector<int> column_start, row_index;
+
+  explicit ConstraintStructure(const Problem& problem);
+  double MDensity() const;  ///< fraction of non-zeros of M (both triangles)
+};
+
+class SchurFactorizer;
+
+/// Forms and factors M. All workspaces are allocated in the constructor.
+class SchurComplement {
+ public:
+  SchurComplement(const Problem& problem, SchurFactorization requested);
+  ~SchurComplement();
+  SchurComplement(const SchurComplement&) = delete;
+  SchurComplement& operator=(const SchurComplement&) = delete;
+
+  /// M_ij = tr(F_i A F_j B). A and B are indexed like problem.blocks (diagonal blocks as
+  /// n x 1 columns).
+  void Form(const BlockMatrix& A, const BlockMatrix& B);
+  /// Cholesky of M; on failure adds delta * max(diag M) * I with delta = 1e-14, 1e-12, ...
+  /// up to 1e-4 and retries. Returns false when every retry failed; `retries` counts them.
+  bool Factor(int* retries);
+  /// Solves M x = rhs with the last factorisation (in place), with up to three steps of
+  /// iterative refinement against the unregularised M.
+  void Solve(Eigen::VectorXd* rhs);
+  SchurFactorization used() const { return used_; }
+  double density() const { return density_; }
+
+ private:
+  const ConstraintStructure structure_;
+  const int m_;
+  SchurFactorization used_;
+  double density_ = 1.0;
+  // Dense path.
+  Eigen::MatrixXd M_;
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
+  // Sparse path: values of the upper pattern, scatter column.
+  std::vector<double> values_;
+  Eigen::VectorXd column_;
+  std::unique_ptr<SchurFactorizer> cholmod_;
+  // Per dense block workspaces: rows S of A (|S| x n), rows S of F_j B, and G (n x n).
+  std::vector<Eigen::MatrixXd> a_rows_, t_rows_, g_;
+  Eigen::VectorXd original_diagonal_, rhs_copy_, residual_;
+  bool regularized_ = false;
+  void SolveOnce(Eigen::VectorXd* rhs);
+  void Multiply(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+};
+
+}  // namespace rampart::sdp::internal

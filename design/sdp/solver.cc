@@ -1,0 +1,852 @@
+// Primal-dual interior-point method for the SDPA standard form (docs/sdp-solver.md).
+//
+//   primal  min c'x   s.t.  X = sum_i F_i x_i - F_0 >= 0
+//   dual    max tr(F_0 Y)  s.t.  tr(F_i Y) = c_i,  Y >= 0
+//
+// Infeasible-start path following with Mehrotra's predictor-corrector, HKM (default)
+// or NT direction, Schur complement in schur.cc, CSDP-style ratio tests for
+// infeasibility certificates.
+#include "rampart/sdp/solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
+#include "schur.h"
+
+namespace rampart::sdp {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string ToString(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::kNotRun: return "NotRun";
+    case SolverStatus::kSolved: return "Solved";
+    case SolverStatus::kAlmostSolved: return "AlmostSolved";
+    case SolverStatus::kPrimalInfeasible: return "PrimalInfeasible";
+    case SolverStatus::kDualInfeasible: return "DualInfeasible";
+    case SolverStatus::kMaxIterations: return "MaxIterations";
+    case SolverStatus::kMaxTime: return "MaxTime";
+    case SolverStatus::kNumericalError: return "NumericalError";
+    case SolverStatus::kInsufficientProgress: return "InsufficientProgress";
+  }
+  return "Unknown";
+}
+
+bool FromString(const std::string& name, SolverStatus* status) {
+  for (SolverStatus s :
+       {SolverStatus::kNotRun, SolverStatus::kSolved, SolverStatus::kAlmostSolved,
+        SolverStatus::kPrimalInfeasible, SolverStatus::kDualInfeasible,
+        SolverStatus::kMaxIterations, SolverStatus::kMaxTime, SolverStatus::kNumericalError,
+        SolverStatus::kInsufficientProgress}) {
+    if (ToString(s) == name) {
+      *status = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string ToString(SchurFactorization f) {
+  switch (f) {
+    case SchurFactorization::kAutomatic: return "automatic";
+    case SchurFactorization::kDenseCholesky: return "dense Cholesky (Eigen)";
+    case SchurFactorization::kSparseCholmod: return "sparse Cholesky (CHOLMOD)";
+  }
+  return "unknown";
+}
+
+std::string ToString(SearchDirection d) {
+  return d == SearchDirection::kHkm ? "HKM" : "NT";
+}
+
+bool SolverOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& m) {
+    if (error != nullptr) *error = m;
+    return false;
+  };
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(relative_gap_tolerance)) return fail("relative_gap_tolerance must be > 0");
+  if (!positive(primal_infeasibility_tolerance)) {
+    return fail("primal_infeasibility_tolerance must be > 0");
+  }
+  if (!positive(dual_infeasibility_tolerance)) {
+    return fail("dual_infeasibility_tolerance must be > 0");
+  }
+  if (!positive(reduced_relative_gap_tolerance) ||
+      reduced_relative_gap_tolerance < relative_gap_tolerance) {
+    return fail("reduced_relative_gap_tolerance must be >= relative_gap_tolerance > 0");
+  }
+  if (!positive(reduced_infeasibility_tolerance) ||
+      reduced_infeasibility_tolerance <
+          std::max(primal_infeasibility_tolerance, dual_infeasibility_tolerance)) {
+    return fail("reduced_infeasibility_tolerance must be >= the infeasibility tolerances");
+  }
+  if (!positive(infeasibility_certificate_tolerance)) {
+    return fail("infeasibility_certificate_tolerance must be > 0");
+  }
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(step_fraction_to_boundary > 0.0 && step_fraction_to_boundary < 1.0)) {
+    return fail("step_fraction_to_boundary must be in (0, 1)");
+  }
+  if (!(max_time_seconds > 0.0)) return fail("max_time_seconds must be > 0");
+  if (verbosity < 0) return fail("verbosity must be >= 0");
+  return true;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double Inner(const BlockMatrix& a, const BlockMatrix& b) {
+  double s = 0.0;
+  for (size_t k = 0; k < a.blocks.size(); ++k) s += a.blocks[k].cwiseProduct(b.blocks[k]).sum();
+  return s;
+}
+double Norm(const BlockMatrix& a) {
+  double s = 0.0;
+  for (const MatrixXd& blk : a.blocks) s += blk.squaredNorm();
+  return std::sqrt(s);
+}
+
+std::string FormatLogRow(const IterationLog& r) {
+  return fmt::format("{:4d} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>6.3f} "
+                     "{:>6.3f} {:>6.3f} {:>8.3f}",
+                     r.iteration, r.primal_objective, r.dual_objective, r.relative_gap,
+                     r.primal_infeasibility, r.dual_infeasibility, r.mu, r.primal_step,
+                     r.dual_step, r.sigma, r.seconds);
+}
+const char* kLogHeader =
+    "iter      primal obj       dual obj   rel gap    p infeas  d infeas        mu  "
+    "alphaP alphaD  sigma  seconds";
+
+/// The interior-point iteration. Every workspace is allocated in the constructor.
+class InteriorPoint {
+ public:
+  InteriorPoint(const Problem& problem, const SolverOptions& options)
+      : problem_(problem),
+        options_(options),
+        m_(problem.num_variables()),
+        nb_(static_cast<int>(problem.blocks.size())),
+        schur_(problem, options.schur_factorization) {
+    for (const BlockStructure& s : problem.blocks) {
+      diagonal_.push_back(s.type == BlockType::kDiagonal);
+      total_dimension_ += s.size;
+    }
+    auto alloc = [&](BlockMatrix* b) {
+      b->blocks.clear();
+      for (const BlockStructure& s : problem.blocks) {
+        b->blocks.push_back(
+            MatrixXd::Zero(s.size, s.type == BlockType::kDiagonal ? 1 : s.size));
+      }
+    };
+    for (BlockMatrix* b : {&F0_, &X_, &Y_, &Xinv_, &P_, &dX_, &dY_, &dXa_, &dYa_, &R_, &T1_,
+                           &T2_, &AX_, &D_, &Ginv_}) {
+      alloc(b);
+    }
+    for (const BlockStructure& s : problem.blocks) {
+      const int n = s.type == BlockType::kDiagonal ? 1 : s.size;
+      llt_x_.emplace_back(n);
+      llt_y_.emplace_back(n);
+      eig_.emplace_back(n);
+      sigma_nt_.push_back(VectorXd::Zero(n));
+    }
+    x_ = VectorXd::Zero(m_);
+    dx_ = VectorXd::Zero(m_);
+    rhs_ = VectorXd::Zero(m_);
+    aty_ = VectorXd::Zero(m_);
+    d_ = VectorXd::Zero(m_);
+    e_ = VectorXd::Zero(m_);
+    AddMatrix(0, 1.0, &F0_);
+    norm_f0_ = Norm(F0_);
+    norm_c_ = problem.c.norm();
+    max_abs_f0_ = 0.0;
+    for (const MatrixXd& blk : F0_.blocks) max_abs_f0_ = std::max(max_abs_f0_, blk.cwiseAbs().maxCoeff());
+    max_abs_c_ = m_ > 0 ? problem.c.cwiseAbs().maxCoeff() : 0.0;
+  }
+
+  SolverSummary Run(Solution* solution);
+
+ private:
+  /// out += alpha * F_k (k = 0..m).
+  void AddMatrix(int k, double alpha, BlockMatrix* out) const {
+    for (const Entry& e : problem_.constraint_matrices[k]) {
+      MatrixXd& blk = out->blocks[e.block];
+      if (diagonal_[e.block]) {
+        blk(e.row, 0) += alpha * e.value;
+      } else {
+        blk(e.row, e.col) += alpha * e.value;
+        if (e.row != e.col) blk(e.col, e.row) += alpha * e.value;
+      }
+    }
+  }
+  /// out = sum_i F_i v_i.
+  void ApplyA(const VectorXd& v, BlockMatrix* out) const {
+    for (MatrixXd& blk : out->blocks) blk.setZero();
+    for (int i = 0; i < m_; ++i) {
+      if (v[i] != 0.0) AddMatrix(i + 1, v[i], out);
+    }
+  }
+  /// out_i = tr(F_i B), B symmetric.
+  void ApplyAdjoint(const BlockMatrix& B, VectorXd* out) const {
+    for (int i = 0; i < m_; ++i) {
+      double s = 0.0;
+      for (const Entry& e : problem_.constraint_matrices[i + 1]) {
+        const MatrixXd& blk = B.blocks[e.block];
+        if (diagonal_[e.block]) {
+          s += e.value * blk(e.row, 0);
+        } else {
+          s += (e.row == e.col ? 1.0 : 2.0) * e.value * blk(e.row, e.col);
+        }
+      }
+      (*out)[i] = s;
+    }
+  }
+  /// Largest alpha with V + alpha dV >= 0 (infinity if none), given the Cholesky
+  /// factors of V: alpha = -1 / lambda_min(L^-1 dV L^-T).
+  double MaxStep(const BlockMatrix& V, const std::vector<Eigen::LLT<MatrixXd>>& llt,
+                 const BlockMatrix& dV) {
+    double alpha = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < nb_; ++b) {
+      if (diagonal_[b]) {
+        const auto& v = V.blocks[b];
+        const auto& dv = dV.blocks[b];
+        for (int k = 0; k < v.rows(); ++k) {
+          if (dv(k, 0) < 0.0) alpha = std::min(alpha, -v(k, 0) / dv(k, 0));
+        }
+      } else {
+        MatrixXd& t = T1_.blocks[b];
+        MatrixXd& u = T2_.blocks[b];
+        t = dV.blocks[b];
+        llt[b].matrixL().solveInPlace(t);
+        u = t.transpose();
+        llt[b].matrixL().solveInPlace(u);
+        eig_[b].compute(u, Eigen::EigenvaluesOnly);
+        const double lmin = eig_[b].eigenvalues()(0);
+        if (lmin < 0.0) alpha = std::min(alpha, -1.0 / lmin);
+      }
+    }
+    return alpha;
+  }
+  /// Cholesky of V + alpha dV into llt (V unchanged); false if not positive definite.
+  bool TryFactor(const BlockMatrix& V, double alpha, const BlockMatrix& dV,
+                 std::vector<Eigen::LLT<MatrixXd>>* llt) {
+    for (int b = 0; b < nb_; ++b) {
+      if (diagonal_[b]) {
+        if (((V.blocks[b] + alpha * dV.blocks[b]).array() <= 0.0).any()) return false;
+      } else {
+        T1_.blocks[b] = V.blocks[b] + alpha * dV.blocks[b];
+        (*llt)[b].compute(T1_.blocks[b]);
+        if ((*llt)[b].info() != Eigen::Success) return false;
+      }
+    }
+    return true;
+  }
+  double LambdaMin(const BlockMatrix& V) {
+    double lmin = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < nb_; ++b) {
+      if (diagonal_[b]) {
+        lmin = std::min(lmin, V.blocks[b].minCoeff());
+      } else {
+        T1_.blocks[b] = V.blocks[b];
+        eig_[b].compute(T1_.blocks[b], Eigen::EigenvaluesOnly);
+        lmin = std::min(lmin, eig_[b].eigenvalues()(0));
+      }
+    }
+    return lmin;
+  }
+  /// Scaling matrices for the Schur complement: HKM (X^-1, Y); NT (D, D), D = W^-1.
+  void ComputeScaling();
+  /// Right-hand side for the current R_ (the complementarity part) and solve for dx_,
+  /// then dX = A(dx) + P and dY from the direction's formula.
+  void PredictorDirection();
+  void CorrectorDirection(double sigma_mu);
+  void RefineDual();
+
+  const Problem& problem_;
+  const SolverOptions& options_;
+  const int m_;
+  const int nb_;
+  int total_dimension_ = 0;
+  std::vector<bool> diagonal_;
+  internal::SchurComplement schur_;
+  BlockMatrix F0_, X_, Y_, Xinv_, P_, dX_, dY_, dXa_, dYa_, R_, T1_, T2_, AX_, D_, Ginv_;
+  std::vector<Eigen::LLT<MatrixXd>> llt_x_, llt_y_;
+  std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> eig_;
+  std::vector<VectorXd> sigma_nt_;
+  VectorXd x_, dx_, rhs_, aty_, d_, e_;
+  double norm_f0_ = 0.0, norm_c_ = 0.0, max_abs_f0_ = 0.0, max_abs_c_ = 0.0;
+};
+
+void InteriorPoint::ComputeScaling() {
+  for (int b = 0; b < nb_; ++b) {
+    if (diagonal_[b]) {
+      Xinv_.blocks[b] = X_.blocks[b].cwiseInverse();
+      D_.blocks[b] = Y_.blocks[b].cwiseProduct(Xinv_.blocks[b]);
+      continue;
+    }
+    MatrixXd& xinv = Xinv_.blocks[b];
+    xinv.setIdentity();
+    llt_x_[b].solveInPlace(xinv);
+    // The Schur formation reads X^-1 by columns as rows: make it exactly symmetric.
+    T1_.blocks[b] = xinv.transpose();
+    xinv = 0.5 * (xinv + T1_.blocks[b]);
+    if (options_.direction == SearchDirection::kNt) {
+      // X = Lx Lx', K = Lx' Y Lx = V S^2 V'. G = Lx V S^-1/2 gives G^-1 X G^-T = S =
+      // G' Y G; W = G G' satisfies W Y W = X and D = W^-1 = Ginv' Ginv, Ginv = S^1/2 V' Lx^-1.
+      const auto Lx = llt_x_[b].matrixL();
+      MatrixXd& k = T1_.blocks[b];
+      k.noalias() = Y_.blocks[b] * Lx;
+      T2_.blocks[b].noalias() = Lx.transpose() * k;
+      eig_[b].compute(T2_.blocks[b], Eigen::ComputeEigenvectors);
+      VectorXd& s = sigma_nt_[b];
+      s = eig_[b].eigenvalues().cwiseMax(0.0).cwiseSqrt();
+      MatrixXd& ginv = Ginv_.blocks[b];
+      // Ginv' = Lx^-T V S^1/2.
+      ginv = eig_[b].eigenvectors();
+      Lx.transpose().solveInPlace(ginv);
+      ginv = ginv * s.cwiseSqrt().asDiagonal();  // now Ginv'
+      D_.blocks[b].noalias() = ginv * ginv.transpose();
+    }
+  }
+}
+
+// M dx = rhs with rhs_i = tr(F_i (Rhs - S(P))) - d_i where S(P) = sym(X^-1 P Y) (HKM) or
+// D P D (NT) and Rhs the complementarity term; the caller stores Rhs - S(P) in R_.
+void InteriorPoint::PredictorDirection() {
+  // Predictor: Rhs = -Y, so rhs = -c - tr(F_i S(P)).
+  for (int b = 0; b < nb_; ++b) {
+    if (diagonal_[b]) {
+      R_.blocks[b] = -P_.blocks[b].cwiseProduct(D_.blocks[b]);
+    } else if (options_.direction == SearchDirection::kHkm) {
+      T1_.blocks[b].noalias() = P_.blocks[b] * Y_.blocks[b];
+      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+      R_.blocks[b] = -0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+    } else {
+      T1_.blocks[b].noalias() = P_.blocks[b] * D_.blocks[b];
+      R_.blocks[b].noalias() = -D_.blocks[b] * T1_.blocks[b];
+    }
+  }
+  ApplyAdjoint(R_, &rhs_);
+  rhs_ -= problem_.c;
+  schur_.Solve(&rhs_);
+  dx_ = rhs_;
+  ApplyA(dx_, &dX_);
+  for (int b = 0; b < nb_; ++b) {
+    dX_.blocks[b] += P_.blocks[b];
+    if (diagonal_[b]) {
+      dY_.blocks[b] = -Y_.blocks[b] - dX_.blocks[b].cwiseProduct(D_.blocks[b]);
+    } else if (options_.direction == SearchDirection::kHkm) {
+      T1_.blocks[b].noalias() = dX_.blocks[b] * Y_.blocks[b];
+      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+      dY_.blocks[b] = -Y_.blocks[b] - 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+    } else {
+      T1_.blocks[b].noalias() = dX_.blocks[b] * D_.blocks[b];
+      dY_.blocks[b] = -Y_.blocks[b];
+      dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+    }
+  }
+}
+
+// Corrector with target sigma mu and Mehrotra's second-order term dXa dYa:
+// HKM: dY = sym(sigma mu X^-1 - Y - X^-1 (dXa dYa + dX Y));
+// NT:  dY = Ginv' L_S^-1(sigma mu I - S^2 - sym(dX~ dY~)) Ginv - D dX D with the scaled
+//      predictor steps dX~ = Ginv dXa Ginv', dY~ = G' dYa G, L_S(H) = (S H + H S) / 2.
+void InteriorPoint::CorrectorDirection(double sigma_mu) {
+  // R_ = complementarity right-hand side (without the dX terms).
+  for (int b = 0; b < nb_; ++b) {
+    if (diagonal_[b]) {
+      auto x = X_.blocks[b].array();
+      R_.blocks[b] = (sigma_mu - dXa_.blocks[b].array() * dYa_.blocks[b].array()) / x -
+                     Y_.blocks[b].array();
+    } else if (options_.direction == SearchDirection::kHkm) {
+      T1_.blocks[b].noalias() = dXa_.blocks[b] * dYa_.blocks[b];
+      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+      R_.blocks[b] = sigma_mu * Xinv_.blocks[b] - Y_.blocks[b] -
+                     0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+    } else {
+      const MatrixXd& gt = Ginv_.blocks[b];  // Ginv'
+      const VectorXd& s = sigma_nt_[b];
+      const int n = static_cast<int>(s.size());
+      // dX~ = Ginv dXa Ginv' = gt' dXa gt ; dY~ = G' dYa G with G = Lx V S^-1/2, i.e.
+      // G' dYa G = S^-1/2 V' Lx' dYa Lx V S^-1/2 = S^-1 (gt^-1 ...) : use G = X gt S^-1.
+      // (G = Lx V S^-1/2 and gt = Lx^-T V S^1/2, so X gt = Lx V S^1/2 = G S.)
+      MatrixXd& t1 = T1_.blocks[b];
+      MatrixXd& t2 = T2_.blocks[b];
+      MatrixXd& r = R_.blocks[b];
+      t1.noalias() = dXa_.blocks[b] * gt;
+      r.noalias() = gt.transpose() * t1;  // dX~
+      t1.noalias() = X_.blocks[b] * gt;   // G S
+      t1 = t1 * s.cwiseInverse().asDiagonal();  // G
+      t2.noalias() = dYa_.blocks[b] * t1;
+      MatrixXd& dyt = Xinv_.blocks[b];  // X^-1 is not used by NT after the scaling
+      dyt.noalias() = t1.transpose() * t2;  // dY~
+      t2.noalias() = r * dyt;               // dX~ dY~
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+          double h = -0.5 * (t2(i, j) + t2(j, i));
+          if (i == j) h += sigma_mu - s[i] * s[i];
+          r(i, j) = 2.0 * h / (s[i] + s[j]);
+        }
+      }
+      t1.noalias() = r * gt.transpose();
+      r.noalias() = gt * t1;  // Ginv' R~ Ginv
+    }
+  }
+  // rhs = A*(R - S(P)) - d (the -Y in R supplies -(c - d)); dY_ is the scratch here.
+  for (int b = 0; b < nb_; ++b) {
+    if (diagonal_[b]) {
+      dY_.blocks[b] = R_.blocks[b] - P_.blocks[b].cwiseProduct(D_.blocks[b]);
+    } else if (options_.direction == SearchDirection::kHkm) {
+      T1_.blocks[b].noalias() = P_.blocks[b] * Y_.blocks[b];
+      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+      dY_.blocks[b] = R_.blocks[b] - 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+    } else {
+      T1_.blocks[b].noalias() = P_.blocks[b] * D_.blocks[b];
+      dY_.blocks[b] = R_.blocks[b];
+      dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+    }
+  }
+  ApplyAdjoint(dY_, &rhs_);
+  rhs_ -= d_;
+  schur_.Solve(&rhs_);
+  dx_ = rhs_;
+  ApplyA(dx_, &dX_);
+  for (int b = 0; b < nb_; ++b) {
+    dX_.blocks[b] += P_.blocks[b];
+    if (diagonal_[b]) {
+      dY_.blocks[b] = R_.blocks[b] - dX_.blocks[b].cwiseProduct(D_.blocks[b]);
+    } else if (options_.direction == SearchDirection::kHkm) {
+      T1_.blocks[b].noalias() = dX_.blocks[b] * Y_.blocks[b];
+      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+      dY_.blocks[b] = R_.blocks[b] - 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+    } else {
+      T1_.blocks[b].noalias() = dX_.blocks[b] * D_.blocks[b];
+      dY_.blocks[b] = R_.blocks[b];
+      dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+    }
+  }
+  RefineDual();
+}
+
+// The direction must satisfy tr(F_i dY) = d_i. Rounding in M (whose condition grows
+// like 1/mu^2) breaks this near the optimum; refine against the operator itself:
+// e = d - A*(dY), M delta = e, dx += delta, dX += A(delta), dY -= S(A(delta)).
+void InteriorPoint::RefineDual() {
+  double previous = std::numeric_limits<double>::infinity();
+  for (int round = 0; round < 2; ++round) {
+    ApplyAdjoint(dY_, &e_);
+    e_ = d_ - e_;
+    const double r = e_.norm();
+    if (!(r < 0.5 * previous) || r <= 1e-14 * (1.0 + norm_c_)) return;
+    previous = r;
+    schur_.Solve(&e_);
+    dx_ += e_;
+    ApplyA(e_, &AX_);
+    for (int b = 0; b < nb_; ++b) {
+      dX_.blocks[b] += AX_.blocks[b];
+      if (diagonal_[b]) {
+        dY_.blocks[b] -= AX_.blocks[b].cwiseProduct(D_.blocks[b]);
+      } else if (options_.direction == SearchDirection::kHkm) {
+        T1_.blocks[b].noalias() = AX_.blocks[b] * Y_.blocks[b];
+        T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
+        dY_.blocks[b] -= 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+      } else {
+        T1_.blocks[b].noalias() = AX_.blocks[b] * D_.blocks[b];
+        dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+      }
+    }
+  }
+}
+
+SolverSummary InteriorPoint::Run(Solution* solution) {
+  const Clock::time_point start = Clock::now();
+  SolverSummary summary;
+  summary.direction = options_.direction;
+  summary.schur_factorization_used = schur_.used();
+  summary.schur_density = schur_.density();
+  summary.num_variables = m_;
+  summary.total_dimension = total_dimension_;
+  const double n = static_cast<double>(total_dimension_);
+
+  // Starting point (CSDP's): x = 0, Y = 10 alpha I, X = 10 beta I with
+  // alpha = n max_i (1 + |c_i|) / (1 + ||F_i||_F), beta = (1 + max(max_i ||F_i||, ||F_0||)) / sqrt(n).
+  double alpha0 = 0.0, max_norm = norm_f0_;
+  for (int i = 0; i < m_; ++i) {
+    double s = 0.0;
+    for (const Entry& e : problem_.constraint_matrices[i + 1]) {
+      s += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
+    }
+    const double fi = std::sqrt(s);
+    max_norm = std::max(max_norm, fi);
+    alpha0 = std::max(alpha0, n * (1.0 + std::fabs(problem_.c[i])) / (1.0 + fi));
+  }
+  const double beta0 = (1.0 + max_norm) / std::sqrt(n);
+  if (alpha0 == 0.0) alpha0 = 1.0;
+  for (int b = 0; b < nb_; ++b) {
+    if (diagonal_[b]) {
+      X_.blocks[b].setConstant(10.0 * beta0);
+      Y_.blocks[b].setConstant(10.0 * alpha0);
+    } else {
+      X_.blocks[b].setIdentity();
+      X_.blocks[b] *= 10.0 * beta0;
+      Y_.blocks[b].setIdentity();
+      Y_.blocks[b] *= 10.0 * alpha0;
+    }
+  }
+  x_.setZero();
+  if (!TryFactor(X_, 0.0, X_, &llt_x_) || !TryFactor(Y_, 0.0, Y_, &llt_y_)) {
+    summary.status = SolverStatus::kNumericalError;
+    summary.message = "the starting point is not positive definite";
+    return summary;
+  }
+
+  double alpha_p = 0.0, alpha_d = 0.0, sigma = 0.0;
+  double best_measure = std::numeric_limits<double>::infinity();
+  int best_iteration = 0;
+  SolverStatus status = SolverStatus::kNotRun;
+  std::string message;
+  double pobj = 0.0, dobj = 0.0, rel_gap = 0.0, rel_p = 0.0, rel_d = 0.0;
+  if (options_.verbosity > 0) fmt::print(stderr, "{}\n", kLogHeader);
+
+  for (int iter = 0;; ++iter) {
+    // Residuals: P = A(x) - F_0 - X (primal), d = c - A*(Y) (dual).
+    ApplyA(x_, &AX_);
+    for (int b = 0; b < nb_; ++b) P_.blocks[b] = AX_.blocks[b] - F0_.blocks[b] - X_.blocks[b];
+    ApplyAdjoint(Y_, &aty_);
+    d_ = problem_.c - aty_;
+    pobj = problem_.c.dot(x_);
+    dobj = Inner(F0_, Y_);
+    const double mu = Inner(X_, Y_) / n;
+    rel_gap = std::fabs(pobj - dobj) / (1.0 + std::fabs(pobj) + std::fabs(dobj));
+    rel_p = Norm(P_) / (1.0 + norm_f0_);
+    rel_d = d_.norm() / (1.0 + norm_c_);
+    IterationLog row;
+    row.iteration = iter;
+    row.primal_objective = pobj;
+    row.dual_objective = dobj;
+    row.relative_gap = rel_gap;
+    row.primal_infeasibility = rel_p;
+    row.dual_infeasibility = rel_d;
+    row.mu = mu;
+    row.primal_step = alpha_p;
+    row.dual_step = alpha_d;
+    row.sigma = sigma;
+    row.seconds = Seconds(start, Clock::now());
+    summary.log.push_back(row);
+    if (options_.verbosity > 0) fmt::print(stderr, "{}\n", FormatLogRow(row));
+    summary.iterations = iter;
+
+    if (!std::isfinite(pobj) || !std::isfinite(dobj) || !std::isfinite(mu)) {
+      status = SolverStatus::kNumericalError;
+      message = "the iterates are not finite";
+      break;
+    }
+    if (rel_gap <= options_.relative_gap_tolerance &&
+        rel_p <= options_.primal_infeasibility_tolerance &&
+        rel_d <= options_.dual_infeasibility_tolerance) {
+      status = SolverStatus::kSolved;
+      message = "relative gap and infeasibilities below the tolerances";
+      break;
+    }
+    // Ratio tests (CSDP-style). Y / tr(F_0 Y) approaches a dual ray when the primal is
+    // infeasible; x / (-c'x) a primal ray when the dual is infeasible.
+    if (dobj > 0.0 && aty_.norm() / dobj <= options_.infeasibility_certificate_tolerance) {
+      status = SolverStatus::kPrimalInfeasible;
+      message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      break;
+    }
+    if (pobj < 0.0) {
+      for (int b = 0; b < nb_; ++b) T1_.blocks[b] = F0_.blocks[b] + P_.blocks[b];
+      if (Norm(T1_) / (-pobj) <= options_.infeasibility_certificate_tolerance) {
+        status = SolverStatus::kDualInfeasible;
+        message = "primal ray found: sum F_i x_i >= 0 (to the residual), c'x = -1";
+        break;
+      }
+    }
+    const double measure = std::max({rel_gap, rel_p, rel_d});
+    if (measure < 0.5 * best_measure) {
+      best_measure = measure;
+      best_iteration = iter;
+    }
+    if (iter >= options_.max_iterations) {
+      status = SolverStatus::kMaxIterations;
+      message = fmt::format("{} iterations", options_.max_iterations);
+      break;
+    }
+    if (Seconds(start, Clock::now()) > options_.max_time_seconds) {
+      status = SolverStatus::kMaxTime;
+      message = fmt::format("{} s", options_.max_time_seconds);
+      break;
+    }
+    if (iter - best_iteration > 10) {
+      status = SolverStatus::kInsufficientProgress;
+      message = "the residuals did not halve in 10 iterations";
+      break;
+    }
+
+    // Schur complement.
+    Clock::time_point t0 = Clock::now();
+    ComputeScaling();
+    if (options_.direction == SearchDirection::kHkm) {
+      schur_.Form(Xinv_, Y_);
+    } else {
+      schur_.Form(D_, D_);
+    }
+    Clock::time_point t1 = Clock::now();
+    summary.schur_seconds += Seconds(t0, t1);
+    const bool factored = schur_.Factor(&summary.factorization_retries);
+    Clock::time_point t2 = Clock::now();
+    summary.factorization_seconds += Seconds(t1, t2);
+    if (!factored) {
+      status = SolverStatus::kNumericalError;
+      message = "the Schur complement could not be factored, even regularised";
+      break;
+    }
+
+    // Predictor (sigma = 0), then the Mehrotra corrector.
+    PredictorDirection();
+    for (int b = 0; b < nb_; ++b) {
+      dXa_.blocks[b] = dX_.blocks[b];
+      dYa_.blocks[b] = dY_.blocks[b];
+    }
+    const double ap = std::min(1.0, MaxStep(X_, llt_x_, dXa_));
+    const double ad = std::min(1.0, MaxStep(Y_, llt_y_, dYa_));
+    const double mu_aff = (Inner(X_, Y_) + ap * Inner(dXa_, Y_) + ad * Inner(X_, dYa_) +
+                           ap * ad * Inner(dXa_, dYa_)) / n;
+    sigma = std::clamp(std::pow(std::max(mu_aff, 0.0) / mu, 3.0), 0.0, 1.0);
+    CorrectorDirection(sigma * mu);
+    if (!dx_.allFinite()) {
+      status = SolverStatus::kNumericalError;
+      message = "the search direction is not finite";
+      break;
+    }
+    const double tau = options_.step_fraction_to_boundary;
+    alpha_p = std::min(1.0, tau * MaxStep(X_, llt_x_, dX_));
+    alpha_d = std::min(1.0, tau * MaxStep(Y_, llt_y_, dY_));
+    // Safeguard against rounding at the boundary: shrink until the Cholesky succeeds.
+    int shrink = 0;
+    while (!TryFactor(X_, alpha_p, dX_, &llt_x_) && shrink < 30) {
+      alpha_p *= 0.8;
+      ++shrink;
+    }
+    while (!TryFactor(Y_, alpha_d, dY_, &llt_y_) && shrink < 60) {
+      alpha_d *= 0.8;
+      ++shrink;
+    }
+    if (shrink >= 30) {
+      // Restore the factors of the current point and stop.
+      TryFactor(X_, 0.0, dX_, &llt_x_);
+      TryFactor(Y_, 0.0, dY_, &llt_y_);
+      status = SolverStatus::kNumericalError;
+      message = "no positive definite step along the search direction";
+      summary.step_seconds += Seconds(t2, Clock::now());
+      break;
+    }
+    x_ += alpha_p * dx_;
+    for (int b = 0; b < nb_; ++b) {
+      X_.blocks[b] += alpha_p * dX_.blocks[b];
+      Y_.blocks[b] += alpha_d * dY_.blocks[b];
+    }
+    summary.step_seconds += Seconds(t2, Clock::now());
+  }
+
+  // Outcome.
+  summary.primal_objective = pobj;
+  summary.dual_objective = dobj;
+  summary.relative_gap = rel_gap;
+  summary.primal_infeasibility = rel_p;
+  summary.dual_infeasibility = rel_d;
+  if (status != SolverStatus::kSolved && status != SolverStatus::kPrimalInfeasible &&
+      status != SolverStatus::kDualInfeasible &&
+      rel_gap <= options_.reduced_relative_gap_tolerance &&
+      rel_p <= options_.reduced_infeasibility_tolerance &&
+      rel_d <= options_.reduced_infeasibility_tolerance) {
+    message = fmt::format("{} ({}); the reduced tolerances are met", ToString(status), message);
+    status = SolverStatus::kAlmostSolved;
+  }
+  summary.status = status;
+  summary.message = message;
+
+  // DIMACS errors (docs/sdp-solver.md), in SDPA form.
+  const double den = 1.0 + std::fabs(pobj) + std::fabs(dobj);
+  summary.dimacs_errors[0] = d_.norm() / (1.0 + max_abs_c_);
+  summary.dimacs_errors[1] = std::max(0.0, -LambdaMin(Y_)) / (1.0 + max_abs_c_);
+  summary.dimacs_errors[2] = Norm(P_) / (1.0 + max_abs_f0_);
+  summary.dimacs_errors[3] = std::max(0.0, -LambdaMin(X_)) / (1.0 + max_abs_f0_);
+  summary.dimacs_errors[4] = (pobj - dobj) / den;
+  summary.dimacs_errors[5] = Inner(X_, Y_) / den;
+
+  if (solution != nullptr) {
+    solution->x = x_;
+    solution->X = X_;
+    solution->Y = Y_;
+    if (status == SolverStatus::kPrimalInfeasible) {
+      for (MatrixXd& blk : solution->Y.blocks) blk /= dobj;
+    } else if (status == SolverStatus::kDualInfeasible) {
+      solution->x /= -pobj;
+    }
+  }
+  if (status == SolverStatus::kPrimalInfeasible) {
+    // ||(tr(F_i Yhat))_i||_2 with Yhat = Y / tr(F_0 Y) (Yhat >= 0 exactly).
+    summary.certificate_residual = aty_.norm() / dobj;
+  } else if (status == SolverStatus::kDualInfeasible) {
+    // max(0, -lambda_min(sum F_i xhat_i)) with xhat = x / (-c'x).
+    ApplyA(x_, &AX_);
+    for (MatrixXd& blk : AX_.blocks) blk /= -pobj;
+    summary.certificate_residual = std::max(0.0, -LambdaMin(AX_));
+  }
+  summary.total_seconds = Seconds(start, Clock::now());
+  return summary;
+}
+
+}  // namespace
+
+std::string SolverSummary::BriefReport() const {
+  return fmt::format(
+      "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
+      "infeas p {:.2e} d {:.2e}, {:.3f} s",
+      ToString(status), iterations, primal_objective, dual_objective, relative_gap,
+      primal_infeasibility, dual_infeasibility, total_seconds);
+}
+
+std::string SolverSummary::FullReport() const {
+  std::string out;
+  out += "rampart::sdp primal-dual interior-point solver (SDPA form)\n";
+  out += fmt::format("  variables m            {}\n", num_variables);
+  out += fmt::format("  total block order      {}\n", total_dimension);
+  out += fmt::format("  direction              {}\n", ToString(direction));
+  out += fmt::format("  Schur factorization    {} (density {:.3f})\n",
+                     ToString(schur_factorization_used), schur_density);
+  out += fmt::format("  factorization retries  {}\n", factorization_retries);
+  out += "\n" + std::string(kLogHeader) + "\n";
+  for (const IterationLog& r : log) out += FormatLogRow(r) + "\n";
+  out += "\n";
+  out += fmt::format("  status                 {}\n", ToString(status));
+  out += fmt::format("  message                {}\n", message);
+  out += fmt::format("  iterations             {}\n", iterations);
+  out += fmt::format("  primal objective c'x   {:.15g}\n", primal_objective);
+  out += fmt::format("  dual objective F0.Y    {:.15g}\n", dual_objective);
+  out += fmt::format("  relative gap           {:.3e}\n", relative_gap);
+  out += fmt::format("  rel. primal infeas.    {:.3e}\n", primal_infeasibility);
+  out += fmt::format("  rel. dual infeas.      {:.3e}\n", dual_infeasibility);
+  if (status == SolverStatus::kPrimalInfeasible || status == SolverStatus::kDualInfeasible) {
+    out += fmt::format("  certificate residual   {:.3e}\n", certificate_residual);
+  }
+  out += fmt::format("  DIMACS errors          {:.2e} {:.2e} {:.2e} {:.2e} {:.2e} {:.2e}\n",
+                     dimacs_errors[0], dimacs_errors[1], dimacs_errors[2], dimacs_errors[3],
+                     dimacs_errors[4], dimacs_errors[5]);
+  out += fmt::format("  time: total {:.4f} s, schur {:.4f} s, factorization {:.4f} s, step {:.4f} s\n",
+                     total_seconds, schur_seconds, factorization_seconds, step_seconds);
+  return out;
+}
+
+namespace {
+
+/// Phase-1 problem for a suspected primal infeasibility (docs/sdp-solver.md):
+///   min t  s.t.  sum_i F_i x_i + t I - F_0 >= 0      (strictly feasible for large t)
+///   max tr(F_0 Y)  s.t.  tr(F_i Y) = 0, tr(Y) = 1, Y >= 0.
+/// An optimal value t* > 0 proves the original primal infeasible, and the dual optimum
+/// Y* (tr(F_i Y*) = 0, tr(F_0 Y*) = t* > 0) is the certificate.
+Problem PhaseOneProblem(const Problem& problem) {
+  Problem aux;
+  aux.blocks = problem.blocks;
+  const int m = problem.num_variables();
+  aux.c = Eigen::VectorXd::Zero(m + 1);
+  aux.c[m] = 1.0;
+  aux.constraint_matrices = problem.constraint_matrices;
+  aux.constraint_matrices.emplace_back();
+  for (size_t b = 0; b < problem.blocks.size(); ++b) {
+    for (int k = 0; k < problem.blocks[b].size; ++k) {
+      aux.constraint_matrices.back().push_back(Entry{static_cast<int>(b), k, k, 1.0});
+    }
+  }
+  return aux;
+}
+
+}  // namespace
+
+SolverSummary Solve(const Problem& problem, const SolverOptions& options, Solution* solution) {
+  std::string error;
+  if (!problem.IsValid(&error)) throw std::invalid_argument("sdp::Solve: invalid problem: " + error);
+  if (!options.IsValid(&error)) throw std::invalid_argument("sdp::Solve: invalid options: " + error);
+  SolverSummary summary;
+  {
+    InteriorPoint ipm(problem, options);
+    summary = ipm.Run(solution);
+  }
+  // The ratio tests can stall short of their tolerance on a primal infeasible problem
+  // (the iterates grow too slowly). When the method stopped without a verdict while the
+  // primal residual stayed large and tr(F_0 Y) grew, solve the phase-1 problem.
+  const bool undecided = summary.status == SolverStatus::kInsufficientProgress ||
+                         summary.status == SolverStatus::kMaxIterations ||
+                         summary.status == SolverStatus::kNumericalError;
+  if (undecided && summary.primal_infeasibility > options.reduced_infeasibility_tolerance &&
+      summary.iterations < options.max_iterations) {
+    const Problem aux = PhaseOneProblem(problem);
+    SolverOptions aux_options = options;
+    aux_options.max_iterations = options.max_iterations - summary.iterations;
+    Solution aux_solution;
+    if (options.verbosity > 0) fmt::print(stderr, "phase 1: min t s.t. sum F_i x_i + t I - F_0 >= 0\n");
+    InteriorPoint ipm(aux, aux_options);
+    SolverSummary s1 = ipm.Run(&aux_solution);
+    summary.iterations += s1.iterations;
+    summary.schur_seconds += s1.schur_seconds;
+    summary.factorization_seconds += s1.factorization_seconds;
+    summary.step_seconds += s1.step_seconds;
+    summary.total_seconds += s1.total_seconds;
+    summary.factorization_retries += s1.factorization_retries;
+    const int offset = static_cast<int>(summary.log.size());
+    for (IterationLog row : s1.log) {
+      row.iteration += offset;
+      summary.log.push_back(row);
+    }
+    const double t = s1.dual_objective;  // tr(F_0 Y*) = t* at the optimum
+    if ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
+        t > 0.0 && s1.primal_objective > 0.0) {
+      // Certificate Yhat = Y* / tr(F_0 Y*); residual ||(tr(F_i Yhat))_i||_2.
+      Eigen::VectorXd residual(problem.num_variables());
+      for (int i = 0; i < problem.num_variables(); ++i) {
+        double v = 0.0;
+        for (const Entry& e : problem.constraint_matrices[i + 1]) {
+          const Eigen::MatrixXd& blk = aux_solution.Y.blocks[e.block];
+          v += problem.blocks[e.block].type == BlockType::kDiagonal
+                   ? e.value * blk(e.row, 0)
+                   : (e.row == e.col ? 1.0 : 2.0) * e.value * blk(e.row, e.col);
+        }
+        residual[i] = v / t;
+      }
+      const double r = residual.norm();
+      if (r <= options.infeasibility_certificate_tolerance) {
+        summary.status = SolverStatus::kPrimalInfeasible;
+        summary.message = fmt::format(
+            "phase 1: min t = {:.6g} > 0; dual ray Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1", t);
+        summary.certificate_residual = r;
+        if (solution != nullptr) {
+          solution->Y = aux_solution.Y;
+          for (Eigen::MatrixXd& blk : solution->Y.blocks) blk /= t;
+        }
+      } else {
+        summary.message += fmt::format("; phase 1 gave t = {:.3g} > 0 but the ray residual {:.2e} "
+                                       "exceeds the certificate tolerance", t, r);
+      }
+    } else {
+      summary.message += fmt::format("; phase 1 ended {} with t = {:.3g}", ToString(s1.status),
+                                     s1.primal_objective);
+    }
+  }
+  return summary;
+}
+
+}  // namespace rampart::sdp
