@@ -101,7 +101,7 @@ SimulationSummary Summarize(const Scenario& scenario, const Simulation& sim) {
 std::string SimulationSummary::BriefReport() const {
   return fmt::format(
       "{}: {} steps of {} s, n = {} states, p = {} sensors; {} sections congested at some "
-      "time, {} of {} states with congestion; vehicle conservation error {:.2e} (relative); "
+      "time, {} of {} time steps with a congested section; vehicle conservation error {:.2e} (relative); "
       "{:.3f} ms in the model",
       scenario_name, steps, time_step_seconds, num_states, num_sensors, sections_ever_congested,
       congested_steps, steps + 1, conservation_relative_error, 1e3 * wall_time_seconds);
@@ -117,7 +117,7 @@ std::string SimulationSummary::FullReport() const {
     out += first_congested_seconds[i] < 0 ? std::string(" never")
                                           : fmt::format(" {:.0f}", first_congested_seconds[i]);
   out += "\n";
-  for (const auto& w : warnings) out += "  warning: " + w + "\n";
+  if (!warnings.empty()) out += fmt::format("  {} warning(s), see summary.json\n", warnings.size());
   return out;
 }
 

@@ -1,0 +1,250 @@
+// `rampart simulate` and `rampart demo` through the program itself (RAMPART_CLI):
+// outputs, reproducibility, and every bad-input class (exit 2, message, no output).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rampart/model/scenario.h"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+std::string Cli() {
+  const char* cli = std::getenv("RAMPART_CLI");
+  BOOST_TEST_REQUIRE(cli != nullptr, "RAMPART_CLI is not set");
+  return cli;
+}
+
+struct Sandbox {
+  fs::path dir;
+  Sandbox() {
+    dir = fs::temp_directory_path() /
+          ("rampart_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Sandbox() { fs::remove_all(dir); }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+  RunResult Run(const std::string& args) const {
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = "cd '" + dir.string() + "' && '" + Cli() + "' " + args + " >'" +
+                            out.string() + "' 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadText(out);
+    r.err = ReadText(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+  // Only the files a test put there, no leftovers (e.g. ".out.partial.*").
+  int Entries() const {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      (void)e;
+      ++n;
+    }
+    return n;
+  }
+};
+
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+int CountLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// Writes the default scenario after `edit` as bad.json, runs simulate on it and checks
+// exit 2, the message and that no output (nor a partial one) is left.
+template <class Edit>
+void ExpectBadInput(Edit edit, const std::string& message) {
+  Sandbox box;
+  json j = json::parse(rampart::model::DefaultScenarioJson());
+  edit(j);
+  WriteText(box.dir / "bad.json", j.dump(2));
+  const RunResult r = box.Run("simulate --scenario bad.json --out out --steps 50");
+  BOOST_TEST(r.exit_code == 2, "exit " << r.exit_code << " stderr: " << r.err);
+  BOOST_TEST(Contains(r.err, message), "stderr: " << r.err);
+  BOOST_TEST(!fs::exists(box.dir / "out"));
+  BOOST_TEST(box.Entries() == 1);  // bad.json only
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(simulate_test)
+
+BOOST_AUTO_TEST_CASE(writes_plottable_outputs) {
+  Sandbox box;
+  const RunResult r = box.Run("simulate --steps 200 --out out");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  const std::string states = ReadText(box.dir / "out/states.csv");
+  BOOST_TEST(CountLines(states) == 202);  // header + x[0..200]
+  BOOST_TEST(states.rfind("step,time_s,rho_1,", 0) == 0u);
+  BOOST_TEST(Contains(states.substr(0, states.find('\n')), ",rhocheck_10"));
+  const std::string meas = ReadText(box.dir / "out/measurements.csv");
+  BOOST_TEST(CountLines(meas) == 202);
+  BOOST_TEST(meas.rfind("step,time_s,y1_section_2,y2_section_5,y3_section_10,y4_on_ramp_2", 0) == 0u);
+  const std::string inputs = ReadText(box.dir / "out/inputs.csv");
+  BOOST_TEST(CountLines(inputs) == 201);  // header + u[0..199]
+  BOOST_TEST(inputs.rfind("step,time_s,f_in,f_out,fhat_1,", 0) == 0u);
+  const json summary = json::parse(ReadText(box.dir / "out/summary.json"));
+  BOOST_TEST(summary["steps"].get<int>() == 200);
+  BOOST_TEST(summary["num_sensors"].get<int>() == 13);
+  BOOST_TEST(summary["conservation_relative_error"].get<double>() <= 1e-12);
+  BOOST_TEST(summary["warnings"].size() == 1u);
+  // The warning goes to stderr once.
+  size_t count = 0;
+  for (size_t p = r.err.find("warning:"); p != std::string::npos; p = r.err.find("warning:", p + 1))
+    ++count;
+  BOOST_TEST(count == 1u);
+  BOOST_TEST(box.Entries() == 1);  // out only, no temporary leftovers
+}
+
+BOOST_AUTO_TEST_CASE(seeded_runs_are_reproducible) {
+  Sandbox box;
+  BOOST_TEST_REQUIRE(box.Run("simulate --steps 100 --seed 5 --out a").exit_code == 0);
+  BOOST_TEST_REQUIRE(box.Run("simulate --steps 100 --seed 5 --out b").exit_code == 0);
+  BOOST_TEST_REQUIRE(box.Run("simulate --steps 100 --seed 6 --out c").exit_code == 0);
+  BOOST_TEST(ReadText(box.dir / "a/measurements.csv") == ReadText(box.dir / "b/measurements.csv"));
+  BOOST_TEST(ReadText(box.dir / "a/states.csv") == ReadText(box.dir / "b/states.csv"));
+  BOOST_TEST(ReadText(box.dir / "a/inputs.csv") != ReadText(box.dir / "c/inputs.csv"));
+  // The example file gives the same run as the embedded default.
+  const char* src = std::getenv("RAMPART_SOURCE_DIR");
+  BOOST_TEST_REQUIRE(src != nullptr);
+  const std::string file = (fs::path(src) / "examples/paper_case_study/scenario.json").string();
+  BOOST_TEST_REQUIRE(
+      box.Run("simulate --scenario '" + file + "' --steps 100 --seed 5 --out d").exit_code == 0);
+  BOOST_TEST(ReadText(box.dir / "a/states.csv") == ReadText(box.dir / "d/states.csv"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_missing_field) {
+  ExpectBadInput([](json& j) { j["network"].erase("jam_density_veh_per_m"); },
+                 "bad.json: field 'network.jam_density_veh_per_m': expected a required number, "
+                 "got nothing (missing)");
+}
+BOOST_AUTO_TEST_CASE(bad_input_wrong_type) {
+  ExpectBadInput([](json& j) { j["network"]["num_sections"] = "ten"; },
+                 "bad.json: field 'network.num_sections': expected an integer, got the string \"ten\"");
+}
+BOOST_AUTO_TEST_CASE(bad_input_wrong_length) {
+  ExpectBadInput([](json& j) { j["initial_state"]["sections_veh_per_m"] = {0.01, 0.02}; },
+                 "bad.json: field 'initial_state.sections_veh_per_m': expected an array of 10 "
+                 "numbers (one per section), got 2 entries");
+}
+BOOST_AUTO_TEST_CASE(bad_input_unknown_sensor_index) {
+  ExpectBadInput([](json& j) { j["sensors"]["on_ramps"] = {2, 4, 12}; },
+                 "bad.json: field 'sensors.on_ramps[3]': expected a on-ramp number in 1..10, got 12");
+}
+BOOST_AUTO_TEST_CASE(bad_input_negative_length) {
+  ExpectBadInput([](json& j) { j["network"]["cell_length_m"] = -200.0; },
+                 "bad.json: field 'network.cell_length_m': expected a finite positive number, got -200");
+}
+BOOST_AUTO_TEST_CASE(bad_input_cfl_violated) {
+  ExpectBadInput([](json& j) { j["network"]["cell_length_m"] = 20.0; },
+                 "bad.json: field 'network.time_step_s': expected the CFL condition v_f T / l <= 1 "
+                 "(paper section II), got v_f T / l = 28.8889 * 1 / 20 = 1.44444");
+}
+BOOST_AUTO_TEST_CASE(bad_input_unknown_field) {
+  ExpectBadInput([](json& j) { j["stpes"] = 10; }, "bad.json: field 'stpes': expected one of the known fields");
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_nan) {
+  Sandbox box;
+  std::string text = rampart::model::DefaultScenarioJson();
+  const std::string key = "\"noise_variance\": 0.001";
+  text.replace(text.find(key), key.size(), "\"noise_variance\": NaN");
+  WriteText(box.dir / "bad.json", text);
+  const RunResult r = box.Run("simulate --scenario bad.json --out out");
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(Contains(r.err, "bad.json: field 'noise_variance': expected a finite number (JSON has "
+                             "no NaN or Infinity), got NaN at line"),
+             r.err);
+  BOOST_TEST(!fs::exists(box.dir / "out"));
+  BOOST_TEST(box.Entries() == 1);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_files_and_options) {
+  Sandbox box;
+  RunResult r = box.Run("simulate --scenario missing.json --out out");
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(Contains(r.err, "missing.json: expected a readable scenario file (JSON)"), r.err);
+  r = box.Run("simulate --steps 0 --out out");
+  BOOST_TEST(r.exit_code == 2);
+  r = box.Run("simulate --steps 10");  // --out is required
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(Contains(r.err, "--out"), r.err);
+  // A CSV profile shorter than the run.
+  json j = json::parse(rampart::model::DefaultScenarioJson());
+  j["inputs"] = {{"csv", "profile.csv"}};
+  WriteText(box.dir / "csv.json", j.dump());
+  WriteText(box.dir / "profile.csv",
+            "f_in,f_out,fhat_1,fhat_2,fhat_3,fhat_4,fhat_5,fhat_6,fhat_7,fhat_8,fhat_9,fhat_10,"
+            "fcheck_1,fcheck_2,fcheck_3,fcheck_4,fcheck_5,fcheck_6,fcheck_7,fcheck_8,fcheck_9,"
+            "fcheck_10\n0.4,0.7,0.05,0.05,0.05,0.05,0.05,0.05,0.05,0.05,0.05,0.05,0.5,0.5,0.5,"
+            "0.5,0.5,0.5,0.5,0.5,0.5,0.5\n");
+  r = box.Run("simulate --scenario csv.json --out out --steps 5");
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(Contains(r.err, "profile.csv: field 'rows': expected at least 5 data rows"), r.err);
+  r = box.Run("simulate --scenario csv.json --out out --steps 1");
+  BOOST_TEST(r.exit_code == 0, r.err);
+  fs::remove_all(box.dir / "out");
+  // An existing output is left untouched by a failing run.
+  fs::create_directory(box.dir / "keep");
+  WriteText(box.dir / "keep/old.txt", "old");
+  r = box.Run("simulate --scenario missing.json --out keep");
+  BOOST_TEST(r.exit_code == 2);
+  BOOST_TEST(ReadText(box.dir / "keep/old.txt") == "old");
+}
+
+BOOST_AUTO_TEST_CASE(help_and_demo) {
+  Sandbox box;
+  RunResult r = box.Run("simulate --help");
+  BOOST_TEST(r.exit_code == 0);
+  BOOST_TEST(Contains(r.out, "--scenario"));
+  r = box.Run("demo --help");
+  BOOST_TEST(r.exit_code == 0);
+  BOOST_TEST(Contains(r.out, "--out"));
+  r = box.Run("demo --out demo");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  BOOST_TEST(Contains(r.out, "Simulate the ACTM"));
+  BOOST_TEST(Contains(r.out, "congestion first appears in section 10"));
+  BOOST_TEST(fs::exists(box.dir / "demo/simulation/states.csv"));
+  BOOST_TEST(CountLines(ReadText(box.dir / "demo/simulation/states.csv")) == 3002);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
