@@ -9,6 +9,7 @@
 #include "rampart/sdp/solver.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -66,6 +67,20 @@ std::string ToString(SchurFactorization f) {
 
 std::string ToString(SearchDirection d) {
   return d == SearchDirection::kHkm ? "HKM" : "NT";
+}
+
+bool FromString(const std::string& name, SearchDirection* direction) {
+  std::string lower;
+  for (char ch : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (lower == "hkm") {
+    *direction = SearchDirection::kHkm;
+    return true;
+  }
+  if (lower == "nt") {
+    *direction = SearchDirection::kNt;
+    return true;
+  }
+  return false;
 }
 
 bool SolverOptions::IsValid(std::string* error) const {

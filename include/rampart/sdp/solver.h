@@ -2,6 +2,7 @@
 // (docs/sdp-solver.md: the method, the direction, the infeasibility tests).
 #pragma once
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,12 @@ std::string ToString(SchurFactorization f);
 
 enum class SearchDirection { kHkm, kNt };
 std::string ToString(SearchDirection d);
+/// Parses "hkm" / "nt" (case-insensitive); returns false when unknown.
+bool FromString(const std::string& name, SearchDirection* direction);
+
+inline std::ostream& operator<<(std::ostream& os, SolverStatus s) { return os << ToString(s); }
+inline std::ostream& operator<<(std::ostream& os, SchurFactorization f) { return os << ToString(f); }
+inline std::ostream& operator<<(std::ostream& os, SearchDirection d) { return os << ToString(d); }
 
 struct SolverOptions {
   double relative_gap_tolerance = 1e-8;
