@@ -14,5 +14,6 @@ struct CommandResult {
 void RegisterSimulate(CLI::App& app, CommandResult& result);
 void RegisterDemo(CLI::App& app, CommandResult& result);
 void RegisterSdp(CLI::App& app, CommandResult& result);
+void RegisterCalibrate(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   RegisterSimulate(app, result);
   RegisterDemo(app, result);
   RegisterSdp(app, result);
+  RegisterCalibrate(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
