@@ -336,6 +336,12 @@ void ActmModel::Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInput
   x_next += x;
 }
 
+void ActmModel::Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+                     Eigen::Ref<Eigen::VectorXd> x_next, double* inflow, double* outflow) const {
+  Kernel(x.data(), inputs, x_next.data(), inflow, outflow);
+  x_next += x;
+}
+
 double ActmModel::NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
                                   const StepInputs& inputs) const {
   double in, out;

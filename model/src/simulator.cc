@@ -40,8 +40,8 @@ Simulation Simulate(const ActmModel& model, const InputProfile& inputs,
     step.u = inputs.u.col(k);
     step.beta = inputs.beta.col(k);
     step.xi = inputs.xi.col(k);
-    model.BoundaryFlows(sim.states.col(k), step, &sim.boundary_inflow[k], &sim.boundary_outflow[k]);
-    model.Step(sim.states.col(k), step, sim.states.col(k + 1));
+    model.Step(sim.states.col(k), step, sim.states.col(k + 1), &sim.boundary_inflow[k],
+               &sim.boundary_outflow[k]);
   }
   sim.wall_time_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -237,6 +237,10 @@ class ActmModel {
   /// x[k+1] = F(x, u) = A x + f(x, u). `x_next` may not alias `x`. No allocation when A = I.
   void Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
             Eigen::Ref<Eigen::VectorXd> x_next) const;
+  /// Step that also reports the boundary inflow and outflow of the step [veh/s]
+  /// (see BoundaryFlows), from the same kernel pass.
+  void Step(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+            Eigen::Ref<Eigen::VectorXd> x_next, double* inflow, double* outflow) const;
   /// Boundary inflow minus outflow [veh/s] of the step (for conservation checks):
   /// q_0 + sum_j rhat_j - q_N - sum_l scheck_l.
   double NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
