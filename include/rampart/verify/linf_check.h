@@ -1,0 +1,137 @@
+// Randomized L-infinity verification of an observer certificate
+// (docs/verification.md, "Randomized L-infinity runs"; NOTES.md section 2).
+//
+// The true model and the observer run side by side:
+//   x[k+1]    = F(x[k], u[k]) + B_w w[k]
+//   y[k]      = C x[k] + D_w w[k]
+//   xhat[k+1] = F(xhat[k], u[k]) + L (y[k] - C xhat[k])
+// and at every step the certificate's bound is checked,
+//   |z[k]| = |Z e[k]| <= zeta[k] = sqrt( mu1 (1 - alpha)^k e[0]' P e[0] + mu^2 W[k]^2 ),
+// with e = x - xhat, mu^2 = mu0 mu1 + mu2 and W[k] = max_{j <= k} |w[j]|_2.
+//
+// Region accounting: the certificate only speaks about trajectories that stay in
+// its region (both x and xhat, ActmModel::InRegion at the step's inputs). A step is
+// *covered* when every step from 0 to k was in the region; violations at covered
+// steps are the ones that refute the certificate. Steps after a run first left the
+// region are counted apart (their worst ratio and violations are reported, not hidden).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/design/gain_file.h"
+#include "rampart/model/actm.h"
+
+namespace rampart::verify {
+
+/// The bound of a certificate, from a gain file's numbers.
+struct LinfBound {
+  double alpha = 0.0;
+  double mu1 = 0.0;
+  double mu_squared = 0.0;  ///< mu0 mu1 + mu2
+  Eigen::MatrixXd P;        ///< n x n
+  Eigen::MatrixXd Z;        ///< nz x n
+
+  static LinfBound FromGains(const design::GainFile& gains);
+  /// zeta[k] for V(e[0]) = e[0]' P e[0] = v0 and W[k] = w_sup.
+  double Evaluate(int k, double v0, double w_sup) const;
+};
+
+enum class DisturbanceKind {
+  kRandom,    ///< w[k] uniform in the ball |w|_2 <= W (direction and radius random)
+  kBangBang,  ///< w[k] = W s / sqrt(q), s a sign vector held for random durations
+};
+std::string ToString(DisturbanceKind kind);
+
+struct VerifyOptions {
+  int runs = 200;
+  int steps = 3000;                   ///< steps per run, k = 0 .. steps
+  uint64_t seed = 1;
+  /// W [veh/m]: |w[k]|_2 <= W. Default: the paper's |w|_Linf = 2.875e-3.
+  double disturbance_bound = 2.875e-3;
+  /// Share of runs with bang-bang disturbances (the others random).
+  double bang_bang_share = 0.5;
+  int threads = 0;                    ///< 0: std::thread::hardware_concurrency()
+  /// A violation is |z[k]| > (1 + ratio_tolerance) zeta[k] (rounding of the check itself).
+  double ratio_tolerance = 1e-9;
+  /// Inputs: piecewise constant, each held for a uniform number of steps in
+  /// [hold_min_steps, hold_max_steps]. Demands (f_in, on-ramp demands) are uniform
+  /// in [0, demand_max_fraction * capacity]; exit capacities (f_out, off-ramp
+  /// outflow limits) uniform in [exit_capacity_min_fraction * capacity, capacity].
+  int hold_min_steps = 50;
+  int hold_max_steps = 500;
+  double demand_max_fraction = 1.0;
+  double exit_capacity_min_fraction = 0.0;
+  /// Runs whose traces (x, xhat, |z|, zeta per step) are kept in the summary.
+  std::vector<int> trace_runs;
+  bool IsValid(std::string* error) const;
+};
+
+/// Per-step record of a traced run.
+struct RunTrace {
+  Eigen::MatrixXd x, xhat;       ///< n x (steps + 1)
+  Eigen::VectorXd z_norm, zeta;  ///< size steps + 1
+  std::vector<char> covered;     ///< size steps + 1
+};
+
+struct RunResult {
+  int run = 0;                       ///< 0-based run index
+  uint64_t seed = 0;                 ///< the run's own seed, derived from (seed, run)
+  DisturbanceKind disturbance = DisturbanceKind::kRandom;
+  double worst_ratio = 0.0;          ///< max |z| / zeta over covered steps
+  int worst_step = -1;
+  int violations = 0;                ///< covered steps with a violation
+  int covered_steps = 0;
+  int uncovered_steps = 0;           ///< steps at or after the first exit from the region
+  int first_exit_step = -1;          ///< -1 when the run never left the region
+  int uncovered_in_region_steps = 0; ///< uncovered steps back inside the region
+  double uncovered_worst_ratio = 0.0;
+  int uncovered_violations = 0;
+  double initial_v = 0.0;            ///< e[0]' P e[0]
+  double final_error_norm = 0.0;     ///< |e[steps]|_2
+};
+
+struct VerifySummary {
+  std::string gains_formulation;
+  std::string region_name;
+  VerifyOptions options;
+  int threads_used = 0;
+  double mu = 0.0, alpha = 0.0;
+  // Totals in run order (the deterministic reduction).
+  double worst_ratio = 0.0;          ///< over covered steps of all runs
+  int worst_run = -1, worst_step = -1;
+  int64_t violations = 0;            ///< covered violations: refute the certificate
+  int runs_with_violation = 0;
+  int64_t covered_steps = 0, uncovered_steps = 0;
+  int runs_left_region = 0;
+  double uncovered_worst_ratio = 0.0;
+  int64_t uncovered_violations = 0;
+  double seconds = 0.0;
+  std::vector<RunResult> runs;
+  std::vector<RunTrace> traces;      ///< one per options.trace_runs entry, same order
+  std::string message = "RunVerification was not called.";
+
+  [[nodiscard]] bool has_violation() const { return violations > 0; }
+  double ShareOfRunsLeavingRegion() const;
+  double ShareOfUncoveredSteps() const;
+  std::string BriefReport() const;
+  std::string FullReport() const;
+  /// The verify report (docs/file-formats.md, "verify report"). Timing fields are
+  /// left out when include_timing is false, so reports can be compared byte for byte.
+  std::string ToJson(bool include_timing = true) const;
+};
+
+/// Per-run seed: SplitMix64 of (seed, run), independent of the thread count.
+uint64_t RunSeed(uint64_t seed, int run);
+
+/// Runs the randomized verification of `gains` on `model` (beta and xi from
+/// `nominal`, its u ignored). Initial states and estimates are drawn uniformly in
+/// the gain file's region (rejection sampling with InRegion). Throws
+/// std::invalid_argument when options or dimensions are wrong.
+VerifySummary RunVerification(const model::ActmModel& model, const design::GainFile& gains,
+                              const model::StepInputs& nominal, const VerifyOptions& options);
+
+}  // namespace rampart::verify

@@ -1,0 +1,210 @@
+// Randomized L-infinity verification (docs/verification.md): it passes a
+// certificate that holds, flags one that does not, accounts for region exits, and
+// gives the same report whatever the thread count.
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+
+#include "rampart/design/gain_file.h"
+#include "rampart/model/actm.h"
+#include "rampart/model/random.h"
+#include "rampart/verify/linf_check.h"
+#include "rampart/verify/lipschitz.h"
+
+namespace {
+
+using namespace rampart;
+
+/// N = 3 sections, an on-ramp at section 2 and an off-ramp at section 3 (n = 5),
+/// the paper's fundamental diagram.
+model::Network SmallNetwork() {
+  model::Network net;
+  net.num_sections = 3;
+  net.on_ramp_sections = {1};
+  net.off_ramp_sections = {2};
+  return net;
+}
+
+model::StepInputs Nominal(const model::ActmModel& m) {
+  model::StepInputs in;
+  in.u = Eigen::VectorXd::Constant(m.num_inputs(), 0.3);
+  in.beta = Eigen::VectorXd::Constant(m.network().NumOffRamps(), 0.1);
+  in.xi = Eigen::VectorXd::Constant(m.network().NumOnRamps(), m.network().fd.congestion_wave_speed / 2);
+  return in;
+}
+
+/// A certificate that holds by construction (derivation in the comments): every
+/// state measured (C = I), L = I, A = I, so e[k+1] = Delta f + Phi w with
+/// Phi = B_w - L D_w = [I, -I] (|Phi|_2 = sqrt 2) and |Delta f| <= gamma |e| on the
+/// full box (gamma = the model's certified enclosure bound). With P = I and any t > 0,
+///   V[k+1] = |Delta f + Phi w|^2 <= (1 + t) gamma^2 V[k] + 2 (1 + 1/t) |w|^2,
+/// so 1 - alpha = (1 + t) gamma^2 and alpha mu0 = 2 (1 + 1/t); Z = I gives
+/// |z|^2 = V (mu1 = 1, mu2 = 0).
+design::GainFile HandCertifiedGains(const model::ActmModel& m, const model::StepInputs& in) {
+  const int n = m.num_states();
+  design::GainFile g;
+  g.formulation = "derived";
+  g.region = m.FullRegion();
+  const double gamma = m.EncloseJacobian(g.region, in).SpectralNormUpperBound();
+  BOOST_REQUIRE_LT(gamma, 1.0);
+  const double t = 0.5 * (1.0 / (gamma * gamma) - 1.0);
+  g.gamma = gamma;
+  g.alpha = 1.0 - (1.0 + t) * gamma * gamma;
+  g.mu0 = 2.0 * (1.0 + 1.0 / t) / g.alpha;
+  g.mu1 = 1.0;
+  g.mu2 = 0.0;
+  g.mu = std::sqrt(g.mu0 * g.mu1 + g.mu2);
+  g.C = Eigen::MatrixXd::Identity(n, n);
+  g.L = Eigen::MatrixXd::Identity(n, n);
+  g.P = Eigen::MatrixXd::Identity(n, n);
+  g.Y = g.P * g.L;
+  g.A = Eigen::MatrixXd::Identity(n, n);
+  g.Bw = Eigen::MatrixXd::Zero(n, 2 * n);
+  g.Bw.leftCols(n).setIdentity();
+  g.Dw = Eigen::MatrixXd::Zero(n, 2 * n);
+  g.Dw.rightCols(n).setIdentity();
+  g.Z = Eigen::MatrixXd::Identity(n, n);
+  return g;
+}
+
+/// Not a certificate: no output injection (L = 0) yet a claimed fast decay and a
+/// tiny disturbance gain. With A = I the error of the open-loop copy decays only
+/// as fast as the traffic forgets its state, far slower than (1 - alpha)^(k/2).
+design::GainFile BadGains(const model::ActmModel& m, const model::StepInputs& in) {
+  design::GainFile g = HandCertifiedGains(m, in);
+  g.formulation = "printed";
+  g.L.setZero();
+  g.Y.setZero();
+  g.alpha = 0.5;
+  g.mu0 = 1e-6;
+  g.mu = std::sqrt(g.mu0 * g.mu1);
+  return g;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(linf_check_test)
+
+BOOST_AUTO_TEST_CASE(bound_formula) {
+  verify::LinfBound b;
+  b.alpha = 0.05;
+  b.mu1 = 4.0;
+  b.mu_squared = 2.0;
+  // zeta[k]^2 = mu1 (1 - alpha)^k V0 + mu^2 W^2 = 4 * 0.95^10 * 3 + 2 * 0.01.
+  BOOST_CHECK_CLOSE(b.Evaluate(10, 3.0, 0.1), std::sqrt(12.0 * std::pow(0.95, 10) + 0.02), 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(passes_a_certified_gain) {
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  const design::GainFile g = HandCertifiedGains(m, in);
+  verify::VerifyOptions o;
+  o.runs = 40;
+  o.steps = 400;
+  o.seed = 11;
+  o.disturbance_bound = 1e-3;
+  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_CHECK(!s.has_violation());
+  BOOST_CHECK_EQUAL(s.violations, 0);
+  BOOST_CHECK_GT(s.covered_steps, 0);
+  BOOST_CHECK_LE(s.worst_ratio, 1.0);
+  BOOST_CHECK_GT(s.worst_ratio, 0.0);
+  BOOST_CHECK_EQUAL(s.covered_steps + s.uncovered_steps, int64_t{40} * 401);
+}
+
+BOOST_AUTO_TEST_CASE(flags_a_gain_that_is_not_certified) {
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  const design::GainFile g = BadGains(m, in);
+  verify::VerifyOptions o;
+  o.runs = 20;
+  o.steps = 200;
+  o.seed = 11;
+  o.disturbance_bound = 1e-3;
+  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  BOOST_CHECK(s.has_violation());
+  BOOST_CHECK_GT(s.violations, 0);
+  BOOST_CHECK_GT(s.worst_ratio, 1.0);
+  BOOST_CHECK_GT(s.runs_with_violation, 10);
+  // The worst step is a real one of a real run.
+  BOOST_REQUIRE_GE(s.worst_run, 0);
+  BOOST_CHECK_GE(s.worst_step, 1);
+}
+
+BOOST_AUTO_TEST_CASE(region_exits_are_counted_apart) {
+  // A disturbance of 0.05 veh/m pushes low densities out of [0, rho_m]: those
+  // runs leave the region, and their later steps are not held against the gain.
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  const design::GainFile g = HandCertifiedGains(m, in);
+  verify::VerifyOptions o;
+  o.runs = 16;
+  o.steps = 300;
+  o.disturbance_bound = 0.05;
+  o.demand_max_fraction = 0.1;  // light traffic: densities near zero
+  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  BOOST_CHECK_GT(s.runs_left_region, 0);
+  BOOST_CHECK_GT(s.uncovered_steps, 0);
+  BOOST_CHECK_EQUAL(s.covered_steps + s.uncovered_steps, int64_t{16} * 301);
+  BOOST_CHECK_EQUAL(s.violations, 0);
+  int left = 0;
+  for (const auto& r : s.runs) {
+    if (r.first_exit_step >= 0) {
+      ++left;
+      BOOST_CHECK_EQUAL(r.covered_steps, r.first_exit_step);
+      BOOST_CHECK_EQUAL(r.uncovered_steps, 301 - r.first_exit_step);
+    }
+  }
+  BOOST_CHECK_EQUAL(left, s.runs_left_region);
+}
+
+BOOST_AUTO_TEST_CASE(same_seed_same_report_whatever_the_thread_count) {
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  design::GainFile g = HandCertifiedGains(m, in);
+  g.region = m.UncongestedRegion(in);  // exercises the graph-based region test too
+  verify::VerifyOptions o;
+  o.runs = 13;
+  o.steps = 250;
+  o.seed = 5;
+  o.demand_max_fraction = 0.3;
+  o.exit_capacity_min_fraction = 1.0;
+  o.threads = 1;
+  const std::string one = verify::RunVerification(m, g, in, o).ToJson(false);
+  o.threads = 2;
+  const std::string two = verify::RunVerification(m, g, in, o).ToJson(false);
+  o.threads = 5;
+  const std::string five = verify::RunVerification(m, g, in, o).ToJson(false);
+  BOOST_CHECK(one == two);
+  BOOST_CHECK(one == five);
+  o.seed = 6;
+  BOOST_CHECK(verify::RunVerification(m, g, in, o).ToJson(false) != one);
+  // Per-run seeds depend on (seed, run) only.
+  BOOST_CHECK_EQUAL(verify::RunSeed(5, 3), verify::RunSeed(5, 3));
+  BOOST_CHECK_NE(verify::RunSeed(5, 3), verify::RunSeed(5, 4));
+  BOOST_CHECK_NE(verify::RunSeed(5, 3), verify::RunSeed(6, 3));
+}
+
+BOOST_AUTO_TEST_CASE(fast_region_test_equals_the_model_one) {
+  const model::ActmModel m(SmallNetwork());
+  model::StepInputs in = Nominal(m);
+  const model::Region region = m.UncongestedRegion(in);
+  const model::MinGraph graph = m.BuildMinGraph(in);
+  model::Random rng(9);
+  Eigen::VectorXd x(m.num_states()), values;
+  model::Regime regime;
+  int inside = 0;
+  for (int i = 0; i < 2000; ++i) {
+    for (int k = 0; k < x.size(); ++k) x[k] = 0.03 * rng.Uniform() - 0.002;
+    const bool fast = verify::InRegionWithGraph(region, graph, x, &values, &regime);
+    BOOST_REQUIRE_EQUAL(fast, m.InRegion(region, x, in));
+    inside += fast;
+  }
+  BOOST_CHECK_GT(inside, 0);
+  BOOST_CHECK_LT(inside, 2000);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

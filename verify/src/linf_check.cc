@@ -1,0 +1,450 @@
+// Randomized L-infinity verification (docs/verification.md, "Randomized
+// L-infinity runs"; the bound is NOTES.md section 2, Theorem 1 as derived).
+#include "rampart/verify/linf_check.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "rampart/model/random.h"
+#include "rampart/verify/lipschitz.h"
+
+namespace rampart::verify {
+
+LinfBound LinfBound::FromGains(const design::GainFile& gains) {
+  LinfBound b;
+  b.alpha = gains.alpha;
+  b.mu1 = gains.mu1;
+  b.mu_squared = gains.mu0 * gains.mu1 + gains.mu2;
+  b.P = gains.P;
+  b.Z = gains.Z;
+  return b;
+}
+
+double LinfBound::Evaluate(int k, double v0, double w_sup) const {
+  return std::sqrt(mu1 * std::pow(1.0 - alpha, k) * v0 + mu_squared * w_sup * w_sup);
+}
+
+std::string ToString(DisturbanceKind kind) {
+  return kind == DisturbanceKind::kRandom ? "random" : "bang-bang";
+}
+
+bool VerifyOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (runs < 1) return fail(fmt::format("runs must be >= 1, got {}", runs));
+  if (steps < 0) return fail(fmt::format("steps must be >= 0, got {}", steps));
+  if (!(disturbance_bound >= 0.0) || !std::isfinite(disturbance_bound))
+    return fail(fmt::format("disturbance bound must be >= 0, got {}", disturbance_bound));
+  if (!(bang_bang_share >= 0.0 && bang_bang_share <= 1.0))
+    return fail(fmt::format("bang_bang_share must be in [0, 1], got {}", bang_bang_share));
+  if (threads < 0) return fail(fmt::format("threads must be >= 0, got {}", threads));
+  if (!(ratio_tolerance >= 0.0)) return fail("ratio_tolerance must be >= 0");
+  if (hold_min_steps < 1 || hold_max_steps < hold_min_steps)
+    return fail(fmt::format("hold steps must satisfy 1 <= min <= max, got [{}, {}]", hold_min_steps,
+                            hold_max_steps));
+  if (!(demand_max_fraction >= 0.0 && demand_max_fraction <= 1.0))
+    return fail(fmt::format("demand_max_fraction must be in [0, 1], got {}", demand_max_fraction));
+  if (!(exit_capacity_min_fraction >= 0.0 && exit_capacity_min_fraction <= 1.0))
+    return fail(fmt::format("exit_capacity_min_fraction must be in [0, 1], got {}",
+                            exit_capacity_min_fraction));
+  for (int r : trace_runs)
+    if (r < 0 || r >= runs) return fail(fmt::format("trace run {} is not in [0, {})", r, runs));
+  return true;
+}
+
+double VerifySummary::ShareOfRunsLeavingRegion() const {
+  return runs.empty() ? 0.0 : static_cast<double>(runs_left_region) / runs.size();
+}
+
+double VerifySummary::ShareOfUncoveredSteps() const {
+  const double total = static_cast<double>(covered_steps + uncovered_steps);
+  return total == 0.0 ? 0.0 : uncovered_steps / total;
+}
+
+std::string VerifySummary::BriefReport() const {
+  return fmt::format(
+      "verify: {} runs x {} steps, worst |z|/zeta = {:.4f} (run {}, step {}), {} violations in "
+      "region; {:.1f}% of runs left the region ({:.1f}% of steps uncovered), {:.2f} s on {} threads",
+      runs.size(), options.steps, worst_ratio, worst_run + 1, worst_step, violations,
+      100.0 * ShareOfRunsLeavingRegion(), 100.0 * ShareOfUncoveredSteps(), seconds, threads_used);
+}
+
+std::string VerifySummary::FullReport() const {
+  std::string out = fmt::format(
+      "Randomized L-infinity verification\n"
+      "  certificate        formulation '{}', region '{}', mu = {:.6g}, alpha = {:.6g}\n"
+      "  bound              |z[k]| <= sqrt(mu1 (1-alpha)^k e0'P e0 + mu^2 max_(j<=k) |w[j]|^2)\n"
+      "  runs               {} x {} steps, seed {}, disturbance bound W = {:.6g} ({:.0f}% bang-bang)\n"
+      "  inputs             demands in [0, {:.2f} cap], exit capacities in [{:.2f} cap, cap], held "
+      "{}..{} steps\n"
+      "  in region (covered steps: the run stayed in the region from step 0)\n"
+      "    steps            {}\n"
+      "    worst |z|/zeta   {:.6f} (run {}, step {})\n"
+      "    violations       {} in {} runs\n"
+      "  outside (steps at or after a run first left the region; the certificate says nothing)\n"
+      "    runs that left   {} ({:.2f}%)\n"
+      "    steps            {} ({:.2f}% of all steps)\n"
+      "    worst |z|/zeta   {:.6f}, {} steps above the bound\n"
+      "  time               {:.3f} s on {} threads\n"
+      "  verdict            {}\n",
+      gains_formulation, region_name, mu, alpha, runs.size(), options.steps, options.seed,
+      options.disturbance_bound, 100.0 * options.bang_bang_share, options.demand_max_fraction,
+      options.exit_capacity_min_fraction, options.hold_min_steps, options.hold_max_steps,
+      covered_steps, worst_ratio, worst_run + 1, worst_step, violations, runs_with_violation,
+      runs_left_region, 100.0 * ShareOfRunsLeavingRegion(), uncovered_steps,
+      100.0 * ShareOfUncoveredSteps(), uncovered_worst_ratio, uncovered_violations, seconds,
+      threads_used, message);
+  return out;
+}
+
+std::string VerifySummary::ToJson(bool include_timing) const {
+  nlohmann::json j;
+  j["format"] = "rampart-verify-report";
+  j["version"] = 1;
+  j["formulation"] = gains_formulation;
+  j["region"] = region_name;
+  j["mu"] = mu;
+  j["alpha"] = alpha;
+  j["options"] = {{"runs", options.runs},
+                  {"steps", options.steps},
+                  {"seed", options.seed},
+                  {"disturbance_bound", options.disturbance_bound},
+                  {"bang_bang_share", options.bang_bang_share},
+                  {"ratio_tolerance", options.ratio_tolerance},
+                  {"hold_min_steps", options.hold_min_steps},
+                  {"hold_max_steps", options.hold_max_steps},
+                  {"demand_max_fraction", options.demand_max_fraction},
+                  {"exit_capacity_min_fraction", options.exit_capacity_min_fraction}};
+  j["worst_ratio"] = worst_ratio;
+  j["worst_run"] = worst_run + 1;
+  j["worst_step"] = worst_step;
+  j["violations"] = violations;
+  j["runs_with_violation"] = runs_with_violation;
+  j["covered_steps"] = covered_steps;
+  j["uncovered_steps"] = uncovered_steps;
+  j["runs_left_region"] = runs_left_region;
+  j["share_runs_left_region"] = ShareOfRunsLeavingRegion();
+  j["share_uncovered_steps"] = ShareOfUncoveredSteps();
+  j["uncovered_worst_ratio"] = uncovered_worst_ratio;
+  j["uncovered_violations"] = uncovered_violations;
+  j["verdict"] = has_violation() ? "violated" : "no violation";
+  nlohmann::json runs_json = nlohmann::json::array();
+  for (const RunResult& r : runs) {
+    runs_json.push_back({{"run", r.run + 1},
+                         {"seed", r.seed},
+                         {"disturbance", ToString(r.disturbance)},
+                         {"worst_ratio", r.worst_ratio},
+                         {"worst_step", r.worst_step},
+                         {"violations", r.violations},
+                         {"covered_steps", r.covered_steps},
+                         {"uncovered_steps", r.uncovered_steps},
+                         {"first_exit_step", r.first_exit_step},
+                         {"uncovered_in_region_steps", r.uncovered_in_region_steps},
+                         {"uncovered_worst_ratio", r.uncovered_worst_ratio},
+                         {"uncovered_violations", r.uncovered_violations},
+                         {"initial_v", r.initial_v},
+                         {"final_error_norm", r.final_error_norm}});
+  }
+  j["runs"] = runs_json;
+  if (include_timing) j["timing"] = {{"seconds", seconds}, {"threads", threads_used}};
+  return j.dump(2);
+}
+
+uint64_t RunSeed(uint64_t seed, int run) {
+  // SplitMix64 (Steele, Lea, Flood 2014) applied twice: a well-mixed stream per run.
+  auto mix = [](uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  return mix(mix(seed) ^ (static_cast<uint64_t>(run) * 0xD1B54A32D192ED03ull));
+}
+
+namespace {
+
+/// Shared, read-only data of all runs.
+struct Shared {
+  const model::ActmModel* model;
+  const design::GainFile* gains;
+  const model::StepInputs* nominal;
+  const VerifyOptions* options;
+  LinfBound bound;
+  Eigen::VectorXd u_max;
+  std::vector<int> demand_inputs, exit_inputs;  // indices into u
+  bool needs_graph;
+};
+
+/// Workspaces of one thread.
+struct Worker {
+  Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, y, innovation, values;
+  model::Regime regime;
+  model::StepInputs inputs;
+  model::MinGraph graph;
+  std::vector<int> hold_left;
+};
+
+bool DrawInRegion(const Shared& sh, Worker& wk, model::Random& rng, Eigen::VectorXd* z) {
+  const model::Region& region = sh.gains->region;
+  for (int attempt = 0; attempt < 100000; ++attempt) {
+    for (int k = 0; k < z->size(); ++k)
+      (*z)[k] = region.lower[k] + (region.upper[k] - region.lower[k]) * rng.Uniform();
+    if (!sh.needs_graph || InRegionWithGraph(region, wk.graph, *z, &wk.values, &wk.regime)) return true;
+  }
+  return false;
+}
+
+void RedrawInput(const Shared& sh, Worker& wk, model::Random& rng, int index) {
+  const VerifyOptions& o = *sh.options;
+  const bool is_exit = index == 1 || std::find(sh.exit_inputs.begin(), sh.exit_inputs.end(), index) !=
+                                         sh.exit_inputs.end();
+  const double cap = sh.u_max[index];
+  wk.inputs.u[index] = is_exit ? cap * (o.exit_capacity_min_fraction +
+                                        (1.0 - o.exit_capacity_min_fraction) * rng.Uniform())
+                               : cap * o.demand_max_fraction * rng.Uniform();
+  const int span = o.hold_max_steps - o.hold_min_steps + 1;
+  wk.hold_left[index] = o.hold_min_steps + std::min(span - 1, static_cast<int>(rng.Uniform() * span));
+}
+
+void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* trace) {
+  const VerifyOptions& o = *sh.options;
+  const design::GainFile& g = *sh.gains;
+  const model::ActmModel& model = *sh.model;
+  const int n = model.num_states();
+  const int q = static_cast<int>(g.Bw.cols());
+  const int K = o.steps;
+  result->run = run;
+  result->seed = RunSeed(o.seed, run);
+  // model::Random: portable draws (the same report with any standard library).
+  model::Random rng(result->seed);
+  // Disturbance kind: spread the bang-bang runs evenly over the run indices.
+  const bool bang = std::floor((run + 1) * o.bang_bang_share) > std::floor(run * o.bang_bang_share);
+  result->disturbance = bang ? DisturbanceKind::kBangBang : DisturbanceKind::kRandom;
+
+  for (int i = 0; i < model.num_inputs(); ++i) RedrawInput(sh, wk, rng, i);
+  if (sh.needs_graph) wk.graph = model.BuildMinGraph(wk.inputs);
+  if (!DrawInRegion(sh, wk, rng, &wk.x) || !DrawInRegion(sh, wk, rng, &wk.xhat))
+    throw std::invalid_argument(fmt::format(
+        "region '{}': no state found in the region after 100000 draws (region nearly empty?)",
+        g.region.name));
+  wk.e = wk.x - wk.xhat;
+  const double v0 = wk.e.dot(g.P * wk.e);
+  result->initial_v = v0;
+  if (trace) {
+    trace->x.resize(n, K + 1);
+    trace->xhat.resize(n, K + 1);
+    trace->z_norm.resize(K + 1);
+    trace->zeta.resize(K + 1);
+    trace->covered.assign(K + 1, 0);
+  }
+  double w_sup = 0.0, decay = 1.0;
+  const double contraction = 1.0 - sh.bound.alpha;
+  const double wmax = o.disturbance_bound;
+  int bang_hold = 0;
+  bool covered = true;
+  for (int k = 0; k <= K; ++k) {
+    // Disturbance w[k], |w[k]|_2 <= W.
+    if (bang) {
+      if (bang_hold <= 0) {
+        for (int i = 0; i < q; ++i) wk.w[i] = rng.Uniform() < 0.5 ? 1.0 : -1.0;
+        wk.w *= q > 0 ? wmax / std::sqrt(static_cast<double>(q)) : 0.0;
+        bang_hold = 1 + std::min(99, static_cast<int>(rng.Uniform() * 100.0));
+      }
+      --bang_hold;
+    } else {
+      for (int i = 0; i < q; ++i) wk.w[i] = rng.Normal();
+      const double norm = wk.w.norm();
+      const double radius = wmax * rng.Uniform();
+      if (norm > 0.0) wk.w *= radius / norm;
+    }
+    w_sup = std::max(w_sup, wk.w.norm());
+    // Region membership of both trajectories at this step's inputs.
+    // (With no branch restriction the graph is not consulted: a box test.)
+    const bool in_region = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime) &&
+                           InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+    if (!in_region && covered) {
+      covered = false;
+      result->first_exit_step = k;
+    }
+    wk.e = wk.x - wk.xhat;
+    wk.z.noalias() = g.Z * wk.e;
+    const double z_norm = wk.z.norm();
+    const double zeta = std::sqrt(sh.bound.mu1 * decay * v0 + sh.bound.mu_squared * w_sup * w_sup);
+    const double ratio =
+        zeta > 0.0 ? z_norm / zeta : (z_norm > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+    const bool violated = z_norm > (1.0 + o.ratio_tolerance) * zeta;
+    if (covered) {
+      ++result->covered_steps;
+      if (ratio > result->worst_ratio || result->worst_step < 0) {
+        result->worst_ratio = ratio;
+        result->worst_step = k;
+      }
+      if (violated) ++result->violations;
+    } else {
+      ++result->uncovered_steps;
+      if (in_region) ++result->uncovered_in_region_steps;
+      result->uncovered_worst_ratio = std::max(result->uncovered_worst_ratio, ratio);
+      if (violated) ++result->uncovered_violations;
+    }
+    if (trace) {
+      trace->x.col(k) = wk.x;
+      trace->xhat.col(k) = wk.xhat;
+      trace->z_norm[k] = z_norm;
+      trace->zeta[k] = zeta;
+      trace->covered[k] = covered ? 1 : 0;
+    }
+    if (k == K) break;
+    // One step of the true model and of the observer.
+    wk.y.noalias() = g.C * wk.x;
+    wk.y.noalias() += g.Dw * wk.w;
+    wk.innovation = wk.y;
+    wk.innovation.noalias() -= g.C * wk.xhat;
+    model.Step(wk.xhat, wk.inputs, wk.xhat_next);
+    wk.xhat_next.noalias() += g.L * wk.innovation;
+    model.Step(wk.x, wk.inputs, wk.x_next);
+    wk.x_next.noalias() += g.Bw * wk.w;
+    wk.x.swap(wk.x_next);
+    wk.xhat.swap(wk.xhat_next);
+    decay *= contraction;
+    // Inputs of the next step.
+    bool changed = false;
+    for (int i = 0; i < model.num_inputs(); ++i)
+      if (--wk.hold_left[i] <= 0) {
+        RedrawInput(sh, wk, rng, i);
+        changed = true;
+      }
+    if (changed && sh.needs_graph) wk.graph = model.BuildMinGraph(wk.inputs);
+  }
+  result->final_error_norm = (wk.x - wk.xhat).norm();
+}
+
+}  // namespace
+
+VerifySummary RunVerification(const model::ActmModel& model, const design::GainFile& gains,
+                              const model::StepInputs& nominal, const VerifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("verify options: " + error);
+  const int n = model.num_states();
+  const auto check = [&](const Eigen::MatrixXd& m, long rows, long cols, const char* name) {
+    if (m.rows() != rows || m.cols() != cols)
+      throw std::invalid_argument(fmt::format("gain file: {} is {} x {}, expected {} x {}", name,
+                                              m.rows(), m.cols(), rows, cols));
+  };
+  const long p = gains.C.rows();
+  const long q = gains.Bw.cols();
+  check(gains.C, p, n, "C");
+  check(gains.L, n, p, "L");
+  check(gains.P, n, n, "P");
+  check(gains.Bw, n, q, "Bw");
+  check(gains.Dw, p, q, "Dw");
+  if (gains.Z.cols() != n) throw std::invalid_argument("gain file: Z must have n columns");
+  if (gains.region.lower.size() != n || gains.region.upper.size() != n)
+    throw std::invalid_argument("gain file: region box must have size n");
+  if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
+    throw std::invalid_argument(fmt::format("gain file: alpha must be in (0, 1), got {}", gains.alpha));
+
+  Shared sh;
+  sh.model = &model;
+  sh.gains = &gains;
+  sh.nominal = &nominal;
+  sh.options = &options;
+  sh.bound = LinfBound::FromGains(gains);
+  sh.u_max = InputUpperBounds(model);
+  sh.needs_graph = !gains.region.allowed.empty();
+  // u = [f_in, f_out, on-ramp demands, off-ramp outflow limits]: f_out and the
+  // off-ramp limits are exit capacities, the others demands.
+  const int ni = model.network().NumOnRamps(), no = model.network().NumOffRamps();
+  for (int l = 0; l < no; ++l) sh.exit_inputs.push_back(2 + ni + l);
+  {
+    model::StepInputs check_inputs = nominal;
+    check_inputs.u = sh.u_max;
+    model.ValidateInputs(check_inputs);
+    if (sh.needs_graph) {
+      // Validates the region against the graph once (throws InputError).
+      (void)model.InRegion(gains.region, gains.region.lower, check_inputs);
+    }
+  }
+
+  VerifySummary s;
+  s.gains_formulation = gains.formulation;
+  s.region_name = gains.region.name;
+  s.options = options;
+  s.mu = std::sqrt(sh.bound.mu_squared);
+  s.alpha = gains.alpha;
+  s.runs.resize(options.runs);
+  s.traces.resize(options.trace_runs.size());
+  std::vector<int> trace_index(options.runs, -1);
+  for (size_t t = 0; t < options.trace_runs.size(); ++t) trace_index[options.trace_runs[t]] = static_cast<int>(t);
+
+  int threads = options.threads > 0 ? options.threads
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, options.runs);
+  s.threads_used = threads;
+  std::atomic<int> next{0};
+  std::vector<std::string> errors(threads);
+  auto work = [&](int t) {
+    try {
+      Worker wk;
+      wk.x.resize(n);
+      wk.xhat.resize(n);
+      wk.x_next.resize(n);
+      wk.xhat_next.resize(n);
+      wk.e.resize(n);
+      wk.z.resize(gains.Z.rows());
+      wk.w.resize(q);
+      wk.y.resize(p);
+      wk.innovation.resize(p);
+      wk.inputs = nominal;
+      wk.inputs.u.resize(model.num_inputs());
+      wk.hold_left.assign(model.num_inputs(), 0);
+      for (int run; (run = next.fetch_add(1)) < options.runs;) {
+        RunTrace* trace = trace_index[run] >= 0 ? &s.traces[trace_index[run]] : nullptr;
+        RunOne(sh, wk, run, &s.runs[run], trace);
+      }
+    } catch (const std::exception& e) {
+      errors[t] = e.what();
+      next.store(options.runs);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::invalid_argument(e);
+
+  // Deterministic reduction in run order.
+  for (const RunResult& r : s.runs) {
+    if (r.covered_steps > 0 && (r.worst_ratio > s.worst_ratio || s.worst_run < 0)) {
+      s.worst_ratio = r.worst_ratio;
+      s.worst_run = r.run;
+      s.worst_step = r.worst_step;
+    }
+    s.violations += r.violations;
+    if (r.violations > 0) ++s.runs_with_violation;
+    s.covered_steps += r.covered_steps;
+    s.uncovered_steps += r.uncovered_steps;
+    if (r.first_exit_step >= 0) ++s.runs_left_region;
+    s.uncovered_worst_ratio = std::max(s.uncovered_worst_ratio, r.uncovered_worst_ratio);
+    s.uncovered_violations += r.uncovered_violations;
+  }
+  s.message = s.has_violation()
+                  ? fmt::format("VIOLATED: {} in-region steps exceed the certificate's bound", s.violations)
+                  : (s.covered_steps == 0 ? "no step stayed in the region: nothing was tested"
+                                          : "no in-region violation");
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return s;
+}
+
+}  // namespace rampart::verify
