@@ -15,5 +15,6 @@ void RegisterSimulate(CLI::App& app, CommandResult& result);
 void RegisterDemo(CLI::App& app, CommandResult& result);
 void RegisterSdp(CLI::App& app, CommandResult& result);
 void RegisterCalibrate(CLI::App& app, CommandResult& result);
+void RegisterSumo(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli

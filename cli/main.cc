@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   RegisterDemo(app, result);
   RegisterSdp(app, result);
   RegisterCalibrate(app, result);
+  RegisterSumo(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
