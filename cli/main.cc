@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   RegisterSdp(app, result);
   RegisterCalibrate(app, result);
   RegisterSumo(app, result);
+  RegisterDesign(app, result);
+  RegisterCertify(app, result);
+  RegisterCheckGains(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -53,6 +53,20 @@ struct GainFile {
   std::string solver_summary_json;  ///< the SDP solver's summary
   double design_seconds = 0.0;      ///< wall time to compute the gain
   Certificate certificate;
+
+  // Added by the design module (docs/file-formats.md, "gain file"):
+  /// Multiplier formulation: the branch geometry the certificate is checked against
+  /// (rampart/design/theorem_one.h, MultiplierStructure). Empty otherwise.
+  Eigen::MatrixXd a_eff;            ///< n x n
+  Eigen::MatrixXd d_free;           ///< n x F
+  Eigen::MatrixXd branch_a;         ///< F x (n + F)
+  Eigen::MatrixXd branch_b;         ///< F x (n + F)
+  std::vector<std::string> multiplier_names;  ///< F names of the free 2-branch min nodes
+  std::string a_source;             ///< "identity", "regime:uncongested", or the matrix file
+  bool gamma_certified = false;     ///< gamma is a certified upper bound on the region
+  double gamma_lower_bound = 0.0;   ///< sampled lower bound on the Lipschitz constant (0: not sampled)
+  std::vector<std::string> warnings;  ///< e.g. "unsound assumption: gamma below the sampled lower bound"
+  double mu0_normalised = 0.0;      ///< mu0' = mu0 mu1 of the normalised problem (mu^2 = mu0' + mu2)
 };
 
 /// Reads and validates a gain file; throws rampart::InputError naming the file and field.

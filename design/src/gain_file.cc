@@ -1,0 +1,457 @@
+// Gain files: JSON and MATLAB v5 (include/rampart/design/gain_file.h,
+// docs/file-formats.md "gain file"). The certificate recheck evaluates the very LMIs
+// the design solved (theorem_one.h, fixed alpha and mu0, no margin) at the stored numbers.
+#include "rampart/design/gain_file.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+#include <matio.h>
+#include <nlohmann/json.hpp>
+
+#include "rampart/design/theorem_one.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/output.h"
+
+namespace rampart::design {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kMinimumMarginFactor = 1e-9;
+
+json MatrixToJson(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json VectorToJson(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+struct Reader {
+  const std::string& path;
+  const json& root;
+
+  const json& Get(const std::string& field) const {
+    if (!root.contains(field)) throw InputError(path, field, "a value", "nothing (field missing)");
+    return root.at(field);
+  }
+  double Number(const std::string& field) const {
+    const json& v = Get(field);
+    if (!v.is_number()) throw InputError(path, field, "a number", v.dump());
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) throw InputError(path, field, "a finite number", v.dump());
+    return x;
+  }
+  std::string String(const std::string& field) const {
+    const json& v = Get(field);
+    if (!v.is_string()) throw InputError(path, field, "a string", v.dump());
+    return v.get<std::string>();
+  }
+  Eigen::MatrixXd Matrix(const std::string& field, int rows = -1, int cols = -1) const {
+    return ParseMatrix(Get(field), field, rows, cols);
+  }
+  Eigen::MatrixXd OptionalMatrix(const std::string& field) const {
+    if (!root.contains(field)) return Eigen::MatrixXd();
+    return ParseMatrix(root.at(field), field, -1, -1);
+  }
+  Eigen::MatrixXd ParseMatrix(const json& v, const std::string& field, int rows, int cols) const {
+    if (!v.is_array()) throw InputError(path, field, "an array of rows", v.dump().substr(0, 40));
+    const int r = static_cast<int>(v.size());
+    const int c = r > 0 && v[0].is_array() ? static_cast<int>(v[0].size()) : 0;
+    Eigen::MatrixXd m(r, c);
+    for (int i = 0; i < r; ++i) {
+      if (!v[i].is_array() || static_cast<int>(v[i].size()) != c)
+        throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", c),
+                         v[i].dump().substr(0, 40));
+      for (int j = 0; j < c; ++j) {
+        if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
+          throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number",
+                           v[i][j].dump());
+        m(i, j) = v[i][j].get<double>();
+      }
+    }
+    if ((rows >= 0 && r != rows) || (cols >= 0 && c != cols))
+      throw InputError(path, field, fmt::format("a {} x {} matrix", rows, cols), fmt::format("{} x {}", r, c));
+    return m;
+  }
+  Eigen::VectorXd Vector(const json& v, const std::string& field) const {
+    if (!v.is_array()) throw InputError(path, field, "an array of numbers", v.dump().substr(0, 40));
+    Eigen::VectorXd x(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number()) throw InputError(path, fmt::format("{}[{}]", field, i + 1), "a number", v[i].dump());
+      x(i) = v[i].get<double>();
+    }
+    return x;
+  }
+};
+
+json RegionToJson(const model::Region& r) {
+  json j;
+  j["name"] = r.name;
+  j["lower"] = VectorToJson(r.lower);
+  j["upper"] = VectorToJson(r.upper);
+  json allowed = json::array();
+  for (const auto& node : r.allowed) allowed.push_back(node);
+  j["allowed"] = allowed;
+  return j;
+}
+
+json ToJson(const GainFile& g) {
+  json j;
+  j["format"] = g.format;
+  j["version"] = g.version;
+  j["formulation"] = g.formulation;
+  j["region"] = RegionToJson(g.region);
+  j["sensor_names"] = g.sensor_names;
+  j["n"] = g.C.cols();
+  j["p"] = g.C.rows();
+  j["q"] = g.Bw.cols();
+  j["L"] = MatrixToJson(g.L);
+  j["P"] = MatrixToJson(g.P);
+  j["Y"] = MatrixToJson(g.Y);
+  j["A"] = MatrixToJson(g.A);
+  j["A_source"] = g.a_source;
+  j["C"] = MatrixToJson(g.C);
+  j["Bw"] = MatrixToJson(g.Bw);
+  j["Dw"] = MatrixToJson(g.Dw);
+  j["Z"] = MatrixToJson(g.Z);
+  j["alpha"] = g.alpha;
+  j["mu0"] = g.mu0;
+  j["mu1"] = g.mu1;
+  j["mu2"] = g.mu2;
+  j["mu"] = g.mu;
+  j["mu0_normalised"] = g.mu0_normalised;
+  j["gamma"] = g.gamma;
+  j["gamma_certified"] = g.gamma_certified;
+  j["gamma_lower_bound"] = g.gamma_lower_bound;
+  j["epsilon"] = g.epsilon;
+  j["multipliers"] = VectorToJson(g.multipliers);
+  if (g.formulation == "multiplier") {
+    json s;
+    s["names"] = g.multiplier_names;
+    s["a_eff"] = MatrixToJson(g.a_eff);
+    s["d_free"] = MatrixToJson(g.d_free);
+    s["branch_a"] = MatrixToJson(g.branch_a);
+    s["branch_b"] = MatrixToJson(g.branch_b);
+    j["multiplier_structure"] = s;
+  }
+  json scenario = json::parse(g.scenario_json, nullptr, /*allow_exceptions=*/false);
+  j["scenario"] = scenario.is_discarded() ? json(g.scenario_json) : scenario;
+  json summary = json::parse(g.solver_summary_json, nullptr, false);
+  j["solver_summary"] = summary.is_discarded() ? json(g.solver_summary_json) : summary;
+  j["design_seconds"] = g.design_seconds;
+  j["warnings"] = g.warnings;
+  json cert;
+  json blocks = json::array();
+  for (const Certificate::Block& b : g.certificate.blocks)
+    blocks.push_back({{"name", b.name}, {"max_eigenvalue", b.max_eigenvalue}});
+  cert["blocks"] = blocks;
+  cert["p_min_eigenvalue"] = g.certificate.p_min_eigenvalue;
+  cert["margin_factor"] = g.certificate.margin_factor;
+  cert["required_margin"] = g.certificate.required_margin;
+  cert["holds"] = g.certificate.holds;
+  cert["rule"] = "every block B: lambda_max(B) <= -margin_factor * lambda_min(P), Y = P L";
+  j["certificate"] = cert;
+  return j;
+}
+
+double MaxEigenvalue(const Eigen::MatrixXd& m) {
+  if (m.size() == 0) return -INFINITY;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
+}  // namespace
+
+Certificate RecheckCertificate(const GainFile& g) {
+  Certificate cert;
+  cert.margin_factor = g.certificate.margin_factor;
+  auto fail = [&](const std::string& why) {
+    cert.blocks.push_back({"invalid: " + why, INFINITY});
+    cert.holds = false;
+    return cert;
+  };
+  Formulation f;
+  if (!FromString(g.formulation, &f)) return fail("unknown formulation '" + g.formulation + "'");
+  const int n = static_cast<int>(g.P.rows());
+  if (n == 0 || g.P.cols() != n || g.L.rows() != n || g.L.cols() != g.C.rows() || g.C.cols() != n)
+    return fail("inconsistent sizes of P, L, C");
+  if (!g.P.allFinite() || !g.L.allFinite()) return fail("non-finite P or L");
+  if ((g.P - g.P.transpose()).cwiseAbs().maxCoeff() > 1e-12 * g.P.cwiseAbs().maxCoeff())
+    return fail("P is not symmetric");
+  if (!(cert.margin_factor >= kMinimumMarginFactor))
+    return fail(fmt::format("margin_factor below the minimum {}", kMinimumMarginFactor));
+  if (!(g.alpha > 0.0 && g.alpha < 1.0)) return fail("alpha outside (0, 1)");
+  if (!(g.mu0 >= 0.0 && g.mu1 > 0.0 && g.mu2 >= 0.0 && g.epsilon >= 0.0 && g.gamma >= 0.0))
+    return fail("a negative constant among mu0, mu1, mu2, epsilon, gamma");
+  if (std::abs(g.mu - std::sqrt(g.mu0 * g.mu1 + g.mu2)) > 1e-9 * std::max(1.0, g.mu))
+    return fail("mu differs from sqrt(mu0 mu1 + mu2)");
+  ObserverProblem d;
+  d.A = g.A;
+  d.C = g.C;
+  d.Bw = g.Bw;
+  d.Dw = g.Dw;
+  d.Z = g.Z;
+  d.gamma = g.gamma;
+  if (f == Formulation::kMultiplier) {
+    d.structure.a_eff = g.a_eff;
+    d.structure.d_free = g.d_free;
+    d.structure.branch_a = g.branch_a;
+    d.structure.branch_b = g.branch_b;
+    if (g.multipliers.size() != g.d_free.cols()) return fail("one multiplier per free min node expected");
+    if (g.multipliers.size() > 0 && g.multipliers.minCoeff() < 0.0) return fail("a negative multiplier");
+  }
+  try {
+    d.Validate(f);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  const TheoremOneProgram t = BuildFixedMu0(d, f, g.alpha, g.mu0, 0.0);
+  const CompiledLmiProgram c = t.program.Compile();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(c.problem.num_variables());
+  const Eigen::MatrixXd P = 0.5 * (g.P + g.P.transpose());
+  const Eigen::MatrixXd Y = P * g.L;  // Y := P L from the stored L and P
+  c.SetValue(t.P, P, x);
+  c.SetValue(t.Y, Y, x);
+  c.SetValue(t.mu1, Eigen::MatrixXd::Constant(1, 1, g.mu1), x);
+  c.SetValue(t.mu2, Eigen::MatrixXd::Constant(1, 1, g.mu2), x);
+  if (f == Formulation::kMultiplier) {
+    for (size_t k = 0; k < t.tau.size(); ++k)
+      c.SetValue(t.tau[k], Eigen::MatrixXd::Constant(1, 1, g.multipliers(k)), x);
+  } else {
+    c.SetValue(t.eps, Eigen::MatrixXd::Constant(1, 1, g.epsilon), x);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P, Eigen::EigenvaluesOnly);
+  cert.p_min_eigenvalue = es.eigenvalues().minCoeff();
+  cert.required_margin = cert.margin_factor * cert.p_min_eigenvalue;
+  cert.holds = cert.p_min_eigenvalue > 0.0;
+  for (int b : {t.decrease_block, t.output_block}) {
+    const double lmax = MaxEigenvalue(c.LmiValue(b, x));
+    cert.blocks.push_back({c.block_names[b], lmax});
+    if (!(lmax <= -cert.required_margin)) cert.holds = false;
+  }
+  return cert;
+}
+
+void WriteGainFile(const GainFile& gains, const std::string& path) {
+  const Certificate cert = RecheckCertificate(gains);
+  if (!cert.holds) {
+    std::string why;
+    for (const Certificate::Block& b : cert.blocks) why += fmt::format(" {}: {:.3e};", b.name, b.max_eigenvalue);
+    throw std::runtime_error(fmt::format(
+        "refusing to write {}: the certificate recheck fails (required lambda_max <= {:.3e}):{}", path,
+        -cert.required_margin, why));
+  }
+  GainFile copy = gains;
+  copy.certificate = cert;
+  model::WriteFileAtomically(path, ToJson(copy).dump(1) + "\n");
+}
+
+GainFile ReadGainFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "a readable gain file", "cannot open it");
+  json root;
+  try {
+    root = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path, "", std::string("valid JSON: ") + e.what());
+  }
+  if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
+  const Reader r{path, root};
+  GainFile g;
+  g.format = r.String("format");
+  if (g.format != "rampart-gains") throw InputError(path, "format", "\"rampart-gains\"", g.format);
+  g.version = static_cast<int>(r.Number("version"));
+  if (g.version != 1) throw InputError(path, "version", "1", std::to_string(g.version));
+  g.formulation = r.String("formulation");
+  Formulation f;
+  if (!FromString(g.formulation, &f))
+    throw InputError(path, "formulation", "printed, derived or multiplier", g.formulation);
+  g.C = r.Matrix("C");
+  const int n = static_cast<int>(g.C.cols()), p = static_cast<int>(g.C.rows());
+  if (n == 0 || p == 0) throw InputError(path, "C", "a nonempty p x n matrix", "an empty one");
+  g.L = r.Matrix("L", n, p);
+  g.P = r.Matrix("P", n, n);
+  g.Y = r.Matrix("Y", n, p);
+  g.A = r.Matrix("A", n, n);
+  g.Bw = r.Matrix("Bw", n, -1);
+  const int q = static_cast<int>(g.Bw.cols());
+  g.Dw = r.Matrix("Dw", p, q);
+  g.Z = r.Matrix("Z", -1, n);
+  g.alpha = r.Number("alpha");
+  g.mu0 = r.Number("mu0");
+  g.mu1 = r.Number("mu1");
+  g.mu2 = r.Number("mu2");
+  g.mu = r.Number("mu");
+  g.gamma = r.Number("gamma");
+  g.epsilon = r.Number("epsilon");
+  if (root.contains("mu0_normalised")) g.mu0_normalised = r.Number("mu0_normalised");
+  if (root.contains("gamma_lower_bound")) g.gamma_lower_bound = r.Number("gamma_lower_bound");
+  if (root.contains("gamma_certified")) g.gamma_certified = root["gamma_certified"].get<bool>();
+  if (root.contains("A_source")) g.a_source = r.String("A_source");
+  g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
+  if (f == Formulation::kMultiplier) {
+    const json& s = r.Get("multiplier_structure");
+    const Reader rs{path, s};
+    g.a_eff = rs.Matrix("a_eff", n, n);
+    g.d_free = rs.Matrix("d_free", n, -1);
+    const int F = static_cast<int>(g.multipliers.size());
+    if (F > 0 && g.d_free.cols() != F)
+      throw InputError(path, "multiplier_structure.d_free", fmt::format("{} columns", F),
+                       std::to_string(g.d_free.cols()));
+    if (F == 0) g.d_free.resize(n, 0);
+    g.branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+    g.branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+    if (s.contains("names")) g.multiplier_names = s["names"].get<std::vector<std::string>>();
+  }
+  const json& region = r.Get("region");
+  const Reader rr{path, region};
+  g.region.name = rr.String("name");
+  g.region.lower = rr.Vector(rr.Get("lower"), "region.lower");
+  g.region.upper = rr.Vector(rr.Get("upper"), "region.upper");
+  if (region.contains("allowed"))
+    g.region.allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+  if (root.contains("sensor_names")) g.sensor_names = root["sensor_names"].get<std::vector<std::string>>();
+  if (root.contains("scenario"))
+    g.scenario_json = root["scenario"].is_string() ? root["scenario"].get<std::string>() : root["scenario"].dump();
+  if (root.contains("solver_summary"))
+    g.solver_summary_json = root["solver_summary"].is_string() ? root["solver_summary"].get<std::string>()
+                                                                : root["solver_summary"].dump();
+  if (root.contains("design_seconds")) g.design_seconds = r.Number("design_seconds");
+  if (root.contains("warnings")) g.warnings = root["warnings"].get<std::vector<std::string>>();
+  const json& cert = r.Get("certificate");
+  const Reader rc{path, cert};
+  g.certificate.margin_factor = rc.Number("margin_factor");
+  g.certificate.p_min_eigenvalue = rc.Number("p_min_eigenvalue");
+  g.certificate.required_margin = rc.Number("required_margin");
+  g.certificate.holds = cert.contains("holds") && cert["holds"].is_boolean() && cert["holds"].get<bool>();
+  if (cert.contains("blocks"))
+    for (const json& b : cert["blocks"])
+      g.certificate.blocks.push_back({b.value("name", ""), b.value("max_eigenvalue", 0.0)});
+  return g;
+}
+
+namespace {
+
+class MatWriter {
+ public:
+  explicit MatWriter(const std::string& path) : path_(path) {
+    mat_ = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+    if (mat_ == nullptr) throw std::runtime_error("cannot create " + path);
+  }
+  ~MatWriter() {
+    if (mat_) Mat_Close(mat_);
+  }
+  void Close() {
+    Mat_Close(mat_);
+    mat_ = nullptr;
+  }
+  void Matrix(const char* name, const Eigen::MatrixXd& m) {
+    Eigen::MatrixXd copy = m;  // column-major, as MATLAB
+    size_t dims[2] = {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())};
+    Write(Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, copy.data(), 0), name);
+  }
+  void Scalar(const char* name, double v) { Matrix(name, Eigen::MatrixXd::Constant(1, 1, v)); }
+  void String(const char* name, const std::string& s) {
+    std::string copy = s;
+    size_t dims[2] = {1, s.size()};
+    Write(Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT8, 2, dims, copy.data(), 0), name);
+  }
+
+ private:
+  void Write(matvar_t* v, const char* name) {
+    if (v == nullptr) throw std::runtime_error(std::string("matio cannot create variable ") + name);
+    const int rc = Mat_VarWrite(mat_, v, MAT_COMPRESSION_NONE);
+    Mat_VarFree(v);
+    if (rc != 0) throw std::runtime_error(std::string("matio cannot write variable ") + name + " to " + path_);
+  }
+  std::string path_;
+  mat_t* mat_ = nullptr;
+};
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+void WriteGainMat(const GainFile& gains, const std::string& path) {
+  const Certificate cert = RecheckCertificate(gains);
+  if (!cert.holds) throw std::runtime_error("refusing to write " + path + ": the certificate recheck fails");
+  namespace fs = std::filesystem;
+  const std::string tmp = path + fmt::format(".tmp.{}", ::getpid());
+  try {
+    MatWriter w(tmp);
+    w.String("format", gains.format);
+    w.Scalar("version", gains.version);
+    w.String("formulation", gains.formulation);
+    w.String("region_name", gains.region.name);
+    w.Matrix("region_lower", gains.region.lower);
+    w.Matrix("region_upper", gains.region.upper);
+    w.Matrix("L", gains.L);
+    w.Matrix("P", gains.P);
+    w.Matrix("Y", gains.Y);
+    w.Matrix("A", gains.A);
+    w.Matrix("C", gains.C);
+    w.Matrix("Bw", gains.Bw);
+    w.Matrix("Dw", gains.Dw);
+    w.Matrix("Z", gains.Z);
+    w.Scalar("alpha", gains.alpha);
+    w.Scalar("mu0", gains.mu0);
+    w.Scalar("mu1", gains.mu1);
+    w.Scalar("mu2", gains.mu2);
+    w.Scalar("mu", gains.mu);
+    w.Scalar("gamma", gains.gamma);
+    w.Scalar("epsilon", gains.epsilon);
+    w.Matrix("multipliers", gains.multipliers);
+    if (gains.formulation == "multiplier") {
+      w.Matrix("a_eff", gains.a_eff);
+      w.Matrix("d_free", gains.d_free);
+      w.Matrix("branch_a", gains.branch_a);
+      w.Matrix("branch_b", gains.branch_b);
+    }
+    w.String("sensor_names", Join(gains.sensor_names, ","));
+    w.String("scenario_json", gains.scenario_json);
+    w.String("solver_summary_json", gains.solver_summary_json);
+    w.Scalar("design_seconds", gains.design_seconds);
+    Eigen::VectorXd eig(cert.blocks.size());
+    std::vector<std::string> names;
+    for (size_t i = 0; i < cert.blocks.size(); ++i) {
+      eig(i) = cert.blocks[i].max_eigenvalue;
+      names.push_back(cert.blocks[i].name);
+    }
+    w.Matrix("certificate_max_eigenvalues", eig);
+    w.String("certificate_block_names", Join(names, ";"));
+    w.Scalar("certificate_p_min_eigenvalue", cert.p_min_eigenvalue);
+    w.Scalar("certificate_margin_factor", cert.margin_factor);
+    w.Scalar("certificate_required_margin", cert.required_margin);
+    w.Scalar("certificate_holds", cert.holds ? 1.0 : 0.0);
+    w.Close();
+    fs::rename(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace rampart::design

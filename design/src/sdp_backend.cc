@@ -1,0 +1,234 @@
+// SDP backends (include/rampart/design/sdp_backend.h).
+#include "rampart/design/sdp_backend.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
+#include "rampart/sdp/sdpa_io.h"
+
+namespace rampart::design {
+namespace {
+
+class RampartBackend final : public SdpBackend {
+ public:
+  explicit RampartBackend(const sdp::SolverOptions& options) : options_(options) {}
+  std::string name() const override { return "rampart"; }
+  sdp::SolverSummary Solve(const sdp::Problem& problem, sdp::Solution* solution) override {
+    return sdp::Solve(problem, options_, solution);
+  }
+
+ private:
+  sdp::SolverOptions options_;
+};
+
+/// Runs `command` through /bin/sh, returns its exit status and stdout.
+int RunCommand(const std::string& command, std::string* output) {
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
+  char buffer[4096];
+  output->clear();
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) output->append(buffer, n);
+  const int status = pclose(pipe);
+  if (status == -1) throw std::runtime_error("cannot wait for: " + command);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+double FindNumberAfter(const std::string& text, const std::string& key, double fallback) {
+  const size_t pos = text.find(key);
+  if (pos == std::string::npos) return fallback;
+  try {
+    return std::stod(text.substr(pos + key.size()));
+  } catch (...) {
+    return fallback;
+  }
+}
+
+class CsdpBackend final : public SdpBackend {
+ public:
+  explicit CsdpBackend(std::string path) : path_(std::move(path)) {}
+  std::string name() const override { return "csdp"; }
+
+  sdp::SolverSummary Solve(const sdp::Problem& problem, sdp::Solution* solution) override {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() /
+                         fmt::format("rampart-csdp-{}-{}", ::getpid(), counter_++);
+    fs::create_directories(dir);
+    const fs::path in = dir / "problem.dat-s";
+    const fs::path out = dir / "problem.sol";
+    sdp::WriteSdpa(problem, in.string());
+    std::string log;
+    const auto start = std::chrono::steady_clock::now();
+    // CSDP reads param.csdp from the working directory: run in the fresh folder.
+    const int code = RunCommand(
+        fmt::format("cd '{}' && '{}' problem.dat-s problem.sol 2>&1", dir.string(), path_), &log);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    sdp::SolverSummary summary;
+    summary.status = StatusFromCsdpCode(code);
+    summary.total_seconds = seconds;
+    // CSDP's primal objective tr(C X) is our dual objective, its dual a'y our primal.
+    summary.dual_objective = FindNumberAfter(log, "Primal objective value:", 0.0);
+    summary.primal_objective = FindNumberAfter(log, "Dual objective value:", 0.0);
+    summary.iterations = static_cast<int>(FindNumberAfter(log, "Iter:", 0.0));
+    const size_t pos = log.find("DIMACS error measures:");
+    if (pos != std::string::npos) {
+      std::istringstream is(log.substr(pos + 22));
+      for (double& d : summary.dimacs_errors) is >> d;
+    }
+    summary.message = fmt::format("csdp exit code {} ({})", code, sdp::ToString(summary.status));
+    if (code == 127 || (log.find("not found") != std::string::npos && !fs::exists(out))) {
+      fs::remove_all(dir);
+      throw std::runtime_error("csdp could not run: " + log);
+    }
+    if (fs::exists(out)) {
+      ReadCsdpSolution(out.string(), problem, solution);
+      if (summary.status == sdp::SolverStatus::kPrimalInfeasible) {
+        const RayCheck check = CheckInfeasibilityRay(problem, solution->Y);
+        summary.certificate_residual = check.max_constraint_residual;
+      }
+    } else if (summary.status == sdp::SolverStatus::kSolved) {
+      summary.status = sdp::SolverStatus::kNumericalError;
+      summary.message += "; no solution file";
+    }
+    fs::remove_all(dir);
+    return summary;
+  }
+
+ private:
+  std::string path_;
+  int counter_ = 0;
+};
+
+}  // namespace
+
+bool BackendOptions::IsValid(std::string* error) const {
+  if (name != "rampart" && name != "csdp") {
+    if (error) *error = "backend name must be 'rampart' or 'csdp', got '" + name + "'";
+    return false;
+  }
+  if (name == "rampart") return solver.IsValid(error);
+  return true;
+}
+
+std::unique_ptr<SdpBackend> SdpBackend::Create(const BackendOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (options.name == "csdp") {
+    if (!CsdpAvailable(options.csdp_path))
+      throw std::invalid_argument("csdp is not installed at " + options.csdp_path);
+    return std::make_unique<CsdpBackend>(options.csdp_path);
+  }
+  return std::make_unique<RampartBackend>(options.solver);
+}
+
+bool CsdpAvailable(const std::string& csdp_path) {
+  return ::access(csdp_path.c_str(), X_OK) == 0;
+}
+
+sdp::SolverStatus StatusFromCsdpCode(int code) {
+  switch (code) {
+    case 0: return sdp::SolverStatus::kSolved;
+    case 1: return sdp::SolverStatus::kDualInfeasible;    // CSDP's primal infeasible
+    case 2: return sdp::SolverStatus::kPrimalInfeasible;  // CSDP's dual infeasible
+    case 3: return sdp::SolverStatus::kAlmostSolved;      // partial success
+    case 4: return sdp::SolverStatus::kMaxIterations;
+    case 5:
+    case 6:
+    case 7: return sdp::SolverStatus::kInsufficientProgress;
+    default: return sdp::SolverStatus::kNumericalError;
+  }
+}
+
+void ReadCsdpSolution(const std::string& path, const sdp::Problem& problem, sdp::Solution* solution) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read csdp solution " + path);
+  const int m = problem.num_variables();
+  solution->x.resize(m);
+  for (int i = 0; i < m; ++i)
+    if (!(in >> solution->x(i))) throw std::runtime_error(path + ": short y vector");
+  auto init = [&](sdp::BlockMatrix* b) {
+    b->blocks.clear();
+    for (const sdp::BlockStructure& s : problem.blocks)
+      b->blocks.push_back(s.type == sdp::BlockType::kDiagonal ? Eigen::MatrixXd::Zero(s.size, 1)
+                                                                 : Eigen::MatrixXd::Zero(s.size, s.size));
+  };
+  init(&solution->X);
+  init(&solution->Y);
+  int matno, blk, i, j;
+  double v;
+  while (in >> matno >> blk >> i >> j >> v) {
+    if (blk < 1 || blk > static_cast<int>(problem.blocks.size()) || (matno != 1 && matno != 2))
+      throw std::runtime_error(path + ": bad entry");
+    sdp::BlockMatrix& b = matno == 1 ? solution->X : solution->Y;
+    Eigen::MatrixXd& block = b.blocks[blk - 1];
+    if (problem.blocks[blk - 1].type == sdp::BlockType::kDiagonal) {
+      block(i - 1, 0) = v;
+    } else {
+      block(i - 1, j - 1) = v;
+      block(j - 1, i - 1) = v;
+    }
+  }
+}
+
+std::string RayCheck::Report() const {
+  return fmt::format(
+      "tr(F0 Y) = {:.3e}, max |tr(Fi Y)| / tr(F0 Y) = {:.2e}, lambda_min(Y)/lambda_max(Y) = {:.2e}: {}",
+      f0_trace, max_constraint_residual, min_eigenvalue_ratio,
+      holds ? "the ray certifies infeasibility (no solution with |x|_1 < " +
+                  fmt::format("{:.2e}", max_constraint_residual > 0 ? 1.0 / max_constraint_residual
+                                                                    : INFINITY) +
+                  " exists)"
+            : "the ray does NOT check out");
+}
+
+RayCheck CheckInfeasibilityRay(const sdp::Problem& problem, const sdp::BlockMatrix& y,
+                               double tolerance) {
+  RayCheck check;
+  if (y.blocks.size() != problem.blocks.size()) return check;
+  auto trace = [&](const std::vector<sdp::Entry>& entries) {
+    double t = 0.0;
+    for (const sdp::Entry& e : entries) {
+      const Eigen::MatrixXd& b = y.blocks[e.block];
+      if (problem.blocks[e.block].type == sdp::BlockType::kDiagonal) {
+        t += e.value * b(e.row, 0);
+      } else {
+        t += (e.row == e.col ? 1.0 : 2.0) * e.value * b(e.row, e.col);
+      }
+    }
+    return t;
+  };
+  check.f0_trace = trace(problem.constraint_matrices[0]);
+  double worst = 0.0;
+  for (size_t i = 1; i < problem.constraint_matrices.size(); ++i)
+    worst = std::max(worst, std::abs(trace(problem.constraint_matrices[i])));
+  check.max_constraint_residual = check.f0_trace > 0 ? worst / check.f0_trace : INFINITY;
+  double lmin = INFINITY, lmax = 0.0;
+  for (size_t b = 0; b < y.blocks.size(); ++b) {
+    if (problem.blocks[b].type == sdp::BlockType::kDiagonal) {
+      lmin = std::min(lmin, y.blocks[b].minCoeff());
+      lmax = std::max(lmax, y.blocks[b].maxCoeff());
+    } else {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(y.blocks[b], Eigen::EigenvaluesOnly);
+      lmin = std::min(lmin, es.eigenvalues().minCoeff());
+      lmax = std::max(lmax, es.eigenvalues().maxCoeff());
+    }
+  }
+  check.min_eigenvalue_ratio = lmax > 0 ? lmin / lmax : -INFINITY;
+  check.holds = check.f0_trace > 0 && check.max_constraint_residual <= tolerance &&
+                check.min_eigenvalue_ratio >= -tolerance;
+  return check;
+}
+
+}  // namespace rampart::design

@@ -1,0 +1,228 @@
+// Theorem 1 (paper section III) as LMI programs. The derivations are in
+// docs/lmi-derivations.md; each builder below cites the section it implements.
+#include "rampart/design/theorem_one.h"
+
+#include <fmt/format.h>
+
+#include "rampart/model/input_error.h"
+
+namespace rampart::design {
+namespace {
+
+using Eigen::MatrixXd;
+
+MatrixXd Identity(int n) { return MatrixXd::Identity(n, n); }
+
+/// LMI 1, the decrease condition V[k+1] - (1 - alpha) V[k] - alpha mu0 |w|^2 <= 0 after
+/// the S-procedure and a Schur complement. `alpha_mu0` is the (w, w) block
+/// -alpha mu0 I_q (a constant for fixed mu0, a variable term when normalised).
+BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, const Variable& P,
+                     const Variable& Y, const Variable& eps, const std::vector<Variable>& tau,
+                     const AffineExpr& minus_alpha_mu0_I) {
+  const int n = d.n(), q = d.q();
+  const MatrixXd I = Identity(n);
+  const double gamma2 = d.gamma * d.gamma;
+  const AffineExpr Phi = P * d.Bw - Y * d.Dw;  // Phi = P Bw - Y Dw
+  switch (f) {
+    case Formulation::kPrinted: {
+      // Paper eq. (l_inf_theorem2_1), exactly as printed:
+      //   [ (alpha-1)P + eps gamma^2 I      *            *           *  ]
+      //   [ P A - Y C                    P - eps I       *           *  ]
+      //   [ 0                            Phi'       -alpha mu0 I     *  ]  <= 0
+      //   [ P A - Y C                      0           Phi          -P  ]
+      BlockLmi lmi("decrease (LMI 1, as printed)", {n, n, q, n});
+      lmi.Set(0, 0, (alpha - 1.0) * P + eps * (gamma2 * I));
+      lmi.Set(1, 0, P * d.A - Y * d.C);
+      lmi.Set(1, 1, P - eps * I);
+      lmi.Set(2, 1, Phi.Transpose());
+      lmi.Set(2, 2, minus_alpha_mu0_I);
+      lmi.Set(3, 0, P * d.A - Y * d.C);
+      lmi.Set(3, 2, Phi);
+      lmi.Set(3, 3, -P);
+      return lmi;
+    }
+    case Formulation::kDerived: {
+      // NOTES.md section 2 (docs/lmi-derivations.md, "derived"), xi = [e; Delta f; w]:
+      //   [ (alpha-1)P + eps gamma^2 I     0          0           *  ]
+      //   [ 0                           -eps I        0           *  ]  <= 0
+      //   [ 0                              0    -alpha mu0 I      *  ]
+      //   [ P A - Y C                      P         Phi         -P  ]
+      BlockLmi lmi("decrease (LMI 1, derived)", {n, n, q, n});
+      lmi.Set(0, 0, (alpha - 1.0) * P + eps * (gamma2 * I));
+      lmi.Set(1, 1, -eps * I);
+      lmi.Set(2, 2, minus_alpha_mu0_I);
+      lmi.Set(3, 0, P * d.A - Y * d.C);
+      lmi.Set(3, 1, AffineExpr(P));
+      lmi.Set(3, 2, Phi);
+      lmi.Set(3, 3, -P);
+      return lmi;
+    }
+    case Formulation::kMultiplier: {
+      // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:
+      //   [ (alpha-1)P - S_ee        *             *            *  ]
+      //   [ -S_ve                  -S_vv           *            *  ]  <= 0,
+      //   [ 0                        0       -alpha mu0 I       *  ]
+      //   [ P A_eff - Y C          P D_free       Phi          -P  ]
+      // with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k.
+      const MultiplierStructure& s = d.structure;
+      const int F = s.num_free();
+      BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
+      AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
+      for (int k = 0; k < F; ++k) {
+        const MatrixXd Q = s.Quadratic(k);
+        s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
+        s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
+        s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
+      }
+      lmi.Set(0, 0, (alpha - 1.0) * P - s_ee);
+      if (F > 0) {
+        lmi.Set(1, 0, -s_ve);
+        lmi.Set(1, 1, -s_vv);
+        lmi.Set(3, 1, P * s.d_free);
+      }
+      lmi.Set(2, 2, minus_alpha_mu0_I);
+      lmi.Set(3, 0, P * s.a_eff - Y * d.C);
+      lmi.Set(3, 2, Phi);
+      lmi.Set(3, 3, -P);
+      return lmi;
+    }
+  }
+  throw std::logic_error("unknown formulation");
+}
+
+/// LMI 2, paper eq. (l_inf_theorem2_2): |z|^2 <= mu1 V + mu2 |w|^2,
+///   [ -P   *       *      ]
+///   [  0  -mu2 I   *      ]  <= 0.
+///   [  Z   0   -mu1 I     ]
+BlockLmi OutputLmi(const ObserverProblem& d, const Variable& P, const Variable& mu2,
+                   const AffineExpr& minus_mu1_I) {
+  const int n = d.n(), q = d.q(), nz = static_cast<int>(d.Z.rows());
+  BlockLmi lmi("output (LMI 2)", {n, q, nz});
+  lmi.Set(0, 0, -AffineExpr(P));
+  lmi.Set(1, 1, -mu2 * Identity(q));
+  lmi.Set(2, 0, AffineExpr::Constant(d.Z));
+  lmi.Set(2, 2, minus_mu1_I);
+  return lmi;
+}
+
+/// The homogeneous strictness margin m tr(P)/n I (>= m lambda_min(P) I).
+AffineExpr Margin(const Variable& P, int size, double m) {
+  return AffineExpr::TraceTimes(P, (m / P.rows) * Identity(P.rows), Identity(size));
+}
+
+void AddCommon(TheoremOneProgram* t, const ObserverProblem& d, Formulation f) {
+  LmiProgram& prog = t->program;
+  t->P = prog.AddSymmetric("P", d.n());
+  t->Y = prog.AddFull("Y", d.n(), d.p());
+  if (f != Formulation::kMultiplier) {
+    t->eps = prog.AddScalar("epsilon");
+  } else {
+    for (int k = 0; k < d.structure.num_free(); ++k)
+      t->tau.push_back(prog.AddScalar(fmt::format("tau_{}", k + 1)));
+  }
+}
+
+void AddSigns(TheoremOneProgram* t, Formulation f) {
+  if (f != Formulation::kMultiplier) t->program.AddNonnegative(t->eps);
+  for (const Variable& v : t->tau) t->program.AddNonnegative(v);
+}
+
+}  // namespace
+
+std::string ToString(Formulation f) {
+  switch (f) {
+    case Formulation::kPrinted: return "printed";
+    case Formulation::kDerived: return "derived";
+    case Formulation::kMultiplier: return "multiplier";
+  }
+  return "unknown";
+}
+
+bool FromString(const std::string& name, Formulation* f) {
+  for (Formulation g : {Formulation::kPrinted, Formulation::kDerived, Formulation::kMultiplier})
+    if (ToString(g) == name) {
+      *f = g;
+      return true;
+    }
+  return false;
+}
+
+Eigen::MatrixXd MultiplierStructure::Quadratic(int k) const {
+  const Eigen::VectorXd a = branch_a.row(k).transpose(), b = branch_b.row(k).transpose();
+  return 0.5 * (a * b.transpose() + b * a.transpose());
+}
+
+void ObserverProblem::Validate(Formulation f) const {
+  const std::string src = "observer problem";
+  const int n_ = n();
+  auto need = [&](bool ok, const std::string& field, const std::string& what) {
+    if (!ok) throw InputError(src, field, what);
+  };
+  need(n_ > 0 && p() > 0, "C", "a nonempty p x n matrix");
+  need(A.rows() == n_ && A.cols() == n_, "A", fmt::format("{} x {}", n_, n_));
+  need(Bw.rows() == n_ && Bw.cols() > 0, "Bw", fmt::format("{} x q", n_));
+  need(Dw.rows() == p() && Dw.cols() == q(), "Dw", fmt::format("{} x {}", p(), q()));
+  need(Z.cols() == n_ && Z.rows() > 0, "Z", fmt::format("nz x {}", n_));
+  need(std::isfinite(gamma) && gamma >= 0.0, "gamma", "a finite number >= 0");
+  if (f == Formulation::kMultiplier) {
+    const int F = structure.num_free();
+    need(structure.a_eff.rows() == n_ && structure.a_eff.cols() == n_, "structure.a_eff",
+         fmt::format("{} x {}", n_, n_));
+    need(structure.d_free.rows() == n_, "structure.d_free", fmt::format("{} rows", n_));
+    need(structure.branch_a.rows() == F && structure.branch_a.cols() == n_ + F &&
+             structure.branch_b.rows() == F && structure.branch_b.cols() == n_ + F,
+         "structure.branch_a/branch_b", fmt::format("{} x {}", F, n_ + F));
+  }
+}
+
+TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, double alpha,
+                                  double solve_margin_factor) {
+  d.Validate(f);
+  TheoremOneProgram t;
+  t.formulation = f;
+  t.normalised = true;
+  t.alpha = alpha;
+  AddCommon(&t, d, f);
+  t.mu0_var = t.program.AddScalar("mu0'");
+  t.mu2 = t.program.AddScalar("mu2");
+  const int q = d.q(), nz = static_cast<int>(d.Z.rows());
+  BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q));
+  decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
+  BlockLmi output = OutputLmi(d, t.P, t.mu2, AffineExpr::Identity(nz, -1.0));
+  output.AddToWhole(Margin(t.P, output.size(), solve_margin_factor));
+  t.program.AddLmi(std::move(decrease));
+  t.program.AddLmi(std::move(output));
+  AddSigns(&t, f);
+  t.program.AddObjective(t.mu0_var, 1.0);  // mu^2 = mu0' + mu2
+  t.program.AddObjective(t.mu2, 1.0);
+  return t;
+}
+
+TheoremOneProgram BuildFixedMu0(const ObserverProblem& d, Formulation f, double alpha, double mu0,
+                                double solve_margin_factor) {
+  d.Validate(f);
+  TheoremOneProgram t;
+  t.formulation = f;
+  t.normalised = false;
+  t.alpha = alpha;
+  t.mu0 = mu0;
+  AddCommon(&t, d, f);
+  t.mu1 = t.program.AddScalar("mu1");
+  t.mu2 = t.program.AddScalar("mu2");
+  const int q = d.q(), nz = static_cast<int>(d.Z.rows());
+  BlockLmi decrease =
+      DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(q, -alpha * mu0));
+  BlockLmi output = OutputLmi(d, t.P, t.mu2, -t.mu1 * Identity(nz));
+  if (solve_margin_factor > 0.0) {
+    decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
+    output.AddToWhole(Margin(t.P, output.size(), solve_margin_factor));
+  }
+  t.program.AddLmi(std::move(decrease));
+  t.program.AddLmi(std::move(output));
+  AddSigns(&t, f);
+  t.program.AddObjective(t.mu1, mu0);  // mu0 mu1 + mu2
+  t.program.AddObjective(t.mu2, 1.0);
+  return t;
+}
+
+}  // namespace rampart::design

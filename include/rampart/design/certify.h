@@ -1,0 +1,47 @@
+// One design or certification request end to end: scenario + layout + region ->
+// certified gain file, or a refutation with its reasons (docs/cli.md "design", "certify").
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rampart/design/context.h"
+#include "rampart/design/design.h"
+#include "rampart/design/search.h"
+#include "rampart/design/witness.h"
+
+namespace rampart::design {
+
+struct DesignRequest {
+  std::string sensors;            ///< sensor list (context.h syntax); empty: the scenario's layout
+  std::string region = "full";    ///< "full", "uncongested" or a region file
+  ProblemOptions problem;
+  DesignOptions design;
+  bool search = false;
+  SearchOptions search_options;
+  bool find_witnesses = true;
+  WitnessSearchOptions witness_options;
+};
+
+struct DesignOutcome {
+  model::SensorLayout layout;
+  std::vector<int> measured_states;
+  model::Region region;
+  ProblemInfo info;
+  DesignSummary summary;
+  std::optional<SearchSummary> search;
+  CompiledLmiProgram program;      ///< the final program solved (for --export-sdpa)
+  GainFile gains;                  ///< valid when summary.is_certified()
+  UndetectableMode undetectable;   ///< Lipschitz formulations
+  std::vector<DecouplingWitness> witnesses;
+  std::vector<std::string> warnings;
+  /// Plain-words reason when not certified (the first paragraph is the headline).
+  std::string refutation;
+};
+
+/// Runs the request. Throws rampart::InputError for bad input; numerical outcomes are
+/// in the summary.
+DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request);
+
+}  // namespace rampart::design

@@ -1,0 +1,44 @@
+// From a scenario and the CLI's words (sensor list, region, A) to the design's data
+// (docs/cli.md "design", docs/file-formats.md "sensor list", "region file").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/model/actm.h"
+#include "rampart/model/profiles.h"
+#include "rampart/model/scenario.h"
+#include "rampart/model/sensors.h"
+
+namespace rampart::design {
+
+/// Parses a sensor list: comma-separated tokens s<i> (section i), on<k> (the k-th
+/// on-ramp), off<k> (the k-th off-ramp), all 1-based, e.g. "s2,s5,s10,on2,on4,off1".
+/// Spaces are ignored. Throws rampart::InputError (source "--sensors") naming the token.
+model::SensorLayout ParseSensorList(const std::string& list, const model::Network& network);
+/// The same syntax, sections first (round trip of ParseSensorList).
+std::string FormatSensorList(const model::SensorLayout& layout);
+/// The list token of state j: "s3", "on2", "off1".
+std::string StateToken(const model::Network& network, int j);
+/// Adds the sensor measuring state j to the layout (no-op if present).
+void AddSensorForState(const model::Network& network, int j, model::SensorLayout* layout);
+
+/// The design's view of a scenario: nominal step inputs (beta = split ratio, xi, u of
+/// step 1) and, to make region tightening valid for every step, the input profile.
+struct DesignContext {
+  model::Scenario scenario;
+  model::StepInputs inputs;
+  model::InputProfile profile;
+  std::vector<std::string> warnings;
+};
+/// Throws rampart::InputError.
+DesignContext MakeDesignContext(model::Scenario scenario);
+
+/// The region `spec` ("full", "uncongested" or a region file) with every branch that
+/// cannot be active on its box at any step of the profile removed (interval bounds).
+model::Region MakeRegionForProfile(const std::string& spec, const model::ActmModel& model,
+                                   const DesignContext& context);
+
+}  // namespace rampart::design

@@ -1,0 +1,120 @@
+// Observer design: from the model, a sensor layout and a region to Theorem 1's data,
+// one certified solve, and the gain file's numbers (docs/lmi-derivations.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/design/gain_file.h"
+#include "rampart/design/sdp_backend.h"
+#include "rampart/design/theorem_one.h"
+#include "rampart/model/actm.h"
+
+namespace rampart::design {
+
+/// How A is chosen (docs/lmi-derivations.md, "A != I").
+struct LinearPartOptions {
+  std::string source = "identity";  ///< "identity", "regime:NAME" (NAME = uncongested), or a matrix file
+};
+
+/// Everything that turns (model, inputs, layout, region) into an ObserverProblem.
+struct ProblemOptions {
+  LinearPartOptions a;
+  /// Z = z_scale * I_n (the paper's 0.1 I).
+  double z_scale = 0.1;
+  /// gamma < 0: compute the certified upper bound on the region from the Jacobian enclosure.
+  double gamma = -1.0;
+  /// Samples of the Jacobian for the lower bound on the Lipschitz constant.
+  int lipschitz_samples = 2000;
+  unsigned seed = 1;
+  bool IsValid(std::string* error) const;
+};
+
+/// Diagnostics of the problem construction, for reports and gain files.
+struct ProblemInfo {
+  std::string a_source;
+  bool gamma_certified = false;
+  double gamma_upper_bound = 0.0;  ///< certified, from the enclosure of J_f - (A - I)
+  double gamma_lower_bound = 0.0;  ///< sampled max |J_f(x) - (A - I)|_2 over states in the region
+  int lower_bound_samples_in_region = 0;
+  std::vector<std::string> warnings;
+};
+
+/// Sensor matrix C (p x n, unit rows) for 0-based state indices.
+Eigen::MatrixXd SensorMatrix(int n, const std::vector<int>& measured_states);
+
+/// Builds Theorem 1's data. Bw = [I_n, 0], Dw = [0, I_p] (q = n + p: a process
+/// disturbance on every state and noise on every sensor), Z = z_scale I, gamma as
+/// options say, the multiplier structure on the region. Throws rampart::InputError.
+ObserverProblem MakeObserverProblem(const model::ActmModel& model, const model::StepInputs& inputs,
+                                    const Eigen::MatrixXd& C, const model::Region& region,
+                                    const ProblemOptions& options, ProblemInfo* info);
+
+/// The branch geometry of the min graph on the region (theorem_one.h).
+MultiplierStructure BuildMultiplierStructure(const model::ActmModel& model,
+                                             const model::StepInputs& inputs,
+                                             const model::Region& region);
+
+/// Reads an n x n matrix from a JSON file (array of rows) or a whitespace text file.
+Eigen::MatrixXd ReadMatrixFile(const std::string& path, int n);
+
+/// Reads a user region: {"name": ..., "lower": x or [..], "upper": ..., "allowed_kinds":
+/// ["FreeFlowDemand", ...], "nodes": {"<node name prefix>": [kinds]}} (docs/file-formats.md).
+model::Region ReadRegionFile(const std::string& path, const model::ActmModel& model,
+                             const model::StepInputs& inputs);
+/// "full", "uncongested" or a file.
+model::Region MakeRegion(const std::string& spec, const model::ActmModel& model,
+                         const model::StepInputs& inputs);
+
+enum class DesignStatus {
+  kNotRun,
+  kCertified,      ///< solved and the independent recheck holds
+  kInfeasible,     ///< the solver reports the LMIs infeasible (ray in the summary)
+  kRecheckFailed,  ///< the solver says solved, the recheck does not hold (NOTES.md section 3)
+  kSolverFailed,   ///< numerical trouble, no conclusion
+};
+std::string ToString(DesignStatus s);
+
+struct DesignOptions {
+  Formulation formulation = Formulation::kDerived;
+  double alpha = 0.05;
+  double mu1 = 1e4;                     ///< only sets the scale of P in the output
+  double margin_factor = 1e-6;          ///< certificate: lambda_max <= -margin_factor lambda_min(P)
+  double solve_margin_factor = 1e-5;    ///< imposed in the SDP (>= margin_factor)
+  BackendOptions backend;
+  bool IsValid(std::string* error) const;
+};
+
+struct DesignSummary {
+  DesignStatus status = DesignStatus::kNotRun;
+  std::string message = "Design was not run.";
+  sdp::SolverSummary solver;
+  RayCheck ray;                 ///< for kInfeasible: the ray checked on its own
+  Certificate certificate;      ///< for kCertified / kRecheckFailed
+  double mu = 0.0;
+  double seconds = 0.0;
+  int lmi_size = 0;             ///< order of LMI 1
+  int num_variables = 0;
+  bool is_certified() const { return status == DesignStatus::kCertified; }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+/// Solves the normalised problem (NOTES.md section 2) at options.alpha and fills the
+/// numbers of `gains` (L, P, Y, A, C, Bw, Dw, Z, alpha, mu*, gamma, epsilon or
+/// multipliers, structure, certificate) in the user's scaling P = P'/mu1. `gains` is
+/// filled only for kCertified. `exported` (optional) receives the compiled program.
+DesignSummary SolveTheoremOne(const ObserverProblem& problem, const DesignOptions& options,
+                              GainFile* gains, CompiledLmiProgram* exported = nullptr);
+
+/// The paper's subproblem at fixed (alpha, mu0): min mu0 mu1 + mu2. Returns mu (0 when
+/// not solved) and the status.
+DesignSummary SolveFixedMu0(const ObserverProblem& problem, const DesignOptions& options,
+                            double mu0);
+
+/// The solver summary as a JSON object string (for gain files).
+std::string SolverSummaryJson(const sdp::SolverSummary& s, const std::string& backend);
+
+}  // namespace rampart::design
