@@ -174,6 +174,7 @@ class InteriorPoint {
       const int n = s.type == BlockType::kDiagonal ? 1 : s.size;
       llt_x_.emplace_back(n);
       llt_y_.emplace_back(n);
+      check_llt_.emplace_back(n);
       eig_.emplace_back(n);
       sigma_nt_.push_back(VectorXd::Zero(n));
     }
@@ -189,6 +190,18 @@ class InteriorPoint {
     max_abs_f0_ = 0.0;
     for (const MatrixXd& blk : F0_.blocks) max_abs_f0_ = std::max(max_abs_f0_, blk.cwiseAbs().maxCoeff());
     max_abs_c_ = m_ > 0 ? problem.c.cwiseAbs().maxCoeff() : 0.0;
+    alloc(&dY_restore_);
+    if (m_ > 0 && m_ <= 3000) {
+      MatrixXd gram(m_, m_);
+      for (int i = 0; i < m_; ++i) {
+        for (MatrixXd& blk : T1_.blocks) blk.setZero();
+        AddMatrix(i + 1, 1.0, &T1_);
+        ApplyAdjoint(T1_, &e_);
+        gram.col(i) = e_;
+      }
+      gram_.compute(gram);
+      have_gram_ = gram_.info() == Eigen::Success;
+    }
   }
 
   SolverSummary Run(Solution* solution);
@@ -232,6 +245,19 @@ class InteriorPoint {
   /// factors of V: alpha = -1 / lambda_min(L^-1 dV L^-T).
   double MaxStep(const BlockMatrix& V, const std::vector<Eigen::LLT<MatrixXd>>& llt,
                  const BlockMatrix& dV) {
+    // Cheap test first: V + dV / tau positive definite means the full step is allowed.
+    const double full = 1.0 / options_.step_fraction_to_boundary;
+    bool full_ok = true;
+    for (int b = 0; b < nb_ && full_ok; ++b) {
+      if (diagonal_[b]) {
+        full_ok = ((V.blocks[b] + full * dV.blocks[b]).array() > 0.0).all();
+      } else {
+        T1_.blocks[b] = V.blocks[b] + full * dV.blocks[b];
+        check_llt_[b].compute(T1_.blocks[b]);
+        full_ok = check_llt_[b].info() == Eigen::Success;
+      }
+    }
+    if (full_ok) return full;
     double alpha = std::numeric_limits<double>::infinity();
     for (int b = 0; b < nb_; ++b) {
       if (diagonal_[b]) {
@@ -297,10 +323,14 @@ class InteriorPoint {
   std::vector<bool> diagonal_;
   internal::SchurComplement schur_;
   BlockMatrix F0_, X_, Y_, Xinv_, P_, dX_, dY_, dXa_, dYa_, R_, T1_, T2_, AX_, D_, Ginv_;
-  std::vector<Eigen::LLT<MatrixXd>> llt_x_, llt_y_;
+  std::vector<Eigen::LLT<MatrixXd>> llt_x_, llt_y_, check_llt_;
   std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> eig_;
   std::vector<VectorXd> sigma_nt_;
   VectorXd x_, dx_, rhs_, aty_, d_, e_;
+  // Gram matrix G_ij = tr(F_i F_j) for the dual feasibility restoration (m <= 3000).
+  bool have_gram_ = false;
+  Eigen::LLT<MatrixXd> gram_;
+  BlockMatrix dY_restore_;
   double norm_f0_ = 0.0, norm_c_ = 0.0, max_abs_f0_ = 0.0, max_abs_c_ = 0.0;
 };
 
@@ -541,6 +571,21 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     for (int b = 0; b < nb_; ++b) P_.blocks[b] = AX_.blocks[b] - F0_.blocks[b] - X_.blocks[b];
     ApplyAdjoint(Y_, &aty_);
     d_ = problem_.c - aty_;
+    // Dual feasibility restoration: near the optimum rounding in the HKM/NT formulas
+    // lets tr(F_i Y) drift from c_i. Y + sum_i F_i z_i with G z = d restores it exactly
+    // (G_ij = tr(F_i F_j)); kept only if Y stays positive definite.
+    if (have_gram_ && d_.norm() <= 1e-4 * (1.0 + norm_c_) && d_.norm() > 0.0) {
+      e_ = gram_.solve(d_);
+      ApplyA(e_, &dY_restore_);
+      const bool restore_ok = TryFactor(Y_, 1.0, dY_restore_, &llt_y_);
+      if (restore_ok) {
+        for (int b = 0; b < nb_; ++b) Y_.blocks[b] += dY_restore_.blocks[b];
+        ApplyAdjoint(Y_, &aty_);
+        d_ = problem_.c - aty_;
+      } else {
+        TryFactor(Y_, 0.0, dY_restore_, &llt_y_);
+      }
+    }
     pobj = problem_.c.dot(x_);
     dobj = Inner(F0_, Y_);
     const double mu = Inner(X_, Y_) / n;

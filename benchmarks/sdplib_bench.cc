@@ -1,0 +1,206 @@
+// SDPLIB benchmark: rampart's SDP solver against csdp, sdpa and dsdp5 (Debian
+// packages, run as subprocesses on the same files in the same run).
+//
+//   sdplib_bench [--sdplib DIR] [--dir EXTRA_DIR]... [--only NAME]... [--repeat K]
+//
+// For each .dat-s file prints each solver's objective (SDPA sign convention: c'x of
+// min c'x s.t. sum F_i x_i - F_0 >= 0), iterations, wall seconds and the time ratio
+// rampart / csdp. rampart's time includes reading the file, as the peers' does; every
+// time is the best of K runs (default 3). Peer objectives are parsed from their output.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "rampart/sdp/sdpa_io.h"
+#include "rampart/sdp/solver.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Result {
+  bool ran = false;
+  std::string status = "-";
+  double objective = 0.0;
+  int iterations = -1;
+  double seconds = 0.0;
+};
+
+std::string RunCommand(const std::string& command, double* seconds) {
+  const Clock::time_point t0 = Clock::now();
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  if (pipe != nullptr) {
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
+    pclose(pipe);
+  }
+  *seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+bool Search(const std::string& text, const std::string& pattern, std::string* group) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return false;
+  *group = m[1].str();
+  return true;
+}
+
+std::string LastMatch(const std::string& text, const std::string& pattern) {
+  std::string last;
+  const std::regex re(pattern);
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it) {
+    last = (*it)[1].str();
+  }
+  return last;
+}
+
+Result RunCsdp(const std::string& file) {
+  Result r;
+  const std::string out = RunCommand("/usr/bin/csdp '" + file + "'", &r.seconds);
+  std::string g;
+  r.ran = true;
+  // CSDP's primal is our dual (max tr(F_0 Y)); same sign.
+  if (Search(out, R"(Dual objective value:\s*(\S+))", &g)) r.objective = std::stod(g);
+  const std::string it = LastMatch(out, R"(Iter:\s*(\d+))");
+  if (!it.empty()) r.iterations = std::stoi(it);
+  if (out.find("SDP solved") != std::string::npos) r.status = "solved";
+  else if (out.find("primal infeasible") != std::string::npos) r.status = "dual-inf";  // CSDP's primal = our dual
+  else if (out.find("dual infeasible") != std::string::npos) r.status = "primal-inf";
+  else if (out.find("Partial Success") != std::string::npos) r.status = "partial";
+  else r.status = "failed";
+  return r;
+}
+
+Result RunSdpa(const std::string& file) {
+  Result r;
+  const std::string tmp = fmt::format("/tmp/rampart_bench_sdpa_{}.out", static_cast<long>(getpid()));
+  const std::string out = RunCommand("/usr/bin/sdpa -ds '" + file + "' -o " + tmp, &r.seconds);
+  std::remove(tmp.c_str());
+  std::string g;
+  r.ran = true;
+  if (Search(out, R"(objValPrimal\s*=\s*(\S+))", &g)) r.objective = std::stod(g);
+  if (Search(out, R"(Iteration\s*=\s*(\d+))", &g)) r.iterations = std::stoi(g);
+  if (Search(out, R"(phase\.value\s*=\s*(\S+))", &g)) r.status = g;
+  return r;
+}
+
+Result RunDsdp(const std::string& file) {
+  Result r;
+  const std::string out = RunCommand("/usr/bin/dsdp5 '" + file + "'", &r.seconds);
+  std::string g;
+  r.ran = true;
+  // DSDP maximises -c'x: its "DSDP Solution" is -(our primal objective).
+  if (Search(out, R"(DSDP Solution:\s*(\S+))", &g)) r.objective = -std::stod(g);
+  const std::string it = LastMatch(out, R"(\n\s*(\d+)\s+-?\d\.\d+e[+-]\d+)");
+  if (!it.empty()) r.iterations = std::stoi(it);
+  if (out.find("DSDP Converged") != std::string::npos) r.status = "converged";
+  if (out.find("Dual Infeasible") != std::string::npos) r.status = "primal-unbd/dual-inf";
+  if (out.find("Primal Infeasible") != std::string::npos) r.status = "primal-inf";
+  return r;
+}
+
+Result RunRampart(const std::string& file, rampart::sdp::SolverSummary* summary) {
+  Result r;
+  const Clock::time_point t0 = Clock::now();
+  const rampart::sdp::Problem p = rampart::sdp::ReadSdpa(file);
+  *summary = rampart::sdp::Solve(p, rampart::sdp::SolverOptions{}, nullptr);
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.ran = true;
+  r.objective = summary->primal_objective;
+  r.iterations = summary->iterations;
+  r.status = rampart::sdp::ToString(summary->status);
+  return r;
+}
+
+template <class F>
+Result Best(int repeat, F run) {
+  Result best = run();
+  for (int k = 1; k < repeat; ++k) {
+    Result r = run();
+    if (r.seconds < best.seconds) best = r;
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string sdplib = RAMPART_SDPLIB_DIR;
+  std::vector<std::string> extra_dirs, only;
+  int repeat = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--sdplib" && i + 1 < argc) sdplib = argv[++i];
+    else if (a == "--dir" && i + 1 < argc) extra_dirs.push_back(argv[++i]);
+    else if (a == "--only" && i + 1 < argc) only.push_back(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else {
+      fmt::print(stderr, "usage: {} [--sdplib DIR] [--dir DIR]... [--only NAME]... [--repeat K]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::vector<std::string> files;
+  std::vector<std::string> dirs = {sdplib};
+  dirs.insert(dirs.end(), extra_dirs.begin(), extra_dirs.end());
+  for (const std::string& d : dirs) {
+    if (!std::filesystem::is_directory(d)) {
+      fmt::print(stderr, "skipping {}: not a directory\n", d);
+      continue;
+    }
+    std::vector<std::string> here;
+    for (const auto& e : std::filesystem::directory_iterator(d)) {
+      if (e.path().extension() == ".dat-s") {
+        const std::string stem = e.path().stem().string();
+        if (only.empty() || std::find(only.begin(), only.end(), stem) != only.end()) {
+          here.push_back(e.path().string());
+        }
+      }
+    }
+    std::sort(here.begin(), here.end());
+    files.insert(files.end(), here.begin(), here.end());
+  }
+  fmt::print("{:<10} | {:>16} {:>3} {:>8} {:>14} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>6}\n",
+             "problem", "rampart obj", "it", "s", "status", "csdp obj", "it", "s", "sdpa obj", "it",
+             "s", "dsdp5 obj", "it", "s", "r/csdp");
+  double worst = 0.0;
+  for (const std::string& f : files) {
+    const std::string name = std::filesystem::path(f).stem().string();
+    rampart::sdp::SolverSummary summary;
+    Result ours;
+    try {
+      ours = Best(repeat, [&] { return RunRampart(f, &summary); });
+    } catch (const std::exception& e) {
+      fmt::print("{:<10} | rampart error: {}\n", name, e.what());
+      continue;
+    }
+    const Result csdp = Best(repeat, [&] { return RunCsdp(f); });
+    const Result sdpa = Best(repeat, [&] { return RunSdpa(f); });
+    const Result dsdp = Best(repeat, [&] { return RunDsdp(f); });
+    const double ratio = csdp.seconds > 0 ? ours.seconds / csdp.seconds : 0.0;
+    // A peer that did not report an optimum shows its status instead of an objective.
+    auto obj = [](const Result& r) {
+      const bool optimal = r.status == "solved" || r.status == "pdOPT" || r.status == "converged" ||
+                           r.status == "Solved";
+      return optimal ? fmt::format("{:.9g}", r.objective) : r.status;
+    };
+    worst = std::max(worst, ratio);
+    fmt::print("{:<10} | {:>16.9g} {:>3} {:>8.4f} {:>14} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>6.2f}\n",
+               name, ours.objective, ours.iterations, ours.seconds, ours.status, obj(csdp),
+               csdp.iterations, csdp.seconds, obj(sdpa), sdpa.iterations, sdpa.seconds,
+               obj(dsdp), dsdp.iterations, dsdp.seconds, ratio);
+    std::fflush(stdout);
+  }
+  fmt::print("worst time ratio rampart/csdp: {:.2f}\n", worst);
+  return 0;
+}

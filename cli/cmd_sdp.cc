@@ -1,0 +1,135 @@
+// `rampart sdp FILE.dat-s`: solve an SDP in SDPA sparse format with rampart's own
+// interior-point solver (docs/sdp-solver.md). Exit 0 solved, 3 primal or dual
+// infeasible, 2 bad input (file, option), 1 otherwise (not solved to tolerance).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "rampart/cli/exit_codes.h"
+#include "rampart/sdp/sdpa_io.h"
+#include "rampart/sdp/solver.h"
+
+namespace rampart::cli {
+namespace {
+
+struct SdpCommandOptions {
+  std::string file;
+  bool json = false;
+  std::string direction = "hkm";
+  std::string factorization = "auto";
+  double tolerance = -1.0;  // < 0: the solver's default
+  int max_iterations = -1;
+  double max_time_seconds = -1.0;
+  bool verbose = false;
+};
+
+nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s) {
+  nlohmann::json j;
+  j["file"] = file;
+  j["status"] = sdp::ToString(s.status);
+  j["message"] = s.message;
+  j["primal_objective"] = s.primal_objective;
+  j["dual_objective"] = s.dual_objective;
+  j["relative_gap"] = s.relative_gap;
+  j["primal_infeasibility"] = s.primal_infeasibility;
+  j["dual_infeasibility"] = s.dual_infeasibility;
+  j["iterations"] = s.iterations;
+  j["solve_seconds"] = s.total_seconds;
+  j["schur_seconds"] = s.schur_seconds;
+  j["factorization_seconds"] = s.factorization_seconds;
+  j["step_seconds"] = s.step_seconds;
+  j["dimacs_errors"] = std::vector<double>(s.dimacs_errors, s.dimacs_errors + 6);
+  j["direction"] = sdp::ToString(s.direction);
+  j["schur_factorization"] = sdp::ToString(s.schur_factorization_used);
+  j["schur_density"] = s.schur_density;
+  j["factorization_retries"] = s.factorization_retries;
+  j["num_variables"] = s.num_variables;
+  j["total_dimension"] = s.total_dimension;
+  if (s.status == sdp::SolverStatus::kPrimalInfeasible ||
+      s.status == sdp::SolverStatus::kDualInfeasible) {
+    j["certificate_residual"] = s.certificate_residual;
+  }
+  return j;
+}
+
+void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
+  sdp::SolverOptions options;
+  if (!sdp::FromString(o.direction, &options.direction)) {
+    throw std::invalid_argument("--direction: expected hkm or nt, found \"" + o.direction + "\"");
+  }
+  if (o.factorization == "auto") {
+    options.schur_factorization = sdp::SchurFactorization::kAutomatic;
+  } else if (o.factorization == "dense") {
+    options.schur_factorization = sdp::SchurFactorization::kDenseCholesky;
+  } else if (o.factorization == "cholmod") {
+    options.schur_factorization = sdp::SchurFactorization::kSparseCholmod;
+  } else {
+    throw std::invalid_argument("--schur: expected auto, dense or cholmod, found \"" +
+                                o.factorization + "\"");
+  }
+  if (o.tolerance >= 0.0) {
+    options.relative_gap_tolerance = o.tolerance;
+    options.primal_infeasibility_tolerance = o.tolerance;
+    options.dual_infeasibility_tolerance = o.tolerance;
+    options.reduced_relative_gap_tolerance =
+        std::max(options.reduced_relative_gap_tolerance, o.tolerance);
+    options.reduced_infeasibility_tolerance =
+        std::max(options.reduced_infeasibility_tolerance, o.tolerance);
+  }
+  if (o.max_iterations >= 0) options.max_iterations = o.max_iterations;
+  if (o.max_time_seconds >= 0.0) options.max_time_seconds = o.max_time_seconds;
+  options.verbosity = o.verbose ? 1 : 0;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("invalid solver options: " + error);
+
+  const sdp::Problem problem = sdp::ReadSdpa(o.file);  // SdpaFormatError -> exit 2
+  sdp::Solution solution;
+  const sdp::SolverSummary summary = sdp::Solve(problem, options, &solution);
+  if (o.json) {
+    std::cout << SummaryJson(o.file, summary).dump(2) << "\n";
+  } else {
+    std::cout << (o.verbose ? summary.FullReport() : summary.BriefReport() + "\n");
+  }
+  switch (summary.status) {
+    case sdp::SolverStatus::kSolved:
+      result.exit_code = kExitSuccess;
+      break;
+    case sdp::SolverStatus::kPrimalInfeasible:
+    case sdp::SolverStatus::kDualInfeasible:
+      result.exit_code = kExitRefuted;
+      break;
+    default:
+      result.exit_code = kExitFailure;
+  }
+}
+
+}  // namespace
+
+void RegisterSdp(CLI::App& app, CommandResult& result) {
+  auto o = std::make_shared<SdpCommandOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sdp",
+      "Solve FILE.dat-s (SDPA sparse format: min c'x s.t. sum F_i x_i - F_0 >= 0) with "
+      "rampart's primal-dual interior-point solver. Exit 0 solved, 3 primal or dual "
+      "infeasible (certificate found), 2 bad input, 1 otherwise.");
+  sub->add_option("file", o->file, "problem in SDPA sparse format (.dat-s)")->required();
+  sub->add_flag("--json", o->json, "print one JSON object with the summary");
+  sub->add_option("--direction", o->direction, "search direction: hkm (default) or nt");
+  sub->add_option("--schur", o->factorization,
+                  "Schur complement factorization: auto (default), dense or cholmod");
+  sub->add_option("--tolerance", o->tolerance,
+                  "relative gap and relative infeasibility tolerance (default 1e-8)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-iterations", o->max_iterations, "iteration limit (default 100)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-time", o->max_time_seconds, "time limit in seconds")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--verbose", o->verbose, "per-iteration log on stderr and the full report");
+  sub->callback([o, &result]() { RunSdp(*o, result); });
+}
+
+}  // namespace rampart::cli
