@@ -19,7 +19,13 @@ include(GNUInstallDirs)
 
 # Dependencies: Debian packages only (deps/debian-packages.txt).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(NLopt REQUIRED CONFIG NAMES nlopt_cxx)
+# NLopt's C++ package (libnlopt-cxx-dev) installs NLoptConfig.cmake under cmake/nlopt_cxx/,
+# beside the C one under cmake/nlopt/: point the search at the C++ one first.
+find_package(NLopt REQUIRED CONFIG
+  HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx /usr/lib/cmake/nlopt_cxx)
+if(NOT TARGET NLopt::nlopt_cxx)
+  message(FATAL_ERROR "NLopt C++ (NLopt::nlopt_cxx, Debian libnlopt-cxx-dev) not found; found ${NLopt_DIR}")
+endif()
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
