@@ -173,6 +173,7 @@ SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requ
   if (used_ == SchurFactorization::kDenseCholesky) {
     M_ = MatrixXd::Zero(m_, m_);
     llt_ = Eigen::LLT<MatrixXd, Eigen::Upper>(m_);
+    ldlt_ = Eigen::LDLT<MatrixXd, Eigen::Upper>(m_);
   } else {
     values_.assign(structure_.row_index.size(), 0.0);
     column_ = VectorXd::Zero(m_);
@@ -277,8 +278,17 @@ bool SchurComplement::Factor(int* retries) {
     }
     bool ok;
     if (dense) {
+      use_ldlt_ = false;
       llt_.compute(M_);
       ok = llt_.info() == Eigen::Success;
+      if (!ok && attempt == 0) {
+        // Diagonal pivoting copes with the semidefinite M of degenerate problems
+        // without perturbing it; accepted when the pivots are positive.
+        ldlt_.compute(M_);
+        ok = ldlt_.info() == Eigen::Success && (ldlt_.vectorD().array() > 0.0).all();
+        use_ldlt_ = ok;
+        if (ok) return true;
+      }
     } else {
       ok = cholmod_->Factor(values_);
     }
@@ -316,7 +326,11 @@ void SchurComplement::Multiply(const VectorXd& v, VectorXd* out) const {
 
 void SchurComplement::SolveOnce(VectorXd* rhs) {
   if (used_ == SchurFactorization::kDenseCholesky) {
-    llt_.solveInPlace(*rhs);
+    if (use_ldlt_) {
+      *rhs = ldlt_.solve(*rhs);
+    } else {
+      llt_.solveInPlace(*rhs);
+    }
   } else {
     cholmod_->Solve(rhs->data());
   }

@@ -87,6 +87,8 @@ class SchurComplement {
   // Dense path.
   Eigen::MatrixXd M_;
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
+  Eigen::LDLT<Eigen::MatrixXd, Eigen::Upper> ldlt_;
+  bool use_ldlt_ = false;
   // Sparse path: values of the upper pattern, scatter column.
   std::vector<double> values_;
   Eigen::VectorXd column_;

@@ -167,7 +167,7 @@ class InteriorPoint {
       }
     };
     for (BlockMatrix* b : {&F0_, &X_, &Y_, &Xinv_, &P_, &dX_, &dY_, &dXa_, &dYa_, &R_, &T1_,
-                           &T2_, &AX_, &D_, &Ginv_}) {
+                           &T2_, &AX_, &D_, &Ginv_, &SP_}) {
       alloc(b);
     }
     for (const BlockStructure& s : problem.blocks) {
@@ -191,6 +191,10 @@ class InteriorPoint {
     for (const MatrixXd& blk : F0_.blocks) max_abs_f0_ = std::max(max_abs_f0_, blk.cwiseAbs().maxCoeff());
     max_abs_c_ = m_ > 0 ? problem.c.cwiseAbs().maxCoeff() : 0.0;
     alloc(&dY_restore_);
+    alloc(&best_X_);
+    alloc(&best_Y_);
+    dxa_ = VectorXd::Zero(m_);
+    best_x_ = VectorXd::Zero(m_);
     if (m_ > 0 && m_ <= 3000) {
       MatrixXd gram(m_, m_);
       for (int i = 0; i < m_; ++i) {
@@ -322,11 +326,12 @@ class InteriorPoint {
   int total_dimension_ = 0;
   std::vector<bool> diagonal_;
   internal::SchurComplement schur_;
-  BlockMatrix F0_, X_, Y_, Xinv_, P_, dX_, dY_, dXa_, dYa_, R_, T1_, T2_, AX_, D_, Ginv_;
+  BlockMatrix F0_, X_, Y_, Xinv_, P_, dX_, dY_, dXa_, dYa_, R_, T1_, T2_, AX_, D_, Ginv_, SP_;
   std::vector<Eigen::LLT<MatrixXd>> llt_x_, llt_y_, check_llt_;
   std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> eig_;
   std::vector<VectorXd> sigma_nt_;
-  VectorXd x_, dx_, rhs_, aty_, d_, e_;
+  VectorXd x_, dx_, dxa_, rhs_, aty_, d_, e_, best_x_;
+  BlockMatrix best_X_, best_Y_;
   // Gram matrix G_ij = tr(F_i F_j) for the dual feasibility restoration (m <= 3000).
   bool have_gram_ = false;
   Eigen::LLT<MatrixXd> gram_;
@@ -372,16 +377,18 @@ void InteriorPoint::ComputeScaling() {
 void InteriorPoint::PredictorDirection() {
   // Predictor: Rhs = -Y, so rhs = -c - tr(F_i S(P)).
   for (int b = 0; b < nb_; ++b) {
+    // S(P) once per iteration; the corrector reuses it.
     if (diagonal_[b]) {
-      R_.blocks[b] = -P_.blocks[b].cwiseProduct(D_.blocks[b]);
+      SP_.blocks[b] = P_.blocks[b].cwiseProduct(D_.blocks[b]);
     } else if (options_.direction == SearchDirection::kHkm) {
       T1_.blocks[b].noalias() = P_.blocks[b] * Y_.blocks[b];
       T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
-      R_.blocks[b] = -0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+      SP_.blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     } else {
       T1_.blocks[b].noalias() = P_.blocks[b] * D_.blocks[b];
-      R_.blocks[b].noalias() = -D_.blocks[b] * T1_.blocks[b];
+      SP_.blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
     }
+    R_.blocks[b] = -SP_.blocks[b];
   }
   ApplyAdjoint(R_, &rhs_);
   rhs_ -= problem_.c;
@@ -402,6 +409,7 @@ void InteriorPoint::PredictorDirection() {
       dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
     }
   }
+  RefineDual();
 }
 
 // Corrector with target sigma mu and Mehrotra's second-order term dXa dYa:
@@ -451,17 +459,7 @@ void InteriorPoint::CorrectorDirection(double sigma_mu) {
   }
   // rhs = A*(R - S(P)) - d (the -Y in R supplies -(c - d)); dY_ is the scratch here.
   for (int b = 0; b < nb_; ++b) {
-    if (diagonal_[b]) {
-      dY_.blocks[b] = R_.blocks[b] - P_.blocks[b].cwiseProduct(D_.blocks[b]);
-    } else if (options_.direction == SearchDirection::kHkm) {
-      T1_.blocks[b].noalias() = P_.blocks[b] * Y_.blocks[b];
-      T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
-      dY_.blocks[b] = R_.blocks[b] - 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
-    } else {
-      T1_.blocks[b].noalias() = P_.blocks[b] * D_.blocks[b];
-      dY_.blocks[b] = R_.blocks[b];
-      dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
-    }
+    dY_.blocks[b] = R_.blocks[b] - SP_.blocks[b];
   }
   ApplyAdjoint(dY_, &rhs_);
   rhs_ -= d_;
@@ -487,29 +485,34 @@ void InteriorPoint::CorrectorDirection(double sigma_mu) {
 
 // The direction must satisfy tr(F_i dY) = d_i. Rounding in M (whose condition grows
 // like 1/mu^2) breaks this near the optimum; refine against the operator itself:
-// e = d - A*(dY), M delta = e, dx += delta, dX += A(delta), dY -= S(A(delta)).
+// e = d - A*(dY), M delta = -e, dx += delta, dX += A(delta), dY -= S(A(delta)).
 void InteriorPoint::RefineDual() {
   double previous = std::numeric_limits<double>::infinity();
   for (int round = 0; round < 2; ++round) {
     ApplyAdjoint(dY_, &e_);
     e_ = d_ - e_;
     const double r = e_.norm();
-    if (!(r < 0.5 * previous) || r <= 1e-14 * (1.0 + norm_c_)) return;
+    if (!(r < 0.5 * previous) ||
+        r <= 1e-2 * options_.dual_infeasibility_tolerance * (1.0 + norm_c_)) {
+      return;
+    }
     previous = r;
+    // dY = R - S(dX) with dX = A(dx) + P, so A*(dY) changes by -M delta when dx
+    // changes by delta: delta = -M^-1 e.
     schur_.Solve(&e_);
-    dx_ += e_;
+    dx_ -= e_;
     ApplyA(e_, &AX_);
     for (int b = 0; b < nb_; ++b) {
-      dX_.blocks[b] += AX_.blocks[b];
+      dX_.blocks[b] -= AX_.blocks[b];
       if (diagonal_[b]) {
-        dY_.blocks[b] -= AX_.blocks[b].cwiseProduct(D_.blocks[b]);
+        dY_.blocks[b] += AX_.blocks[b].cwiseProduct(D_.blocks[b]);
       } else if (options_.direction == SearchDirection::kHkm) {
         T1_.blocks[b].noalias() = AX_.blocks[b] * Y_.blocks[b];
         T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
-        dY_.blocks[b] -= 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+        dY_.blocks[b] += 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
       } else {
         T1_.blocks[b].noalias() = AX_.blocks[b] * D_.blocks[b];
-        dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+        dY_.blocks[b].noalias() += D_.blocks[b] * T1_.blocks[b];
       }
     }
   }
@@ -559,6 +562,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
 
   double alpha_p = 0.0, alpha_d = 0.0, sigma = 0.0;
   double best_measure = std::numeric_limits<double>::infinity();
+  double best_scaled = std::numeric_limits<double>::infinity();
+  double best_dinf = std::numeric_limits<double>::infinity();
   int best_iteration = 0;
   SolverStatus status = SolverStatus::kNotRun;
   std::string message;
@@ -592,6 +597,20 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     rel_gap = std::fabs(pobj - dobj) / (1.0 + std::fabs(pobj) + std::fabs(dobj));
     rel_p = Norm(P_) / (1.0 + norm_f0_);
     rel_d = d_.norm() / (1.0 + norm_c_);
+    // Best iterate so far, in units of the tolerances (restored at the end if the run
+    // ends worse, as CSDP does).
+    const double scaled = std::max({rel_gap / options_.relative_gap_tolerance,
+                                    rel_p / options_.primal_infeasibility_tolerance,
+                                    rel_d / options_.dual_infeasibility_tolerance});
+    if (scaled < best_scaled) {
+      best_scaled = scaled;
+      best_x_ = x_;
+      for (int b = 0; b < nb_; ++b) {
+        best_X_.blocks[b] = X_.blocks[b];
+        best_Y_.blocks[b] = Y_.blocks[b];
+      }
+    }
+    best_dinf = std::min(best_dinf, rel_d);
     IterationLog row;
     row.iteration = iter;
     row.primal_objective = pobj;
@@ -681,8 +700,44 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
       dXa_.blocks[b] = dX_.blocks[b];
       dYa_.blocks[b] = dY_.blocks[b];
     }
-    const double ap = std::min(1.0, MaxStep(X_, llt_x_, dXa_));
-    const double ad = std::min(1.0, MaxStep(Y_, llt_y_, dYa_));
+    dxa_ = dx_;
+    const double max_p = MaxStep(X_, llt_x_, dXa_);
+    const double max_d = MaxStep(Y_, llt_y_, dYa_);
+    const double ap = std::min(1.0, max_p);
+    const double ad = std::min(1.0, max_d);
+    const double tau = options_.step_fraction_to_boundary;
+    // Near the end, the predictor point itself may meet the tolerances: take it (the
+    // next iteration's residual test decides). Avoids corrector steps on an M whose
+    // condition has grown like 1/mu^2.
+    if (best_scaled < 1e4) {
+      const double apc = std::min(1.0, tau * max_p);
+      const double adc = std::min(1.0, tau * max_d);
+      ApplyAdjoint(dYa_, &e_);
+      const double pobj_c = pobj + apc * problem_.c.dot(dxa_);
+      const double dobj_c = dobj + adc * Inner(F0_, dYa_);
+      const double gap_c =
+          std::fabs(pobj_c - dobj_c) / (1.0 + std::fabs(pobj_c) + std::fabs(dobj_c));
+      const double p_c = (1.0 - apc) * rel_p;
+      const double d_c = (d_ - adc * e_).norm() / (1.0 + norm_c_);
+      if (gap_c <= options_.relative_gap_tolerance &&
+          p_c <= options_.primal_infeasibility_tolerance &&
+          d_c <= options_.dual_infeasibility_tolerance &&
+          TryFactor(X_, apc, dXa_, &llt_x_) && TryFactor(Y_, adc, dYa_, &llt_y_)) {
+        x_ += apc * dxa_;
+        for (int b = 0; b < nb_; ++b) {
+          X_.blocks[b] += apc * dXa_.blocks[b];
+          Y_.blocks[b] += adc * dYa_.blocks[b];
+        }
+        alpha_p = apc;
+        alpha_d = adc;
+        sigma = 0.0;
+        summary.step_seconds += Seconds(t2, Clock::now());
+        continue;
+      }
+      // Restore the factors of the current point if a test factorisation replaced them.
+      TryFactor(X_, 0.0, dXa_, &llt_x_);
+      TryFactor(Y_, 0.0, dYa_, &llt_y_);
+    }
     const double mu_aff = (Inner(X_, Y_) + ap * Inner(dXa_, Y_) + ad * Inner(X_, dYa_) +
                            ap * ad * Inner(dXa_, dYa_)) / n;
     sigma = std::clamp(std::pow(std::max(mu_aff, 0.0) / mu, 3.0), 0.0, 1.0);
@@ -692,9 +747,19 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
       message = "the search direction is not finite";
       break;
     }
-    const double tau = options_.step_fraction_to_boundary;
     alpha_p = std::min(1.0, tau * MaxStep(X_, llt_x_, dX_));
     alpha_d = std::min(1.0, tau * MaxStep(Y_, llt_y_, dY_));
+    // Do not let the dual residual grow far above the best seen (CSDP's safeguard):
+    // rounding in the direction can otherwise undo dual feasibility near the end.
+    {
+      ApplyAdjoint(dY_, &e_);
+      double limit = 100.0 * best_dinf;
+      if (iter < 10 || rel_d > 0.01) limit = 1000.0 * rel_d;
+      limit = std::max(limit, options_.dual_infeasibility_tolerance);
+      for (int k = 0; k < 15 && (d_ - alpha_d * e_).norm() / (1.0 + norm_c_) > limit; ++k) {
+        alpha_d *= 0.8;
+      }
+    }
     // Safeguard against rounding at the boundary: shrink until the Cholesky succeeds.
     int shrink = 0;
     while (!TryFactor(X_, alpha_p, dX_, &llt_x_) && shrink < 30) {
@@ -722,7 +787,30 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     summary.step_seconds += Seconds(t2, Clock::now());
   }
 
-  // Outcome.
+  // Outcome: an undecided run returns the best iterate seen.
+  if (status != SolverStatus::kSolved && status != SolverStatus::kPrimalInfeasible &&
+      status != SolverStatus::kDualInfeasible && std::isfinite(best_scaled)) {
+    const double scaled_now = std::max({rel_gap / options_.relative_gap_tolerance,
+                                        rel_p / options_.primal_infeasibility_tolerance,
+                                        rel_d / options_.dual_infeasibility_tolerance});
+    if (!(scaled_now <= best_scaled)) {
+      x_ = best_x_;
+      for (int b = 0; b < nb_; ++b) {
+        X_.blocks[b] = best_X_.blocks[b];
+        Y_.blocks[b] = best_Y_.blocks[b];
+      }
+      ApplyA(x_, &AX_);
+      for (int b = 0; b < nb_; ++b) P_.blocks[b] = AX_.blocks[b] - F0_.blocks[b] - X_.blocks[b];
+      ApplyAdjoint(Y_, &aty_);
+      d_ = problem_.c - aty_;
+      pobj = problem_.c.dot(x_);
+      dobj = Inner(F0_, Y_);
+      rel_gap = std::fabs(pobj - dobj) / (1.0 + std::fabs(pobj) + std::fabs(dobj));
+      rel_p = Norm(P_) / (1.0 + norm_f0_);
+      rel_d = d_.norm() / (1.0 + norm_c_);
+      message += "; returning the best iterate";
+    }
+  }
   summary.primal_objective = pobj;
   summary.dual_objective = dobj;
   summary.relative_gap = rel_gap;
