@@ -18,7 +18,7 @@ void RegisterCertify(CLI::App& app, CommandResult& result) {
   options->formulation = "multiplier";
   AddDesignOptions(cmd, options.get());
   cmd->add_option("--greedy", *greedy,
-                  "when refuted, add up to this many sensors greedily (a witness's state first) until certified");
+                  "when refuted, up to this many greedy rounds: add the sensors of every decoupled state found (or the first unmeasured state) and certify again");
   cmd->callback([options, greedy, &result]() {
     const design::DesignContext context = LoadContext(options->scenario);
     design::DesignRequest request = MakeRequest(*options);
@@ -26,19 +26,22 @@ void RegisterCertify(CLI::App& app, CommandResult& result) {
     const model::Network& net = context.scenario.network;
     std::vector<std::string> added;
     for (int step = 0; step < *greedy && !outcome.summary.is_certified(); ++step) {
+      // Greedy: every decoupled state found is necessary, so add them all at once; with
+      // no structural witness left, add the first unmeasured state.
       model::SensorLayout layout = outcome.layout;
-      int state = -1;
-      if (!outcome.witnesses.empty()) {
-        state = outcome.witnesses.front().state;
-      } else {
+      std::vector<int> states;
+      for (const design::DecouplingWitness& w : outcome.witnesses) states.push_back(w.state);
+      if (states.empty()) {
         const std::vector<int> unmeasured = layout.UnmeasuredStates(net);
         if (unmeasured.empty()) break;
-        state = unmeasured.front();
+        states.push_back(unmeasured.front());
       }
-      design::AddSensorForState(net, state, &layout);
-      added.push_back(design::StateToken(net, state));
-      std::cerr << fmt::format("greedy {}: refuted; adding sensor {} ({})\n", step + 1, added.back(),
-                               net.StateName(state));
+      for (int state : states) {
+        design::AddSensorForState(net, state, &layout);
+        added.push_back(design::StateToken(net, state));
+        std::cerr << fmt::format("greedy {}: refuted; adding sensor {} ({})\n", step + 1, added.back(),
+                                 net.StateName(state));
+      }
       request.sensors = design::FormatSensorList(layout);
       outcome = design::RunDesign(context, request);
     }

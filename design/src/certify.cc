@@ -1,6 +1,8 @@
 // Design / certification requests end to end (include/rampart/design/certify.h).
 #include "rampart/design/certify.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 namespace rampart::design {
@@ -65,6 +67,15 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     }
     const std::vector<int> unmeasured = out.layout.UnmeasuredStates(net);
     out.witnesses = FindDecouplingWitnesses(model, context.inputs, out.region, unmeasured, request.witness_options);
+    // Queue tails and ramp queues first (the patterns of NOTES.md section 3), then by state.
+    auto rank = [](const DecouplingWitness& w) {
+      if (w.kind == "queue tail") return 0;
+      if (w.kind.rfind("ramp queue", 0) == 0) return 1;
+      return 2;
+    };
+    std::stable_sort(out.witnesses.begin(), out.witnesses.end(), [&](const DecouplingWitness& a, const DecouplingWitness& b) {
+      return rank(a) != rank(b) ? rank(a) < rank(b) : a.state < b.state;
+    });
     if (!out.witnesses.empty()) {
       r += fmt::format(
           "\nWhy (the region's regimes): {} unmeasured state(s) decouple in some regime of region '{}' (sampled, "

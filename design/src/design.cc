@@ -153,7 +153,11 @@ model::Region ReadRegionFile(const std::string& path, const model::ActmModel& mo
   }
   if (!j.is_object()) throw InputError(path, "", "a JSON object", j.type_name());
   const int n = model.num_states();
-  model::Region r = model.FullRegion();
+  const std::string base = j.value("base", std::string("full"));
+  if (base != "full" && base != "uncongested")
+    throw InputError(path, "base", "\"full\" or \"uncongested\"", base);
+  // "uncongested": box [0, rho_c] and every node on its free-flow branch, then widened.
+  model::Region r = base == "full" ? model.FullRegion() : model.UncongestedRegion(inputs);
   r.name = j.value("name", path);
   auto bound = [&](const char* field, VectorXd* v) {
     if (!j.contains(field)) return;
@@ -195,8 +199,10 @@ model::Region ReadRegionFile(const std::string& path, const model::ActmModel& mo
     }
     return kinds;
   };
-  r.allowed.assign(g.NumNodes(), {});
-  for (int v = 0; v < g.NumNodes(); ++v) r.allowed[v].assign(g.nodes[v].branches.size(), true);
+  if (r.allowed.empty()) {
+    r.allowed.assign(g.NumNodes(), {});
+    for (int v = 0; v < g.NumNodes(); ++v) r.allowed[v].assign(g.nodes[v].branches.size(), true);
+  }
   auto restrict = [&](int v, const std::vector<model::BranchKind>& kinds) {
     for (size_t b = 0; b < g.nodes[v].branches.size(); ++b)
       r.allowed[v][b] = std::find(kinds.begin(), kinds.end(), g.nodes[v].branches[b].kind) != kinds.end();

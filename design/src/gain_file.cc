@@ -242,11 +242,15 @@ Certificate RecheckCertificate(const GainFile& g) {
   cert.p_min_eigenvalue = es.eigenvalues().minCoeff();
   cert.required_margin = cert.margin_factor * cert.p_min_eigenvalue;
   cert.holds = cert.p_min_eigenvalue > 0.0;
-  for (int b : {t.decrease_block, t.output_block}) {
-    const double lmax = MaxEigenvalue(c.LmiValue(b, x));
-    cert.blocks.push_back({c.block_names[b], lmax});
-    if (!(lmax <= -cert.required_margin)) cert.holds = false;
-  }
+  const double decrease = MaxEigenvalue(c.LmiValue(t.decrease_block, x));
+  cert.blocks.push_back({c.block_names[t.decrease_block], decrease});
+  // LMI 2 (paper eq. l_inf_theorem2_2) is equivalent, for mu1 > 0 and mu2 >= 0, to its
+  // Schur complement Z'Z / mu1 - P <= 0; checked in that form, which is homogeneous
+  // under (P, mu1) -> (t P, mu1 / t) like the margin rule (docs/lmi-derivations.md).
+  const double output = MaxEigenvalue(g.Z.transpose() * g.Z / g.mu1 - P);
+  cert.blocks.push_back({"output (LMI 2, Schur form Z'Z/mu1 - P)", output});
+  for (const Certificate::Block& b : cert.blocks)
+    if (!(b.max_eigenvalue <= -cert.required_margin)) cert.holds = false;
   return cert;
 }
 

@@ -113,7 +113,8 @@ SearchSummary SearchAlphaMu0(const ObserverProblem& problem, const DesignOptions
     s.phase = "mu0 probe";
     const double alpha = summary.best_alpha;
     double lo = INFINITY, hi = 0.0;
-    for (double l : {options.log10_mu0_min, 0.5 * (options.log10_mu0_min + options.log10_mu0_max), options.log10_mu0_max}) {
+    for (double l : {options.log10_mu0_min, 0.5 * (options.log10_mu0_min + options.log10_mu0_max),
+                     options.log10_mu0_max}) {
       const size_t before = summary.evaluations.size();
       Evaluate(s, alpha, l);
       const SearchEvaluation& e = summary.evaluations[before];

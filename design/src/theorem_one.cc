@@ -94,11 +94,13 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
 ///   [ -P   *       *      ]
 ///   [  0  -mu2 I   *      ]  <= 0.
 ///   [  Z   0   -mu1 I     ]
+/// `p_margin` (n x n) is added to the P block only: the margin m tr(P)/n I there keeps
+/// the LMI homogeneous under the scaling (P, mu1) -> (t P, mu1 / t) of NOTES.md section 2.
 BlockLmi OutputLmi(const ObserverProblem& d, const Variable& P, const Variable& mu2,
-                   const AffineExpr& minus_mu1_I) {
+                   const AffineExpr& minus_mu1_I, const AffineExpr& p_margin) {
   const int n = d.n(), q = d.q(), nz = static_cast<int>(d.Z.rows());
   BlockLmi lmi("output (LMI 2)", {n, q, nz});
-  lmi.Set(0, 0, -AffineExpr(P));
+  lmi.Set(0, 0, -AffineExpr(P) + p_margin);
   lmi.Set(1, 1, -mu2 * Identity(q));
   lmi.Set(2, 0, AffineExpr::Constant(d.Z));
   lmi.Set(2, 2, minus_mu1_I);
@@ -188,8 +190,7 @@ TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, doubl
   const int q = d.q(), nz = static_cast<int>(d.Z.rows());
   BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q));
   decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
-  BlockLmi output = OutputLmi(d, t.P, t.mu2, AffineExpr::Identity(nz, -1.0));
-  output.AddToWhole(Margin(t.P, output.size(), solve_margin_factor));
+  BlockLmi output = OutputLmi(d, t.P, t.mu2, AffineExpr::Identity(nz, -1.0), Margin(t.P, d.n(), solve_margin_factor));
   t.program.AddLmi(std::move(decrease));
   t.program.AddLmi(std::move(output));
   AddSigns(&t, f);
@@ -212,11 +213,8 @@ TheoremOneProgram BuildFixedMu0(const ObserverProblem& d, Formulation f, double 
   const int q = d.q(), nz = static_cast<int>(d.Z.rows());
   BlockLmi decrease =
       DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(q, -alpha * mu0));
-  BlockLmi output = OutputLmi(d, t.P, t.mu2, -t.mu1 * Identity(nz));
-  if (solve_margin_factor > 0.0) {
-    decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
-    output.AddToWhole(Margin(t.P, output.size(), solve_margin_factor));
-  }
+  BlockLmi output = OutputLmi(d, t.P, t.mu2, -(t.mu1 * Identity(nz)), Margin(t.P, d.n(), solve_margin_factor));
+  if (solve_margin_factor > 0.0) decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
   t.program.AddLmi(std::move(decrease));
   t.program.AddLmi(std::move(output));
   AddSigns(&t, f);

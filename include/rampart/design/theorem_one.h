@@ -76,7 +76,7 @@ struct TheoremOneProgram {
 
 /// The normalised problem (NOTES.md section 2, "Scale"): mu1 = 1, so P' = mu1 P,
 ///   min mu0' + mu2  s.t.  LMI1(P', Y', eps', mu0') + m tr(P')/n I <= 0,
-///                         LMI2(P', mu2, mu1 = 1) + m tr(P')/n I <= 0,  eps', tau' >= 0,
+///                         LMI2(P', mu2, mu1 = 1) + diag(m tr(P')/n I, 0, 0) <= 0,  eps', tau' >= 0,
 /// with m = solve_margin_factor (tr(P)/n >= lambda_min(P), so the margin is at least
 /// m lambda_min(P), homogeneous, and survives the rescaling to the user's mu1).
 TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, double alpha,
