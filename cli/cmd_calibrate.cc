@@ -5,12 +5,18 @@
 #include <memory>
 #include <string>
 
+#include <fstream>
+#include <sstream>
+
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/model/calibration.h"
+#include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/scenario.h"
 
 namespace rampart::cli {
 namespace {
@@ -18,6 +24,7 @@ namespace {
 struct CalibrateOptions {
   std::string data;
   std::string out;
+  std::string scenario;
   double lanes = 1.0;
   double max_density = 0.0;
   int min_samples = 3;
@@ -31,9 +38,35 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
   options.min_samples_per_branch = o.min_samples;
   const model::TriangularDiagramFit::Summary summary =
       model::TriangularDiagramFit::Fit(samples.density, samples.flow, options);
+  // With --scenario: the same scenario with the fitted diagram (validated by parsing it).
+  std::string calibrated;
+  if (!o.scenario.empty() && summary.is_success()) {
+    std::ifstream in(o.scenario, std::ios::binary);
+    if (!in) throw InputError(o.scenario, "", "a readable scenario file", "cannot open it");
+    std::ostringstream text;
+    text << in.rdbuf();
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(text.str(), nullptr, false);
+    if (j.is_discarded() || !j.contains("network"))
+      throw InputError(o.scenario, "network", "a scenario JSON object with a network", "something else");
+    const model::FundamentalDiagram& fd = summary.diagram;
+    j["network"]["free_flow_speed_m_per_s"] = fd.free_flow_speed;
+    j["network"]["congestion_wave_speed_m_per_s"] = fd.congestion_wave_speed;
+    j["network"]["critical_density_veh_per_m"] = fd.critical_density;
+    j["network"]["jam_density_veh_per_m"] = fd.jam_density;
+    // A relative input CSV path would break in DIR: make it absolute.
+    if (j.contains("inputs") && j["inputs"].contains("csv") && j["inputs"]["csv"].is_string()) {
+      const std::filesystem::path csv = j["inputs"]["csv"].get<std::string>();
+      if (csv.is_relative())
+        j["inputs"]["csv"] = (std::filesystem::absolute(o.scenario).parent_path() / csv).lexically_normal().string();
+    }
+    calibrated = j.dump(2) + "\n";
+    model::ParseScenario(calibrated, o.scenario + " (calibrated)",
+                         std::filesystem::absolute(o.scenario).parent_path());
+  }
   std::string plot_message;
   bool plotted = false;
   model::WriteDirectoryAtomically(o.out, [&](const std::filesystem::path& dir) {
+    if (!calibrated.empty()) model::WriteFileAtomically(dir / "scenario.json", calibrated);
     plotted = model::WriteCalibrationFiles(dir.string(), samples.density, samples.flow, summary,
                                            "Flow-density samples of " +
                                                std::filesystem::path(o.data).filename().string(),
@@ -65,6 +98,9 @@ void RegisterCalibrate(CLI::App& app, CommandResult& result) {
       ->required();
   sub->add_option("--out", options->out, "output directory (created or replaced atomically)")
       ->required();
+  sub->add_option("--scenario", options->scenario,
+                  "also write DIR/scenario.json: this scenario with the fitted diagram (relative input "
+                  "CSV paths stay relative to it)");
   sub->add_option("--lanes", options->lanes,
                   "divide densities and flows by this lane count (the diagram is per lane)")
       ->check(CLI::PositiveNumber);

@@ -74,6 +74,9 @@ void AddConvert(CLI::App* sub, const std::shared_ptr<SumoCliOptions>& o) {
   sub->add_option("--input-period", o->convert_options.input_period_seconds,
                   "measured inputs are averaged over this many seconds (default 10)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--split-period", o->convert_options.split_period_seconds,
+                  "split ratios are counted over this many seconds (default 300)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--calibration-period", o->convert_options.calibration_period_seconds,
                   "flow-density samples aggregate this many seconds (default 60)")
       ->check(CLI::PositiveNumber);

@@ -41,6 +41,10 @@ bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
     if (error) *error = fmt::format("input period {} s is not a positive multiple of T = {} s", input_period_seconds, time_step);
     return false;
   }
+  if (!IsMultipleOf(split_period_seconds, time_step)) {
+    if (error) *error = fmt::format("split period {} s is not a positive multiple of T = {} s", split_period_seconds, time_step);
+    return false;
+  }
   if (!IsMultipleOf(calibration_period_seconds, time_step)) {
     if (error)
       *error = fmt::format("calibration period {} s is not a positive multiple of T = {} s", calibration_period_seconds, time_step);
@@ -69,7 +73,8 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   }
   if (bridge.value("format", "") != "rampart-sumo-bridge")
     throw InputError(bridge_path, "format", "\"rampart-sumo-bridge\"", bridge.value("format", "none"));
-  const Scenario scenario = ParseScenario(bridge.at("scenario_json").get<std::string>(), bridge_path + " (scenario_json)");
+  const Scenario scenario = ParseScenario(bridge.at("scenario_json").get<std::string>(), bridge_path + " (scenario_json)",
+                                          bridge.value("scenario_base_dir", std::string()));
   const Network& net = scenario.network;
   std::string error;
   if (!options.IsValid(net.time_step, &error)) throw InputError("sumo convert options", "", error);
@@ -200,10 +205,14 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
     profile.u.row(0).segment(k0, len).setConstant(entry_left.segment(k0, len).sum() / seconds);
     for (int j = 0; j < NI; ++j)
       profile.u.row(2 + j).segment(k0, len).setConstant(on_departed.row(j).segment(k0, len).sum() / seconds);
+  }
+  const int Pb = static_cast<int>(std::lround(options.split_period_seconds / T));
+  for (int k0 = 0; k0 < K; k0 += Pb) {
+    const int len = std::min(Pb, K - k0);
     for (int o = 0; o < NO; ++o) {
       const double out = section_left.row(net.off_ramp_sections[o]).segment(k0, len).sum();
       const double off = off_entered.row(o).segment(k0, len).sum();
-      double beta = out > 0.0 ? std::min(1.0, off / out) : fixed.at(fmt::format("beta_{}", o + 1))[k0].get<double>();
+      const double beta = out > 0.0 ? std::min(1.0, off / out) : fixed.at(fmt::format("beta_{}", o + 1))[k0].get<double>();
       profile.beta.row(o).segment(k0, len).setConstant(beta);
     }
   }
@@ -302,6 +311,7 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   sum["missing_detector_readings"] = summary.missing_detector_readings;
   sum["effective_vehicle_length_m"] = options.effective_vehicle_length_m;
   sum["input_period_s"] = options.input_period_seconds;
+  sum["split_period_s"] = options.split_period_seconds;
   sum["calibration_period_s"] = options.calibration_period_seconds;
   sum["max_density_veh_per_m"] = summary.max_density_veh_per_m;
   sum["fd_samples"] = summary.fd_samples;

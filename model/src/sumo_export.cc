@@ -336,6 +336,10 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
   for (int k = 0; k < NO; ++k) fixed[fmt::format("beta_{}", k + 1)] = steps_of(profile.beta, k);
   bridge["scenario_inputs"] = fixed;
   bridge["scenario_source"] = scenario.source;
+  // Relative input CSV paths in scenario_json resolve against the scenario file's folder.
+  std::error_code ec;
+  bridge["scenario_base_dir"] =
+      fs::is_regular_file(scenario.source, ec) ? fs::absolute(scenario.source).parent_path().string() : std::string();
   bridge["scenario_json"] = scenario.json_text;
   WriteFileAtomically(dir / "bridge.json", bridge.dump(2) + "\n");
   summary.files = {"net.nod.xml", "net.edg.xml", "net.net.xml", "detectors.add.xml", "truth.add.xml",

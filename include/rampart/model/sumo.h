@@ -26,8 +26,8 @@
 //   measurements.csv  detector densities [veh/m]: sum over the cell's loops of
 //                     occupancy / (100 L_eff), each aggregation interval held over its steps
 //   inputs.csv        f_in = vehicles leaving entry, fhat_j = vehicles inserted on
-//                     on-ramp j, beta_l = off-ramp share of section l's outflow, all
-//                     averaged over input periods; f_out and fcheck_l from the scenario
+//                     on-ramp j, averaged over input periods; beta_l = off-ramp share of
+//                     section l's outflow over split periods; f_out and fcheck_l from the scenario
 //   flows.csv         boundary inflow/outflow [veh/s] and vehicles in the cells per step
 //   fd_samples.csv    Edie flow-density samples per section and calibration period
 //   scenario.json     the scenario with "inputs": {"csv": "inputs.csv"} and the run's steps
@@ -85,6 +85,9 @@ struct SumoConvertOptions {
   double effective_vehicle_length_m = 5.0;
   /// Inputs are averaged over periods of this length [s] (a multiple of T).
   double input_period_seconds = 10.0;
+  /// Split ratios beta_l are counted over periods of this length [s] (a multiple of T):
+  /// over 10 s a single vehicle makes beta 0 or 1, which the ACTM would take literally.
+  double split_period_seconds = 300.0;
   /// Flow-density samples aggregate this many seconds (a multiple of T).
   double calibration_period_seconds = 60.0;
 

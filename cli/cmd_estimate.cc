@@ -1,0 +1,166 @@
+// `rampart estimate`: run the observer of a gain file and/or the UKF on measurements
+// from a file (include/rampart/verify/replay.h, docs/file-formats.md "Measurement CSV").
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "rampart/cli/exit_codes.h"
+#include "rampart/design/gain_file.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/output.h"
+#include "rampart/model/scenario.h"
+#include "rampart/model/simulator.h"
+#include "rampart/verify/replay.h"
+
+namespace rampart::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct EstimateOptions {
+  std::string gains, measurements, inputs, truth, scenario, out;
+  std::string filter = "both";
+  std::string initial = "zero";
+  double effective_vehicle_length = 5.0;
+  double ukf_process_noise = 1e-3, ukf_measurement_noise = 1e-3, ukf_initial_covariance = 1e-4;
+  bool no_range_check = false;
+  bool quiet = false;
+};
+
+std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
+  const std::vector<std::string> cols = model::StateColumnNames(net);
+  std::string out;
+  for (size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + cols[c];
+  out += "\n";
+  for (int k = 0; k < x.cols(); ++k) {
+    out += fmt::format("{},{:.17g}", k, k * net.time_step);
+    for (int j = 0; j < x.rows(); ++j) out += fmt::format(",{:.17g}", x(j, k));
+    out += "\n";
+  }
+  return out;
+}
+
+void RunEstimate(const EstimateOptions& o, CommandResult& result) {
+  const bool want_observer = o.filter == "observer" || o.filter == "both";
+  const bool want_ukf = o.filter == "ukf" || o.filter == "both";
+  design::GainFile gains;
+  model::Scenario scenario;
+  if (!o.gains.empty()) {
+    gains = design::ReadGainFile(o.gains);
+    if (o.scenario.empty())
+      scenario = model::ParseScenario(gains.scenario_json, o.gains + " (scenario)", fs::path(o.gains).parent_path());
+  } else if (want_observer) {
+    throw InputError("--gains", "", "a gain file for --filter observer or both", "none");
+  }
+  if (!o.scenario.empty()) scenario = model::LoadScenario(o.scenario);
+  if (o.gains.empty() && o.scenario.empty())
+    throw InputError("--scenario", "", "a scenario (or --gains) to know the network and sensors", "none");
+  const model::Network& net = scenario.network;
+  const int n = net.NumStates(), p = scenario.sensors.NumSensors();
+  if (want_observer && (gains.L.rows() != n || gains.L.cols() != p))
+    throw InputError(o.gains, "L", fmt::format("{} x {} (the scenario's n x p)", n, p),
+                     fmt::format("{} x {}", gains.L.rows(), gains.L.cols()));
+  if (want_observer && gains.C.size() != 0 && !(gains.C - scenario.sensors.OutputMatrix(net)).isZero(0.0))
+    throw InputError(o.gains, "C", "the sensor layout of the scenario", "a different C");
+  verify::MeasurementReadOptions read;
+  read.effective_vehicle_length_m = o.effective_vehicle_length;
+  read.range_check = !o.no_range_check;
+  const verify::MeasurementSeries m = verify::ReadMeasurementCsv(o.measurements, net, scenario.sensors, read);
+  for (const std::string& w : m.warnings) std::cerr << "rampart: warning: " << w << "\n";
+  const int K = m.last_step;
+  if (K < 1) throw InputError(o.measurements, "rows", "measurements for at least two steps", "one");
+  model::InputProfile inputs;
+  if (!o.inputs.empty()) {
+    inputs = verify::ReadInputCsvWithUnits(o.inputs, net, K, scenario.split_ratio, scenario.xi);
+  } else {
+    model::Scenario s = scenario;
+    s.steps = std::max(s.steps, K);
+    inputs = s.BuildInputProfile();
+  }
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+  if (o.initial == "scenario") x0 = scenario.initial_state;
+  Eigen::MatrixXd truth;
+  if (!o.truth.empty()) {
+    truth = verify::ReadStatesCsv(o.truth, net);
+    if (truth.cols() < K + 1)
+      throw InputError(o.truth, "rows", fmt::format("at least {} states (steps 0..{})", K + 1, K),
+                       std::to_string(truth.cols()));
+    truth.conservativeResize(Eigen::NoChange, K + 1);
+  }
+  const model::ActmModel model(net);
+  const std::vector<int> states = scenario.sensors.StateIndices(net);
+  std::unique_ptr<verify::ReplayRun> obs, ukf;
+  std::unique_ptr<verify::ErrorReport> obs_err, ukf_err;
+  if (want_observer) {
+    obs = std::make_unique<verify::ReplayRun>(verify::ReplayObserver(model, gains.L, states, inputs, m.y, x0));
+    if (truth.size()) obs_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(obs->estimates, truth, net.num_sections));
+  }
+  if (want_ukf) {
+    verify::UnscentedKalmanFilter::Options uo;
+    uo.process_noise_variance = o.ukf_process_noise;
+    uo.measurement_noise_variance = o.ukf_measurement_noise;
+    uo.initial_covariance_variance = o.ukf_initial_covariance;
+    uo.state_lower = Eigen::VectorXd::Zero(n);
+    uo.state_upper = net.JamDensities();
+    ukf = std::make_unique<verify::ReplayRun>(verify::ReplayUkf(model, uo, states, inputs, m.y, x0));
+    if (truth.size()) ukf_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(ukf->estimates, truth, net.num_sections));
+  }
+  const std::string summary =
+      verify::ReplaySummaryJson(scenario, m, o.measurements, obs.get(), ukf.get(), obs_err.get(), ukf_err.get());
+  model::WriteDirectoryAtomically(o.out, [&](const fs::path& dir) {
+    if (obs) model::WriteFileAtomically(dir / "estimates_observer.csv", EstimatesCsv(net, obs->estimates));
+    if (ukf) model::WriteFileAtomically(dir / "estimates_ukf.csv", EstimatesCsv(net, ukf->estimates));
+    model::WriteFileAtomically(dir / "summary.json", summary);
+  });
+  if (!o.quiet) {
+    const auto counts = m.Counts();
+    std::int64_t used = 0, skipped = 0;
+    for (const auto& c : counts)
+      for (int r = 0; r < verify::kNumSkipReasons; ++r) (r == 0 ? used : skipped) += c[r];
+    std::cout << fmt::format("{} steps, {} sensors: {} readings used, {} skipped (see summary.json)\n", K, p, used, skipped);
+    if (obs) std::cout << fmt::format("observer: {:.3f} s{}\n", obs->seconds,
+                                      obs_err ? fmt::format(", paper RMSE {:.4f}", obs_err->paper_rmse) : "");
+    if (ukf) std::cout << fmt::format("UKF: {:.3f} s{}\n", ukf->seconds,
+                                      ukf_err ? fmt::format(", paper RMSE {:.4f}", ukf_err->paper_rmse) : "");
+  }
+  result.exit_code = kExitSuccess;
+}
+
+}  // namespace
+
+void RegisterEstimate(CLI::App& app, CommandResult& result) {
+  auto o = std::make_shared<EstimateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "estimate",
+      "Run the observer of a gain file and/or the UKF on time-stamped measurements (docs/file-formats.md, "
+      "\"Measurement CSV\"): missing, NaN, out-of-range or flagged readings skip that sensor's correction at that "
+      "step and are counted. Writes estimates_observer.csv, estimates_ukf.csv and summary.json into DIR. Exit 0, "
+      "2 on bad input (time out of order or off the grid, unknown sensor, ...).");
+  sub->add_option("--gains", o->gains, "gain file (JSON) whose observer runs; its scenario gives network and sensors");
+  sub->add_option("--measurements", o->measurements, "measurement CSV")->required();
+  sub->add_option("--inputs", o->inputs, "input CSV (f_in, f_out, fhat_j, fcheck_l, ...); default: the scenario's inputs");
+  sub->add_option("--scenario", o->scenario, "scenario JSON overriding the gain file's (same network size)");
+  sub->add_option("--truth", o->truth, "true states CSV: adds the paper's RMSE and per-state RMS to summary.json");
+  sub->add_option("--filter", o->filter, "observer, ukf or both (default both)")
+      ->check(CLI::IsMember({"observer", "ukf", "both"}));
+  sub->add_option("--initial-estimate", o->initial, "zero (default) or scenario (its initial_state)")
+      ->check(CLI::IsMember({"zero", "scenario"}));
+  sub->add_option("--effective-vehicle-length", o->effective_vehicle_length,
+                  "occupancy (%) to density: rho = lanes occupancy / (100 L), L in m (default 5)")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--no-range-check", o->no_range_check,
+               "use readings outside [0, rho_m] (simulated data with Gaussian noise) instead of skipping them");
+  sub->add_option("--ukf-process-noise", o->ukf_process_noise, "UKF Q = q I (default 1e-3, the paper's)")->check(CLI::PositiveNumber);
+  sub->add_option("--ukf-measurement-noise", o->ukf_measurement_noise, "UKF R = r I (default 1e-3)")->check(CLI::PositiveNumber);
+  sub->add_option("--ukf-initial-covariance", o->ukf_initial_covariance, "UKF P0 = s I (default 1e-4)")->check(CLI::PositiveNumber);
+  sub->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  sub->add_flag("--quiet", o->quiet, "print nothing on success");
+  sub->callback([o, &result]() { RunEstimate(*o, result); });
+}
+
+}  // namespace rampart::cli
