@@ -177,6 +177,14 @@ class InteriorPoint {
       check_llt_.emplace_back(n);
       eig_.emplace_back(n);
       sigma_nt_.push_back(VectorXd::Zero(n));
+      const int k = std::min(n, kLanczosSteps);
+      lanczos_basis_.push_back(MatrixXd::Zero(n, k + 1));
+      lanczos_w_.push_back(VectorXd::Zero(n));
+      lanczos_t_.push_back(VectorXd::Zero(n));
+      lanczos_c_.push_back(VectorXd::Zero(k + 1));
+      lanczos_diag_.push_back(VectorXd::Zero(k + 1));
+      lanczos_sub_.push_back(VectorXd::Zero(k + 1));
+      lanczos_eig_.emplace_back(k + 1);
     }
     x_ = VectorXd::Zero(m_);
     dx_ = VectorXd::Zero(m_);
@@ -270,6 +278,9 @@ class InteriorPoint {
         for (int k = 0; k < v.rows(); ++k) {
           if (dv(k, 0) < 0.0) alpha = std::min(alpha, -v(k, 0) / dv(k, 0));
         }
+      } else if (!exact_steps_ && V.blocks[b].rows() > kLanczosMinOrder) {
+        const double lmin = LanczosLambdaMin(b, llt[b], dV.blocks[b]);
+        if (lmin < 0.0) alpha = std::min(alpha, -1.0 / lmin);
       } else {
         MatrixXd& t = T1_.blocks[b];
         MatrixXd& u = T2_.blocks[b];
@@ -283,6 +294,50 @@ class InteriorPoint {
       }
     }
     return alpha;
+  }
+  /// Lower estimate of lambda_min(L^-1 dV L^-T) by Lanczos with full
+  /// reorthogonalisation (at most kLanczosSteps matrix-vector products of 3 n^2 flops
+  /// each instead of an O(n^3) eigenvalue decomposition): the smallest Ritz value minus
+  /// its residual bound beta_k |s_k|, so the estimate errs towards shorter steps.
+  double LanczosLambdaMin(int b, const Eigen::LLT<MatrixXd>& llt, const MatrixXd& dV) {
+    const int n = static_cast<int>(dV.rows());
+    const int kmax = std::min(n, kLanczosSteps);
+    MatrixXd& Q = lanczos_basis_[b];
+    VectorXd& w = lanczos_w_[b];
+    VectorXd& diag = lanczos_diag_[b];
+    VectorXd& sub = lanczos_sub_[b];
+    // Deterministic start vector with components of both signs.
+    for (int i = 0; i < n; ++i) Q(i, 0) = 1.0 + 0.5 * std::sin(1.0 + 3.7 * i);
+    Q.col(0).normalize();
+    int k = 0;
+    double beta = 0.0;
+    for (; k < kmax; ++k) {
+      // w = L^-1 dV L^-T q_k
+      w = Q.col(k);
+      llt.matrixL().transpose().solveInPlace(w);
+      lanczos_t_[b].noalias() = dV.selfadjointView<Eigen::Lower>() * w;
+      llt.matrixL().solveInPlace(lanczos_t_[b]);
+      w = lanczos_t_[b];
+      diag[k] = Q.col(k).dot(w);
+      // Full reorthogonalisation (twice is enough).
+      for (int pass = 0; pass < 2; ++pass) {
+        lanczos_c_[b].head(k + 1).noalias() = Q.leftCols(k + 1).transpose() * w;
+        w.noalias() -= Q.leftCols(k + 1) * lanczos_c_[b].head(k + 1);
+      }
+      beta = w.norm();
+      if (k + 1 == kmax || beta <= 1e-12 * std::fabs(diag[k])) {
+        ++k;
+        break;
+      }
+      sub[k] = beta;
+      Q.col(k + 1) = w / beta;
+    }
+    lanczos_eig_[b].computeFromTridiagonal(diag.head(k), sub.head(std::max(k - 1, 0)),
+                                           Eigen::ComputeEigenvectors);
+    const double theta = lanczos_eig_[b].eigenvalues()(0);
+    const double bound =
+        (k == n) ? 0.0 : beta * std::fabs(lanczos_eig_[b].eigenvectors()(k - 1, 0));
+    return theta - bound;
   }
   /// Cholesky of V + alpha dV into llt (V unchanged); false if not positive definite.
   bool TryFactor(const BlockMatrix& V, double alpha, const BlockMatrix& dV,
@@ -330,6 +385,12 @@ class InteriorPoint {
   std::vector<Eigen::LLT<MatrixXd>> llt_x_, llt_y_, check_llt_;
   std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> eig_;
   std::vector<VectorXd> sigma_nt_;
+  static constexpr int kLanczosMinOrder = 40;
+  bool exact_steps_ = false;  ///< eigenvalue decompositions instead of Lanczos (end game)
+  static constexpr int kLanczosSteps = 30;
+  std::vector<MatrixXd> lanczos_basis_;
+  std::vector<VectorXd> lanczos_w_, lanczos_t_, lanczos_c_, lanczos_diag_, lanczos_sub_;
+  std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> lanczos_eig_;
   VectorXd x_, dx_, dxa_, rhs_, aty_, d_, e_, best_x_;
   BlockMatrix best_X_, best_Y_;
   // Gram matrix G_ij = tr(F_i F_j) for the dual feasibility restoration (m <= 3000).
@@ -611,6 +672,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
       }
     }
     best_dinf = std::min(best_dinf, rel_d);
+    // Near the end, step lengths decide whether the tolerances are met: compute them exactly.
+    exact_steps_ = best_scaled < 1e4;
     IterationLog row;
     row.iteration = iter;
     row.primal_objective = pobj;
