@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The SUMO corridor end to end (docs/case-study.md, "SUMO corridor"):
+#   SUMO run -> calibrated diagram -> gain design and certificate -> observer and UKF on
+#   SUMO's loop data -> RMSE against SUMO's truth and time-space diagrams.
+# Usage: examples/sumo_corridor/run.sh [OUT]   (RAMPART=path/to/rampart to choose the binary)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+rampart="${RAMPART:-$here/../../build/cli/rampart}"
+out="${1:-$here/out}"
+mkdir -p "$out"
+log() { printf '\n== %s\n' "$*"; }
+
+log "1. SUMO run of the first-guess scenario (3600 s; netconvert --ramps.guess, Poisson demand)"
+"$rampart" sumo run --scenario "$here/scenario.json" --out "$out/sumo_run" --detector-period 10
+
+log "2. Fundamental diagram from SUMO's edge data (Edie samples, 60 s windows, per lane)"
+# --scenario writes calibration/scenario.json: this scenario with the fitted diagram (its
+# nominal split ratios and generator inputs are what the design needs; the SUMO run's
+# measured inputs are given to the estimators below).
+"$rampart" calibrate --data "$out/sumo_run/fd_samples.csv" --scenario "$here/scenario.json" \
+  --out "$out/calibration"
+
+log "3. Gain design for the calibrated scenario and its sensor layout"
+# Theorem 1 with A = I cannot be feasible with unmeasured states (NOTES.md section 3);
+# the design uses the free-flow Jacobian as A on the uncongested region, multiplier LMI.
+set +e
+"$rampart" design --scenario "$out/calibration/scenario.json" --formulation multiplier \
+  --region uncongested --A regime:uncongested --out "$out/gains.json"
+design_status=$?
+set -e
+echo "rampart design exit code: $design_status"
+if [ "$design_status" -ne 0 ]; then
+  echo "no certified gain: the observer is not run (see the design output above)"
+  "$rampart" estimate --filter ukf --scenario "$out/calibration/scenario.json" \
+    --measurements "$out/sumo_run/measurements.csv" --inputs "$out/sumo_run/inputs.csv" \
+    --truth "$out/sumo_run/states.csv" --out "$out/estimate"
+  exit 0
+fi
+"$rampart" check-gains "$out/gains.json" || true
+
+log "4. Observer and UKF on SUMO's detector data, RMSE against SUMO's ground truth"
+"$rampart" estimate --gains "$out/gains.json" --scenario "$out/calibration/scenario.json" \
+  --measurements "$out/sumo_run/measurements.csv" --inputs "$out/sumo_run/inputs.csv" \
+  --truth "$out/sumo_run/states.csv" --filter both --out "$out/estimate"
+
+log "4b. The UKF with noise levels matched to SUMO's data instead of the paper's Q = R = 1e-3 I"
+"$rampart" estimate --filter ukf --scenario "$out/calibration/scenario.json" \
+  --measurements "$out/sumo_run/measurements.csv" --inputs "$out/sumo_run/inputs.csv" \
+  --truth "$out/sumo_run/states.csv" --ukf-process-noise 1e-6 --ukf-measurement-noise 1e-5 \
+  --ukf-initial-covariance 1e-6 --out "$out/estimate_ukf_tuned"
+
+log "5. Time-space diagrams"
+gnuplot -e "truth='$out/sumo_run/states.csv'; obs='$out/estimate/estimates_observer.csv'; \
+  ukf='$out/estimate/estimates_ukf.csv'; out='$out/time_space.png'; N=20" "$here/time_space.gp"
+gnuplot -e "truth='$out/sumo_run/states.csv'; obs='$out/estimate/estimates_observer.csv'; \
+  ukf='$out/estimate_ukf_tuned/estimates_ukf.csv'; out='$out/time_space_tuned_ukf.png'; N=20; \
+  ukflabel='UKF (Q = 1e-6 I, R = 1e-5 I)'" "$here/time_space.gp"
+echo "wrote $out/time_space.png, $out/calibration/fit.png, $out/estimate/summary.json"
