@@ -7,14 +7,14 @@
 //   - "generic min graph": MinGraph::EvaluateF, the data-driven evaluation used as
 //     the reference in tests (dense output matrix).
 // Usage: model_bench [min_seconds_per_case]
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "rampart/model/actm.h"
 #include "rampart/model/profiles.h"
@@ -38,7 +38,8 @@ void PaperStep(const rm::Network& net, const Eigen::VectorXd& x, const rm::StepI
                Eigen::VectorXd& next) {
   const int n = net.num_sections;
   const double vf = net.fd.free_flow_speed, wc = net.fd.congestion_wave_speed;
-  const double rc = net.fd.critical_density, rm_ = net.fd.jam_density, c = net.time_step / net.cell_length;
+  const double rc = net.fd.critical_density, rm_ = net.fd.jam_density,
+               c = net.time_step / net.cell_length;
   std::vector<double> delta(n), sigma(n + 1), r(n), q(n + 1), s(n), rhat(n), scheck(n);
   for (int i = 0; i < n; ++i) {
     const double xi = in.xi[i];

@@ -1,11 +1,10 @@
 // `rampart simulate`: run a scenario and write true densities, inputs,
 // measurements and a JSON summary (docs/file-formats.md, "Simulation outputs").
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"

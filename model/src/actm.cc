@@ -2,13 +2,13 @@
 // hand-written flow kernel, the min graph, regimes, Jacobians and their enclosure.
 #include "rampart/model/actm.h"
 
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
-
-#include <Eigen/Eigenvalues>
-#include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
 
@@ -31,13 +31,20 @@ inline double Min3(double a, double b, double c) { return std::min(a, std::min(b
 
 std::string ToString(BranchKind kind) {
   switch (kind) {
-    case BranchKind::kFreeFlowDemand: return "free-flow demand";
-    case BranchKind::kCapacity: return "capacity";
-    case BranchKind::kCongestedSupply: return "congested supply";
-    case BranchKind::kDownstreamSupply: return "downstream supply";
-    case BranchKind::kInput: return "input";
-    case BranchKind::kMergeShare: return "merge share";
-    case BranchKind::kMergeCap: return "merge cap";
+    case BranchKind::kFreeFlowDemand:
+      return "free-flow demand";
+    case BranchKind::kCapacity:
+      return "capacity";
+    case BranchKind::kCongestedSupply:
+      return "congested supply";
+    case BranchKind::kDownstreamSupply:
+      return "downstream supply";
+    case BranchKind::kInput:
+      return "input";
+    case BranchKind::kMergeShare:
+      return "merge share";
+    case BranchKind::kMergeCap:
+      return "merge cap";
   }
   return "unknown";
 }
@@ -103,8 +110,7 @@ void Network::Validate(const std::string& source) const {
                      "0 < rho_c < rho_m = " + Num(fd.jam_density), Num(fd.critical_density));
   const double cfl = fd.free_flow_speed * time_step / cell_length;
   if (cfl > 1.0)
-    throw InputError(source, "time_step_s",
-                     "the CFL condition v_f T / l <= 1 (paper section II)",
+    throw InputError(source, "time_step_s", "the CFL condition v_f T / l <= 1 (paper section II)",
                      fmt::format("v_f T / l = {} * {} / {} = {:.6g}", Num(fd.free_flow_speed),
                                  Num(time_step), Num(cell_length), cfl));
   const double cflw = fd.congestion_wave_speed * time_step / cell_length;
@@ -286,8 +292,8 @@ void ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow, 
       sigma_next = u[1];  // f_out replaces sigma_{N+1}
     }
     const double demand = std::min(vf * x[i], cap[i]);
-    double out;    // o_i: everything leaving section i
-    double q_down; // q_i: into section i+1
+    double out;     // o_i: everything leaving section i
+    double q_down;  // q_i: into section i+1
     const int l = off_of[i];
     if (l >= 0) {
       const int s = off_base + l;
@@ -349,8 +355,8 @@ double ActmModel::NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
   return in - out;
 }
 
-void ActmModel::BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x,
-                              const StepInputs& inputs, double* inflow, double* outflow) const {
+void ActmModel::BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+                              double* inflow, double* outflow) const {
   Kernel(x.data(), inputs, nullptr, inflow, outflow);
 }
 
@@ -438,8 +444,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   {
     MinNode node;
     node.name = "q_0 (inflow into section 1)";
-    node.branches.push_back(
-        branch(BranchKind::kInput, inputs.u[0], {}, {}, fmt::format("f_in = {}", Num(inputs.u[0]))));
+    node.branches.push_back(branch(BranchKind::kInput, inputs.u[0], {}, {},
+                                   fmt::format("f_in = {}", Num(inputs.u[0]))));
     node.branches.push_back(branch(BranchKind::kDownstreamSupply, 0.0, {}, sigma_coeffs(0, 1.0),
                                    on_of_section_[0] >= 0 ? "S_1 - r_1" : "S_1"));
     g.inflow = add(std::move(node));
@@ -451,8 +457,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
     const double b = l >= 0 ? inputs.beta[l] : 0.0;
     MinNode node;
     node.name = fmt::format("o_{} (outflow of section {})", i + 1, i + 1);
-    node.branches.push_back(branch(BranchKind::kFreeFlowDemand, 0.0, {{i, vf}}, {},
-                                   fmt::format("v_f rho_{}", i + 1)));
+    node.branches.push_back(
+        branch(BranchKind::kFreeFlowDemand, 0.0, {{i, vf}}, {}, fmt::format("v_f rho_{}", i + 1)));
     node.branches.push_back(branch(BranchKind::kCapacity, capacity_[i], {}, {},
                                    fmt::format("v_f rho_c = {}", Num(capacity_[i]))));
     if (l >= 0) {
@@ -466,8 +472,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
     const double inv = 1.0 / (1.0 - b);
     const bool exits_all = l >= 0 && b >= 1.0;
     if (exits_all) {
-      node.branches.push_back(omitted(
-          i + 1 < nsec ? BranchKind::kDownstreamSupply : BranchKind::kInput, "beta = 1"));
+      node.branches.push_back(
+          omitted(i + 1 < nsec ? BranchKind::kDownstreamSupply : BranchKind::kInput, "beta = 1"));
     } else if (i + 1 < nsec) {
       std::string desc = on_of_section_[i + 1] >= 0
                              ? fmt::format("S_{} - r_{}", i + 2, on_of_section_[i + 1] + 1)
@@ -476,9 +482,9 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
       node.branches.push_back(
           branch(BranchKind::kDownstreamSupply, 0.0, {}, sigma_coeffs(i + 1, inv), desc));
     } else {
-      node.branches.push_back(branch(
-          BranchKind::kInput, inputs.u[1] * inv, {}, {},
-          l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : std::string("f_out")));
+      node.branches.push_back(
+          branch(BranchKind::kInput, inputs.u[1] * inv, {}, {},
+                 l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : std::string("f_out")));
     }
     g.section_outflow[i] = add(std::move(node));
   }
@@ -559,14 +565,14 @@ void NodeAffine(const MinGraph& g, const Regime& regime, int n, Eigen::VectorXd*
     const int b = regime.active[j];
     const MinNode& node = g.nodes[j];
     if (b < 0 || b >= static_cast<int>(node.branches.size()))
-      throw InputError("regime", fmt::format("active[{}]", j + 1),
-                       fmt::format("a branch index in 0..{} for node {}",
-                                   node.branches.size() - 1, node.name),
-                       std::to_string(b));
+      throw InputError(
+          "regime", fmt::format("active[{}]", j + 1),
+          fmt::format("a branch index in 0..{} for node {}", node.branches.size() - 1, node.name),
+          std::to_string(b));
     const Branch& br = node.branches[b];
     if (br.constant == kInf)
-      throw InputError("regime", fmt::format("active[{}]", j + 1),
-                       "a branch that is not omitted", br.description + " of " + node.name);
+      throw InputError("regime", fmt::format("active[{}]", j + 1), "a branch that is not omitted",
+                       br.description + " of " + node.name);
     (*a)[j] = br.constant;
     for (const auto& [k, c] : br.x_coeffs) (*gm)(j, k) += c;
     for (const auto& [k, c] : br.node_coeffs) {
@@ -724,10 +730,10 @@ void CheckRegion(const Region& region, const MinGraph& g, int n) {
                        std::to_string(region.allowed.size()));
     for (int j = 0; j < g.NumNodes(); ++j)
       if (region.allowed[j].size() != g.nodes[j].branches.size())
-        throw InputError(src, fmt::format("allowed[{}]", j + 1),
-                         fmt::format("{} entries (branches of {})", g.nodes[j].branches.size(),
-                                     g.nodes[j].name),
-                         std::to_string(region.allowed[j].size()));
+        throw InputError(
+            src, fmt::format("allowed[{}]", j + 1),
+            fmt::format("{} entries (branches of {})", g.nodes[j].branches.size(), g.nodes[j].name),
+            std::to_string(region.allowed[j].size()));
   }
 }
 
@@ -760,8 +766,7 @@ bool ActmModel::InRegion(const Region& region, const Eigen::Ref<const Eigen::Vec
 // values as intervals over the box; a branch is possibly active when its lower
 // bound is <= the smallest upper bound of the other branches and the region allows
 // it; a node's gradient lies in the hull of its possibly-active branch gradients.
-JacobianEnclosure ActmModel::EncloseJacobian(const Region& region,
-                                             const StepInputs& inputs) const {
+JacobianEnclosure ActmModel::EncloseJacobian(const Region& region, const StepInputs& inputs) const {
   const MinGraph g = BuildMinGraph(inputs);
   const int n = num_states();
   CheckRegion(region, g, n);

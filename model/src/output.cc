@@ -1,13 +1,13 @@
 // Atomic file and directory output (include/rampart/model/output.h).
 #include "rampart/model/output.h"
 
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <random>
 #include <stdexcept>
 #include <system_error>
-
-#include <fmt/format.h>
-#include <unistd.h>
 
 #include "rampart/model/input_error.h"
 
@@ -22,9 +22,8 @@ fs::path TemporarySibling(const fs::path& target, const char* tag) {
   std::random_device rd;
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fs::path candidate =
-        parent / fmt::format(".{}.{}.{}.{:08x}", target.filename().string(), tag,
-                             static_cast<long>(::getpid()), rd());
+    fs::path candidate = parent / fmt::format(".{}.{}.{}.{:08x}", target.filename().string(), tag,
+                                              static_cast<long>(::getpid()), rd());
     if (!fs::exists(candidate)) return candidate;
   }
   throw std::runtime_error("cannot find a free temporary name next to " + target.string());
@@ -57,8 +56,7 @@ void WriteFileAtomically(const fs::path& path, const std::string& contents) {
 
 void WriteDirectoryAtomically(const fs::path& final_dir,
                               const std::function<void(const fs::path&)>& fill) {
-  const fs::path parent =
-      final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
+  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
   if (!fs::is_directory(parent))
     throw InputError(final_dir.string(), "", "an output directory whose parent exists",
                      "missing parent directory " + parent.string());
@@ -80,8 +78,8 @@ void WriteDirectoryAtomically(const fs::path& final_dir,
   if (ec) {
     std::error_code ignored;
     fs::remove_all(tmp, ignored);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_dir.string() +
-                             ": " + ec.message());
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_dir.string() + ": " +
+                             ec.message());
   }
 }
 

@@ -1,14 +1,14 @@
 // Input profiles: the seeded generator and CSV reading/writing (profiles.h).
 #include "rampart/model/profiles.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
@@ -76,7 +76,8 @@ bool ProfileGeneratorSpec::IsValid(std::string* error) const {
           b.start_seconds <= b.end_seconds))
       return fail(fmt::format("bottlenecks[{}]: need finite start_s <= end_s", k + 1));
     if (!nonneg(b.capacity_veh_per_s))
-      return fail(fmt::format("bottlenecks[{}]: downstream_capacity_veh_per_s must be >= 0", k + 1));
+      return fail(
+          fmt::format("bottlenecks[{}]: downstream_capacity_veh_per_s must be >= 0", k + 1));
   }
   for (size_t k = 0; k < demand_peaks.size(); ++k) {
     const auto& d = demand_peaks[k];
@@ -89,8 +90,8 @@ bool ProfileGeneratorSpec::IsValid(std::string* error) const {
 }
 
 InputProfile GenerateInputProfile(const Network& network, const ProfileGeneratorSpec& spec,
-                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi,
-                                  int steps, std::uint64_t seed) {
+                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi, int steps,
+                                  std::uint64_t seed) {
   std::string error;
   if (!spec.IsValid(&error)) throw InputError("input generator", "inputs.generator", error);
   if (steps < 0) throw InputError("input generator", "steps", "steps >= 0", std::to_string(steps));
@@ -148,7 +149,8 @@ std::string InputProfileToCsv(const Network& network, const InputProfile& profil
   for (int k = 0; k < profile.NumSteps(); ++k) {
     out += fmt::format("{},{:.17g}", k, k * network.time_step);
     for (int r = 0; r < profile.u.rows(); ++r) out += fmt::format(",{:.17g}", profile.u(r, k));
-    for (int r = 0; r < profile.beta.rows(); ++r) out += fmt::format(",{:.17g}", profile.beta(r, k));
+    for (int r = 0; r < profile.beta.rows(); ++r)
+      out += fmt::format(",{:.17g}", profile.beta(r, k));
     for (int r = 0; r < profile.xi.rows(); ++r) out += fmt::format(",{:.17g}", profile.xi(r, k));
     out += '\n';
   }
@@ -176,7 +178,8 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
   std::ifstream in(path);
-  if (!in) throw InputError(path, "", "a readable input-profile CSV file", "a file that cannot be opened");
+  if (!in)
+    throw InputError(path, "", "a readable input-profile CSV file", "a file that cannot be opened");
   std::string line;
   if (!std::getline(in, line))
     throw InputError(path, "", "a header row naming the columns", "an empty file");
@@ -191,8 +194,7 @@ InputProfile ReadInputProfileCsv(const std::string& path, const Network& network
                        fmt::format("unknown column '{}' (column {})", header[c], c + 1));
     }
     if (!column.emplace(header[c], static_cast<int>(c)).second)
-      throw InputError(path, "header", "each column once",
-                       fmt::format("'{}' repeated", header[c]));
+      throw InputError(path, "header", "each column once", fmt::format("'{}' repeated", header[c]));
   }
   for (size_t c = 2; c < 4 + network.NumOnRamps() + network.NumOffRamps(); ++c)
     if (!column.count(known[c]))

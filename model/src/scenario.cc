@@ -1,16 +1,16 @@
 // Scenario files (docs/file-formats.md, "Scenario file").
 #include "rampart/model/scenario.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
@@ -70,9 +70,7 @@ class Obj {
     if (!std::isfinite(d)) throw InputError(file_, field, "a finite number", v.dump());
     return d;
   }
-  double Number(const std::string& key) const {
-    return NumberOf(Get(key, "number"), Field(key));
-  }
+  double Number(const std::string& key) const { return NumberOf(Get(key, "number"), Field(key)); }
   double NumberOr(const std::string& key, double fallback) const {
     return Has(key) ? Number(key) : fallback;
   }
@@ -88,8 +86,8 @@ class Obj {
     return v;
   }
   std::int64_t IntegerOf(const json& v, const std::string& field) const {
-    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) ==
-                                                                v.get<double>()))
+    if (!v.is_number_integer() &&
+        !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
       throw InputError(file_, field, "an integer", Describe(v));
     return v.get<std::int64_t>();
   }
@@ -132,10 +130,10 @@ class Obj {
                          bool required) const {
     if (!Has(key)) {
       if (required && size > 0)
-        throw InputError(file_, Field(key),
-                         fmt::format("a required number or array of {} numbers (one per {})",
-                                     size, per),
-                         "nothing (missing)");
+        throw InputError(
+            file_, Field(key),
+            fmt::format("a required number or array of {} numbers (one per {})", size, per),
+            "nothing (missing)");
       return Eigen::VectorXd::Constant(size, fallback);
     }
     const json& v = j_.at(key);
@@ -145,7 +143,8 @@ class Obj {
                          fmt::format("an array of {} numbers (one per {})", size, per),
                          fmt::format("{} entries", v.size()));
       Eigen::VectorXd out(size);
-      for (int k = 0; k < size; ++k) out[k] = NumberOf(v[k], fmt::format("{}[{}]", Field(key), k + 1));
+      for (int k = 0; k < size; ++k)
+        out[k] = NumberOf(v[k], fmt::format("{}[{}]", Field(key), k + 1));
       return out;
     }
     return Eigen::VectorXd::Constant(size, NumberOf(v, Field(key)));
@@ -297,9 +296,10 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   s.split_ratio = top.Values("split_ratio", no, "off-ramp", 0.0, true);
   for (int l = 0; l < no; ++l)
     if (!(s.split_ratio[l] >= 0.0 && s.split_ratio[l] <= 1.0))
-      throw InputError(file, no > 1 && top.raw()["split_ratio"].is_array()
-                                 ? fmt::format("split_ratio[{}]", l + 1)
-                                 : std::string("split_ratio"),
+      throw InputError(file,
+                       no > 1 && top.raw()["split_ratio"].is_array()
+                           ? fmt::format("split_ratio[{}]", l + 1)
+                           : std::string("split_ratio"),
                        "a split ratio in [0, 1]", fmt::format("{}", s.split_ratio[l]));
   s.xi = top.Values("on_ramp_xi_m_per_s", ni, "on-ramp", DefaultXi(n), false);
   for (int j = 0; j < ni; ++j)
@@ -343,7 +343,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     for (int j = 0; j < n.NumStates(); ++j) {
       const double v = s.initial_state[j];
       if (!(v >= 0.0 && v <= n.JamDensity(j))) {
-        const char* part = j < n.num_sections ? "sections_veh_per_m"
+        const char* part = j < n.num_sections        ? "sections_veh_per_m"
                            : j < n.num_sections + ni ? "on_ramps_veh_per_m"
                                                      : "off_ramps_veh_per_m";
         throw InputError(file, fmt::format("initial_state.{}", part),
@@ -371,19 +371,21 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   } else {
     s.input_source = InputSource::kGenerator;
     const Obj gen = inputs.Child(
-        "generator",
-        {"mainline_demand_veh_per_s", "on_ramp_demand_veh_per_s",
-         "off_ramp_exit_capacity_veh_per_s", "downstream_capacity_veh_per_s",
-         "relative_variation", "correlation_time_s", "bottlenecks", "demand_peaks"});
+        "generator", {"mainline_demand_veh_per_s", "on_ramp_demand_veh_per_s",
+                      "off_ramp_exit_capacity_veh_per_s", "downstream_capacity_veh_per_s",
+                      "relative_variation", "correlation_time_s", "bottlenecks", "demand_peaks"});
     ProfileGeneratorSpec& g = s.generator;
-    g.mainline_demand_veh_per_s = gen.NonNegativeOr("mainline_demand_veh_per_s", g.mainline_demand_veh_per_s);
-    g.on_ramp_demand_veh_per_s = gen.NonNegativeOr("on_ramp_demand_veh_per_s", g.on_ramp_demand_veh_per_s);
+    g.mainline_demand_veh_per_s =
+        gen.NonNegativeOr("mainline_demand_veh_per_s", g.mainline_demand_veh_per_s);
+    g.on_ramp_demand_veh_per_s =
+        gen.NonNegativeOr("on_ramp_demand_veh_per_s", g.on_ramp_demand_veh_per_s);
     g.off_ramp_exit_capacity_veh_per_s =
         gen.NonNegativeOr("off_ramp_exit_capacity_veh_per_s", g.off_ramp_exit_capacity_veh_per_s);
     g.downstream_capacity_veh_per_s =
         gen.NonNegativeOr("downstream_capacity_veh_per_s", g.downstream_capacity_veh_per_s);
     g.relative_variation = gen.NonNegativeOr("relative_variation", g.relative_variation);
-    if (gen.Has("correlation_time_s")) g.correlation_time_seconds = gen.Positive("correlation_time_s");
+    if (gen.Has("correlation_time_s"))
+      g.correlation_time_seconds = gen.Positive("correlation_time_s");
     auto episodes = [&](const char* key, const char* value_key) {
       std::vector<std::pair<std::pair<double, double>, double>> out;
       if (!gen.Has(key)) return out;

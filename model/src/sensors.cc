@@ -1,10 +1,10 @@
 // Sensors, measurements and the portable Gaussian generator.
 #include "rampart/model/sensors.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
 
@@ -63,8 +63,9 @@ void SensorLayout::Validate(const Network& network, const std::string& source) c
       const std::string name = fmt::format("sensors.{}[{}]", field, k + 1);
       if (v[k] < 0 || v[k] >= count)
         throw InputError(source, name,
-                         count == 0 ? fmt::format("no {} sensor (the network has no {}s)", what, what)
-                                    : fmt::format("{} number in 1..{}", what, count),
+                         count == 0
+                             ? fmt::format("no {} sensor (the network has no {}s)", what, what)
+                             : fmt::format("{} number in 1..{}", what, count),
                          std::to_string(v[k] + 1));
       if (!seen.insert(v[k]).second)
         throw InputError(source, name, fmt::format("each {} at most once", what),

@@ -1,11 +1,11 @@
 // Simulation runs and their output files (simulator.h).
 #include "rampart/model/simulator.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "rampart/model/input_error.h"
@@ -101,7 +101,8 @@ SimulationSummary Summarize(const Scenario& scenario, const Simulation& sim) {
 std::string SimulationSummary::BriefReport() const {
   return fmt::format(
       "{}: {} steps of {} s, n = {} states, p = {} sensors; {} sections congested at some "
-      "time, {} of {} time steps with a congested section; vehicle conservation error {:.2e} (relative); "
+      "time, {} of {} time steps with a congested section; vehicle conservation error {:.2e} "
+      "(relative); "
       "{:.3f} ms in the model",
       scenario_name, steps, time_step_seconds, num_states, num_sensors, sections_ever_congested,
       congested_steps, steps + 1, conservation_relative_error, 1e3 * wall_time_seconds);
@@ -193,9 +194,8 @@ void WriteSimulationFiles(const std::filesystem::path& dir, const Scenario& scen
   WriteFileAtomically(dir / "states.csv",
                       MatrixCsv(StateColumnNames(net), sim.states, net.time_step));
   WriteFileAtomically(dir / "inputs.csv", InputProfileToCsv(net, sim.inputs));
-  WriteFileAtomically(dir / "measurements.csv",
-                      MatrixCsv(SensorColumnNames(net, scenario.sensors), sim.measurements,
-                                net.time_step));
+  WriteFileAtomically(dir / "measurements.csv", MatrixCsv(SensorColumnNames(net, scenario.sensors),
+                                                          sim.measurements, net.time_step));
   WriteFileAtomically(dir / "summary.json", SummaryJson(scenario, Summarize(scenario, sim)));
 }
 

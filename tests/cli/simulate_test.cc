@@ -3,14 +3,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <boost/test/unit_test.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <boost/test/unit_test.hpp>
-#include <nlohmann/json.hpp>
 
 #include "rampart/model/scenario.h"
 
@@ -118,7 +117,8 @@ BOOST_AUTO_TEST_CASE(writes_plottable_outputs) {
   BOOST_TEST(Contains(states.substr(0, states.find('\n')), ",rhocheck_10"));
   const std::string meas = ReadText(box.dir / "out/measurements.csv");
   BOOST_TEST(CountLines(meas) == 202);
-  BOOST_TEST(meas.rfind("step,time_s,y1_section_2,y2_section_5,y3_section_10,y4_on_ramp_2", 0) == 0u);
+  BOOST_TEST(meas.rfind("step,time_s,y1_section_2,y2_section_5,y3_section_10,y4_on_ramp_2", 0) ==
+             0u);
   const std::string inputs = ReadText(box.dir / "out/inputs.csv");
   BOOST_TEST(CountLines(inputs) == 201);  // header + u[0..199]
   BOOST_TEST(inputs.rfind("step,time_s,f_in,f_out,fhat_1,", 0) == 0u);
@@ -158,21 +158,29 @@ BOOST_AUTO_TEST_CASE(bad_input_missing_field) {
                  "got nothing (missing)");
 }
 BOOST_AUTO_TEST_CASE(bad_input_wrong_type) {
-  ExpectBadInput([](json& j) { j["network"]["num_sections"] = "ten"; },
-                 "bad.json: field 'network.num_sections': expected an integer, got the string \"ten\"");
+  ExpectBadInput(
+      [](json& j) { j["network"]["num_sections"] = "ten"; },
+      "bad.json: field 'network.num_sections': expected an integer, got the string \"ten\"");
 }
 BOOST_AUTO_TEST_CASE(bad_input_wrong_length) {
-  ExpectBadInput([](json& j) { j["initial_state"]["sections_veh_per_m"] = {0.01, 0.02}; },
-                 "bad.json: field 'initial_state.sections_veh_per_m': expected an array of 10 "
-                 "numbers (one per section), got 2 entries");
+  ExpectBadInput(
+      [](json& j) {
+        j["initial_state"]["sections_veh_per_m"] = {0.01, 0.02};
+      },
+      "bad.json: field 'initial_state.sections_veh_per_m': expected an array of 10 "
+      "numbers (one per section), got 2 entries");
 }
 BOOST_AUTO_TEST_CASE(bad_input_unknown_sensor_index) {
-  ExpectBadInput([](json& j) { j["sensors"]["on_ramps"] = {2, 4, 12}; },
-                 "bad.json: field 'sensors.on_ramps[3]': expected a on-ramp number in 1..10, got 12");
+  ExpectBadInput(
+      [](json& j) {
+        j["sensors"]["on_ramps"] = {2, 4, 12};
+      },
+      "bad.json: field 'sensors.on_ramps[3]': expected a on-ramp number in 1..10, got 12");
 }
 BOOST_AUTO_TEST_CASE(bad_input_negative_length) {
-  ExpectBadInput([](json& j) { j["network"]["cell_length_m"] = -200.0; },
-                 "bad.json: field 'network.cell_length_m': expected a finite positive number, got -200");
+  ExpectBadInput(
+      [](json& j) { j["network"]["cell_length_m"] = -200.0; },
+      "bad.json: field 'network.cell_length_m': expected a finite positive number, got -200");
 }
 BOOST_AUTO_TEST_CASE(bad_input_cfl_violated) {
   ExpectBadInput([](json& j) { j["network"]["cell_length_m"] = 20.0; },
@@ -180,7 +188,8 @@ BOOST_AUTO_TEST_CASE(bad_input_cfl_violated) {
                  "(paper section II), got v_f T / l = 28.8889 * 1 / 20 = 1.44444");
 }
 BOOST_AUTO_TEST_CASE(bad_input_unknown_field) {
-  ExpectBadInput([](json& j) { j["stpes"] = 10; }, "bad.json: field 'stpes': expected one of the known fields");
+  ExpectBadInput([](json& j) { j["stpes"] = 10; },
+                 "bad.json: field 'stpes': expected one of the known fields");
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_nan) {
@@ -191,8 +200,9 @@ BOOST_AUTO_TEST_CASE(bad_input_nan) {
   WriteText(box.dir / "bad.json", text);
   const RunResult r = box.Run("simulate --scenario bad.json --out out");
   BOOST_TEST(r.exit_code == 2);
-  BOOST_TEST(Contains(r.err, "bad.json: field 'noise_variance': expected a finite number (JSON has "
-                             "no NaN or Infinity), got NaN at line"),
+  BOOST_TEST(Contains(r.err,
+                      "bad.json: field 'noise_variance': expected a finite number (JSON has "
+                      "no NaN or Infinity), got NaN at line"),
              r.err);
   BOOST_TEST(!fs::exists(box.dir / "out"));
   BOOST_TEST(box.Entries() == 1);

@@ -1,13 +1,13 @@
 // The ACTM model (model/src/actm.cc): conservation, invariance, fixed points,
 // wave speed, Jacobians, the min graph and its enclosure, edge cases.
+#include "rampart/model/actm.h"
+
+#include <Eigen/SVD>
 #include <algorithm>
+#include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <random>
 
-#include <boost/test/unit_test.hpp>
-#include <Eigen/SVD>
-
-#include "rampart/model/actm.h"
 #include "rampart/model/input_error.h"
 
 namespace rm = rampart::model;
@@ -162,13 +162,14 @@ BOOST_AUTO_TEST_CASE(network_validation_names_the_field) {
 BOOST_AUTO_TEST_CASE(vehicle_conservation) {
   std::mt19937_64 rng(20261214);
   for (int trial = 0; trial < 40; ++trial) {
-    const rm::Network net = trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 15, trial % 3 == 0);
+    const rm::Network net =
+        trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 15, trial % 3 == 0);
     const rm::ActmModel model(net);
     Eigen::VectorXd x = RandomState(rng, net, 0.8);
     Eigen::VectorXd next(x.size());
     const double initial = net.cell_length * x.sum();
-    double boundary = 0.0;      // T sum_k (inflow - outflow)
-    double throughput = 0.0;    // scale for the relative test: vehicles moved in total
+    double boundary = 0.0;    // T sum_k (inflow - outflow)
+    double throughput = 0.0;  // scale for the relative test: vehicles moved in total
     for (int k = 0; k < 2000; ++k) {
       const rm::StepInputs in = RandomInputs(rng, net);
       const double flow = model.NetBoundaryFlow(x, in);
@@ -203,8 +204,8 @@ BOOST_AUTO_TEST_CASE(box_invariance_randomized) {
       x.swap(next);
       for (int j = 0; j < x.size(); ++j) {
         if (!(x[j] >= 0.0 && x[j] <= jam[j] * (1.0 + 1e-15))) {
-          BOOST_FAIL("seed " << seed << " step " << k << ": " << net.StateName(j) << " = "
-                             << x[j] << " outside [0, " << jam[j] << "]");
+          BOOST_FAIL("seed " << seed << " step " << k << ": " << net.StateName(j) << " = " << x[j]
+                             << " outside [0, " << jam[j] << "]");
         }
       }
     }
@@ -219,8 +220,8 @@ BOOST_AUTO_TEST_CASE(uniform_free_flow_is_a_fixed_point) {
     const rm::ActmModel model(net);
     const double rho = 0.015;  // < rho_c
     Eigen::VectorXd x = Eigen::VectorXd::Constant(8, rho);
-    const rm::StepInputs in = UniformInputs(net, net.fd.free_flow_speed * rho, net.fd.Capacity(),
-                                            0.0, 0.0, 0.0);
+    const rm::StepInputs in =
+        UniformInputs(net, net.fd.free_flow_speed * rho, net.fd.Capacity(), 0.0, 0.0, 0.0);
     Eigen::VectorXd f(8);
     model.EvaluateF(x, in, f);
     BOOST_TEST(f.cwiseAbs().maxCoeff() == 0.0);
@@ -235,8 +236,8 @@ BOOST_AUTO_TEST_CASE(uniform_free_flow_is_a_fixed_point) {
     x.tail(10).setConstant(beta * rho);         // v_f rhocheck = s
     rm::StepInputs in = UniformInputs(net, (1 - beta) * vf * rho, net.fd.Capacity(), 0.0, beta,
                                       net.fd.congestion_wave_speed / 2);
-    for (int j = 0; j < 10; ++j) in.u[2 + j] = beta * vf * rho;           // fhat = r
-    for (int l = 0; l < 10; ++l) in.u[12 + l] = net.fd.Capacity();        // fcheck not binding
+    for (int j = 0; j < 10; ++j) in.u[2 + j] = beta * vf * rho;     // fhat = r
+    for (int l = 0; l < 10; ++l) in.u[12 + l] = net.fd.Capacity();  // fcheck not binding
     Eigen::VectorXd f(30);
     model.EvaluateF(x, in, f);
     // Reference: 0 exactly in exact arithmetic; the tolerance is a few ulps of the flows.
@@ -272,9 +273,9 @@ BOOST_AUTO_TEST_CASE(congestion_wave_travels_upstream_at_wc) {
   for (int i = 0; i < 10; ++i) {
     const double expected = (10 - (i + 1) + 0.5) * cell_time;
     BOOST_TEST(crossing[i] > 0.0, "section " << i + 1 << " never congested");
-    BOOST_TEST(std::abs(crossing[i] - expected) <= cell_time,
-               "section " << i + 1 << ": crossing " << crossing[i] << " s, expected "
-                          << expected << " s");
+    BOOST_TEST(
+        std::abs(crossing[i] - expected) <= cell_time,
+        "section " << i + 1 << ": crossing " << crossing[i] << " s, expected " << expected << " s");
   }
   // Upstream order: each crossing strictly after the downstream neighbour's.
   for (int i = 0; i + 1 < 10; ++i) BOOST_TEST(crossing[i] > crossing[i + 1]);
@@ -284,7 +285,8 @@ BOOST_AUTO_TEST_CASE(congestion_wave_travels_upstream_at_wc) {
 BOOST_AUTO_TEST_CASE(min_graph_equals_evaluate_f) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 300; ++trial) {
-    const rm::Network net = trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 9, trial % 4 == 0);
+    const rm::Network net =
+        trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 9, trial % 4 == 0);
     const rm::ActmModel model(net);
     const rm::StepInputs in = RandomInputs(rng, net);
     const rm::MinGraph g = model.BuildMinGraph(in);
@@ -295,8 +297,8 @@ BOOST_AUTO_TEST_CASE(min_graph_equals_evaluate_f) {
     // Reference: the same sums in another order; 1e-15 is ~10 ulps of the flow terms.
     BOOST_TEST((f - fg).cwiseAbs().maxCoeff() <= 1e-15, "trial " << trial);
     // Node layout: one S per section, one r per on-ramp, ...
-    BOOST_TEST(g.NumNodes() == 2 * net.num_sections + 2 * net.NumOnRamps() +
-                                   2 * net.NumOffRamps() + 1);
+    BOOST_TEST(g.NumNodes() ==
+               2 * net.num_sections + 2 * net.NumOnRamps() + 2 * net.NumOffRamps() + 1);
     for (const auto& node : g.nodes) BOOST_TEST(node.free_flow_branch == 0);
   }
 }
@@ -325,7 +327,8 @@ BOOST_AUTO_TEST_CASE(jacobian_matches_finite_differences) {
       model.EvaluateF(xm, in, fm);
       const Eigen::VectorXd col = (fp - fm) / (2 * h);
       // f is affine near x, so the only error is rounding: ~1e-17 / 1e-7.
-      BOOST_TEST((col - jac.col(j)).cwiseAbs().maxCoeff() <= 1e-8, "trial " << trial << " col " << j);
+      BOOST_TEST((col - jac.col(j)).cwiseAbs().maxCoeff() <= 1e-8,
+                 "trial " << trial << " col " << j);
     }
   }
   BOOST_TEST(checked >= 50);
@@ -366,7 +369,8 @@ BOOST_AUTO_TEST_CASE(regime_affine_form_and_inequalities) {
 BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_jacobians) {
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 12; ++trial) {
-    const rm::Network net = trial < 3 ? PaperNetwork() : RandomNetwork(rng, 2 + trial % 6, trial % 2 == 0);
+    const rm::Network net =
+        trial < 3 ? PaperNetwork() : RandomNetwork(rng, 2 + trial % 6, trial % 2 == 0);
     const rm::ActmModel model(net);
     rm::StepInputs in = RandomInputs(rng, net);
     if (trial == 0) in = UniformInputs(net, 0.5, 0.7, 0.1, 0.1, net.fd.congestion_wave_speed / 2);
@@ -464,9 +468,9 @@ BOOST_AUTO_TEST_CASE(edge_case_split_ratios) {
   // Conservation still holds at the edge values.
   Eigen::VectorXd next(30);
   model.Step(x, in, next);
-  BOOST_TEST(net.cell_length * (next.sum() - x.sum()) ==
-                 net.time_step * model.NetBoundaryFlow(x, in),
-             boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(
+      net.cell_length * (next.sum() - x.sum()) == net.time_step * model.NetBoundaryFlow(x, in),
+      boost::test_tools::tolerance(1e-12));
 }
 
 // Empty ramps merge nothing; a network without ramps works; at jam density with

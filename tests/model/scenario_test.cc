@@ -1,18 +1,18 @@
 // Scenario files, the embedded default, profiles, sensors and the simulator.
-#include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include "rampart/model/scenario.h"
 
 #include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
-#include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 
 namespace rm = rampart::model;
@@ -46,8 +46,8 @@ bool Contains(const std::string& s, const std::string& part) {
 }
 
 fs::path TempDir(const std::string& tag) {
-  fs::path p = fs::temp_directory_path() / ("rampart_scenario_test_" + tag + "_" +
-                                            std::to_string(::getpid()));
+  fs::path p = fs::temp_directory_path() /
+               ("rampart_scenario_test_" + tag + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -108,7 +108,8 @@ BOOST_AUTO_TEST_CASE(default_case_has_a_congestion_wave_travelling_upstream) {
   const auto& first = sum.first_congested_seconds;
   BOOST_TEST(first[9] > 300.0);  // free flow first
   for (int i = 0; i + 1 < 10; ++i)
-    BOOST_TEST(first[i] > first[i + 1], "section " << i + 1 << " congested before section " << i + 2);
+    BOOST_TEST(first[i] > first[i + 1],
+               "section " << i + 1 << " congested before section " << i + 2);
   // A queue: somewhere the density is well above critical.
   BOOST_TEST(sum.max_density_veh_per_m > 3 * s.network.fd.critical_density);
   // Recovered at the end.
@@ -199,17 +200,27 @@ BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
   using rm::DefaultScenarioJson;
   std::string m;
   m = ErrorOf([](json& j) { j["network"].erase("cell_length_m"); });
-  BOOST_TEST(Contains(m, "bad.json: field 'network.cell_length_m': expected a required number, got nothing (missing)"), m);
+  BOOST_TEST(Contains(m,
+                      "bad.json: field 'network.cell_length_m': expected a required number, got "
+                      "nothing (missing)"),
+             m);
   m = ErrorOf([](json& j) { j["steps"] = "many"; });
   BOOST_TEST(Contains(m, "field 'steps': expected an integer, got the string \"many\""), m);
   m = ErrorOf([](json& j) { j["split_ratio"] = {0.1, 0.2}; });
-  BOOST_TEST(Contains(m, "field 'split_ratio': expected an array of 10 numbers (one per off-ramp), got 2 entries"), m);
+  BOOST_TEST(
+      Contains(
+          m,
+          "field 'split_ratio': expected an array of 10 numbers (one per off-ramp), got 2 entries"),
+      m);
   m = ErrorOf([](json& j) { j["sensors"]["sections"] = {2, 5, 11}; });
-  BOOST_TEST(Contains(m, "field 'sensors.sections[3]': expected a section number in 1..10, got 11"), m);
+  BOOST_TEST(Contains(m, "field 'sensors.sections[3]': expected a section number in 1..10, got 11"),
+             m);
   m = ErrorOf([](json& j) { j["network"]["cell_length_m"] = -200; });
-  BOOST_TEST(Contains(m, "field 'network.cell_length_m': expected a finite positive number, got -200"), m);
+  BOOST_TEST(
+      Contains(m, "field 'network.cell_length_m': expected a finite positive number, got -200"), m);
   m = ErrorOf([](json& j) { j["network"]["time_step_s"] = 10; });
-  BOOST_TEST(Contains(m, "field 'network.time_step_s': expected the CFL condition v_f T / l <= 1"), m);
+  BOOST_TEST(Contains(m, "field 'network.time_step_s': expected the CFL condition v_f T / l <= 1"),
+             m);
   m = ErrorOf([](json& j) { j["network"]["cell_lenght_m"] = 200; });
   BOOST_TEST(Contains(m, "field 'network.cell_lenght_m': expected one of the known fields"), m);
   m = ErrorOf([](json& j) { j["sensors"]["noise_variance"] = "NaN"; });
@@ -217,9 +228,11 @@ BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
   m = ErrorOf([](json& j) { j["split_ratio"] = 1.5; });
   BOOST_TEST(Contains(m, "field 'split_ratio': expected a split ratio in [0, 1], got 1.5"), m);
   m = ErrorOf([](json& j) { j["initial_state"]["sections_veh_per_m"] = 0.2; });
-  BOOST_TEST(Contains(m, "field 'initial_state.sections_veh_per_m': expected densities in [0, rho_m]"), m);
+  BOOST_TEST(
+      Contains(m, "field 'initial_state.sections_veh_per_m': expected densities in [0, rho_m]"), m);
   m = ErrorOf([](json& j) { j["inputs"] = json::object(); });
-  BOOST_TEST(Contains(m, "field 'inputs': expected exactly one of 'generator' or 'csv', got neither"), m);
+  BOOST_TEST(
+      Contains(m, "field 'inputs': expected exactly one of 'generator' or 'csv', got neither"), m);
   // A bare NaN is not JSON: the message still names the field, line and column.
   std::string text = DefaultScenarioJson();
   const std::string key = "\"jam_density_veh_per_m\": 0.1333";
@@ -229,7 +242,10 @@ BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
     BOOST_FAIL("NaN accepted");
   } catch (const rampart::InputError& e) {
     m = e.what();
-    BOOST_TEST(Contains(m, "nan.json: field 'jam_density_veh_per_m': expected a finite number (JSON has no NaN or Infinity), got NaN at line"), m);
+    BOOST_TEST(Contains(m,
+                        "nan.json: field 'jam_density_veh_per_m': expected a finite number (JSON "
+                        "has no NaN or Infinity), got NaN at line"),
+               m);
   }
   BOOST_CHECK_THROW(rm::LoadScenario("/nonexistent/scenario.json"), rampart::InputError);
 }
@@ -255,7 +271,8 @@ BOOST_AUTO_TEST_CASE(atomic_directory_leaves_nothing_on_error) {
                     rampart::InputError);
   BOOST_TEST(!fs::exists(out));
   BOOST_TEST(fs::is_empty(dir));
-  rm::WriteDirectoryAtomically(out, [](const fs::path& d) { rm::WriteFileAtomically(d / "a.txt", "a"); });
+  rm::WriteDirectoryAtomically(
+      out, [](const fs::path& d) { rm::WriteFileAtomically(d / "a.txt", "a"); });
   BOOST_TEST(ReadText(out / "a.txt") == "a");
   fs::remove_all(dir);
 }

@@ -12,33 +12,32 @@
 // numbering (docs/file-formats.md).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-
 namespace rampart::model {
 
 /// Triangular fundamental diagram, per lane (paper eq. triangular_model).
 struct FundamentalDiagram {
-  double free_flow_speed = 28.8889;        ///< v_f [m/s]
-  double congestion_wave_speed = 6.6667;   ///< w_c [m/s]
-  double critical_density = 0.0249;        ///< rho_c [veh/m]
-  double jam_density = 0.1333;             ///< rho_m [veh/m]
+  double free_flow_speed = 28.8889;       ///< v_f [m/s]
+  double congestion_wave_speed = 6.6667;  ///< w_c [m/s]
+  double critical_density = 0.0249;       ///< rho_c [veh/m]
+  double jam_density = 0.1333;            ///< rho_m [veh/m]
   /// v_f rho_c [veh/s].
   double Capacity() const { return free_flow_speed * critical_density; }
 };
 
 /// Static layout of a freeway stretch with ramps.
 struct Network {
-  int num_sections = 0;                   ///< N
-  double cell_length = 200.0;             ///< l [m], every section and ramp
-  double time_step = 1.0;                 ///< T [s]
+  int num_sections = 0;        ///< N
+  double cell_length = 200.0;  ///< l [m], every section and ramp
+  double time_step = 1.0;      ///< T [s]
   FundamentalDiagram fd;
-  std::vector<int> on_ramp_sections;      ///< sorted 0-based sections with an on-ramp (size NI)
-  std::vector<int> off_ramp_sections;     ///< sorted 0-based sections with an off-ramp (size NO)
+  std::vector<int> on_ramp_sections;   ///< sorted 0-based sections with an on-ramp (size NI)
+  std::vector<int> off_ramp_sections;  ///< sorted 0-based sections with an off-ramp (size NO)
   /// Lanes per section (size N), or empty for one lane everywhere. A section with
   /// `a` lanes has critical density a rho_c, jam density a rho_m, capacity a v_f rho_c
   /// (speeds unchanged). Ramps always have one lane.
@@ -77,9 +76,9 @@ struct Network {
 
 /// Time-varying quantities of one step.
 struct StepInputs {
-  Eigen::VectorXd u;      ///< boundary and ramp flows, size m [veh/s]
-  Eigen::VectorXd beta;   ///< split ratio per off-ramp, size NO, in [0, 1]
-  Eigen::VectorXd xi;     ///< on-ramp occupancy parameter per on-ramp, size NI, in [0, w_c] [m/s]
+  Eigen::VectorXd u;     ///< boundary and ramp flows, size m [veh/s]
+  Eigen::VectorXd beta;  ///< split ratio per off-ramp, size NO, in [0, 1]
+  Eigen::VectorXd xi;    ///< on-ramp occupancy parameter per on-ramp, size NI, in [0, w_c] [m/s]
 };
 
 // ---------------------------------------------------------------------------
@@ -92,13 +91,13 @@ struct StepInputs {
 
 /// What a branch means physically; used to name regimes and witnesses.
 enum class BranchKind {
-  kFreeFlowDemand,   ///< v_f * density (free-flow demand of a cell or ramp)
-  kCapacity,         ///< a constant capacity v_f rho_c (possibly scaled)
-  kCongestedSupply,  ///< w_c (rho_m - density): supply of a congested cell
-  kDownstreamSupply, ///< limited by the supply of the next cell or of the off-ramp
-  kInput,            ///< limited by a boundary or ramp input u_k
-  kMergeShare,       ///< on-ramp merge share xi (rho_m - rho_i)
-  kMergeCap,         ///< on-ramp merge cap (xi / w_c) v_f rho_c
+  kFreeFlowDemand,    ///< v_f * density (free-flow demand of a cell or ramp)
+  kCapacity,          ///< a constant capacity v_f rho_c (possibly scaled)
+  kCongestedSupply,   ///< w_c (rho_m - density): supply of a congested cell
+  kDownstreamSupply,  ///< limited by the supply of the next cell or of the off-ramp
+  kInput,             ///< limited by a boundary or ramp input u_k
+  kMergeShare,        ///< on-ramp merge share xi (rho_m - rho_i)
+  kMergeCap,          ///< on-ramp merge cap (xi / w_c) v_f rho_c
 };
 std::string ToString(BranchKind kind);
 
@@ -109,14 +108,14 @@ struct Branch {
   double constant = 0.0;
   std::vector<std::pair<int, double>> x_coeffs;
   std::vector<std::pair<int, double>> node_coeffs;  ///< only nodes with a smaller index
-  std::string description;  ///< e.g. "v_f rho_3"
+  std::string description;                          ///< e.g. "v_f rho_3"
 };
 
 /// A min node, v_j = min_b branches[b].
 struct MinNode {
-  std::string name;            ///< e.g. "q_3 (outflow of section 3)", "r_2 (on-ramp 2 merge)"
+  std::string name;  ///< e.g. "q_3 (outflow of section 3)", "r_2 (on-ramp 2 merge)"
   std::vector<Branch> branches;
-  int free_flow_branch = 0;    ///< the branch active in uncongested traffic
+  int free_flow_branch = 0;  ///< the branch active in uncongested traffic
 };
 
 /// A regime: one active branch per node.
@@ -146,18 +145,20 @@ struct RegimeAffine {
 ///
 /// Nodes, in topological order (docs/model.md section "min graph"):
 ///   S_i       supply of section i              [capacity (free flow), w_c (rho_m - rho_i)]
-///   r_j       merge flow of on-ramp j          [v_f rhohat_j (free), xi (rho_m - rho_i), (xi/w_c) v_f rho_c]
-///   Scheck_l  supply of off-ramp l             [capacity (free), w_c (rho_m - rhocheck_l)]
-///   q_0       inflow into section 1            [f_in (free), S_1 - r_1]
-///   o_i       total outflow of section i       [v_f rho_i (free), capacity,
+///   r_j       merge flow of on-ramp j          [v_f rhohat_j (free), xi (rho_m - rho_i), (xi/w_c)
+///   v_f rho_c] Scheck_l  supply of off-ramp l             [capacity (free), w_c (rho_m -
+///   rhocheck_l)] q_0       inflow into section 1            [f_in (free), S_1 - r_1] o_i total
+///   outflow of section i       [v_f rho_i (free), capacity,
 ///                                               (off-ramp only) Scheck_l / beta,
-///                                               (S_{i+1} - r_{i+1}) / (1 - beta), or f_out / (1 - beta) for i = N]
+///                                               (S_{i+1} - r_{i+1}) / (1 - beta), or f_out / (1 -
+///                                               beta) for i = N]
 ///   rhat_j    inflow into on-ramp j            [fhat_j (free), capacity, w_c (rho_m - rhohat_j)]
 ///   scheck_l  outflow of off-ramp l            [v_f rhocheck_l (free), capacity, fcheck_l]
 /// Mainline flow q_i = (1 - beta_i) o_i, off-ramp flow s_i = beta_i o_i.
 struct MinGraph {
   std::vector<MinNode> nodes;
-  /// f = (T / l) * output * v + linear_part * x: sparse n x num_nodes matrix given as dense (small n).
+  /// f = (T / l) * output * v + linear_part * x: sparse n x num_nodes matrix given as dense (small
+  /// n).
   Eigen::MatrixXd output;
   /// T / l [1/m * s].
   double scale = 0.0;
@@ -188,11 +189,10 @@ struct MinGraph {
   Eigen::MatrixXd Jacobian(const Regime& regime) const;
 };
 
-
 /// An operating region: a box of states and the set of branches each node may take.
 struct Region {
-  std::string name;                 ///< "full", "uncongested" or a user name
-  Eigen::VectorXd lower, upper;     ///< box, size n
+  std::string name;              ///< "full", "uncongested" or a user name
+  Eigen::VectorXd lower, upper;  ///< box, size n
   /// allowed[j][b] true when node j may use branch b (empty means all allowed).
   std::vector<std::vector<bool>> allowed;
 };
@@ -264,7 +264,9 @@ class ActmModel {
   JacobianEnclosure EncloseJacobian(const Region& region, const StepInputs& inputs) const;
 
   /// Regions: the full box [0, rho_m]^n with all branches; the uncongested region
-  /// (every node on its free-flow branch, densities in [0, rho_c]).
+  /// (every node on its free-flow branch, branch 0, densities in [0, rho_c]). The
+  /// graph's shape does not depend on the inputs, so neither does the region; the
+  /// inputs are only validated. Per-state bounds follow the lanes (Network::JamDensity).
   Region FullRegion() const;
   Region UncongestedRegion(const StepInputs& inputs) const;
   /// True when x is in the region's box and every node's active branch is allowed.
@@ -279,12 +281,12 @@ class ActmModel {
 
   Network network_;
   int num_sections_ = 0, num_on_ = 0, num_off_ = 0;
-  double scale_ = 0.0;                // T / l
-  std::vector<double> capacity_;      // per section: lanes v_f rho_c
-  std::vector<double> jam_;           // per section: lanes rho_m
-  std::vector<int> on_of_section_;    // on-ramp index or -1
-  std::vector<int> off_of_section_;   // off-ramp index or -1
-  Eigen::MatrixXd linear_part_;       // I - A, empty when A = I
+  double scale_ = 0.0;               // T / l
+  std::vector<double> capacity_;     // per section: lanes v_f rho_c
+  std::vector<double> jam_;          // per section: lanes rho_m
+  std::vector<int> on_of_section_;   // on-ramp index or -1
+  std::vector<int> off_of_section_;  // off-ramp index or -1
+  Eigen::MatrixXd linear_part_;      // I - A, empty when A = I
 };
 
 }  // namespace rampart::model

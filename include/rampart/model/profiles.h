@@ -3,11 +3,10 @@
 // (docs/file-formats.md, "Input profiles").
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rampart/model/actm.h"
 
@@ -65,8 +64,8 @@ struct ProfileGeneratorSpec {
 
 /// Generates `steps` steps with constant beta (size NO) and xi (size NI).
 InputProfile GenerateInputProfile(const Network& network, const ProfileGeneratorSpec& spec,
-                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi,
-                                  int steps, std::uint64_t seed);
+                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi, int steps,
+                                  std::uint64_t seed);
 
 /// Column names of a profile CSV (1-based): step, time_s, f_in, f_out, fhat_1..,
 /// fcheck_1.., beta_1.., xi_1..

@@ -2,12 +2,11 @@
 // initial state of one simulation (docs/file-formats.md, "Scenario file").
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rampart/model/actm.h"
 #include "rampart/model/profiles.h"

@@ -1,11 +1,10 @@
 // Sensors and measurements: y = C x + D_w w (paper section III, NOTES.md section 1).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rampart/model/actm.h"
 #include "rampart/model/random.h"

@@ -2,11 +2,10 @@
 // files `rampart simulate` writes (docs/file-formats.md, "Simulation outputs").
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rampart/model/actm.h"
 #include "rampart/model/profiles.h"
@@ -17,13 +16,13 @@ namespace rampart::model {
 
 /// One run. Time k is k T seconds; x[k+1] = F(x[k], u[k]); y[k] = C x[k] + w[k].
 struct Simulation {
-  Eigen::MatrixXd states;        ///< n x (K+1), column k = x[k] [veh/m]
-  InputProfile inputs;           ///< K steps, column k = u[k], beta[k], xi[k]
-  Eigen::MatrixXd measurements;  ///< p x (K+1), column k = y[k] [veh/m]
-  Eigen::MatrixXd noise;         ///< p x (K+1), column k = w[k] [veh/m]
-  Eigen::VectorXd boundary_inflow;    ///< size K: q_0 + sum rhat of step k [veh/s]
-  Eigen::VectorXd boundary_outflow;   ///< size K: q_N + sum scheck of step k [veh/s]
-  double wall_time_seconds = 0.0;     ///< time spent in the model steps
+  Eigen::MatrixXd states;            ///< n x (K+1), column k = x[k] [veh/m]
+  InputProfile inputs;               ///< K steps, column k = u[k], beta[k], xi[k]
+  Eigen::MatrixXd measurements;      ///< p x (K+1), column k = y[k] [veh/m]
+  Eigen::MatrixXd noise;             ///< p x (K+1), column k = w[k] [veh/m]
+  Eigen::VectorXd boundary_inflow;   ///< size K: q_0 + sum rhat of step k [veh/s]
+  Eigen::VectorXd boundary_outflow;  ///< size K: q_N + sum scheck of step k [veh/s]
+  double wall_time_seconds = 0.0;    ///< time spent in the model steps
 
   int NumSteps() const { return static_cast<int>(states.cols()) - 1; }
 };
