@@ -444,8 +444,7 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   {
     MinNode node;
     node.name = "q_0 (inflow into section 1)";
-    node.branches.push_back(branch(BranchKind::kInput, inputs.u[0], {}, {},
-                                   fmt::format("f_in = {}", Num(inputs.u[0]))));
+    node.branches.push_back(branch(BranchKind::kInput, inputs.u[0], {}, {}, std::string("f_in")));
     node.branches.push_back(branch(BranchKind::kDownstreamSupply, 0.0, {}, sigma_coeffs(0, 1.0),
                                    on_of_section_[0] >= 0 ? "S_1 - r_1" : "S_1"));
     g.inflow = add(std::move(node));
@@ -493,8 +492,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   for (int j = 0; j < num_on_; ++j) {
     MinNode node;
     node.name = fmt::format("rhat_{} (inflow into on-ramp {})", j + 1, j + 1);
-    node.branches.push_back(branch(BranchKind::kInput, inputs.u[2 + j], {}, {},
-                                   fmt::format("fhat_{} = {}", j + 1, Num(inputs.u[2 + j]))));
+    node.branches.push_back(
+        branch(BranchKind::kInput, inputs.u[2 + j], {}, {}, fmt::format("fhat_{}", j + 1)));
     node.branches.push_back(branch(BranchKind::kCapacity, ramp_cap, {}, {}, "v_f rho_c"));
     node.branches.push_back(branch(BranchKind::kCongestedSupply, wc * ramp_jam,
                                    {{on_state(j), -wc}}, {},
@@ -511,7 +510,7 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
                                    fmt::format("v_f rhocheck_{}", l + 1)));
     node.branches.push_back(branch(BranchKind::kCapacity, ramp_cap, {}, {}, "v_f rho_c"));
     node.branches.push_back(
-        branch(BranchKind::kInput, fc, {}, {}, fmt::format("fcheck_{} = {}", l + 1, Num(fc))));
+        branch(BranchKind::kInput, fc, {}, {}, fmt::format("fcheck_{}", l + 1)));
     g.off_ramp_outflow[l] = add(std::move(node));
   }
 
@@ -539,6 +538,75 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   }
   for (int k = 0; k < g.NumNodes(); ++k) g.nodes[k].free_flow_branch = 0;
   return g;
+}
+
+// Refreshes what depends on the inputs, in the same layout as BuildMinGraph.
+void ActmModel::UpdateMinGraph(const StepInputs& inputs, MinGraph* g) const {
+  ValidateInputs(inputs);
+  const int nsec = num_sections_;
+  if (g->NumNodes() != 2 * nsec + 2 * num_on_ + 2 * num_off_ + 1 ||
+      static_cast<int>(g->section_outflow.size()) != nsec || g->output.rows() != num_states())
+    throw InputError("min graph", "graph", "a graph built by BuildMinGraph for this network",
+                     "a graph of another shape");
+  const double wc = network_.fd.congestion_wave_speed;
+  for (int j = 0; j < num_on_; ++j) {
+    const int i = network_.on_ramp_sections[j];
+    const double xij = inputs.xi[j];
+    MinNode& node = g->nodes[g->on_ramp_merge[j]];
+    node.branches[1].constant = xij * jam_[i];
+    node.branches[1].x_coeffs[0].second = -xij;
+    node.branches[2].constant = xij / wc * capacity_[i];
+  }
+  g->nodes[g->inflow].branches[0].constant = inputs.u[0];
+  for (int i = 0; i < nsec; ++i) {
+    const int l = off_of_section_[i];
+    const double b = l >= 0 ? inputs.beta[l] : 0.0;
+    MinNode& node = g->nodes[g->section_outflow[i]];
+    if (l >= 0) {
+      Branch& ramp = node.branches[2];
+      const bool was_omitted = ramp.constant == kInf;
+      if (b > 0.0) {
+        ramp.constant = 0.0;
+        ramp.node_coeffs.assign(1, {g->off_ramp_supply[l], 1.0 / b});
+        if (was_omitted) ramp.description = fmt::format("Scheck_{} / beta_{}", l + 1, l + 1);
+      } else {
+        ramp.constant = kInf;
+        ramp.node_coeffs.clear();
+        if (!was_omitted) ramp.description = "omitted (beta = 0)";
+      }
+    }
+    Branch& down = node.branches.back();
+    const double inv = 1.0 / (1.0 - b);
+    const bool down_was_omitted = down.constant == kInf;
+    if (l >= 0 && b >= 1.0) {
+      down.constant = kInf;
+      down.node_coeffs.clear();
+      if (!down_was_omitted) down.description = "omitted (beta = 1)";
+    } else if (i + 1 < nsec) {
+      down.constant = 0.0;
+      down.node_coeffs.resize(on_of_section_[i + 1] >= 0 ? 2 : 1);
+      down.node_coeffs[0] = {g->section_supply[i + 1], inv};
+      if (on_of_section_[i + 1] >= 0)
+        down.node_coeffs[1] = {g->on_ramp_merge[on_of_section_[i + 1]], -inv};
+      if (down_was_omitted) {
+        const std::string base = on_of_section_[i + 1] >= 0
+                                     ? fmt::format("S_{} - r_{}", i + 2, on_of_section_[i + 1] + 1)
+                                     : fmt::format("S_{}", i + 2);
+        down.description = l >= 0 ? "(" + base + fmt::format(") / (1 - beta_{})", l + 1) : base;
+      }
+    } else {
+      down.constant = inputs.u[1] * inv;
+      down.node_coeffs.clear();
+      if (down_was_omitted)
+        down.description = l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : "f_out";
+    }
+    if (i + 1 < nsec) g->output(i + 1, g->section_outflow[i]) = l >= 0 ? 1.0 - b : 1.0;
+    if (l >= 0) g->output(network_.OffRampStateIndex(l), g->section_outflow[i]) = b;
+  }
+  for (int j = 0; j < num_on_; ++j)
+    g->nodes[g->on_ramp_inflow[j]].branches[0].constant = inputs.u[2 + j];
+  for (int l = 0; l < num_off_; ++l)
+    g->nodes[g->off_ramp_outflow[l]].branches[2].constant = inputs.u[2 + num_on_ + l];
 }
 
 namespace {

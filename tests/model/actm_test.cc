@@ -303,6 +303,36 @@ BOOST_AUTO_TEST_CASE(min_graph_equals_evaluate_f) {
   }
 }
 
+// UpdateMinGraph gives exactly the graph BuildMinGraph builds, also when beta moves
+// to and from 0 and 1.
+BOOST_AUTO_TEST_CASE(update_min_graph_equals_build) {
+  std::mt19937_64 rng(29);
+  for (int trial = 0; trial < 50; ++trial) {
+    const rm::Network net = trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 9);
+    const rm::ActmModel model(net);
+    rm::MinGraph g = model.BuildMinGraph(RandomInputs(rng, net));
+    for (int k = 0; k < 10; ++k) {
+      const rm::StepInputs in = RandomInputs(rng, net);
+      model.UpdateMinGraph(in, &g);
+      const rm::MinGraph ref = model.BuildMinGraph(in);
+      BOOST_TEST_REQUIRE(g.NumNodes() == ref.NumNodes());
+      BOOST_TEST((g.output - ref.output).cwiseAbs().maxCoeff() == 0.0);
+      for (int j = 0; j < g.NumNodes(); ++j) {
+        const auto& a = g.nodes[j].branches;
+        const auto& b = ref.nodes[j].branches;
+        BOOST_TEST_REQUIRE(a.size() == b.size());
+        for (size_t c = 0; c < a.size(); ++c) {
+          BOOST_TEST(a[c].constant == b[c].constant);
+          BOOST_TEST((a[c].x_coeffs == b[c].x_coeffs));
+          BOOST_TEST((a[c].node_coeffs == b[c].node_coeffs));
+          BOOST_TEST(a[c].description == b[c].description);
+          BOOST_TEST((a[c].kind == b[c].kind));
+        }
+      }
+    }
+  }
+}
+
 // Analytic Jacobian vs central differences at points away from branch switches.
 BOOST_AUTO_TEST_CASE(jacobian_matches_finite_differences) {
   std::mt19937_64 rng(11);

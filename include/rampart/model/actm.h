@@ -252,6 +252,12 @@ class ActmModel {
 
   /// The min graph at these inputs.
   MinGraph BuildMinGraph(const StepInputs& inputs) const;
+  /// Refreshes, in place, every input-dependent coefficient of a graph built by
+  /// BuildMinGraph for this network, so that *graph equals BuildMinGraph(inputs).
+  /// Much cheaper than a build (no allocation unless beta crosses 0 or 1 and a
+  /// branch's coefficient list changes). Throws rampart::InputError on a graph of
+  /// another shape or bad inputs.
+  void UpdateMinGraph(const StepInputs& inputs, MinGraph* graph) const;
   /// The regime active at x (ties go to the lowest branch index).
   Regime ActiveRegime(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs) const;
   /// The analytic Jacobian of f at x with the active branches.
