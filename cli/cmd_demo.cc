@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "demo_study.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
@@ -29,6 +30,8 @@ struct DemoContext {
   std::filesystem::path out_dir;
   std::ostream* log = &std::cout;
   int exit_code = kExitSuccess;
+  /// The numerical study's results (issue 5 steps, cli/demo_study.h).
+  StudyState study;
 };
 
 struct DemoStep {
@@ -99,6 +102,22 @@ std::vector<DemoStep> DemoSteps() {
   return {
       {"The paper case study (embedded default scenario)", DescribeScenario},
       {"Simulate the ACTM with ramps (paper section II)", RunSimulation},
+      // The numerical study (issue 5, cli/demo_study.cc).
+      {"Lipschitz constant of f on the full box versus the paper's gamma = 0.5",
+       [](DemoContext& c) { StudyLipschitz(c.study, c.scenario, {c.out_dir, c.log}); }},
+      {"Observer design: the paper's problem (refuted) and a certified design (Theorem 1)",
+       [](DemoContext& c) { StudyDesign(c.study, c.scenario, {c.out_dir, c.log}); }},
+      {"Randomized L-infinity verification of the certificate",
+       [](DemoContext& c) { StudyVerify(c.study, c.scenario, {c.out_dir, c.log}); }},
+      {"Observer versus UKF on the simulated run (paper Table II)",
+       [](DemoContext& c) { StudyCompare(c.study, c.scenario, *c.simulation, {c.out_dir, c.log}); }},
+      {"Figures (paper Fig. 2, 3, 4 and a time-space diagram)",
+       [](DemoContext& c) { StudyFigures(c.study, c.scenario, *c.simulation, {c.out_dir, c.log}); }},
+      {"Summary",
+       [](DemoContext& c) {
+         StudySummary(c.study, {c.out_dir, c.log});
+         c.exit_code = std::max(c.exit_code, c.study.exit_code);
+       }},
   };
 }
 

@@ -17,8 +17,12 @@ void RegisterSdp(CLI::App& app, CommandResult& result);
 void RegisterCalibrate(CLI::App& app, CommandResult& result);
 void RegisterSumo(CLI::App& app, CommandResult& result);
 void RegisterEstimate(CLI::App& app, CommandResult& result);
+
 void RegisterDesign(CLI::App& app, CommandResult& result);
 void RegisterCertify(CLI::App& app, CommandResult& result);
 void RegisterCheckGains(CLI::App& app, CommandResult& result);
+void RegisterLipschitz(CLI::App& app, CommandResult& result);
+void RegisterVerify(CLI::App& app, CommandResult& result);
+void RegisterCompare(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli

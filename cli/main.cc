@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   RegisterDesign(app, result);
   RegisterCertify(app, result);
   RegisterCheckGains(app, result);
+  RegisterLipschitz(app, result);
+  RegisterVerify(app, result);
+  RegisterCompare(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

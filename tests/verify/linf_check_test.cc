@@ -10,6 +10,7 @@
 #include "rampart/model/random.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
+#include "../verify/src/graph_update.h"
 
 namespace {
 
@@ -205,6 +206,38 @@ BOOST_AUTO_TEST_CASE(fast_region_test_equals_the_model_one) {
   }
   BOOST_CHECK_GT(inside, 0);
   BOOST_CHECK_LT(inside, 2000);
+}
+
+BOOST_AUTO_TEST_CASE(input_graph_updater_equals_a_fresh_build) {
+  // The verification refreshes input-limited branch constants instead of
+  // rebuilding the min graph each step; the result must be the model's graph.
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs nominal = Nominal(m);
+  const verify::internal::InputGraphUpdater updater(m, nominal);
+  BOOST_REQUIRE(updater.linear());
+  model::Random rng(4);
+  model::StepInputs in = nominal;
+  model::MinGraph graph = updater.Build(in);
+  const model::Region region = m.UncongestedRegion(nominal);
+  Eigen::VectorXd x(m.num_states()), values;
+  model::Regime regime;
+  for (int trial = 0; trial < 200; ++trial) {
+    for (int k = 0; k < in.u.size(); ++k) in.u[k] = 0.8 * rng.Uniform();
+    updater.Update(in, &graph);
+    const model::MinGraph fresh = m.BuildMinGraph(in);
+    for (int j = 0; j < fresh.NumNodes(); ++j)
+      for (size_t b = 0; b < fresh.nodes[j].branches.size(); ++b) {
+        const double ours = graph.nodes[j].branches[b].constant;
+        const double theirs = fresh.nodes[j].branches[b].constant;
+        if (std::isinf(theirs)) {
+          BOOST_REQUIRE_EQUAL(ours, theirs);
+        } else {
+          BOOST_REQUIRE_SMALL(ours - theirs, 1e-12 * (1.0 + std::abs(theirs)));
+        }
+      }
+    for (int k = 0; k < x.size(); ++k) x[k] = 0.03 * rng.Uniform();
+    BOOST_REQUIRE_EQUAL(verify::InRegionWithGraph(region, graph, x, &values, &regime), m.InRegion(region, x, in));
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

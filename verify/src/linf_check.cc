@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "graph_update.h"
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 
@@ -36,6 +37,8 @@ std::string ToString(DisturbanceKind kind) {
   return kind == DisturbanceKind::kRandom ? "random" : "bang-bang";
 }
 
+std::string ToString(InputMode mode) { return mode == InputMode::kUniform ? "uniform" : "generator"; }
+
 bool VerifyOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -57,6 +60,10 @@ bool VerifyOptions::IsValid(std::string* error) const {
   if (!(exit_capacity_min_fraction >= 0.0 && exit_capacity_min_fraction <= 1.0))
     return fail(fmt::format("exit_capacity_min_fraction must be in [0, 1], got {}",
                             exit_capacity_min_fraction));
+  if (input_mode == InputMode::kGenerator) {
+    std::string e;
+    if (!generator.IsValid(&e)) return fail("generator: " + e);
+  }
   for (int r : trace_runs)
     if (r < 0 || r >= runs) return fail(fmt::format("trace run {} is not in [0, {})", r, runs));
   return true;
@@ -84,9 +91,8 @@ std::string VerifySummary::FullReport() const {
       "Randomized L-infinity verification\n"
       "  certificate        formulation '{}', region '{}', mu = {:.6g}, alpha = {:.6g}\n"
       "  bound              |z[k]| <= sqrt(mu1 (1-alpha)^k e0'P e0 + mu^2 max_(j<=k) |w[j]|^2)\n"
-      "  runs               {} x {} steps, seed {}, disturbance bound W = {:.6g} ({:.0f}% bang-bang)\n"
-      "  inputs             demands in [0, {:.2f} cap], exit capacities in [{:.2f} cap, cap], held "
-      "{}..{} steps\n"
+      "  runs               {} x {} steps, seed {}, disturbance bound W = {:.6g} ({:.0f}% bang-bang){}\n"
+      "  inputs             {}\n"
       "  in region (covered steps: the run stayed in the region from step 0)\n"
       "    steps            {}\n"
       "    worst |z|/zeta   {:.6f} (run {}, step {})\n"
@@ -98,8 +104,14 @@ std::string VerifySummary::FullReport() const {
       "  time               {:.3f} s on {} threads\n"
       "  verdict            {}\n",
       gains_formulation, region_name, mu, alpha, runs.size(), options.steps, options.seed,
-      options.disturbance_bound, 100.0 * options.bang_bang_share, options.demand_max_fraction,
-      options.exit_capacity_min_fraction, options.hold_min_steps, options.hold_max_steps,
+      options.disturbance_bound, 100.0 * options.bang_bang_share,
+      true_state_projected ? ",\n                     true state kept in [0, rho_m] (effective |w'| <= |w|)" : "",
+      options.input_mode == InputMode::kGenerator
+          ? std::string("the scenario's profile generator, reseeded per run")
+          : fmt::format("uniform: demands in [0, {:.2f} cap], exit capacities in [{:.2f} cap, cap], "
+                        "held {}..{} steps",
+                        options.demand_max_fraction, options.exit_capacity_min_fraction,
+                        options.hold_min_steps, options.hold_max_steps),
       covered_steps, worst_ratio, worst_run + 1, worst_step, violations, runs_with_violation,
       runs_left_region, 100.0 * ShareOfRunsLeavingRegion(), uncovered_steps,
       100.0 * ShareOfUncoveredSteps(), uncovered_worst_ratio, uncovered_violations, seconds,
@@ -118,13 +130,15 @@ std::string VerifySummary::ToJson(bool include_timing) const {
   j["options"] = {{"runs", options.runs},
                   {"steps", options.steps},
                   {"seed", options.seed},
+                  {"input_mode", ToString(options.input_mode)},
                   {"disturbance_bound", options.disturbance_bound},
                   {"bang_bang_share", options.bang_bang_share},
                   {"ratio_tolerance", options.ratio_tolerance},
                   {"hold_min_steps", options.hold_min_steps},
                   {"hold_max_steps", options.hold_max_steps},
                   {"demand_max_fraction", options.demand_max_fraction},
-                  {"exit_capacity_min_fraction", options.exit_capacity_min_fraction}};
+                  {"exit_capacity_min_fraction", options.exit_capacity_min_fraction},
+                  {"true_state_projected", true_state_projected}};
   j["worst_ratio"] = worst_ratio;
   j["worst_run"] = worst_run + 1;
   j["worst_step"] = worst_step;
@@ -183,23 +197,61 @@ struct Shared {
   Eigen::VectorXd u_max;
   std::vector<int> demand_inputs, exit_inputs;  // indices into u
   bool needs_graph;
+  const internal::InputGraphUpdater* updater;
+  bool project;            // clamp the true state, with the effective disturbance
+  Eigen::VectorXd jam;     // upper corner of the invariant box
 };
 
 /// Workspaces of one thread.
 struct Worker {
-  Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, y, innovation, values;
+  Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, w_applied, y, innovation, values;
   model::Regime regime;
   model::StepInputs inputs;
   model::MinGraph graph;
   std::vector<int> hold_left;
+  model::InputProfile profile;
 };
 
 bool DrawInRegion(const Shared& sh, Worker& wk, model::Random& rng, Eigen::VectorXd* z) {
   const model::Region& region = sh.gains->region;
-  for (int attempt = 0; attempt < 100000; ++attempt) {
-    for (int k = 0; k < z->size(); ++k)
-      (*z)[k] = region.lower[k] + (region.upper[k] - region.lower[k]) * rng.Uniform();
-    if (!sh.needs_graph || InRegionWithGraph(region, wk.graph, *z, &wk.values, &wk.regime)) return true;
+  const int n = static_cast<int>(z->size());
+  auto inside = [&](const Eigen::VectorXd& v) {
+    return InRegionWithGraph(region, wk.graph, v, &wk.values, &wk.regime);
+  };
+  auto uniform_in_box = [&](Eigen::VectorXd* v) {
+    for (int k = 0; k < n; ++k) (*v)[k] = region.lower[k] + (region.upper[k] - region.lower[k]) * rng.Uniform();
+  };
+  // Uniform rejection sampling first: exact for boxes and large regions.
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    uniform_in_box(z);
+    if (inside(*z)) return true;
+  }
+  // Small regions (a regime is a thin polyhedron in the box: the uncongested region of
+  // the paper's network holds about 1e-5 of its box): a point on a random ray from an
+  // anchor inside the region, at a uniform fraction of the ray's extent in the region
+  // (found by bisection; exact for convex regions, and every draw is checked).
+  Eigen::VectorXd anchor(n), target(n), probe(n);
+  bool found = false;
+  for (int j = 0; j <= 40 && !found; ++j) {
+    uniform_in_box(&target);
+    anchor = region.lower + std::ldexp(1.0, -j) * (target - region.lower);
+    found = inside(anchor);
+  }
+  if (!found) return false;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    uniform_in_box(&target);
+    double lo = 0.0, hi = 1.0;
+    probe = target;
+    if (!inside(probe)) {
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        probe = anchor + mid * (target - anchor);
+        (inside(probe) ? lo : hi) = mid;
+      }
+      hi = lo;
+    }
+    *z = anchor + (hi * rng.Uniform()) * (target - anchor);
+    if (inside(*z)) return true;
   }
   return false;
 }
@@ -231,11 +283,21 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
   const bool bang = std::floor((run + 1) * o.bang_bang_share) > std::floor(run * o.bang_bang_share);
   result->disturbance = bang ? DisturbanceKind::kBangBang : DisturbanceKind::kRandom;
 
-  for (int i = 0; i < model.num_inputs(); ++i) RedrawInput(sh, wk, rng, i);
-  if (sh.needs_graph) wk.graph = model.BuildMinGraph(wk.inputs);
+  const bool generated = o.input_mode == InputMode::kGenerator;
+  if (generated) {
+    wk.profile = model::GenerateInputProfile(model.network(), o.generator, sh.nominal->beta,
+                                             sh.nominal->xi, std::max(K, 1), result->seed);
+    wk.profile.Get(0, &wk.inputs);
+  } else {
+    for (int i = 0; i < model.num_inputs(); ++i) RedrawInput(sh, wk, rng, i);
+  }
+  if (sh.needs_graph) {
+    if (wk.graph.NumNodes() == 0) wk.graph = sh.updater->Build(wk.inputs);
+    sh.updater->Update(wk.inputs, &wk.graph);
+  }
   if (!DrawInRegion(sh, wk, rng, &wk.x) || !DrawInRegion(sh, wk, rng, &wk.xhat))
     throw std::invalid_argument(fmt::format(
-        "region '{}': no state found in the region after 100000 draws (region nearly empty?)",
+        "region '{}': no state of the region found at the first step's inputs (region empty?)",
         g.region.name));
   wk.e = wk.x - wk.xhat;
   const double v0 = wk.e.dot(g.P * wk.e);
@@ -267,7 +329,27 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       const double radius = wmax * rng.Uniform();
       if (norm > 0.0) wk.w *= radius / norm;
     }
-    w_sup = std::max(w_sup, wk.w.norm());
+    if (k < K) {
+      // One step of the true model and of the observer (both use w[k]).
+      wk.y.noalias() = g.C * wk.x;
+      wk.y.noalias() += g.Dw * wk.w;
+      wk.innovation = wk.y;
+      wk.innovation.noalias() -= g.C * wk.xhat;
+      model.Step(wk.xhat, wk.inputs, wk.xhat_next);
+      wk.xhat_next.noalias() += g.L * wk.innovation;
+      model.Step(wk.x, wk.inputs, wk.x_next);
+      wk.x_next.noalias() += g.Bw * wk.w;
+      if (sh.project) {
+        // x[k+1] = F + w_1 clamped to the box: the applied change becomes w'_1.
+        wk.w_applied = wk.w;
+        for (int i = 0; i < n; ++i) {
+          const double clamped = std::clamp(wk.x_next[i], 0.0, sh.jam[i]);
+          wk.w_applied[i] += clamped - wk.x_next[i];
+          wk.x_next[i] = clamped;
+        }
+      }
+    }
+    w_sup = std::max(w_sup, (sh.project && k < K) ? wk.w_applied.norm() : wk.w.norm());
     // Region membership of both trajectories at this step's inputs.
     // (With no branch restriction the graph is not consulted: a box test.)
     const bool in_region = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime) &&
@@ -304,26 +386,24 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       trace->covered[k] = covered ? 1 : 0;
     }
     if (k == K) break;
-    // One step of the true model and of the observer.
-    wk.y.noalias() = g.C * wk.x;
-    wk.y.noalias() += g.Dw * wk.w;
-    wk.innovation = wk.y;
-    wk.innovation.noalias() -= g.C * wk.xhat;
-    model.Step(wk.xhat, wk.inputs, wk.xhat_next);
-    wk.xhat_next.noalias() += g.L * wk.innovation;
-    model.Step(wk.x, wk.inputs, wk.x_next);
-    wk.x_next.noalias() += g.Bw * wk.w;
     wk.x.swap(wk.x_next);
     wk.xhat.swap(wk.xhat_next);
     decay *= contraction;
     // Inputs of the next step.
     bool changed = false;
-    for (int i = 0; i < model.num_inputs(); ++i)
-      if (--wk.hold_left[i] <= 0) {
-        RedrawInput(sh, wk, rng, i);
+    if (generated) {
+      if (k + 1 < K) {
+        wk.profile.Get(k + 1, &wk.inputs);
         changed = true;
       }
-    if (changed && sh.needs_graph) wk.graph = model.BuildMinGraph(wk.inputs);
+    } else {
+      for (int i = 0; i < model.num_inputs(); ++i)
+        if (--wk.hold_left[i] <= 0) {
+          RedrawInput(sh, wk, rng, i);
+          changed = true;
+        }
+    }
+    if (changed && sh.needs_graph) sh.updater->Update(wk.inputs, &wk.graph);
   }
   result->final_error_norm = (wk.x - wk.xhat).norm();
 }
@@ -362,6 +442,18 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   sh.bound = LinfBound::FromGains(gains);
   sh.u_max = InputUpperBounds(model);
   sh.needs_graph = !gains.region.allowed.empty();
+  const internal::InputGraphUpdater updater(model, nominal);
+  sh.updater = &updater;
+  sh.jam = model.network().JamDensities();
+  {
+    // The projection needs w_1 (the first n entries of w) to act on x alone.
+    bool layout = q >= n;
+    if (layout) {
+      layout = (gains.Bw.leftCols(n) - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff() == 0.0 &&
+               gains.Dw.leftCols(n).cwiseAbs().maxCoeff() == 0.0;
+    }
+    sh.project = options.project_true_state && layout;
+  }
   // u = [f_in, f_out, on-ramp demands, off-ramp outflow limits]: f_out and the
   // off-ramp limits are exit capacities, the others demands.
   const int ni = model.network().NumOnRamps(), no = model.network().NumOffRamps();
@@ -381,6 +473,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   s.region_name = gains.region.name;
   s.options = options;
   s.mu = std::sqrt(sh.bound.mu_squared);
+  s.true_state_projected = sh.project;
   s.alpha = gains.alpha;
   s.runs.resize(options.runs);
   s.traces.resize(options.trace_runs.size());
@@ -403,6 +496,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
       wk.e.resize(n);
       wk.z.resize(gains.Z.rows());
       wk.w.resize(q);
+      wk.w_applied.resize(q);
       wk.y.resize(p);
       wk.innovation.resize(p);
       wk.inputs = nominal;

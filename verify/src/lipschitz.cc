@@ -67,14 +67,15 @@ std::string LipschitzSummary::FullReport(double gamma) const {
       "    sampled Jacobians |J|_2      {:.6f} (largest sampled {:.6f})\n"
       "    NLopt local searches         {:.6f}\n"
       "    lower bound                  {:.6f}\n"
-      "  certified upper bound (Jacobian enclosure) {:.6f}\n"
+      "  certified upper bound          {:.6f} (Jacobian enclosure; hull over {} input values)\n"
       "  samples {} accepted, {} draws rejected, {} function evaluations, {:.3f} s\n",
       region_name, num_states, linear_part_name, pair_lower_bound, jacobian_lower_bound,
-      jacobian_sampled_max, local_search_lower_bound, lower_bound, upper_bound, accepted_samples,
-      rejected_draws, function_evaluations, seconds);
+      jacobian_sampled_max, local_search_lower_bound, lower_bound, upper_bound, enclosures,
+      accepted_samples, rejected_draws, function_evaluations, seconds);
   if (!witness_regime.empty()) {
-    out += "  non-free-flow branches active at the lower bound's witness:\n";
-    for (const auto& s : witness_regime) out += "    " + s + "\n";
+    out += fmt::format("  {} non-free-flow branches active at the lower bound's witness x{}\n",
+                       witness_regime.size(), witness_regime.size() > 8 ? " (first 8)" : "");
+    for (size_t k = 0; k < witness_regime.size() && k < 8; ++k) out += "    " + witness_regime[k] + "\n";
   }
   if (gamma >= 0.0) {
     const LipschitzVerdict v = Verdict(gamma);
@@ -107,6 +108,7 @@ std::string LipschitzSummary::ToJson(double gamma) const {
   j["local_search_lower_bound"] = local_search_lower_bound;
   j["lower_bound"] = lower_bound;
   j["upper_bound"] = upper_bound;
+  j["enclosures"] = enclosures;
   j["witness_x"] = std::vector<double>(witness_x.data(), witness_x.data() + witness_x.size());
   j["witness_y"] = std::vector<double>(witness_y.data(), witness_y.data() + witness_y.size());
   j["witness_u"] = std::vector<double>(witness_u.data(), witness_u.data() + witness_u.size());
@@ -241,11 +243,6 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
   s.region_name = region.name;
   s.num_states = n;
 
-  // Certified upper bound: the enclosure allows every branch the region allows,
-  // including input-limited ones whatever u is, at the nominal beta and xi.
-  const model::JacobianEnclosure enclosure = model.EncloseJacobian(region, nominal);
-  s.upper_bound = enclosure.SpectralNormUpperBound();
-
   model::Random rng(options.seed);
   auto unit = [&rng]() { return rng.Uniform(); };
   const Eigen::VectorXd width = region.upper - region.lower;
@@ -260,6 +257,33 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
     for (int k = 0; k < model.num_inputs(); ++k) d.inputs.u[k] = u_max[k] * unit();
     model.ValidateInputs(d.inputs);
     d.graph = model.BuildMinGraph(d.inputs);
+  }
+
+  // Certified upper bound: the model encloses the Jacobian over the region's box at
+  // one input value (its input-limited branches are constants). The hull over the
+  // input corners u = 0 and u = u_max and over the pool of random inputs covers those
+  // inputs; docs/verification.md states this limit (no interval in u).
+  {
+    model::JacobianEnclosure hull;
+    auto add = [&](const model::StepInputs& in) {
+      const model::JacobianEnclosure e = model.EncloseJacobian(region, in);
+      if (e.region_empty) return;
+      if (hull.lower.size() == 0) {
+        hull.lower = e.lower;
+        hull.upper = e.upper;
+      } else {
+        hull.lower = hull.lower.cwiseMin(e.lower);
+        hull.upper = hull.upper.cwiseMax(e.upper);
+      }
+    };
+    model::StepInputs corner = nominal;
+    corner.u = Eigen::VectorXd::Zero(model.num_inputs());
+    add(corner);
+    corner.u = u_max;
+    add(corner);
+    for (const auto& d : pool) add(d.inputs);
+    s.upper_bound = hull.lower.size() == 0 ? 0.0 : hull.SpectralNormUpperBound();
+    s.enclosures = 2 + kPool;
   }
 
   Context c;

@@ -24,6 +24,7 @@
 
 #include "rampart/design/gain_file.h"
 #include "rampart/model/actm.h"
+#include "rampart/model/profiles.h"
 
 namespace rampart::verify {
 
@@ -46,6 +47,18 @@ enum class DisturbanceKind {
 };
 std::string ToString(DisturbanceKind kind);
 
+/// How the inputs u[k] of a run are drawn.
+enum class InputMode {
+  /// Piecewise-constant levels, each input held for a random number of steps:
+  /// demands uniform in [0, demand_max_fraction cap], exit capacities uniform in
+  /// [exit_capacity_min_fraction cap, cap].
+  kUniform,
+  /// The scenario's seeded profile generator (model/profiles.h), reseeded per run:
+  /// inputs of the same kind as the scenario's (its congestion episodes included).
+  kGenerator,
+};
+std::string ToString(InputMode mode);
+
 struct VerifyOptions {
   int runs = 200;
   int steps = 3000;                   ///< steps per run, k = 0 .. steps
@@ -57,7 +70,10 @@ struct VerifyOptions {
   int threads = 0;                    ///< 0: std::thread::hardware_concurrency()
   /// A violation is |z[k]| > (1 + ratio_tolerance) zeta[k] (rounding of the check itself).
   double ratio_tolerance = 1e-9;
-  /// Inputs: piecewise constant, each held for a uniform number of steps in
+  InputMode input_mode = InputMode::kUniform;
+  /// kGenerator: the generator (run r uses seed RunSeed(seed, r) for its profile).
+  model::ProfileGeneratorSpec generator;
+  /// kUniform: piecewise constant, each held for a uniform number of steps in
   /// [hold_min_steps, hold_max_steps]. Demands (f_in, on-ramp demands) are uniform
   /// in [0, demand_max_fraction * capacity]; exit capacities (f_out, off-ramp
   /// outflow limits) uniform in [exit_capacity_min_fraction * capacity, capacity].
@@ -65,6 +81,11 @@ struct VerifyOptions {
   int hold_max_steps = 500;
   double demand_max_fraction = 1.0;
   double exit_capacity_min_fraction = 0.0;
+  /// Keep the true state physical: x[k+1] = clamp(F(x[k]) + B_w w[k], 0, rho_m). Since
+  /// F maps the box into itself, the clamp is the same as applying a disturbance w'
+  /// with |w'_i| <= |w_i| (the applied change), and w' is what the bound uses. Only
+  /// when B_w = [I, *] and D_w = [0, *] (the default layout), otherwise ignored.
+  bool project_true_state = true;
   /// Runs whose traces (x, xhat, |z|, zeta per step) are kept in the summary.
   std::vector<int> trace_runs;
   bool IsValid(std::string* error) const;
@@ -114,6 +135,7 @@ struct VerifySummary {
   std::vector<RunTrace> traces;      ///< one per options.trace_runs entry, same order
   std::string message = "RunVerification was not called.";
 
+  bool true_state_projected = false;  ///< project_true_state was applicable and used
   [[nodiscard]] bool has_violation() const { return violations > 0; }
   double ShareOfRunsLeavingRegion() const;
   double ShareOfUncoveredSteps() const;

@@ -61,7 +61,10 @@ struct LipschitzSummary {
   Eigen::VectorXd witness_u;              ///< the inputs of that pair
   /// The branches active at witness_x that are not free-flow ("o_3: capacity", ...).
   std::vector<std::string> witness_regime;
-  double upper_bound = 0.0;               ///< certified, from the Jacobian enclosure
+  /// Certified (from the model's Jacobian enclosure) for the inputs enclosed: the
+  /// hull over u = 0, u = u_max and the random input draws (`enclosures` of them).
+  double upper_bound = 0.0;
+  int enclosures = 0;
   int64_t accepted_samples = 0, rejected_draws = 0, function_evaluations = 0;
   double seconds = 0.0;
   std::string message = "EstimateLipschitz was not called.";
