@@ -109,13 +109,28 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
   std::uniform_int_distribution<int> mode_pick(0, 2);
   const VectorXd crit = net.CriticalDensities();
   VectorXd x(n);
-  for (int s = 0; s < options.samples && !todo.empty(); ++s) {
-    for (int k = 0; k < n; ++k) {
-      double lo = region.lower(k), hi = region.upper(k);
-      const int mode = mode_pick(rng);
-      if (mode == 1) hi = std::max(lo, std::min(hi, crit(k)));   // free-flowing cell
-      if (mode == 2) lo = std::min(hi, std::max(lo, crit(k)));   // congested cell
-      x(k) = lo + (hi - lo) * unit(rng);
+  // Candidate states: first line scans (every other state at a fraction of its box, the
+  // candidate's density swept over its range: finds ramp queues in narrow regions), then
+  // random samples (uniform, free-flow-biased or congestion-biased per coordinate).
+  const std::vector<double> fractions = {0.02, 0.1, 0.3, 0.6};
+  const int sweep = 40;
+  const int num_scans = static_cast<int>(fractions.size() * candidates.size()) * sweep;
+  for (int s = 0; s < num_scans + options.samples && !todo.empty(); ++s) {
+    if (s < num_scans) {
+      const int per_candidate = static_cast<int>(fractions.size()) * sweep;
+      const int j = candidates[s / per_candidate];
+      if (!todo.count(j)) continue;
+      const double f = fractions[(s % per_candidate) / sweep];
+      x = region.lower + f * (region.upper - region.lower);
+      x(j) = region.lower(j) + (0.5 + s % sweep) / sweep * (region.upper(j) - region.lower(j));
+    } else {
+      for (int k = 0; k < n; ++k) {
+        double lo = region.lower(k), hi = region.upper(k);
+        const int mode = mode_pick(rng);
+        if (mode == 1) hi = std::max(lo, std::min(hi, crit(k)));   // free-flowing cell
+        if (mode == 2) lo = std::min(hi, std::max(lo, crit(k)));   // congested cell
+        x(k) = lo + (hi - lo) * unit(rng);
+      }
     }
     if (!model.InRegion(region, x, inputs)) continue;
     model::Regime regime;

@@ -47,8 +47,9 @@ struct WitnessSearchOptions {
   int max_witnesses = 50;
 };
 
-/// Samples states of the region (uniform, free-flow-biased and congestion-biased per
-/// coordinate) and returns one witness per decoupled state in `candidates`.
+/// Line scans (the other states at a fixed fraction of their box, the candidate swept)
+/// then random samples of the region (uniform, free-flow-biased and congestion-biased per
+/// coordinate); returns one witness per decoupled state in `candidates`.
 std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& model,
                                                        const model::StepInputs& inputs,
                                                        const model::Region& region,
