@@ -804,6 +804,30 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     const double mu_aff = (Inner(X_, Y_) + ap * Inner(dXa_, Y_) + ad * Inner(X_, dYa_) +
                            ap * ad * Inner(dXa_, dYa_)) / n;
     sigma = std::clamp(std::pow(std::max(mu_aff, 0.0) / mu, 3.0), 0.0, 1.0);
+    if (options_.centering == CenteringRule::kAdaptive) {
+      // CSDP's rule: aim at the predictor's mu_plus (at most 0.9 mu) until both
+      // residuals are within a tenth of the tolerances, then mu * gamma^(alpha_p + alpha_d)
+      // after good steps; once feasible, at most mu / 2. More centring than Mehrotra's
+      // sigma^3 keeps M better conditioned near the end.
+      const double apt = std::min(1.0, tau * max_p), adt = std::min(1.0, tau * max_d);
+      double muplus = (Inner(X_, Y_) + apt * Inner(dXa_, Y_) + adt * Inner(X_, dYa_) +
+                       apt * adt * Inner(dXa_, dYa_)) / n;
+      if (muplus < 0.0) muplus = mu / 2;
+      const double gamma = muplus / mu;
+      const bool feasible = rel_p < 0.1 * options_.primal_infeasibility_tolerance &&
+                            rel_d < 0.1 * options_.dual_infeasibility_tolerance;
+      double target;
+      if (feasible && alpha_p > 0.2 && alpha_d > 0.2 && gamma < 1.0 && alpha_p + alpha_d > 1.0) {
+        target = mu * std::pow(gamma, alpha_p + alpha_d);
+      } else {
+        target = std::min(muplus, 0.9 * mu);
+      }
+      if (rel_p < 0.9 * options_.primal_infeasibility_tolerance &&
+          rel_d < 0.9 * options_.dual_infeasibility_tolerance && target > mu / 2) {
+        target = mu / 2;
+      }
+      sigma = target / mu;
+    }
     CorrectorDirection(sigma * mu);
     if (!dx_.allFinite()) {
       status = SolverStatus::kNumericalError;

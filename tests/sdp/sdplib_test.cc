@@ -38,18 +38,18 @@ struct Reference {
   int digits;
   double relative_tolerance;
   /// Must end Solved (all tolerances 1e-8). The others must reach the objective; they
-  /// may end AlmostSolved (control2/3, gpp100: see docs/sdp-solver.md, "Known
-  /// limitations"), the ill-posed hinf problems also InsufficientProgress.
+  /// may end AlmostSolved (control3: see docs/sdp-solver.md, "Known limitations"), the
+  /// ill-posed hinf problems also InsufficientProgress.
   bool must_be_solved;
 };
 const Reference kReferences[] = {
-    {"control1", 1.778463e+01, 7, 1e-6, true},  {"control2", 8.300000e+00, 7, 1e-6, false},
+    {"control1", 1.778463e+01, 7, 1e-6, true},  {"control2", 8.300000e+00, 7, 1e-6, true},
     {"control3", 1.363327e+01, 7, 1e-6, false}, {"hinf1", 2.0326e+00, 5, 1e-3, false},
     {"hinf2", 1.0967e+01, 5, 1e-3, false},      {"hinf3", 5.69e+01, 3, 1e-3, false},
     {"truss1", -8.999996e+00, 7, 1e-6, true},   {"truss2", -1.233804e+02, 7, 1e-6, true},
     {"truss3", -9.109996e+00, 7, 1e-6, true},   {"truss4", -9.009996e+00, 7, 1e-6, true},
     {"theta1", 2.300000e+01, 7, 1e-6, true},    {"theta2", 3.287917e+01, 7, 1e-6, true},
-    {"qap5", -4.360e+02, 4, 1e-6, true},        {"gpp100", -4.49435e+01, 6, 1e-6, false},
+    {"qap5", -4.360e+02, 4, 1e-6, true},        {"gpp100", -4.49435e+01, 6, 1e-6, true},
     {"mcp100", 2.261574e+02, 7, 1e-6, true},    {"arch0", 5.66517e-01, 6, 1e-6, true},
 };
 

@@ -40,6 +40,12 @@ inline std::ostream& operator<<(std::ostream& os, SolverStatus s) { return os <<
 inline std::ostream& operator<<(std::ostream& os, SchurFactorization f) { return os << ToString(f); }
 inline std::ostream& operator<<(std::ostream& os, SearchDirection d) { return os << ToString(d); }
 
+/// How the corrector's target mu is chosen (docs/sdp-solver.md, "Method").
+enum class CenteringRule {
+  kAdaptive,  ///< CSDP's rule from the predictor's mu (default)
+  kMehrotra,  ///< sigma = (mu_aff / mu)^3
+};
+
 struct SolverOptions {
   double relative_gap_tolerance = 1e-8;
   double primal_infeasibility_tolerance = 1e-8;  ///< relative
@@ -52,6 +58,7 @@ struct SolverOptions {
   double step_fraction_to_boundary = 0.98;
   double max_time_seconds = 1e10;
   SearchDirection direction = SearchDirection::kHkm;
+  CenteringRule centering = CenteringRule::kAdaptive;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
   int verbosity = 0;  ///< 0 silent, 1 per-iteration log to stderr
   bool IsValid(std::string* error) const;
