@@ -31,6 +31,7 @@ struct DesignCliOptions {
   double margin_factor = 1e-6;
   bool search = false;
   int search_evaluations = 30;
+  int search_grid = 8;
   std::string search_csv;
   std::string out;
   std::string mat;
@@ -53,6 +54,7 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   search->excludes(alpha);
   search->excludes(mu1);
   cmd->add_option("--search-evaluations", o->search_evaluations, "NLopt evaluations after the alpha grid");
+  cmd->add_option("--search-grid", o->search_grid, "alpha grid points that seed NLopt (geometric in [1e-3, 0.999])");
   cmd->add_option("--search-csv", o->search_csv, "write the search's evaluations as CSV");
   cmd->add_option("--gamma", o->gamma, "Lipschitz constant (default: the certified bound on the region)");
   cmd->add_option("--z-scale", o->z_scale, "Z = z_scale I (paper: 0.1)");
@@ -81,6 +83,7 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
   r.design.backend.name = o.backend;
   r.search = o.search;
   r.search_options.max_evaluations = o.search_evaluations;
+  r.search_options.grid_points = o.search_grid;
   r.witness_options.samples = o.witness_samples;
   std::string error;
   if (!r.design.IsValid(&error)) throw InputError("options", "", error);
