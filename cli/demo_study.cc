@@ -118,16 +118,20 @@ void StudyVerify(StudyState& s, const model::Scenario& scenario, const StudyIo& 
   out << Indent(v.FullReport());
   s.summary.push_back("verify (certified gain): " + v.BriefReport());
   if (v.has_violation()) s.exit_code = std::max(s.exit_code, kExitViolation);
-  // The check can fail: the same observer claimed with a tenfold smaller mu.
+  // The check can fail: the same observer claimed with a tenfold smaller mu and a
+  // tenfold faster decay (alpha = 0.5): not what was certified.
   design::GainFile bad = *s.gains;
   bad.mu0 *= 1e-2;
   bad.mu2 *= 1e-2;
   bad.mu *= 0.1;
+  bad.alpha = 0.5;
   verify::VerifyOptions ob = o;
   ob.runs = 40;
   const verify::VerifySummary vb = verify::RunVerification(model, bad, context.inputs, ob);
-  out << fmt::format("  the same gain claimed with mu / 10 = {:.4f}: {}\n", bad.mu, vb.BriefReport());
-  s.summary.push_back(fmt::format("verify (claim mu/10, not certified): {} in-region violations", vb.violations));
+  out << fmt::format("  the same gain claimed with mu / 10 = {:.4f} and alpha = 0.5: {}\n", bad.mu,
+                     vb.BriefReport());
+  s.summary.push_back(fmt::format("verify (claim mu/10, alpha 0.5: not certified): {} in-region violations (exit {})",
+                                  vb.violations, vb.has_violation() ? kExitViolation : kExitSuccess));
   if (!io.out_dir.empty()) {
     model::WriteFileAtomically(io.out_dir / "verify.json", v.ToJson() + "\n");
     model::WriteFileAtomically(io.out_dir / "verify_tampered_mu.json", vb.ToJson() + "\n");

@@ -8,6 +8,7 @@ NI = @NUM_ON@
 NO = @NUM_OFF@
 RHO_MAX = @RHO_MAX@
 set terminal pngcairo size 1600,700 font "DejaVu Sans,9"
+set termoption noenhanced
 set grid
 set yrange [0:RHO_MAX]
 set key top left font ",8"
@@ -28,7 +29,7 @@ do for [part=1:3] {
       set title sprintf("%s %d", name, i) offset 0,-0.6
       plot "fig3_densities.csv" every ::1 using 1:col_true(j) with lines lw 1.6 lc rgb "black" title (i == 1 ? "true" : ""), \
            "" every ::1 using 1:col_obs(j) with lines lw 1 lc rgb "#1f77b4" title (i == 1 ? "observer" : ""), \
-           "" every ::1 using 1:col_ukf(j) with lines lw 0.8 lc rgb "#d62728" dt 3 title (i == 1 ? "UKF" : "")
+           "" every ::1 using 1:col_ukf(j) with lines lw 0.5 lc rgb "#e377c2" title (i == 1 ? "UKF" : "")
     }
     unset multiplot
   }

@@ -4,6 +4,7 @@
 # ukf; one block per time). Edit freely; run `gnuplot timespace.gp`.
 set datafile separator ","
 set terminal pngcairo size 1400,1000 font "DejaVu Sans,10"
+set termoption noenhanced
 set output "timespace.png"
 N = @NUM_SECTIONS@
 set palette defined (0 "#ffffcc", 0.2 "#a1dab4", 0.4 "#41b6c4", 0.6 "#2c7fb8", 0.8 "#253494", 1 "#081d58")
@@ -11,6 +12,7 @@ set cbrange [0:@RHO_MAX@]
 set cblabel "density [veh/m]"
 set yrange [0.5:N + 0.5]
 set ytics 1
+set autoscale xfix
 set xlabel "time [s]"
 set ylabel "section (traffic flows upward)"
 set multiplot layout 3,1 title "Time-space diagram of section densities (@TITLE@)"
