@@ -11,6 +11,7 @@
 
 #include "rampart/design/design.h"
 #include "rampart/design/gain_file.h"
+#include "design/small_network.h"
 
 namespace rd = rampart::design;
 namespace rm = rampart::model;
@@ -22,16 +23,9 @@ namespace {
 /// A certified multiplier design on N = 3 (uncongested region, one sensor on section 3)
 /// and one derived design with every state measured.
 rd::GainFile Design(rd::Formulation f) {
-  rm::Network net;
-  net.num_sections = 3;
-  net.on_ramp_sections = {1};
-  net.off_ramp_sections = {1};
+  const rm::Network net = rampart::testing::SmallNetwork();
   const rm::ActmModel model(net);
-  rm::StepInputs in;
-  in.u = Eigen::VectorXd(4);
-  in.u << 0.4, 0.7, 0.05, 0.5;
-  in.beta = Eigen::VectorXd::Constant(1, 0.1);
-  in.xi = Eigen::VectorXd::Constant(1, net.fd.congestion_wave_speed / 2);
+  const rm::StepInputs in = rampart::testing::SmallInputs(net);
   const bool multiplier = f == rd::Formulation::kMultiplier;
   const rm::Region region = rd::MakeRegion(multiplier ? "uncongested" : "full", model, in);
   rd::ProblemOptions po;

@@ -8,6 +8,7 @@
 
 #include "rampart/design/design.h"
 #include "rampart/design/search.h"
+#include "design/small_network.h"
 
 namespace rd = rampart::design;
 namespace rm = rampart::model;
@@ -15,16 +16,9 @@ namespace rm = rampart::model;
 BOOST_AUTO_TEST_SUITE(search_test)
 
 BOOST_AUTO_TEST_CASE(search_improves_on_fixed_constants_and_mu0_is_flat) {
-  rm::Network net;
-  net.num_sections = 3;
-  net.on_ramp_sections = {1};
-  net.off_ramp_sections = {1};
+  const rm::Network net = rampart::testing::SmallNetwork();
   const rm::ActmModel model(net);
-  rm::StepInputs in;
-  in.u = Eigen::VectorXd(4);
-  in.u << 0.4, 0.7, 0.05, 0.5;
-  in.beta = Eigen::VectorXd::Constant(1, 0.1);
-  in.xi = Eigen::VectorXd::Constant(1, net.fd.congestion_wave_speed / 2);
+  const rm::StepInputs in = rampart::testing::SmallInputs(net);
   const rm::Region region = rd::MakeRegion("uncongested", model, in);
   rd::ProblemOptions po;
   po.lipschitz_samples = 50;

@@ -9,6 +9,7 @@
 
 #include "rampart/design/context.h"
 #include "rampart/design/design.h"
+#include "design/small_network.h"
 #include "rampart/design/witness.h"
 
 namespace rd = rampart::design;
@@ -17,22 +18,8 @@ using Eigen::MatrixXd;
 
 namespace {
 
-rm::Network SmallNetwork() {
-  rm::Network net;
-  net.num_sections = 3;
-  net.on_ramp_sections = {1};
-  net.off_ramp_sections = {1};
-  return net;  // paper's fundamental diagram, l = 200 m, T = 1 s
-}
-
-rm::StepInputs SmallInputs(const rm::Network& net) {
-  rm::StepInputs in;
-  in.u = Eigen::VectorXd(4);
-  in.u << 0.4, 0.7, 0.05, 0.5;  // f_in, f_out, fhat_1, fcheck_1 [veh/s]
-  in.beta = Eigen::VectorXd::Constant(1, 0.1);
-  in.xi = Eigen::VectorXd::Constant(1, net.fd.congestion_wave_speed / 2);
-  return in;
-}
+using rampart::testing::SmallInputs;
+using rampart::testing::SmallNetwork;
 
 struct Setup {
   rm::Network net = SmallNetwork();
