@@ -10,7 +10,6 @@
 #include "rampart/model/random.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
-#include "../verify/src/graph_update.h"
 
 namespace {
 
@@ -208,36 +207,45 @@ BOOST_AUTO_TEST_CASE(fast_region_test_equals_the_model_one) {
   BOOST_CHECK_LT(inside, 2000);
 }
 
-BOOST_AUTO_TEST_CASE(input_graph_updater_equals_a_fresh_build) {
-  // The verification refreshes input-limited branch constants instead of
-  // rebuilding the min graph each step; the result must be the model's graph.
+BOOST_AUTO_TEST_CASE(refreshed_graph_gives_the_model_region_test) {
+  // What RunVerification relies on: one min graph per worker, built once and then
+  // refreshed in place with ActmModel::UpdateMinGraph at every input change (inputs
+  // drawn as the runs draw them: uniform in [0, u_max], plus the ends 0 and u_max),
+  // decides region membership exactly as the model's own InRegion at those inputs.
+  // The refreshed constants must be bitwise those of a fresh build (the reports are
+  // compared byte for byte across versions and thread counts).
   const model::ActmModel m(SmallNetwork());
   const model::StepInputs nominal = Nominal(m);
-  const verify::internal::InputGraphUpdater updater(m, nominal);
-  BOOST_REQUIRE(updater.linear());
+  const Eigen::VectorXd u_max = verify::InputUpperBounds(m);
   model::Random rng(4);
   model::StepInputs in = nominal;
-  model::MinGraph graph = updater.Build(in);
+  model::MinGraph graph = m.BuildMinGraph(in);
   const model::Region region = m.UncongestedRegion(nominal);
   Eigen::VectorXd x(m.num_states()), values;
   model::Regime regime;
-  for (int trial = 0; trial < 200; ++trial) {
-    for (int k = 0; k < in.u.size(); ++k) in.u[k] = 0.8 * rng.Uniform();
-    updater.Update(in, &graph);
+  int inside = 0, states = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    for (int k = 0; k < in.u.size(); ++k) {
+      const double r = rng.Uniform();
+      in.u[k] = trial % 10 == 0 ? 0.0 : (trial % 10 == 1 ? u_max[k] : r * u_max[k]);
+    }
+    m.UpdateMinGraph(in, &graph);
     const model::MinGraph fresh = m.BuildMinGraph(in);
+    BOOST_REQUIRE_EQUAL(graph.NumNodes(), fresh.NumNodes());
     for (int j = 0; j < fresh.NumNodes(); ++j)
-      for (size_t b = 0; b < fresh.nodes[j].branches.size(); ++b) {
-        const double ours = graph.nodes[j].branches[b].constant;
-        const double theirs = fresh.nodes[j].branches[b].constant;
-        if (std::isinf(theirs)) {
-          BOOST_REQUIRE_EQUAL(ours, theirs);
-        } else {
-          BOOST_REQUIRE_SMALL(ours - theirs, 1e-12 * (1.0 + std::abs(theirs)));
-        }
-      }
-    for (int k = 0; k < x.size(); ++k) x[k] = 0.03 * rng.Uniform();
-    BOOST_REQUIRE_EQUAL(verify::InRegionWithGraph(region, graph, x, &values, &regime), m.InRegion(region, x, in));
+      for (size_t b = 0; b < fresh.nodes[j].branches.size(); ++b)
+        BOOST_REQUIRE_EQUAL(graph.nodes[j].branches[b].constant, fresh.nodes[j].branches[b].constant);
+    // States on both sides of the region's faces: the box [0, rho_c] and slightly beyond.
+    for (int s = 0; s < 20; ++s, ++states) {
+      for (int k = 0; k < x.size(); ++k) x[k] = 0.03 * rng.Uniform() - 0.002;
+      const bool fast = verify::InRegionWithGraph(region, graph, x, &values, &regime);
+      BOOST_REQUIRE_EQUAL(fast, m.InRegion(region, x, in));
+      inside += fast;
+    }
   }
+  // Both outcomes occur, so the comparison is not vacuous.
+  BOOST_CHECK_GT(inside, 0);
+  BOOST_CHECK_LT(inside, states);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -13,7 +13,6 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "graph_update.h"
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 
@@ -196,8 +195,7 @@ struct Shared {
   LinfBound bound;
   Eigen::VectorXd u_max;
   std::vector<int> demand_inputs, exit_inputs;  // indices into u
-  bool needs_graph;
-  const internal::InputGraphUpdater* updater;
+  bool needs_graph;       // the region restricts branches: InRegion needs the min graph
   bool project;            // clamp the true state, with the effective disturbance
   Eigen::VectorXd jam;     // upper corner of the invariant box
 };
@@ -292,8 +290,10 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     for (int i = 0; i < model.num_inputs(); ++i) RedrawInput(sh, wk, rng, i);
   }
   if (sh.needs_graph) {
-    if (wk.graph.NumNodes() == 0) wk.graph = sh.updater->Build(wk.inputs);
-    sh.updater->Update(wk.inputs, &wk.graph);
+    // Built once per worker, then refreshed in place (ActmModel::UpdateMinGraph:
+    // equal to a fresh BuildMinGraph, without its allocations).
+    if (wk.graph.NumNodes() == 0) wk.graph = model.BuildMinGraph(wk.inputs);
+    model.UpdateMinGraph(wk.inputs, &wk.graph);
   }
   if (!DrawInRegion(sh, wk, rng, &wk.x) || !DrawInRegion(sh, wk, rng, &wk.xhat))
     throw std::invalid_argument(fmt::format(
@@ -403,7 +403,7 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
           changed = true;
         }
     }
-    if (changed && sh.needs_graph) sh.updater->Update(wk.inputs, &wk.graph);
+    if (changed && sh.needs_graph) model.UpdateMinGraph(wk.inputs, &wk.graph);
   }
   result->final_error_norm = (wk.x - wk.xhat).norm();
 }
@@ -442,8 +442,6 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   sh.bound = LinfBound::FromGains(gains);
   sh.u_max = InputUpperBounds(model);
   sh.needs_graph = !gains.region.allowed.empty();
-  const internal::InputGraphUpdater updater(model, nominal);
-  sh.updater = &updater;
   sh.jam = model.network().JamDensities();
   {
     // The projection needs w_1 (the first n entries of w) to act on x alone.
