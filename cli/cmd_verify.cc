@@ -26,6 +26,7 @@ struct VerifyCliOptions {
   std::string inputs = "generator";
   bool no_episodes = false;
   bool no_projection = false;
+  std::string observer = "plain";
   std::string json;
 };
 
@@ -43,6 +44,9 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
     vo.generator.demand_peaks.clear();
   }
   vo.project_true_state = !o.no_projection;
+  vo.observer_projection = o.observer == "physical-box" ? verify::ObserverProjection::kPhysicalBox
+                           : o.observer == "region-box" ? verify::ObserverProjection::kRegionBox
+                                                        : verify::ObserverProjection::kNone;
   std::string error;
   if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
   const verify::VerifySummary s = verify::RunVerification(model, gains, context.inputs, vo);
@@ -84,6 +88,11 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
   sub->add_flag("--no-projection", o->no_projection,
                 "do not keep the true state in [0, rho_m] (by default x+ = clamp(F(x) + Bw w), an "
                 "effective disturbance no larger than w)");
+  sub->add_option("--observer", o->observer,
+                  "plain (the paper's observer, default) | physical-box | region-box (the estimate "
+                  "projected in the P-norm onto [0, rho_m] or onto the region's box; the certificate "
+                  "still applies, docs/verification.md)")
+      ->check(CLI::IsMember({"plain", "physical-box", "region-box"}));
   sub->add_option("--bang-bang-share", o->verify.bang_bang_share,
                   "share of runs with bang-bang disturbances (default 0.5)")
       ->check(CLI::Range(0.0, 1.0));

@@ -161,6 +161,38 @@ BOOST_AUTO_TEST_CASE(region_exits_are_counted_apart) {
   BOOST_CHECK_EQUAL(left, s.runs_left_region);
 }
 
+BOOST_AUTO_TEST_CASE(projected_observer_stays_in_the_box_and_keeps_the_bound) {
+  // The runs of region_exits_are_counted_apart (disturbances of 0.05 veh/m on light
+  // traffic): the plain observer's estimate leaves [0, rho_m], the one projected in
+  // the P-norm onto [0, rho_m] cannot, and the true state is clamped to the box, so
+  // every step is covered; the certificate still holds on all of them (the projection
+  // never increases V(x - xhat) towards a true state in the box).
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  const design::GainFile g = HandCertifiedGains(m, in);
+  verify::VerifyOptions o;
+  o.runs = 16;
+  o.steps = 300;
+  o.disturbance_bound = 0.05;
+  o.demand_max_fraction = 0.1;
+  const verify::VerifySummary plain = verify::RunVerification(m, g, in, o);
+  o.observer_projection = verify::ObserverProjection::kPhysicalBox;
+  const verify::VerifySummary projected = verify::RunVerification(m, g, in, o);
+  BOOST_TEST_MESSAGE(projected.FullReport());
+  BOOST_CHECK_GT(plain.runs_left_region, 0);
+  BOOST_CHECK_EQUAL(plain.runs_true_state_left, 0);  // only estimates leave
+  BOOST_CHECK_EQUAL(projected.runs_left_region, 0);
+  BOOST_CHECK_EQUAL(projected.covered_steps, int64_t{16} * 301);
+  BOOST_CHECK_GT(projected.projected_steps, 0);
+  BOOST_CHECK_EQUAL(projected.projection_expansions, 0);
+  BOOST_CHECK_EQUAL(projected.violations, 0);
+  BOOST_CHECK_LE(projected.worst_ratio, 1.0);
+  // A box that does not contain the region is refused (the certificate would not carry over).
+  design::GainFile wide = g;
+  wide.region.upper *= 2.0;
+  BOOST_CHECK_THROW(verify::RunVerification(m, wide, in, o), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(same_seed_same_report_whatever_the_thread_count) {
   const model::ActmModel m(SmallNetwork());
   const model::StepInputs in = Nominal(m);
@@ -180,6 +212,14 @@ BOOST_AUTO_TEST_CASE(same_seed_same_report_whatever_the_thread_count) {
   const std::string five = verify::RunVerification(m, g, in, o).ToJson(false);
   BOOST_CHECK(one == two);
   BOOST_CHECK(one == five);
+  // The projected observer is deterministic per run too.
+  o.observer_projection = verify::ObserverProjection::kPhysicalBox;
+  o.threads = 1;
+  const std::string projected_one = verify::RunVerification(m, g, in, o).ToJson(false);
+  o.threads = 2;
+  BOOST_CHECK(verify::RunVerification(m, g, in, o).ToJson(false) == projected_one);
+  BOOST_CHECK(projected_one != one);
+  o.observer_projection = verify::ObserverProjection::kNone;
   o.seed = 6;
   BOOST_CHECK(verify::RunVerification(m, g, in, o).ToJson(false) != one);
   // Per-run seeds depend on (seed, run) only.

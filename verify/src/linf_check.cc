@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -15,6 +16,7 @@
 
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
+#include "rampart/verify/projection.h"
 
 namespace rampart::verify {
 
@@ -37,6 +39,15 @@ std::string ToString(DisturbanceKind kind) {
 }
 
 std::string ToString(InputMode mode) { return mode == InputMode::kUniform ? "uniform" : "generator"; }
+
+std::string ToString(ObserverProjection projection) {
+  switch (projection) {
+    case ObserverProjection::kNone: return "none";
+    case ObserverProjection::kPhysicalBox: return "physical-box";
+    case ObserverProjection::kRegionBox: return "region-box";
+  }
+  return "unknown";
+}
 
 bool VerifyOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -92,12 +103,13 @@ std::string VerifySummary::FullReport() const {
       "  bound              |z[k]| <= sqrt(mu1 (1-alpha)^k e0'P e0 + mu^2 max_(j<=k) |w[j]|^2)\n"
       "  runs               {} x {} steps, seed {}, disturbance bound W = {:.6g} ({:.0f}% bang-bang){}\n"
       "  inputs             {}\n"
+      "  observer           {}\n"
       "  in region (covered steps: the run stayed in the region from step 0)\n"
       "    steps            {}\n"
       "    worst |z|/zeta   {:.6f} (run {}, step {})\n"
       "    violations       {} in {} runs\n"
       "  outside (steps at or after a run first left the region; the certificate says nothing)\n"
-      "    runs that left   {} ({:.2f}%)\n"
+      "    runs that left   {} ({:.2f}%; {} because the true state left, {} the estimate alone)\n"
       "    steps            {} ({:.2f}% of all steps)\n"
       "    worst |z|/zeta   {:.6f}, {} steps above the bound\n"
       "  time               {:.3f} s on {} threads\n"
@@ -111,8 +123,17 @@ std::string VerifySummary::FullReport() const {
                         "held {}..{} steps",
                         options.demand_max_fraction, options.exit_capacity_min_fraction,
                         options.hold_min_steps, options.hold_max_steps),
+      options.observer_projection == ObserverProjection::kNone
+          ? std::string("xhat+ = F(xhat) + L (y - C xhat) (no projection)")
+          : fmt::format("projected onto the {} in the P-norm: {} steps projected, {} increased V "
+                        "(expected 0)",
+                        options.observer_projection == ObserverProjection::kPhysicalBox
+                            ? "physical box [0, rho_m]"
+                            : "region's box",
+                        projected_steps, projection_expansions),
       covered_steps, worst_ratio, worst_run + 1, worst_step, violations, runs_with_violation,
-      runs_left_region, 100.0 * ShareOfRunsLeavingRegion(), uncovered_steps,
+      runs_left_region, 100.0 * ShareOfRunsLeavingRegion(), runs_true_state_left,
+      runs_left_region - runs_true_state_left, uncovered_steps,
       100.0 * ShareOfUncoveredSteps(), uncovered_worst_ratio, uncovered_violations, seconds,
       threads_used, message);
   return out;
@@ -137,7 +158,8 @@ std::string VerifySummary::ToJson(bool include_timing) const {
                   {"hold_max_steps", options.hold_max_steps},
                   {"demand_max_fraction", options.demand_max_fraction},
                   {"exit_capacity_min_fraction", options.exit_capacity_min_fraction},
-                  {"true_state_projected", true_state_projected}};
+                  {"true_state_projected", true_state_projected},
+                  {"observer_projection", ToString(options.observer_projection)}};
   j["worst_ratio"] = worst_ratio;
   j["worst_run"] = worst_run + 1;
   j["worst_step"] = worst_step;
@@ -146,10 +168,13 @@ std::string VerifySummary::ToJson(bool include_timing) const {
   j["covered_steps"] = covered_steps;
   j["uncovered_steps"] = uncovered_steps;
   j["runs_left_region"] = runs_left_region;
+  j["runs_true_state_left"] = runs_true_state_left;
   j["share_runs_left_region"] = ShareOfRunsLeavingRegion();
   j["share_uncovered_steps"] = ShareOfUncoveredSteps();
   j["uncovered_worst_ratio"] = uncovered_worst_ratio;
   j["uncovered_violations"] = uncovered_violations;
+  j["projected_steps"] = projected_steps;
+  j["projection_expansions"] = projection_expansions;
   j["verdict"] = has_violation() ? "violated" : "no violation";
   nlohmann::json runs_json = nlohmann::json::array();
   for (const RunResult& r : runs) {
@@ -162,6 +187,7 @@ std::string VerifySummary::ToJson(bool include_timing) const {
                          {"covered_steps", r.covered_steps},
                          {"uncovered_steps", r.uncovered_steps},
                          {"first_exit_step", r.first_exit_step},
+                         {"true_state_left", r.true_state_left},
                          {"uncovered_in_region_steps", r.uncovered_in_region_steps},
                          {"uncovered_worst_ratio", r.uncovered_worst_ratio},
                          {"uncovered_violations", r.uncovered_violations},
@@ -198,11 +224,14 @@ struct Shared {
   bool needs_graph;       // the region restricts branches: InRegion needs the min graph
   bool project;            // clamp the true state, with the effective disturbance
   Eigen::VectorXd jam;     // upper corner of the invariant box
+  Eigen::VectorXd projection_lower, projection_upper;  // the observer's box (if projected)
 };
 
 /// Workspaces of one thread.
 struct Worker {
   Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, w_applied, y, innovation, values;
+  Eigen::VectorXd xi, diff;                        // projected observer: xi and a buffer
+  std::unique_ptr<PNormBoxProjector> projector;    // null for the plain observer
   model::Regime regime;
   model::StepInputs inputs;
   model::MinGraph graph;
@@ -339,6 +368,11 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       wk.xhat_next.noalias() += g.L * wk.innovation;
       model.Step(wk.x, wk.inputs, wk.x_next);
       wk.x_next.noalias() += g.Bw * wk.w;
+      if (wk.projector) {
+        // Projected observer: xhat[k+1] = Pi_P(xi). Checked: with x[k+1] in the box the
+        // projection does not increase V(x[k+1] - xhat[k+1]) (done after x[k+1] below).
+        wk.xi = wk.xhat_next;
+      }
       if (sh.project) {
         // x[k+1] = F + w_1 clamped to the box: the applied change becomes w'_1.
         wk.w_applied = wk.w;
@@ -348,15 +382,29 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
           wk.x_next[i] = clamped;
         }
       }
+      if (wk.projector && wk.projector->Project(wk.xhat_next)) {
+        ++result->projected_steps;
+        bool x_in_box = true;
+        for (int i = 0; i < n && x_in_box; ++i)
+          x_in_box = wk.x_next[i] >= sh.projection_lower[i] && wk.x_next[i] <= sh.projection_upper[i];
+        if (x_in_box) {
+          wk.diff = wk.x_next - wk.xhat_next;
+          const double v_projected = wk.diff.dot(g.P * wk.diff);
+          wk.diff = wk.x_next - wk.xi;
+          const double v_unprojected = wk.diff.dot(g.P * wk.diff);
+          if (v_projected > (1.0 + 1e-9) * v_unprojected + 1e-300) ++result->projection_expansions;
+        }
+      }
     }
     w_sup = std::max(w_sup, (sh.project && k < K) ? wk.w_applied.norm() : wk.w.norm());
     // Region membership of both trajectories at this step's inputs.
     // (With no branch restriction the graph is not consulted: a box test.)
-    const bool in_region = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime) &&
-                           InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+    const bool x_in = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime);
+    const bool in_region = x_in && InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
     if (!in_region && covered) {
       covered = false;
       result->first_exit_step = k;
+      result->true_state_left = !x_in;
     }
     wk.e = wk.x - wk.xhat;
     wk.z.noalias() = g.Z * wk.e;
@@ -452,6 +500,23 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     }
     sh.project = options.project_true_state && layout;
   }
+  if (options.observer_projection == ObserverProjection::kPhysicalBox) {
+    sh.projection_lower = Eigen::VectorXd::Zero(n);
+    sh.projection_upper = sh.jam;
+  } else if (options.observer_projection == ObserverProjection::kRegionBox) {
+    sh.projection_lower = gains.region.lower;
+    sh.projection_upper = gains.region.upper;
+  }
+  if (options.observer_projection != ObserverProjection::kNone) {
+    // The certificate carries over only when the box contains the region (a covered
+    // x[k+1] is then in the box) and P is positive definite (checked by the projector).
+    for (int i = 0; i < n; ++i)
+      if (gains.region.lower[i] < sh.projection_lower[i] || gains.region.upper[i] > sh.projection_upper[i])
+        throw std::invalid_argument(fmt::format(
+            "projected observer: the {} box does not contain the region '{}' (state {})",
+            ToString(options.observer_projection), gains.region.name, i + 1));
+    (void)PNormBoxProjector(gains.P, sh.projection_lower, sh.projection_upper);
+  }
   // u = [f_in, f_out, on-ramp demands, off-ramp outflow limits]: f_out and the
   // off-ramp limits are exit capacities, the others demands.
   const int ni = model.network().NumOnRamps(), no = model.network().NumOffRamps();
@@ -500,6 +565,10 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
       wk.inputs = nominal;
       wk.inputs.u.resize(model.num_inputs());
       wk.hold_left.assign(model.num_inputs(), 0);
+      wk.xi.resize(n);
+      wk.diff.resize(n);
+      if (options.observer_projection != ObserverProjection::kNone)
+        wk.projector = std::make_unique<PNormBoxProjector>(gains.P, sh.projection_lower, sh.projection_upper);
       for (int run; (run = next.fetch_add(1)) < options.runs;) {
         RunTrace* trace = trace_index[run] >= 0 ? &s.traces[trace_index[run]] : nullptr;
         RunOne(sh, wk, run, &s.runs[run], trace);
@@ -528,8 +597,11 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     s.covered_steps += r.covered_steps;
     s.uncovered_steps += r.uncovered_steps;
     if (r.first_exit_step >= 0) ++s.runs_left_region;
+    if (r.first_exit_step >= 0 && r.true_state_left) ++s.runs_true_state_left;
     s.uncovered_worst_ratio = std::max(s.uncovered_worst_ratio, r.uncovered_worst_ratio);
     s.uncovered_violations += r.uncovered_violations;
+    s.projected_steps += r.projected_steps;
+    s.projection_expansions += r.projection_expansions;
   }
   s.message = s.has_violation()
                   ? fmt::format("VIOLATED: {} in-region steps exceed the certificate's bound", s.violations)

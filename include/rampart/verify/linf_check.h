@@ -59,6 +59,18 @@ enum class InputMode {
 };
 std::string ToString(InputMode mode);
 
+/// The observer that is run. The certificate's recursion V(e[k+1]) <= (1 - alpha) V(e[k])
+/// + alpha mu0 |w[k]|^2 is about the unprojected update xi = F(xhat) + L (y - C xhat);
+/// projecting xi onto a box B in the P-norm (PNormBoxProjector) can only shrink
+/// V(x[k+1] - xhat[k+1]) when x[k+1] is in B, so the bound still holds at every covered
+/// step as long as B contains the region (docs/verification.md, "The projected observer").
+enum class ObserverProjection {
+  kNone,         ///< the paper's observer: xhat[k+1] = xi
+  kPhysicalBox,  ///< xhat[k+1] = the P-norm projection of xi onto [0, rho_m]^n
+  kRegionBox,    ///< xhat[k+1] = the P-norm projection of xi onto the region's box
+};
+std::string ToString(ObserverProjection projection);
+
 struct VerifyOptions {
   int runs = 200;
   int steps = 3000;                   ///< steps per run, k = 0 .. steps
@@ -86,6 +98,8 @@ struct VerifyOptions {
   /// with |w'_i| <= |w_i| (the applied change), and w' is what the bound uses. Only
   /// when B_w = [I, *] and D_w = [0, *] (the default layout), otherwise ignored.
   bool project_true_state = true;
+  /// The observer run against the model (see ObserverProjection).
+  ObserverProjection observer_projection = ObserverProjection::kNone;
   /// Runs whose traces (x, xhat, |z|, zeta per step) are kept in the summary.
   std::vector<int> trace_runs;
   bool IsValid(std::string* error) const;
@@ -108,11 +122,16 @@ struct RunResult {
   int covered_steps = 0;
   int uncovered_steps = 0;           ///< steps at or after the first exit from the region
   int first_exit_step = -1;          ///< -1 when the run never left the region
+  bool true_state_left = false;      ///< at the first exit the true state x was out (else only xhat)
   int uncovered_in_region_steps = 0; ///< uncovered steps back inside the region
   double uncovered_worst_ratio = 0.0;
   int uncovered_violations = 0;
   double initial_v = 0.0;            ///< e[0]' P e[0]
   double final_error_norm = 0.0;     ///< |e[steps]|_2
+  int projected_steps = 0;           ///< steps whose estimate the projection changed
+  /// Projections with x[k+1] in the box that increased V(x[k+1] - xhat[k+1]) by more
+  /// than 1e-9 relative (the property the certificate needs; expected 0).
+  int projection_expansions = 0;
 };
 
 struct VerifySummary {
@@ -128,8 +147,10 @@ struct VerifySummary {
   int runs_with_violation = 0;
   int64_t covered_steps = 0, uncovered_steps = 0;
   int runs_left_region = 0;
+  int runs_true_state_left = 0;      ///< runs whose first exit was the true state's
   double uncovered_worst_ratio = 0.0;
   int64_t uncovered_violations = 0;
+  int64_t projected_steps = 0, projection_expansions = 0;
   double seconds = 0.0;
   std::vector<RunResult> runs;
   std::vector<RunTrace> traces;      ///< one per options.trace_runs entry, same order
