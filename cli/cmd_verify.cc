@@ -26,7 +26,7 @@ struct VerifyCliOptions {
   std::string inputs = "generator";
   bool no_episodes = false;
   bool no_projection = false;
-  std::string observer = "plain";
+  std::string observer = "physical-box";
   std::string json;
 };
 
@@ -89,9 +89,9 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                 "do not keep the true state in [0, rho_m] (by default x+ = clamp(F(x) + Bw w), an "
                 "effective disturbance no larger than w)");
   sub->add_option("--observer", o->observer,
-                  "plain (the paper's observer, default) | physical-box | region-box (the estimate "
-                  "projected in the P-norm onto [0, rho_m] or onto the region's box; the certificate "
-                  "still applies, docs/verification.md)")
+                  "physical-box (default: the estimate projected in the P-norm onto [0, rho_m]; the "
+                  "certificate applies unchanged, docs/verification.md) | region-box (onto the "
+                  "region's box) | plain (the paper's observer, no projection)")
       ->check(CLI::IsMember({"plain", "physical-box", "region-box"}));
   sub->add_option("--bang-bang-share", o->verify.bang_bang_share,
                   "share of runs with bang-bang disturbances (default 0.5)")

@@ -513,7 +513,8 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     for (int i = 0; i < n; ++i)
       if (gains.region.lower[i] < sh.projection_lower[i] || gains.region.upper[i] > sh.projection_upper[i])
         throw std::invalid_argument(fmt::format(
-            "projected observer: the {} box does not contain the region '{}' (state {})",
+            "projected observer: the {} box does not contain the region '{}' (state {}); the "
+            "certificate would not carry over (use the plain observer)",
             ToString(options.observer_projection), gains.region.name, i + 1));
     (void)PNormBoxProjector(gains.P, sh.projection_lower, sh.projection_upper);
   }
