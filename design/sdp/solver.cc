@@ -199,6 +199,7 @@ class InteriorPoint {
     for (const MatrixXd& blk : F0_.blocks) max_abs_f0_ = std::max(max_abs_f0_, blk.cwiseAbs().maxCoeff());
     max_abs_c_ = m_ > 0 ? problem.c.cwiseAbs().maxCoeff() : 0.0;
     alloc(&dY_restore_);
+    alloc(&ray_);
     alloc(&best_X_);
     alloc(&best_Y_);
     dxa_ = VectorXd::Zero(m_);
@@ -366,6 +367,32 @@ class InteriorPoint {
     }
     return lmin;
   }
+  /// Candidate dual ray from the current Y (tr(F_0 Y) = dobj > 0): Yr = Yh - sum_i F_i z_i
+  /// with Yh = Y / dobj and G z = A*(Yh) (G_ij = tr(F_i F_j)), so A*(Yr) = 0 up to
+  /// rounding; then Yr /= tr(F_0 Yr). True (ray_ holds Yr, residual = ||A*(Yr)||_2) when
+  /// tr(F_0 Yr) > 0, Yr is positive definite (Cholesky per block) and the residual is
+  /// below the certificate tolerance.
+  bool ProjectedRay(double dobj, double* residual) {
+    for (int b = 0; b < nb_; ++b) ray_.blocks[b] = Y_.blocks[b] / dobj;
+    e_ = aty_ / dobj;
+    gram_.solveInPlace(e_);
+    ApplyA(e_, &AX_);
+    for (int b = 0; b < nb_; ++b) ray_.blocks[b] -= AX_.blocks[b];
+    const double t = Inner(F0_, ray_);
+    if (!(t > 0.0)) return false;
+    for (int b = 0; b < nb_; ++b) {
+      ray_.blocks[b] /= t;
+      if (diagonal_[b]) {
+        if ((ray_.blocks[b].array() < 0.0).any()) return false;
+      } else {
+        check_llt_[b].compute(ray_.blocks[b]);
+        if (check_llt_[b].info() != Eigen::Success) return false;
+      }
+    }
+    ApplyAdjoint(ray_, &e_);
+    *residual = e_.norm();
+    return *residual <= options_.infeasibility_certificate_tolerance;
+  }
   /// Scaling matrices for the Schur complement: HKM (X^-1, Y); NT (D, D), D = W^-1.
   void ComputeScaling();
   /// Right-hand side for the current R_ (the complementarity part) and solve for dx_,
@@ -388,6 +415,7 @@ class InteriorPoint {
   static constexpr int kLanczosMinOrder = 40;
   bool exact_steps_ = false;  ///< eigenvalue decompositions instead of Lanczos (end game)
   static constexpr int kLanczosSteps = 30;
+  static constexpr int kStallIterations = 5;
   std::vector<MatrixXd> lanczos_basis_;
   std::vector<VectorXd> lanczos_w_, lanczos_t_, lanczos_c_, lanczos_diag_, lanczos_sub_;
   std::vector<Eigen::SelfAdjointEigenSolver<MatrixXd>> lanczos_eig_;
@@ -397,6 +425,11 @@ class InteriorPoint {
   bool have_gram_ = false;
   Eigen::LLT<MatrixXd> gram_;
   BlockMatrix dY_restore_;
+  /// Projected dual ray (ProjectedRay) and its residual; ray_found_ when it was accepted.
+  static constexpr double kRayRatio = 1e-4;
+  BlockMatrix ray_;
+  double ray_residual_ = 0.0;
+  bool ray_found_ = false;
   double norm_f0_ = 0.0, norm_c_ = 0.0, max_abs_f0_ = 0.0, max_abs_c_ = 0.0;
 };
 
@@ -626,6 +659,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   double best_scaled = std::numeric_limits<double>::infinity();
   double best_dinf = std::numeric_limits<double>::infinity();
   int best_iteration = 0;
+  double stall_mark = std::numeric_limits<double>::infinity();
+  int stall_iteration = -1;
   SolverStatus status = SolverStatus::kNotRun;
   std::string message;
   double pobj = 0.0, dobj = 0.0, rel_gap = 0.0, rel_p = 0.0, rel_d = 0.0;
@@ -709,6 +744,16 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
       message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
       break;
     }
+    // Projected ray: once tr(F_0 Y) has grown large against ||A*(Y)|| (the dual objective
+    // grows while Y stays nearly dual feasible), Y / tr(F_0 Y) minus its projection onto
+    // span(F_i) is an exact-residual candidate ray; accepted if it stays PSD.
+    if (dobj > 0.0 && have_gram_ && aty_.norm() / dobj <= kRayRatio &&
+        ProjectedRay(dobj, &ray_residual_)) {
+      ray_found_ = true;
+      status = SolverStatus::kPrimalInfeasible;
+      message = "dual ray found (projected): Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      break;
+    }
     if (pobj < 0.0) {
       for (int b = 0; b < nb_; ++b) T1_.blocks[b] = F0_.blocks[b] + P_.blocks[b];
       if (Norm(T1_) / (-pobj) <= options_.infeasibility_certificate_tolerance) {
@@ -735,6 +780,24 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     if (iter - best_iteration > 10) {
       status = SolverStatus::kInsufficientProgress;
       message = "the residuals did not halve in 10 iterations";
+      break;
+    }
+    // End-game stall (CSDP's "stuck" exits): once the best iterate meets the reduced
+    // tolerances, kStallIterations iterations without halving the scaled measure end the
+    // run (the best iterate is returned below, so the status becomes AlmostSolved).
+    // The count starts at the first iterate that meets the reduced tolerances.
+    const bool reduced_met = rel_gap <= options_.reduced_relative_gap_tolerance &&
+                             rel_p <= options_.reduced_infeasibility_tolerance &&
+                             rel_d <= options_.reduced_infeasibility_tolerance;
+    if ((reduced_met && stall_iteration < 0) ||
+        (stall_iteration >= 0 && scaled < 0.5 * stall_mark)) {
+      stall_mark = scaled;
+      stall_iteration = iter;
+    }
+    if (stall_iteration >= 0 && iter - stall_iteration >= kStallIterations) {
+      status = SolverStatus::kInsufficientProgress;
+      message = fmt::format("no progress in the last {} iterations of the end game",
+                            kStallIterations);
       break;
     }
 
@@ -928,14 +991,19 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     solution->X = X_;
     solution->Y = Y_;
     if (status == SolverStatus::kPrimalInfeasible) {
-      for (MatrixXd& blk : solution->Y.blocks) blk /= dobj;
+      if (ray_found_) {
+        solution->Y = ray_;
+      } else {
+        for (MatrixXd& blk : solution->Y.blocks) blk /= dobj;
+      }
     } else if (status == SolverStatus::kDualInfeasible) {
       solution->x /= -pobj;
     }
   }
   if (status == SolverStatus::kPrimalInfeasible) {
-    // ||(tr(F_i Yhat))_i||_2 with Yhat = Y / tr(F_0 Y) (Yhat >= 0 exactly).
-    summary.certificate_residual = aty_.norm() / dobj;
+    // ||(tr(F_i Yhat))_i||_2 with Yhat = Y / tr(F_0 Y) (Yhat >= 0 exactly), or the
+    // projected ray's.
+    summary.certificate_residual = ray_found_ ? ray_residual_ : aty_.norm() / dobj;
   } else if (status == SolverStatus::kDualInfeasible) {
     // max(0, -lambda_min(sum F_i xhat_i)) with xhat = x / (-c'x).
     ApplyA(x_, &AX_);

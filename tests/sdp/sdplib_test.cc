@@ -111,7 +111,9 @@ BOOST_AUTO_TEST_CASE(infp1_primal_infeasible) {
   BOOST_TEST_MESSAGE("infp1: " << summary.BriefReport());
   BOOST_TEST(summary.status == sdp::SolverStatus::kPrimalInfeasible);
   BOOST_TEST(summary.certificate_residual <= 1e-8);
-  BOOST_TEST(summary.iterations <= 40);
+  // Detected in the main run by the projected-ray test (docs/sdp-solver.md), without the
+  // phase-1 fallback: CSDP 6.2 needs 7 iterations on this file.
+  BOOST_TEST(summary.iterations <= 10);
   // Independent check of the ray: tr(F_0 Y) = 1, ||tr(F_i Y)|| small, Y >= 0.
   double f0y = 0.0;
   Eigen::VectorXd aty = Eigen::VectorXd::Zero(p.num_variables());
