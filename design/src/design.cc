@@ -562,6 +562,42 @@ DesignSummary SolveTheoremOne(const ObserverProblem& d, const DesignOptions& opt
 DesignSummary SolveFixedMu0(const ObserverProblem& d, const DesignOptions& options, double mu0) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("design options", "", error);
+  if (!(mu0 > 0.0) || !std::isfinite(mu0)) throw InputError("design options", "mu0", "a positive number", fmt::format("{}", mu0));
+  if (!options.fixed_mu0_direct) {
+    // docs/lmi-derivations.md, "Conditioning": the subproblem at (alpha, mu0) is the
+    // normalised problem after the exact change of variables (P, Y, eps, tau) = t (P', Y',
+    // eps', tau'), mu1 = 1 / t, t = mu0 / mu0'. Solve that one (well posed: a strictly
+    // infeasible alpha gives a ray there, while the compiled fixed-mu0 program is then only
+    // weakly infeasible), map its solution to the scale mu0 and recheck there.
+    const TheoremOneProgram t = BuildNormalised(d, options.formulation, options.alpha, options.solve_margin_factor);
+    CompiledLmiProgram compiled;
+    sdp::Solution sol;
+    DesignSummary summary = Run(d, options, t, &compiled, &sol);
+    if (summary.status == DesignStatus::kNotRun) {
+      const VectorXd& x = sol.x;
+      const double mu0n = compiled.Value(t.mu0_var, x)(0, 0);
+      if (!(mu0n > 0.0)) {
+        summary.status = DesignStatus::kSolverFailed;
+        summary.message = fmt::format("the normalised problem returned mu0' = {:.3e} <= 0", mu0n);
+        return summary;
+      }
+      const double s = mu0 / mu0n;
+      const double eps = t.formulation == Formulation::kMultiplier ? 0.0 : compiled.Value(t.eps, x)(0, 0) * s;
+      VectorXd tau(t.tau.size());
+      for (size_t k = 0; k < t.tau.size(); ++k) tau(k) = compiled.Value(t.tau[k], x)(0, 0) * s;
+      const double mu2 = std::max(0.0, compiled.Value(t.mu2, x)(0, 0));
+      GainFile g;
+      FillGains(d, t.formulation, options.alpha, compiled.Value(t.P, x) * s, compiled.Value(t.Y, x) * s, eps, tau,
+                mu0, 1.0 / s, mu2, options.margin_factor, &g);
+      summary.certificate = g.certificate;
+      summary.mu = g.mu;
+      summary.status = g.certificate.holds ? DesignStatus::kCertified : DesignStatus::kRecheckFailed;
+      summary.message = g.certificate.holds
+                            ? fmt::format("solved (normalised, rescaled to mu0 = {:.3e}, mu1 = {:.6e}) and rechecked", mu0, 1.0 / s)
+                            : "solved, but the recheck at the scale mu0 fails";
+    }
+    return summary;
+  }
   const TheoremOneProgram t = BuildFixedMu0(d, options.formulation, options.alpha, mu0, options.solve_margin_factor);
   CompiledLmiProgram compiled;
   sdp::Solution sol;

@@ -111,7 +111,102 @@ class CsdpBackend final : public SdpBackend {
   int counter_ = 0;
 };
 
+/// Solves through an equilibration (Equilibration, sdp_backend.h) and maps back.
+class EquilibratedBackend final : public SdpBackend {
+ public:
+  explicit EquilibratedBackend(std::unique_ptr<SdpBackend> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  sdp::SolverSummary Solve(const sdp::Problem& problem, sdp::Solution* solution) override {
+    const Equilibration e = ComputeEquilibration(problem);
+    const sdp::Problem scaled = e.Apply(problem);
+    sdp::SolverSummary summary = inner_->Solve(scaled, solution);
+    e.Unscale(solution);
+    // Objectives in the original units (the ray residual is recomputed by the caller).
+    summary.primal_objective *= e.objective_scale;
+    summary.dual_objective *= e.objective_scale;
+    return summary;
+  }
+
+ private:
+  std::unique_ptr<SdpBackend> inner_;
+};
+
+/// The power of two nearest to v > 0 (exact scaling).
+double PowerOfTwo(double v) { return std::ldexp(1.0, static_cast<int>(std::lround(std::log2(v)))); }
+
 }  // namespace
+
+sdp::SolverOptions DesignSolverOptions() {
+  sdp::SolverOptions o;
+  o.infeasibility_certificate_tolerance = 1e-7;
+  return o;
+}
+
+Equilibration ComputeEquilibration(const sdp::Problem& problem, int iterations) {
+  const int m = problem.num_variables();
+  Equilibration e;
+  e.variable_scale = Eigen::VectorXd::Ones(m);
+  for (const sdp::BlockStructure& b : problem.blocks) e.block_scale.push_back(Eigen::VectorXd::Ones(b.size));
+  std::vector<Eigen::VectorXd> row_max(problem.blocks.size());
+  for (int sweep = 0; sweep < iterations; ++sweep) {
+    // Rows: largest |d_i D_r D_c F_i(r, c)| over i >= 1 and c, per block row r.
+    for (size_t b = 0; b < problem.blocks.size(); ++b) row_max[b] = Eigen::VectorXd::Zero(problem.blocks[b].size);
+    for (int i = 1; i <= m; ++i)
+      for (const sdp::Entry& t : problem.constraint_matrices[i]) {
+        const Eigen::VectorXd& D = e.block_scale[t.block];
+        const double v = std::abs(t.value) * e.variable_scale(i - 1) * D(t.row) * D(t.col);
+        row_max[t.block](t.row) = std::max(row_max[t.block](t.row), v);
+        row_max[t.block](t.col) = std::max(row_max[t.block](t.col), v);
+      }
+    for (size_t b = 0; b < problem.blocks.size(); ++b)
+      for (int r = 0; r < problem.blocks[b].size; ++r)
+        if (row_max[b](r) > 0.0) e.block_scale[b](r) /= std::sqrt(row_max[b](r));
+    // Columns: largest |d_i D_r D_c F_i(r, c)| per variable i.
+    for (int i = 1; i <= m; ++i) {
+      double col = 0.0;
+      for (const sdp::Entry& t : problem.constraint_matrices[i]) {
+        const Eigen::VectorXd& D = e.block_scale[t.block];
+        col = std::max(col, std::abs(t.value) * e.variable_scale(i - 1) * D(t.row) * D(t.col));
+      }
+      if (col > 0.0) e.variable_scale(i - 1) /= col;
+    }
+  }
+  for (int i = 0; i < m; ++i) e.variable_scale(i) = PowerOfTwo(e.variable_scale(i));
+  for (Eigen::VectorXd& D : e.block_scale)
+    for (int r = 0; r < D.size(); ++r) D(r) = PowerOfTwo(D(r));
+  double cmax = 0.0;
+  for (int i = 0; i < m; ++i) cmax = std::max(cmax, std::abs(problem.c(i)) * e.variable_scale(i));
+  e.objective_scale = cmax > 0.0 ? PowerOfTwo(cmax) : 1.0;
+  return e;
+}
+
+sdp::Problem Equilibration::Apply(const sdp::Problem& problem) const {
+  sdp::Problem s = problem;
+  for (size_t i = 0; i < s.constraint_matrices.size(); ++i) {
+    const double d = i == 0 ? 1.0 : variable_scale(static_cast<int>(i) - 1);
+    for (sdp::Entry& t : s.constraint_matrices[i]) t.value *= d * block_scale[t.block](t.row) * block_scale[t.block](t.col);
+  }
+  for (int i = 0; i < s.num_variables(); ++i) s.c(i) *= variable_scale(i) / objective_scale;
+  return s;
+}
+
+void Equilibration::Unscale(sdp::Solution* solution) const {
+  if (solution->x.size() == variable_scale.size()) solution->x = solution->x.cwiseProduct(variable_scale);
+  auto congruence = [&](sdp::BlockMatrix* m, bool inverse, double factor) {
+    if (m->blocks.size() != block_scale.size()) return;
+    for (size_t b = 0; b < block_scale.size(); ++b) {
+      const Eigen::VectorXd D = inverse ? Eigen::VectorXd(block_scale[b].cwiseInverse()) : block_scale[b];
+      Eigen::MatrixXd& B = m->blocks[b];
+      if (B.cols() == 1 && B.rows() == D.size() && D.size() != 1) {
+        B = factor * B.cwiseProduct(D.cwiseAbs2());  // diagonal block stored as a column
+      } else if (B.rows() == D.size() && B.cols() == D.size()) {
+        B = factor * D.asDiagonal() * B * D.asDiagonal();
+      }
+    }
+  };
+  congruence(&solution->X, true, 1.0);               // X = D^-1 X~ D^-1
+  congruence(&solution->Y, false, objective_scale);  // Y = sigma D Y~ D
+}
 
 bool BackendOptions::IsValid(std::string* error) const {
   if (name != "rampart" && name != "csdp") {
@@ -128,9 +223,13 @@ std::unique_ptr<SdpBackend> SdpBackend::Create(const BackendOptions& options) {
   if (options.name == "csdp") {
     if (!CsdpAvailable(options.csdp_path))
       throw std::invalid_argument("csdp is not installed at " + options.csdp_path);
-    return std::make_unique<CsdpBackend>(options.csdp_path);
+    std::unique_ptr<SdpBackend> b = std::make_unique<CsdpBackend>(options.csdp_path);
+    if (options.equilibrate) return std::make_unique<EquilibratedBackend>(std::move(b));
+    return b;
   }
-  return std::make_unique<RampartBackend>(options.solver);
+  std::unique_ptr<SdpBackend> b = std::make_unique<RampartBackend>(options.solver);
+  if (options.equilibrate) return std::make_unique<EquilibratedBackend>(std::move(b));
+  return b;
 }
 
 bool CsdpAvailable(const std::string& csdp_path) {

@@ -190,10 +190,17 @@ TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, doubl
   const int q = d.q(), nz = static_cast<int>(d.Z.rows());
   BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q));
   decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
-  BlockLmi output = OutputLmi(d, t.P, t.mu2, AffineExpr::Identity(nz, -1.0), Margin(t.P, d.n(), solve_margin_factor));
+  // LMI 2 at mu1 = 1 in its Schur form (docs/lmi-derivations.md, "Scale"): with the
+  // constant -I block, [-P 0 Z'; 0 -mu2 I 0; Z 0 -I] <= 0 holds iff Z'Z - P <= 0 and
+  // mu2 >= 0, so the solver gets an n x n block and mu2 a sign constraint.
+  BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {d.n()});
+  output.Set(0, 0, AffineExpr::Constant(d.Z.transpose() * d.Z) - AffineExpr(t.P) +
+                       Margin(t.P, d.n(), solve_margin_factor));
+  (void)nz;
   t.program.AddLmi(std::move(decrease));
   t.program.AddLmi(std::move(output));
   AddSigns(&t, f);
+  t.program.AddNonnegative(t.mu2);
   t.program.AddObjective(t.mu0_var, 1.0);  // mu^2 = mu0' + mu2
   t.program.AddObjective(t.mu2, 1.0);
   return t;

@@ -84,6 +84,10 @@ struct DesignOptions {
   double margin_factor = 1e-6;          ///< certificate: lambda_max <= -margin_factor lambda_min(P)
   double solve_margin_factor = 1e-5;    ///< imposed in the SDP (>= margin_factor)
   BackendOptions backend;
+  /// SolveFixedMu0 only: solve the compiled program at fixed mu0 as it stands (true) instead
+  /// of the normalised problem rescaled to mu0 (false, the default; docs/lmi-derivations.md,
+  /// "Conditioning", shows why the direct program is weakly infeasible for an infeasible alpha).
+  bool fixed_mu0_direct = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -109,8 +113,11 @@ struct DesignSummary {
 DesignSummary SolveTheoremOne(const ObserverProblem& problem, const DesignOptions& options,
                               GainFile* gains, CompiledLmiProgram* exported = nullptr);
 
-/// The paper's subproblem at fixed (alpha, mu0): min mu0 mu1 + mu2. Returns mu (0 when
-/// not solved) and the status.
+/// The paper's subproblem at fixed (alpha, mu0): min mu0 mu1 + mu2 over P, Y, eps (tau),
+/// mu1, mu2. By default solved as the normalised problem and rescaled exactly to mu0
+/// (P = t P', mu1 = 1/t, t = mu0/mu0'); the certificate is rechecked at that scale. Returns
+/// mu (0 when not certified) and the status; kInfeasible carries the checked ray of the
+/// normalised problem. Throws rampart::InputError for mu0 <= 0 or invalid options.
 DesignSummary SolveFixedMu0(const ObserverProblem& problem, const DesignOptions& options,
                             double mu0);
 

@@ -4,16 +4,53 @@
 
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "rampart/sdp/problem.h"
 #include "rampart/sdp/solver.h"
 
 namespace rampart::design {
 
+/// A diagonal rescaling of an SDP that keeps its solutions (docs/lmi-derivations.md,
+/// "Conditioning"): x_i = d_i x~_i, a congruence by the diagonal D_b in each block and
+/// the objective divided by sigma,
+///   F~_i = d_i D F_i D (i >= 1),  F~_0 = D F_0 D,  c~_i = d_i c_i / sigma,
+/// so X~ = D X D and the dual is Y = sigma D Y~ D (a ray maps to a ray). Positive
+/// semidefiniteness, feasibility, infeasibility and the optimal point are unchanged.
+struct Equilibration {
+  Eigen::VectorXd variable_scale;            ///< d (size m), > 0
+  std::vector<Eigen::VectorXd> block_scale;  ///< D_b diagonals, > 0
+  double objective_scale = 1.0;              ///< sigma > 0
+  /// The rescaled problem.
+  sdp::Problem Apply(const sdp::Problem& problem) const;
+  /// Maps a solution of the rescaled problem back to the original coordinates.
+  void Unscale(sdp::Solution* solution) const;
+};
+
+/// Symmetric Ruiz equilibration: `iterations` sweeps that divide every variable by the
+/// largest |entry| of its F_i and every row r of a block by the square root of the
+/// largest |entry| in that row over the F_i (i >= 1), so that after convergence every
+/// column and every row of the data has its largest entry near 1; then sigma =
+/// max |c~|. Empty rows (a row no F_i touches) keep scale 1. Scales are powers of two,
+/// so applying them is exact in floating point.
+Equilibration ComputeEquilibration(const sdp::Problem& problem, int iterations = 8);
+
+/// The options the design gives our solver: its defaults, except that a phase-1 ray is
+/// accepted when ||(tr(F_i Y))_i||_2 <= 1e-7 with tr(F_0 Y) = 1 (default 1e-8). Thin
+/// infeasibility (alpha -> 0 on a region with a witness) gives rays with residuals near
+/// 2e-8; every ray is checked again on its own by CheckInfeasibilityRay (max-norm, 1e-6)
+/// in the original, unequilibrated coordinates before the design calls it infeasible.
+sdp::SolverOptions DesignSolverOptions();
+
 struct BackendOptions {
   std::string name = "rampart";        ///< "rampart" or "csdp"
-  sdp::SolverOptions solver;           ///< used by "rampart"
+  sdp::SolverOptions solver = DesignSolverOptions();  ///< used by "rampart"
   std::string csdp_path = "/usr/bin/csdp";
+  /// Equilibrate (ComputeEquilibration) before every solve and map the solution back;
+  /// both backends then solve the same rescaled problem.
+  bool equilibrate = true;
   bool IsValid(std::string* error) const;
 };
 
