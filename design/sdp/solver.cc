@@ -4,8 +4,8 @@
 //   dual    max tr(F_0 Y)  s.t.  tr(F_i Y) = c_i,  Y >= 0
 //
 // Infeasible-start path following with Mehrotra's predictor-corrector, HKM (default)
-// or NT direction, Schur complement in schur.cc, CSDP-style ratio tests for
-// infeasibility certificates.
+// or NT direction, Schur complement in schur.cc, CSDP-style ratio tests and a projected
+// dual ray for infeasibility certificates (phase 1 as a fallback).
 #include "rampart/sdp/solver.h"
 
 #include <algorithm>
