@@ -659,6 +659,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   double best_scaled = std::numeric_limits<double>::infinity();
   double best_dinf = std::numeric_limits<double>::infinity();
   int best_iteration = 0;
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  double previous_ray_ratio = kInfinity;
   double stall_mark = std::numeric_limits<double>::infinity();
   int stall_iteration = -1;
   SolverStatus status = SolverStatus::kNotRun;
@@ -777,6 +779,12 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
       message = fmt::format("{} s", options_.max_time_seconds);
       break;
     }
+    // A dual ray in the making (tr(F_0 Y) growing, ||A*(Y)|| / tr(F_0 Y) below the screen
+    // and at least halving per iteration) counts as progress: the ratio test above is
+    // about to decide, which is cheaper than the phase-1 solve.
+    const double ray_ratio = dobj > 0.0 ? aty_.norm() / dobj : kInfinity;
+    if (ray_ratio <= kRayRatio && ray_ratio < 0.5 * previous_ray_ratio) best_iteration = iter;
+    previous_ray_ratio = ray_ratio;
     if (iter - best_iteration > 10) {
       status = SolverStatus::kInsufficientProgress;
       message = "the residuals did not halve in 10 iterations";
