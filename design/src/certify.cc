@@ -66,7 +66,28 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       if (out.undetectable.found) r += "\nWhy (A and the layout): " + out.undetectable.explanation + "\n";
     }
     const std::vector<int> unmeasured = out.layout.UnmeasuredStates(net);
-    out.witnesses = FindDecouplingWitnesses(model, context.inputs, out.region, unmeasured, request.witness_options);
+    out.witnesses = FindDecouplingWitnesses(model, context.inputs, out.region, unmeasured, request.witness_options,
+                                            &out.witness_search);
+    // What the search established (docs/lmi-derivations.md, "Witnesses: what the search guarantees").
+    int proved_none = 0, no_regime = 0, sampled = 0;
+    std::string none_tokens, sampled_tokens;
+    for (const StateWitnessSearch& s : out.witness_search) {
+      if (s.outcome == WitnessOutcome::kNoDecouplingPattern || s.outcome == WitnessOutcome::kNoRealizablePattern) {
+        none_tokens += (none_tokens.empty() ? "" : ",") + StateToken(net, s.state);
+        (s.outcome == WitnessOutcome::kNoDecouplingPattern ? proved_none : no_regime)++;
+      } else if (s.outcome == WitnessOutcome::kNotExhaustive) {
+        sampled_tokens += (sampled_tokens.empty() ? "" : ",") + StateToken(net, s.state);
+        ++sampled;
+      }
+    }
+    std::string search_words = fmt::format(
+        "every branch pattern of the nodes that read each unmeasured state enumerated, each decoupling one "
+        "checked for an interior point of the region by an LP, each witness verified on the model");
+    if (sampled > 0)
+      search_words += fmt::format("; {} state(s) ({}) had too many patterns and were sampled ({} samples)", sampled,
+                                  sampled_tokens, request.witness_options.samples);
+    if (!request.witness_options.exhaustive)
+      search_words = fmt::format("sampled, {} samples", request.witness_options.samples);
     // Queue tails and ramp queues first (the patterns of NOTES.md section 3), then by state.
     auto rank = [](const DecouplingWitness& w) {
       if (w.kind == "queue tail") return 0;
@@ -78,9 +99,8 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     });
     if (!out.witnesses.empty()) {
       r += fmt::format(
-          "\nWhy (the region's regimes): {} unmeasured state(s) decouple in some regime of region '{}' (sampled, "
-          "{} samples): ",
-          out.witnesses.size(), out.region.name, request.witness_options.samples);
+          "\nWhy (the region's regimes): {} unmeasured state(s) decouple in some regime of region '{}' ({}): ",
+          out.witnesses.size(), out.region.name, search_words);
       std::vector<std::string> tokens;
       for (const DecouplingWitness& w : out.witnesses) tokens.push_back(StateToken(net, w.state) + " (" + w.kind + ")");
       for (size_t k = 0; k < tokens.size(); ++k) r += (k ? ", " : "") + tokens[k];
@@ -94,9 +114,13 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       r += "  Sensors that would remove these witnesses: " + add +
            " (necessary, not sufficient: rerun certify with them).\n";
     } else if (out.summary.status == DesignStatus::kInfeasible) {
-      r += fmt::format("\nNo decoupled state was found by sampling the region ({} samples).\n",
-                       request.witness_options.samples);
+      r += fmt::format("\nNo decoupled state in region '{}' ({}).\n", out.region.name, search_words);
     }
+    if (request.witness_options.exhaustive && !none_tokens.empty())
+      r += fmt::format(
+          "  No decoupling witness exists for {} ({} proved by the pattern enumeration alone, {} by the LPs): a "
+          "refutation there is not explained by a decoupled state.\n",
+          none_tokens, proved_none, no_regime);
   }
   return out;
 }

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "rampart/design/context.h"
+#include "rampart/design/sdp_backend.h"
 
 namespace rampart::design {
 namespace {
@@ -92,33 +93,361 @@ UndetectableMode FindUndetectableMode(const MatrixXd& A, const MatrixXd& C, doub
   return w;
 }
 
+namespace {
+
+bool Allowed(const model::Region& region, int node, int branch) {
+  return region.allowed.empty() || region.allowed[node].empty() || region.allowed[node][branch];
+}
+
+/// The witness record and its paragraph for state j decoupled at x (regime `regime`).
+DecouplingWitness MakeWitness(const model::Network& net, const model::MinGraph& g, const model::Region& region,
+                              int j, const VectorXd& x, const model::Regime& regime) {
+  const VectorXd crit = net.CriticalDensities();
+  DecouplingWitness w;
+  w.state = j;
+  w.x = x;
+  w.regime = regime;
+  // The nodes that read x_j, with their active branches.
+  std::string active;
+  for (int v = 0; v < g.NumNodes(); ++v) {
+    bool reads = false;
+    for (const model::Branch& b : g.nodes[v].branches)
+      for (const auto& [k, c] : b.x_coeffs) reads = reads || (k == j && c != 0.0);
+    if (!reads) continue;
+    const model::Branch& b = g.nodes[v].branches[regime.active[v]];
+    active += fmt::format("{}{} = {} [{}]", active.empty() ? "" : "; ", g.nodes[v].name, b.description,
+                          model::ToString(b.kind));
+  }
+  w.active_branches = active;
+  const double rho = x(j), rc = crit(j);
+  if (j < net.num_sections) {
+    const int o = g.section_outflow[j];
+    const model::BranchKind ok = g.nodes[o].branches[regime.active[o]].kind;
+    if (rho > rc && (ok == model::BranchKind::kDownstreamSupply || ok == model::BranchKind::kInput))
+      w.kind = "queue tail";
+    else if (ok == model::BranchKind::kDownstreamSupply || ok == model::BranchKind::kInput)
+      w.kind = "section upstream of a merge at capacity";
+    else
+      w.kind = "section at capacity";
+  } else if (j < net.num_sections + net.NumOnRamps()) {
+    const int r = g.on_ramp_merge[j - net.num_sections];
+    const model::BranchKind rk = g.nodes[r].branches[regime.active[r]].kind;
+    w.kind = rk == model::BranchKind::kMergeCap ? "ramp queue (merge at its cap)"
+             : rk == model::BranchKind::kMergeShare ? "ramp queue (merge limited by the section's supply)"
+                                                     : "on-ramp with density-independent flows";
+  } else {
+    w.kind = "off-ramp with density-independent flows";
+  }
+  w.explanation = fmt::format(
+      "{} at {}: at the state x below (in region '{}', rho_{} = {:.5f} veh/m, critical {:.5f}), every "
+      "node that reads this density uses a branch that does not depend on it ({}). Column {} of the "
+      "Jacobian of F = x + f is therefore e_{} on a neighbourhood of x: F(x + t e_{}) = F(x) + t e_{}. The "
+      "state is not measured (C e_{} = 0), so an estimate xhat = x + t e_{} has the error e = t e_{} and "
+      "e[k+1] = (I - L C) e + F(x) - F(xhat) = e for every gain L: without noise the error never decreases, "
+      "V[k+1] = V[k] > (1 - alpha) V[k], and no constant gain has a quadratic certificate on a region that "
+      "contains this regime. A sensor {} removes this witness.",
+      w.kind, net.StateName(j), region.name, j + 1, rho, rc, active, j + 1, j + 1, j + 1, j + 1, j + 1, j + 1,
+      j + 1, StateToken(net, j));
+  return w;
+}
+
+/// The check every witness passes, by evaluating the model (independent of how x was
+/// found): x in the region, column j of J_f zero at x, and x +- t e_j in the region with
+/// the same regime.
+bool VerifyWitness(const model::ActmModel& model, const model::StepInputs& inputs, const model::Region& region,
+                   const VectorXd& x, int j, double t, model::Regime* regime) {
+  if (!model.InRegion(region, x, inputs)) return false;
+  const MatrixXd J = model.Jacobian(x, inputs, regime);
+  if (J.col(j).cwiseAbs().maxCoeff() > 1e-12) return false;
+  for (double sign : {-1.0, 1.0}) {
+    VectorXd y = x;
+    y(j) += sign * t;
+    model::Regime other;
+    if (!model.InRegion(region, y, inputs)) return false;
+    model.Jacobian(y, inputs, &other);
+    if (other.active != regime->active) return false;
+  }
+  return true;
+}
+
+/// Mixed-radix counter over the allowed branches of a list of nodes.
+struct Odometer {
+  std::vector<int> nodes;
+  std::vector<std::vector<int>> choices;
+  std::vector<size_t> digit;
+  /// Product of the choice counts, saturated at `cap` + 1.
+  long Count(long cap) const {
+    long c = 1;
+    for (const auto& ch : choices) {
+      if (ch.empty()) return 0;
+      if (c > cap / static_cast<long>(ch.size())) return cap + 1;
+      c *= static_cast<long>(ch.size());
+    }
+    return c;
+  }
+  void Start(model::Regime* r) {
+    digit.assign(nodes.size(), 0);
+    for (size_t k = 0; k < nodes.size(); ++k) r->active[nodes[k]] = choices[k][0];
+  }
+  /// Advances; false after the last pattern.
+  bool Next(model::Regime* r) {
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      if (++digit[k] < choices[k].size()) {
+        r->active[nodes[k]] = choices[k][digit[k]];
+        return true;
+      }
+      digit[k] = 0;
+      r->active[nodes[k]] = choices[k][0];
+    }
+    return false;
+  }
+};
+
+/// max delta over x in the box s.t. every kept branch inequality holds with slack delta
+/// (rows scaled to unit norm) and x_j is delta inside its bounds (an LP, solved as an SDP
+/// with one diagonal block). Returns delta (-inf when the LP was not solved).
+double MaxSlack(const model::RegimeAffine& ra, const std::vector<char>& keep_node, const model::Region& region,
+                int j, SdpBackend* lp, VectorXd* x_out) {
+  const int n = static_cast<int>(region.lower.size());
+  std::vector<int> var_of(n, -1);
+  int m = 0;
+  for (int k = 0; k < n; ++k)
+    if (k == j || region.upper(k) - region.lower(k) > 1e-15) var_of[k] = m++;
+  const int delta = m++;
+  std::vector<std::vector<sdp::Entry>> F(m + 1);
+  int row = 0;
+  auto add_row = [&](const std::vector<std::pair<int, double>>& coeffs, double constant) {
+    // constant + sum coeffs z >= 0  <=>  X_row = sum F_i z_i - F_0 with F_0 = -constant.
+    if (constant != 0.0) F[0].push_back({0, row, row, -constant});
+    for (const auto& [i, v] : coeffs)
+      if (v != 0.0) F[i + 1].push_back({0, row, row, v});
+    ++row;
+  };
+  for (int r = 0; r < ra.inequalities.rows(); ++r) {
+    if (!keep_node[ra.row_node_branch[r].first]) continue;
+    VectorXd a = ra.inequalities.row(r).transpose();
+    double b = ra.bounds(r);
+    const double norm = a.norm();
+    if (norm <= 1e-14) {
+      if (b < -1e-12) return -INFINITY;  // a constant branch below the active one: never active
+      continue;
+    }
+    a /= norm;
+    b /= norm;
+    // b - a'x - delta >= 0, fixed coordinates moved into the constant.
+    std::vector<std::pair<int, double>> coeffs;
+    for (int k = 0; k < n; ++k) {
+      if (a(k) == 0.0) continue;
+      if (var_of[k] < 0) b -= a(k) * region.lower(k);
+      else coeffs.push_back({var_of[k], -a(k)});
+    }
+    coeffs.push_back({delta, -1.0});
+    add_row(coeffs, b);
+  }
+  for (int k = 0; k < n; ++k) {
+    if (var_of[k] < 0) continue;
+    const double s = k == j ? -1.0 : 0.0;
+    add_row({{var_of[k], 1.0}, {delta, s}}, -region.lower(k));  // x_k - lower_k (- delta) >= 0
+    add_row({{var_of[k], -1.0}, {delta, s}}, region.upper(k));  // upper_k - x_k (- delta) >= 0
+  }
+  add_row({{delta, -1.0}}, 1.0);  // delta <= 1 keeps the LP bounded
+  sdp::Problem p;
+  p.blocks = {{sdp::BlockType::kDiagonal, row}};
+  p.c = Eigen::VectorXd::Zero(m);
+  p.c(delta) = -1.0;
+  p.constraint_matrices = std::move(F);
+  sdp::Solution sol;
+  const sdp::SolverSummary s = lp->Solve(p, &sol);
+  if (s.status != sdp::SolverStatus::kSolved && s.status != sdp::SolverStatus::kAlmostSolved) return -INFINITY;
+  x_out->resize(n);
+  for (int k = 0; k < n; ++k)
+    (*x_out)(k) = var_of[k] < 0 ? region.lower(k)
+                                : std::clamp(sol.x(var_of[k]), region.lower(k), region.upper(k));
+  return sol.x(delta);
+}
+
+/// The exhaustive search for one state (witness.h, FindDecouplingWitnesses steps 1-3).
+/// Returns true with a verified witness state in *x; fills `stat`.
+bool ExhaustiveSearch(const model::ActmModel& model, const model::StepInputs& inputs, const model::MinGraph& g,
+                      const model::Region& region, const std::vector<char>& restricted, int j, long limit,
+                      SdpBackend* lp, StateWitnessSearch* stat, VectorXd* x, model::Regime* regime_out) {
+  const int nn = g.NumNodes();
+  auto finite = [&](int v, int b) { return std::isfinite(g.nodes[v].branches[b].constant); };
+  // Nodes whose value depends on x_j (topological order: references have smaller indices).
+  std::vector<char> desc(nn, 0);
+  for (int v = 0; v < nn; ++v)
+    for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b) {
+      if (!finite(v, b)) continue;
+      for (const auto& [k, c] : g.nodes[v].branches[b].x_coeffs) desc[v] |= (k == j && c != 0.0);
+      for (const auto& [k, c] : g.nodes[v].branches[b].node_coeffs) desc[v] |= (desc[k] && c != 0.0);
+    }
+  // Nodes whose branch inequalities matter: desc, the restricted ones, and their inputs.
+  std::vector<char> rel(nn, 0);
+  for (int v = 0; v < nn; ++v) rel[v] = desc[v] || restricted[v];
+  for (int v = nn - 1; v >= 0; --v) {
+    if (!rel[v]) continue;
+    for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b)
+      if (finite(v, b))
+        for (const auto& [k, c] : g.nodes[v].branches[b].node_coeffs) rel[k] = 1;
+  }
+  Odometer on_desc, on_rest;
+  model::Regime regime;
+  regime.active.assign(nn, 0);
+  for (int v = 0; v < nn; ++v) {
+    std::vector<int> ch;
+    for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b)
+      if (finite(v, b) && Allowed(region, v, b)) ch.push_back(b);
+    if (ch.empty()) return false;  // empty region (MakeRegion rejects it)
+    regime.active[v] = ch[0];
+    if (desc[v]) {
+      on_desc.nodes.push_back(v);
+      on_desc.choices.push_back(ch);
+    } else if (rel[v]) {
+      on_rest.nodes.push_back(v);
+      on_rest.choices.push_back(ch);
+    }
+  }
+  stat->patterns = on_desc.Count(limit);
+  const long completions = on_rest.Count(limit);
+  if (stat->patterns > limit || completions > limit) {
+    stat->outcome = WitnessOutcome::kNotExhaustive;
+    return false;
+  }
+  const int n = static_cast<int>(g.output.rows());
+  VectorXd gj = VectorXd::Zero(nn);
+  double best_delta = 0.0;
+  on_desc.Start(&regime);
+  bool more = !on_desc.nodes.empty();
+  do {
+    // df/dx_j in this pattern: d v / d x_j node by node, then (T/l) output.
+    for (int v : on_desc.nodes) {
+      const model::Branch& br = g.nodes[v].branches[regime.active[v]];
+      double d = 0.0;
+      for (const auto& [k, c] : br.x_coeffs) d += k == j ? c : 0.0;
+      for (const auto& [k, c] : br.node_coeffs) d += c * gj(k);
+      gj(v) = d;
+    }
+    double dmax = 0.0;
+    for (int r = 0; r < n; ++r) {
+      double s = 0.0;
+      for (int v : on_desc.nodes) s += g.output(r, v) * gj(v);
+      dmax = std::max(dmax, std::abs(g.scale * s));
+    }
+    if (dmax <= 1e-12) {
+      ++stat->decoupling_patterns;
+      if (stat->regimes_checked + completions > limit) {
+        stat->outcome = WitnessOutcome::kNotExhaustive;
+        return false;
+      }
+      on_rest.Start(&regime);
+      bool more_rest = !on_rest.nodes.empty();
+      do {
+        ++stat->regimes_checked;
+        const model::RegimeAffine ra = g.Affine(regime);
+        VectorXd cand;
+        const double delta = MaxSlack(ra, rel, region, j, lp, &cand);
+        // Keep the most robust witness (largest slack): a queue tail rather than a
+        // section held in the 0.5 % gap between v_f rho_c and w_c (rho_m - rho_c).
+        if (delta > 1e-9 && delta > best_delta) {
+          model::Regime found;
+          if (VerifyWitness(model, inputs, region, cand, j, 0.5 * delta, &found)) {
+            *x = cand;
+            *regime_out = found;
+            best_delta = delta;
+          }
+        }
+      } while (more_rest && on_rest.Next(&regime));
+    }
+  } while (more && on_desc.Next(&regime));
+  if (best_delta > 0.0) {
+    stat->outcome = WitnessOutcome::kWitness;
+    return true;
+  }
+  stat->outcome = stat->decoupling_patterns == 0 ? WitnessOutcome::kNoDecouplingPattern
+                                                 : WitnessOutcome::kNoRealizablePattern;
+  return false;
+}
+
+}  // namespace
+
+std::string ToString(WitnessOutcome o) {
+  switch (o) {
+    case WitnessOutcome::kWitness: return "witness";
+    case WitnessOutcome::kNoDecouplingPattern: return "no decoupling pattern (proved)";
+    case WitnessOutcome::kNoRealizablePattern: return "no realizable decoupling regime (LPs)";
+    case WitnessOutcome::kNotExhaustive: return "not exhaustive (sampled)";
+  }
+  return "unknown";
+}
+
 std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& model_in,
                                                        const model::StepInputs& inputs,
                                                        const model::Region& region,
                                                        const std::vector<int>& candidates,
-                                                       const WitnessSearchOptions& options) {
+                                                       const WitnessSearchOptions& options,
+                                                       std::vector<StateWitnessSearch>* report) {
   // The decoupling is a property of F = x + f (the ACTM dynamics), whatever A the design uses.
   const model::ActmModel model(model_in.network());
   const model::Network& net = model.network();
   const int n = model.num_states();
   const model::MinGraph g = model.BuildMinGraph(inputs);
   std::vector<DecouplingWitness> out;
-  std::set<int> todo(candidates.begin(), candidates.end());
+  std::vector<StateWitnessSearch> local;
+  std::vector<StateWitnessSearch>& stats = report ? *report : local;
+  stats.clear();
+  std::set<int> todo;
+  if (options.exhaustive) {
+    // A node is restricted when the region forbids a branch that could be active on its box.
+    model::Region box = region;
+    box.allowed.clear();
+    const model::JacobianEnclosure enc = model.EncloseJacobian(box, inputs);
+    std::vector<char> restricted(g.NumNodes(), 0);
+    for (int v = 0; v < g.NumNodes(); ++v)
+      for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b)
+        if (!Allowed(region, v, b) && std::isfinite(g.nodes[v].branches[b].constant) &&
+            (enc.possibly_active.empty() || enc.possibly_active[v][b]))
+          restricted[v] = 1;
+    BackendOptions lp_options;
+    auto lp = SdpBackend::Create(lp_options);
+    for (int j : candidates) {
+      StateWitnessSearch s;
+      s.state = j;
+      VectorXd x;
+      model::Regime regime;
+      if (static_cast<int>(out.size()) < options.max_witnesses &&
+          ExhaustiveSearch(model, inputs, g, region, restricted, j, options.max_patterns_per_state, lp.get(), &s,
+                           &x, &regime))
+        out.push_back(MakeWitness(net, g, region, j, x, regime));
+      else if (s.outcome == WitnessOutcome::kNotExhaustive)
+        todo.insert(j);
+      stats.push_back(s);
+    }
+  } else {
+    for (int j : candidates) {
+      StateWitnessSearch s;
+      s.state = j;
+      stats.push_back(s);
+      todo.insert(j);
+    }
+  }
+  if (todo.empty() || static_cast<int>(out.size()) >= options.max_witnesses) return out;
+  // Sampling for the states the enumeration could not cover: first line scans (every
+  // other state at a fraction of its box, the candidate's density swept over its range:
+  // finds ramp queues in narrow regions), then random samples (uniform, free-flow-biased
+  // or congestion-biased per coordinate).
+  std::vector<int> sampled(todo.begin(), todo.end());
   std::mt19937 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_int_distribution<int> mode_pick(0, 2);
   const VectorXd crit = net.CriticalDensities();
   VectorXd x(n);
-  // Candidate states: first line scans (every other state at a fraction of its box, the
-  // candidate's density swept over its range: finds ramp queues in narrow regions), then
-  // random samples (uniform, free-flow-biased or congestion-biased per coordinate).
   const std::vector<double> fractions = {0.02, 0.1, 0.3, 0.6};
   const int sweep = 40;
-  const int num_scans = static_cast<int>(fractions.size() * candidates.size()) * sweep;
+  const int per_candidate = static_cast<int>(fractions.size()) * sweep;
+  const int num_scans = static_cast<int>(sampled.size()) * per_candidate;
   for (int s = 0; s < num_scans + options.samples && !todo.empty(); ++s) {
     if (s < num_scans) {
-      const int per_candidate = static_cast<int>(fractions.size()) * sweep;
-      const int j = candidates[s / per_candidate];
+      const int j = sampled[s / per_candidate];
       if (!todo.count(j)) continue;
       const double f = fractions[(s % per_candidate) / sweep];
       x = region.lower + f * (region.upper - region.lower);
@@ -133,79 +462,22 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
       }
     }
     if (!model.InRegion(region, x, inputs)) continue;
-    model::Regime regime;
-    const MatrixXd J = model.Jacobian(x, inputs, &regime);
+    const MatrixXd J = model.Jacobian(x, inputs);
     for (auto it = todo.begin(); it != todo.end();) {
       const int j = *it;
       if (J.col(j).cwiseAbs().maxCoeff() > 1e-12) {
         ++it;
         continue;
       }
-      // Interior along e_j: x +- t e_j stays in the region with the same regime.
       const double t = 1e-6 * std::max(1e-3, region.upper(j) - region.lower(j));
-      bool interior = true;
-      for (double sign : {-1.0, 1.0}) {
-        VectorXd y = x;
-        y(j) += sign * t;
-        model::Regime other;
-        if (!model.InRegion(region, y, inputs)) interior = false;
-        else {
-          model.Jacobian(y, inputs, &other);
-          if (other.active != regime.active) interior = false;
-        }
-      }
-      if (!interior) {
+      model::Regime regime;
+      if (!VerifyWitness(model, inputs, region, x, j, t, &regime)) {
         ++it;
         continue;
       }
-      DecouplingWitness w;
-      w.state = j;
-      w.x = x;
-      w.regime = regime;
-      // The nodes that read x_j, with their active branches.
-      std::string active;
-      std::map<int, std::string> kinds;
-      for (int v = 0; v < g.NumNodes(); ++v) {
-        bool reads = false;
-        for (const model::Branch& b : g.nodes[v].branches)
-          for (const auto& [k, c] : b.x_coeffs) reads = reads || (k == j && c != 0.0);
-        if (!reads) continue;
-        const model::Branch& b = g.nodes[v].branches[regime.active[v]];
-        active += fmt::format("{}{} = {} [{}]", active.empty() ? "" : "; ", g.nodes[v].name, b.description,
-                              model::ToString(b.kind));
-        kinds[v] = model::ToString(b.kind);
-      }
-      w.active_branches = active;
-      const double rho = x(j), rc = crit(j);
-      if (j < net.num_sections) {
-        const int o = g.section_outflow[j];
-        const model::BranchKind ok = g.nodes[o].branches[regime.active[o]].kind;
-        if (rho > rc && (ok == model::BranchKind::kDownstreamSupply || ok == model::BranchKind::kInput))
-          w.kind = "queue tail";
-        else if (ok == model::BranchKind::kDownstreamSupply || ok == model::BranchKind::kInput)
-          w.kind = "section upstream of a merge at capacity";
-        else
-          w.kind = "section at capacity";
-      } else if (j < net.num_sections + net.NumOnRamps()) {
-        const int r = g.on_ramp_merge[j - net.num_sections];
-        const model::BranchKind rk = g.nodes[r].branches[regime.active[r]].kind;
-        w.kind = rk == model::BranchKind::kMergeCap ? "ramp queue (merge at its cap)"
-                 : rk == model::BranchKind::kMergeShare ? "ramp queue (merge limited by the section's supply)"
-                                                         : "on-ramp with density-independent flows";
-      } else {
-        w.kind = "off-ramp with density-independent flows";
-      }
-      w.explanation = fmt::format(
-          "{} at {}: at the state x below (in region '{}', rho_{} = {:.5f} veh/m, critical {:.5f}), every "
-          "node that reads this density uses a branch that does not depend on it ({}). Column {} of the "
-          "Jacobian of F = x + f is therefore e_{} on a neighbourhood of x: F(x + t e_{}) = F(x) + t e_{}. The "
-          "state is not measured (C e_{} = 0), so an estimate xhat = x + t e_{} has the error e = t e_{} and "
-          "e[k+1] = (I - L C) e + F(x) - F(xhat) = e for every gain L: without noise the error never decreases, "
-          "V[k+1] = V[k] > (1 - alpha) V[k], and no constant gain has a quadratic certificate on a region that "
-          "contains this regime. A sensor {} removes this witness.",
-          w.kind, net.StateName(j), region.name, j + 1, rho, rc, active, j + 1, j + 1, j + 1, j + 1, j + 1, j + 1,
-          j + 1, StateToken(net, j));
-      out.push_back(std::move(w));
+      out.push_back(MakeWitness(net, g, region, j, x, regime));
+      for (StateWitnessSearch& st : stats)
+        if (st.state == j) st.outcome = WitnessOutcome::kWitness;
       it = todo.erase(it);
       if (static_cast<int>(out.size()) >= options.max_witnesses) return out;
     }

@@ -35,6 +35,7 @@ struct DesignOutcome {
   GainFile gains;                  ///< valid when summary.is_certified()
   UndetectableMode undetectable;   ///< Lipschitz formulations
   std::vector<DecouplingWitness> witnesses;
+  std::vector<StateWitnessSearch> witness_search;  ///< one per unmeasured state
   std::vector<std::string> warnings;
   /// Plain-words reason when not certified (the first paragraph is the headline).
   std::string refutation;

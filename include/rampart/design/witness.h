@@ -41,19 +41,54 @@ struct DecouplingWitness {
 };
 
 struct WitnessSearchOptions {
+  /// Exhaustive regime search first (docs/lmi-derivations.md, "Witnesses: what the search
+  /// guarantees"); sampling only for states whose enumeration exceeds the limit below.
+  bool exhaustive = true;
+  /// Largest number of branch patterns enumerated for one state (decoupling patterns on
+  /// the nodes that read it, times the completions on their inputs and on the region's
+  /// restricted nodes); beyond it the state falls back to sampling.
+  long max_patterns_per_state = 1L << 20;
   int samples = 20000;
   unsigned seed = 7;
   /// Stop after this many distinct decoupled states.
   int max_witnesses = 50;
 };
 
-/// Line scans (the other states at a fixed fraction of their box, the candidate swept)
-/// then random samples of the region (uniform, free-flow-biased and congestion-biased per
-/// coordinate); returns one witness per decoupled state in `candidates`.
+/// What the search established for one candidate state.
+enum class WitnessOutcome {
+  kWitness,               ///< a witness was found and verified by evaluating the model
+  kNoDecouplingPattern,   ///< proved: no allowed branch pattern makes column j of J_F equal e_j
+  kNoRealizablePattern,   ///< decoupling patterns exist, but no regime with one of them has
+                          ///< an interior point in the region (one LP per regime, solved)
+  kNotExhaustive,         ///< too many patterns: sampled, none found (no conclusion)
+};
+std::string ToString(WitnessOutcome o);
+
+struct StateWitnessSearch {
+  int state = -1;
+  WitnessOutcome outcome = WitnessOutcome::kNotExhaustive;
+  long patterns = 0;              ///< branch patterns on the nodes that read x_j
+  long decoupling_patterns = 0;   ///< of which column j of J_F is e_j
+  long regimes_checked = 0;       ///< LPs solved (decoupling pattern x completion)
+};
+
+/// Witnesses for the candidate states (0-based), at most one per state. For each state j,
+/// exhaustively (options.exhaustive):
+///  1. enumerate every allowed branch pattern of the nodes whose value depends on x_j
+///     (directly or through other nodes) and keep those where df/dx_j = 0 (exact);
+///  2. for each, enumerate the allowed branches of the nodes these read and of the nodes
+///     whose branches the region restricts (and of their inputs), and solve the LP
+///     max delta s.t. x in the box, x_j at least delta inside its bounds, every branch
+///     inequality of those nodes satisfied by delta (rows scaled to unit norm);
+///  3. delta > 0 gives a candidate x, accepted only after evaluating the model at x and
+///     x +- t e_j (same regime, in the region, column j of J_F equal to e_j).
+/// States beyond max_patterns_per_state (or all, when !exhaustive) are searched by line
+/// scans and random samples. `report` (optional) gets one entry per candidate.
 std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& model,
                                                        const model::StepInputs& inputs,
                                                        const model::Region& region,
                                                        const std::vector<int>& candidates,
-                                                       const WitnessSearchOptions& options = {});
+                                                       const WitnessSearchOptions& options = {},
+                                                       std::vector<StateWitnessSearch>* report = nullptr);
 
 }  // namespace rampart::design
