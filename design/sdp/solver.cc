@@ -149,10 +149,14 @@ const char* kLogHeader =
 /// The interior-point iteration. Every workspace is allocated in the constructor.
 class InteriorPoint {
  public:
-  InteriorPoint(const Problem& problem, const SolverOptions& options)
+  /// ray_constraints: the dual-ray test uses the leading ray_constraints constraints
+  /// only (-1: all). The phase-1 problem passes the original m, so a phase-1 iterate can
+  /// certify the original problem's primal infeasibility.
+  InteriorPoint(const Problem& problem, const SolverOptions& options, int ray_constraints = -1)
       : problem_(problem),
         options_(options),
         m_(problem.num_variables()),
+        k_(ray_constraints < 0 ? problem.num_variables() : ray_constraints),
         nb_(static_cast<int>(problem.blocks.size())),
         schur_(problem, options.schur_factorization) {
     for (const BlockStructure& s : problem.blocks) {
@@ -214,6 +218,11 @@ class InteriorPoint {
       }
       gram_.compute(gram);
       have_gram_ = gram_.info() == Eigen::Success;
+      if (k_ > 0) {
+        ray_gram_.compute(gram.topLeftCorner(k_, k_));
+        have_ray_gram_ = ray_gram_.info() == Eigen::Success;
+      }
+      ray_z_ = VectorXd::Zero(k_);
     }
   }
 
@@ -374,8 +383,10 @@ class InteriorPoint {
   /// below the certificate tolerance.
   bool ProjectedRay(double dobj, double* residual) {
     for (int b = 0; b < nb_; ++b) ray_.blocks[b] = Y_.blocks[b] / dobj;
-    e_ = aty_ / dobj;
-    gram_.solveInPlace(e_);
+    ray_z_ = aty_.head(k_) / dobj;
+    ray_gram_.solveInPlace(ray_z_);
+    e_.setZero();
+    e_.head(k_) = ray_z_;
     ApplyA(e_, &AX_);
     for (int b = 0; b < nb_; ++b) ray_.blocks[b] -= AX_.blocks[b];
     const double t = Inner(F0_, ray_);
@@ -390,7 +401,7 @@ class InteriorPoint {
       }
     }
     ApplyAdjoint(ray_, &e_);
-    *residual = e_.norm();
+    *residual = e_.head(k_).norm();
     return *residual <= options_.infeasibility_certificate_tolerance;
   }
   /// Scaling matrices for the Schur complement: HKM (X^-1, Y); NT (D, D), D = W^-1.
@@ -426,7 +437,14 @@ class InteriorPoint {
   Eigen::LLT<MatrixXd> gram_;
   BlockMatrix dY_restore_;
   /// Projected dual ray (ProjectedRay) and its residual; ray_found_ when it was accepted.
+  /// Screen for the projected-ray test: ||A*(Y)|| / tr(F_0 Y) (leading k_ constraints).
+  static constexpr double kRayScreen = 1e-2;
+  /// Below this ratio a halving ray ratio counts as progress.
   static constexpr double kRayRatio = 1e-4;
+  const int k_;
+  Eigen::LLT<MatrixXd> ray_gram_;
+  bool have_ray_gram_ = false;
+  VectorXd ray_z_;
   BlockMatrix ray_;
   double ray_residual_ = 0.0;
   bool ray_found_ = false;
@@ -741,7 +759,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     }
     // Ratio tests (CSDP-style). Y / tr(F_0 Y) approaches a dual ray when the primal is
     // infeasible; x / (-c'x) a primal ray when the dual is infeasible.
-    if (dobj > 0.0 && aty_.norm() / dobj <= options_.infeasibility_certificate_tolerance) {
+    if (dobj > 0.0 && aty_.head(k_).norm() / dobj <= options_.infeasibility_certificate_tolerance) {
       status = SolverStatus::kPrimalInfeasible;
       message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
       break;
@@ -749,7 +767,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // Projected ray: once tr(F_0 Y) has grown large against ||A*(Y)|| (the dual objective
     // grows while Y stays nearly dual feasible), Y / tr(F_0 Y) minus its projection onto
     // span(F_i) is an exact-residual candidate ray; accepted if it stays PSD.
-    if (dobj > 0.0 && have_gram_ && aty_.norm() / dobj <= kRayRatio &&
+    if (dobj > 0.0 && have_ray_gram_ && aty_.head(k_).norm() / dobj <= kRayScreen &&
         ProjectedRay(dobj, &ray_residual_)) {
       ray_found_ = true;
       status = SolverStatus::kPrimalInfeasible;
@@ -782,7 +800,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // A dual ray in the making (tr(F_0 Y) growing, ||A*(Y)|| / tr(F_0 Y) below the screen
     // and at least halving per iteration) counts as progress: the ratio test above is
     // about to decide, which is cheaper than the phase-1 solve.
-    const double ray_ratio = dobj > 0.0 ? aty_.norm() / dobj : kInfinity;
+    const double ray_ratio = dobj > 0.0 ? aty_.head(k_).norm() / dobj : kInfinity;
     if (ray_ratio <= kRayRatio && ray_ratio < 0.5 * previous_ray_ratio) best_iteration = iter;
     previous_ray_ratio = ray_ratio;
     if (iter - best_iteration > 10) {
@@ -1011,7 +1029,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   if (status == SolverStatus::kPrimalInfeasible) {
     // ||(tr(F_i Yhat))_i||_2 with Yhat = Y / tr(F_0 Y) (Yhat >= 0 exactly), or the
     // projected ray's.
-    summary.certificate_residual = ray_found_ ? ray_residual_ : aty_.norm() / dobj;
+    summary.certificate_residual = ray_found_ ? ray_residual_ : aty_.head(k_).norm() / dobj;
   } else if (status == SolverStatus::kDualInfeasible) {
     // max(0, -lambda_min(sum F_i xhat_i)) with xhat = x / (-c'x).
     ApplyA(x_, &AX_);
@@ -1110,7 +1128,7 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     aux_options.max_iterations = options.max_iterations - summary.iterations;
     Solution aux_solution;
     if (options.verbosity > 0) fmt::print(stderr, "phase 1: min t s.t. sum F_i x_i + t I - F_0 >= 0\n");
-    InteriorPoint ipm(aux, aux_options);
+    InteriorPoint ipm(aux, aux_options, problem.num_variables());
     SolverSummary s1 = ipm.Run(&aux_solution);
     summary.iterations += s1.iterations;
     summary.schur_seconds += s1.schur_seconds;
@@ -1123,10 +1141,15 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
       row.iteration += offset;
       summary.log.push_back(row);
     }
-    const double t = s1.dual_objective;  // tr(F_0 Y*) = t* at the optimum
-    if ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
-        t > 0.0 && s1.primal_objective > 0.0) {
-      // Certificate Yhat = Y* / tr(F_0 Y*); residual ||(tr(F_i Yhat))_i||_2.
+    // Either a phase-1 iterate already passed a ray test on the original constraints
+    // (aux_solution.Y is that ray, tr(F_0 Y) = 1), or the optimum Y* with
+    // t* = tr(F_0 Y*) > 0 gives Y* / t*. The residual is recomputed here from the original
+    // problem's data.
+    const bool ray = s1.status == SolverStatus::kPrimalInfeasible;
+    const double t = ray ? 1.0 : s1.dual_objective;
+    if (ray || ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
+                t > 0.0 && s1.primal_objective > 0.0)) {
+      // Certificate Yhat = Y / t; residual ||(tr(F_i Yhat))_i||_2.
       Eigen::VectorXd residual(problem.num_variables());
       for (int i = 0; i < problem.num_variables(); ++i) {
         double v = 0.0;
@@ -1141,8 +1164,10 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
       const double r = residual.norm();
       if (r <= options.infeasibility_certificate_tolerance) {
         summary.status = SolverStatus::kPrimalInfeasible;
-        summary.message = fmt::format(
-            "phase 1: min t = {:.6g} > 0; dual ray Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1", t);
+        summary.message =
+            ray ? "phase 1: dual ray Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1 (ratio test)"
+                : fmt::format("phase 1: min t = {:.6g} > 0; dual ray Y >= 0, tr(F_i Y) ~ 0, "
+                              "tr(F_0 Y) = 1", t);
         summary.certificate_residual = r;
         if (solution != nullptr) {
           solution->Y = aux_solution.Y;
