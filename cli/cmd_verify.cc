@@ -3,6 +3,7 @@
 // docs/verification.md "Randomized L-infinity runs").
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -49,7 +50,15 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
                                                         : verify::ObserverProjection::kNone;
   std::string error;
   if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
-  const verify::VerifySummary s = verify::RunVerification(model, gains, context.inputs, vo);
+  verify::VerifySummary s;
+  try {
+    s = verify::RunVerification(model, gains, context.inputs, vo);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    // The gain file's numbers do not fit (alpha, mu, sizes, region): name the file.
+    throw InputError(o.gains, "", e.what());
+  }
   std::cout << fmt::format("gain file {} (scenario '{}')\n", o.gains, scenario.name);
   std::cout << s.FullReport();
   if (s.covered_steps == 0)

@@ -1,16 +1,11 @@
 // `rampart simulate` and `rampart demo` through the program itself (RAMPART_CLI):
 // outputs, reproducibility, and every bad-input class (exit 2, message, no output).
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <boost/test/unit_test.hpp>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
+#include "cli/cli_sandbox.h"
 #include "rampart/model/scenario.h"
 
 namespace fs = std::filesystem;
@@ -18,69 +13,11 @@ using json = nlohmann::json;
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void WriteText(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::string Cli() {
-  const char* cli = std::getenv("RAMPART_CLI");
-  BOOST_TEST_REQUIRE(cli != nullptr, "RAMPART_CLI is not set");
-  return cli;
-}
-
-struct Sandbox {
-  fs::path dir;
-  Sandbox() {
-    dir = fs::temp_directory_path() /
-          ("rampart_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Sandbox() { fs::remove_all(dir); }
-  static int& counter() {
-    static int c = 0;
-    return c;
-  }
-  RunResult Run(const std::string& args) const {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = "cd '" + dir.string() + "' && '" + Cli() + "' " + args + " >'" +
-                            out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadText(out);
-    r.err = ReadText(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-  // Only the files a test put there, no leftovers (e.g. ".out.partial.*").
-  int Entries() const {
-    int n = 0;
-    for (const auto& e : fs::directory_iterator(dir)) {
-      (void)e;
-      ++n;
-    }
-    return n;
-  }
-};
-
-bool Contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
+using rampart::testing::Contains;
+using rampart::testing::ReadText;
+using rampart::testing::Sandbox;
+using rampart::testing::WriteText;
+using RunResult = rampart::testing::CliResult;
 
 int CountLines(const std::string& s) {
   int n = 0;

@@ -81,6 +81,18 @@ design::GainFile BadGains(const model::ActmModel& m, const model::StepInputs& in
   return g;
 }
 
+/// 16 runs x 300 steps with disturbances of 0.05 veh/m on light traffic (densities
+/// near zero): estimates and, without the projection of the true state, true states
+/// are pushed out of [0, rho_m].
+verify::VerifyOptions LightTrafficLargeDisturbances() {
+  verify::VerifyOptions o;
+  o.runs = 16;
+  o.steps = 300;
+  o.disturbance_bound = 0.05;
+  o.demand_max_fraction = 0.1;
+  return o;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(linf_check_test)
@@ -139,12 +151,7 @@ BOOST_AUTO_TEST_CASE(region_exits_are_counted_apart) {
   const model::ActmModel m(SmallNetwork());
   const model::StepInputs in = Nominal(m);
   const design::GainFile g = HandCertifiedGains(m, in);
-  verify::VerifyOptions o;
-  o.runs = 16;
-  o.steps = 300;
-  o.disturbance_bound = 0.05;
-  o.demand_max_fraction = 0.1;  // light traffic: densities near zero
-  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+  const verify::VerifySummary s = verify::RunVerification(m, g, in, LightTrafficLargeDisturbances());
   BOOST_TEST_MESSAGE(s.BriefReport());
   BOOST_CHECK_GT(s.runs_left_region, 0);
   BOOST_CHECK_GT(s.uncovered_steps, 0);
@@ -170,11 +177,7 @@ BOOST_AUTO_TEST_CASE(projected_observer_stays_in_the_box_and_keeps_the_bound) {
   const model::ActmModel m(SmallNetwork());
   const model::StepInputs in = Nominal(m);
   const design::GainFile g = HandCertifiedGains(m, in);
-  verify::VerifyOptions o;
-  o.runs = 16;
-  o.steps = 300;
-  o.disturbance_bound = 0.05;
-  o.demand_max_fraction = 0.1;
+  verify::VerifyOptions o = LightTrafficLargeDisturbances();
   const verify::VerifySummary plain = verify::RunVerification(m, g, in, o);
   o.observer_projection = verify::ObserverProjection::kPhysicalBox;
   const verify::VerifySummary projected = verify::RunVerification(m, g, in, o);

@@ -481,6 +481,11 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     throw std::invalid_argument("gain file: region box must have size n");
   if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
     throw std::invalid_argument(fmt::format("gain file: alpha must be in (0, 1), got {}", gains.alpha));
+  if (!(gains.mu1 > 0.0 && std::isfinite(gains.mu1)))
+    throw std::invalid_argument(fmt::format("gain file: mu1 must be a finite number > 0, got {}", gains.mu1));
+  if (!(gains.mu0 >= 0.0 && std::isfinite(gains.mu0)) || !(gains.mu2 >= 0.0 && std::isfinite(gains.mu2)))
+    throw std::invalid_argument(
+        fmt::format("gain file: mu0 and mu2 must be finite numbers >= 0, got {} and {}", gains.mu0, gains.mu2));
 
   Shared sh;
   sh.model = &model;

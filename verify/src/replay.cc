@@ -422,7 +422,13 @@ Eigen::MatrixXd ReadStatesCsv(const std::string& path, const model::Network& net
   for (int j = 0; j < n; ++j) {
     const int c = t.Column(names[2 + j]);
     if (c < 0) throw InputError(path, "header", fmt::format("a column '{}'", names[2 + j]), "none");
-    for (int k = 0; k < x.cols(); ++k) x(j, k) = t.Number(k, c);
+    for (int k = 0; k < x.cols(); ++k) {
+      x(j, k) = t.Number(k, c);
+      // A ground truth has no missing values (a NaN would make every error NaN).
+      if (!std::isfinite(x(j, k)))
+        throw InputError(path, fmt::format("line {}, column '{}'", t.line_numbers[k], names[2 + j]),
+                         "a finite density [veh/m]", t.rows[k][c].empty() ? "an empty cell" : t.rows[k][c]);
+    }
   }
   return x;
 }

@@ -117,7 +117,8 @@ ErrorReport CompareWithTruth(const Eigen::Ref<const Eigen::MatrixXd>& estimates,
                              const Eigen::Ref<const Eigen::MatrixXd>& truth, int num_sections);
 
 /// Reads a states CSV (the format of `rampart simulate` states.csv or `rampart sumo
-/// convert`): columns rho_i, rhohat_j, rhocheck_l; returns n x rows.
+/// convert`): columns rho_i, rhohat_j, rhocheck_l; returns n x rows. Every value must be a
+/// finite number (rampart::InputError naming the file, line and column otherwise).
 Eigen::MatrixXd ReadStatesCsv(const std::string& path, const model::Network& network);
 
 /// The summary.json of `rampart estimate`.
