@@ -230,7 +230,7 @@ struct Shared {
 /// Workspaces of one thread.
 struct Worker {
   Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, w_applied, y, innovation, values;
-  Eigen::VectorXd xi, diff;                        // projected observer: xi and a buffer
+  Eigen::VectorXd xi, diff, p_diff;                // projected observer: xi and buffers
   std::unique_ptr<PNormBoxProjector> projector;    // null for the plain observer
   model::Regime regime;
   model::StepInputs inputs;
@@ -389,9 +389,11 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
           x_in_box = wk.x_next[i] >= sh.projection_lower[i] && wk.x_next[i] <= sh.projection_upper[i];
         if (x_in_box) {
           wk.diff = wk.x_next - wk.xhat_next;
-          const double v_projected = wk.diff.dot(g.P * wk.diff);
+          wk.p_diff.noalias() = g.P * wk.diff;
+          const double v_projected = wk.diff.dot(wk.p_diff);
           wk.diff = wk.x_next - wk.xi;
-          const double v_unprojected = wk.diff.dot(g.P * wk.diff);
+          wk.p_diff.noalias() = g.P * wk.diff;
+          const double v_unprojected = wk.diff.dot(wk.p_diff);
           if (v_projected > (1.0 + 1e-9) * v_unprojected + 1e-300) ++result->projection_expansions;
         }
       }
@@ -573,6 +575,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
       wk.hold_left.assign(model.num_inputs(), 0);
       wk.xi.resize(n);
       wk.diff.resize(n);
+      wk.p_diff.resize(n);
       if (options.observer_projection != ObserverProjection::kNone)
         wk.projector = std::make_unique<PNormBoxProjector>(gains.P, sh.projection_lower, sh.projection_upper);
       for (int run; (run = next.fetch_add(1)) < options.runs;) {
