@@ -49,6 +49,9 @@ nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s)
   j["factorization_retries"] = s.factorization_retries;
   j["num_variables"] = s.num_variables;
   j["total_dimension"] = s.total_dimension;
+  j["phase_one_ran"] = s.phase_one_ran;
+  j["phase_one_status"] = sdp::ToString(s.phase_one_status);
+  j["phase_one_iterations"] = s.phase_one_iterations;
   if (s.status == sdp::SolverStatus::kPrimalInfeasible ||
       s.status == sdp::SolverStatus::kDualInfeasible) {
     j["certificate_residual"] = s.certificate_residual;

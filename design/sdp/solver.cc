@@ -1045,9 +1045,12 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
 std::string SolverSummary::BriefReport() const {
   return fmt::format(
       "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
-      "infeas p {:.2e} d {:.2e}, {:.3f} s",
+      "infeas p {:.2e} d {:.2e}, {:.3f} s{}",
       ToString(status), iterations, primal_objective, dual_objective, relative_gap,
-      primal_infeasibility, dual_infeasibility, total_seconds);
+      primal_infeasibility, dual_infeasibility, total_seconds,
+      phase_one_ran ? fmt::format(" (phase 1: {} iterations, {})", phase_one_iterations,
+                                  ToString(phase_one_status))
+                    : std::string());
 }
 
 std::string SolverSummary::FullReport() const {
@@ -1065,6 +1068,12 @@ std::string SolverSummary::FullReport() const {
   out += fmt::format("  status                 {}\n", ToString(status));
   out += fmt::format("  message                {}\n", message);
   out += fmt::format("  iterations             {}\n", iterations);
+  if (phase_one_ran) {
+    out += fmt::format("  phase 1                ran: {} of the iterations, ended {}\n",
+                       phase_one_iterations, ToString(phase_one_status));
+  } else {
+    out += "  phase 1                not run\n";
+  }
   out += fmt::format("  primal objective c'x   {:.15g}\n", primal_objective);
   out += fmt::format("  dual objective F0.Y    {:.15g}\n", dual_objective);
   out += fmt::format("  relative gap           {:.3e}\n", relative_gap);
@@ -1130,6 +1139,9 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     if (options.verbosity > 0) fmt::print(stderr, "phase 1: min t s.t. sum F_i x_i + t I - F_0 >= 0\n");
     InteriorPoint ipm(aux, aux_options, problem.num_variables());
     SolverSummary s1 = ipm.Run(&aux_solution);
+    summary.phase_one_ran = true;
+    summary.phase_one_status = s1.status;
+    summary.phase_one_iterations = s1.iterations;
     summary.iterations += s1.iterations;
     summary.schur_seconds += s1.schur_seconds;
     summary.factorization_seconds += s1.factorization_seconds;

@@ -106,6 +106,13 @@ struct SolverSummary {
   int num_variables = 0;          ///< m
   int total_dimension = 0;        ///< sum of the block orders
   double schur_density = 1.0;     ///< fraction of structurally non-zero entries of M
+  /// Phase 1 (docs/sdp-solver.md, "Infeasibility detection"): whether the main run ended
+  /// undecided and the phase-1 problem min t s.t. sum F_i x_i + t I - F_0 >= 0 was solved,
+  /// its status (kNotRun when it did not run) and its iterations, which are included in
+  /// `iterations` and appended to `log`.
+  bool phase_one_ran = false;
+  SolverStatus phase_one_status = SolverStatus::kNotRun;
+  int phase_one_iterations = 0;
   std::vector<IterationLog> log;
 
   bool IsSolved() const { return status == SolverStatus::kSolved; }
