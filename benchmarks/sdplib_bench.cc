@@ -7,12 +7,16 @@
 // min c'x s.t. sum F_i x_i - F_0 >= 0), iterations, wall seconds and the time ratio
 // rampart / csdp. rampart's time includes reading the file, as the peers' does; every
 // time is the best of K runs (default 3). Peer objectives are parsed from their output.
+// Each peer run happens in a fresh temporary directory, removed afterwards (dsdp5 writes
+// results-dsdp-5.8 and sdpa its -o file into the working directory); its creation and
+// removal are outside the timed interval.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <string>
@@ -35,9 +39,39 @@ struct Result {
   double seconds = 0.0;
 };
 
-std::string RunCommand(const std::string& command, double* seconds) {
+/// A directory made by mkdtemp under the system temporary directory, removed (with its
+/// contents) by the destructor. path() is empty when it could not be made.
+class ScratchDirectory {
+ public:
+  ScratchDirectory() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "rampart_sdplib_bench_XXXXXX").string();
+    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
+  }
+  ~ScratchDirectory() {
+    if (path_.empty()) return;
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Runs `command` through the shell with working directory `dir` (so the file paths in
+/// it must be absolute); returns stdout and stderr, and the wall time of the run in
+/// `seconds` (from popen to pclose, as before the working directory was added).
+std::string RunCommand(const std::string& command, const std::string& dir, double* seconds) {
+  if (dir.empty()) {
+    *seconds = 0.0;
+    return "could not create a temporary directory";
+  }
+  const std::string line = "cd '" + dir + "' && " + command + " 2>&1";
   const Clock::time_point t0 = Clock::now();
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  FILE* pipe = popen(line.c_str(), "r");
   std::string out;
   if (pipe != nullptr) {
     char buf[4096];
@@ -65,9 +99,14 @@ std::string LastMatch(const std::string& text, const std::string& pattern) {
   return last;
 }
 
+std::string Absolute(const std::string& file) {
+  return std::filesystem::absolute(file).string();
+}
+
 Result RunCsdp(const std::string& file) {
   Result r;
-  const std::string out = RunCommand("/usr/bin/csdp '" + file + "'", &r.seconds);
+  const ScratchDirectory dir;
+  const std::string out = RunCommand("/usr/bin/csdp '" + Absolute(file) + "'", dir.path(), &r.seconds);
   std::string g;
   r.ran = true;
   // CSDP's primal is our dual (max tr(F_0 Y)); same sign.
@@ -84,9 +123,9 @@ Result RunCsdp(const std::string& file) {
 
 Result RunSdpa(const std::string& file) {
   Result r;
-  const std::string tmp = fmt::format("/tmp/rampart_bench_sdpa_{}.out", static_cast<long>(getpid()));
-  const std::string out = RunCommand("/usr/bin/sdpa -ds '" + file + "' -o " + tmp, &r.seconds);
-  std::remove(tmp.c_str());
+  const ScratchDirectory dir;
+  const std::string out =
+      RunCommand("/usr/bin/sdpa -ds '" + Absolute(file) + "' -o sdpa.out", dir.path(), &r.seconds);
   std::string g;
   r.ran = true;
   if (Search(out, R"(objValPrimal\s*=\s*(\S+))", &g)) r.objective = std::stod(g);
@@ -97,7 +136,8 @@ Result RunSdpa(const std::string& file) {
 
 Result RunDsdp(const std::string& file) {
   Result r;
-  const std::string out = RunCommand("/usr/bin/dsdp5 '" + file + "'", &r.seconds);
+  const ScratchDirectory dir;
+  const std::string out = RunCommand("/usr/bin/dsdp5 '" + Absolute(file) + "'", dir.path(), &r.seconds);
   std::string g;
   r.ran = true;
   // DSDP maximises -c'x: its "DSDP Solution" is -(our primal objective).
