@@ -156,9 +156,9 @@ class InteriorPoint {
       : problem_(problem),
         options_(options),
         m_(problem.num_variables()),
-        k_(ray_constraints < 0 ? problem.num_variables() : ray_constraints),
         nb_(static_cast<int>(problem.blocks.size())),
-        schur_(problem, options.schur_factorization) {
+        schur_(problem, options.schur_factorization),
+        k_(ray_constraints < 0 ? problem.num_variables() : ray_constraints) {
     for (const BlockStructure& s : problem.blocks) {
       diagonal_.push_back(s.type == BlockType::kDiagonal);
       total_dimension_ += s.size;
