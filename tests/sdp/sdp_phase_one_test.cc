@@ -41,7 +41,7 @@ BOOST_AUTO_TEST_SUITE(sdp_phase_one_test)
 // The plain ratio test ||A*(Y)|| / tr(F_0 Y) <= 1e-8 needs Y_11 >= 1e12, and the
 // projected-ray screen (ratio <= 1e-2) needs tr(F_0 Y) >= 100, i.e. Y_11 >= ~1e6. The
 // dual objective grows only with eps Y_11: on the solver's iterates it stays below 3.5
-// (both step lengths fall below 1e-3 from iteration 8 on) and the main run ends
+// (both step lengths are 1e-3 or less from iteration 8 on) and the main run ends
 // InsufficientProgress at iteration 14 (observed with the default options when this test
 // was added; the loop below asserts the bound). The DualInfeasible test needs
 // c'x = x < 0, and x stays ~1. Meanwhile the relative primal infeasibility is at least
