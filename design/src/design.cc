@@ -488,6 +488,22 @@ void FillGains(const ObserverProblem& d, Formulation f, double alpha, const Matr
   g->certificate = RecheckCertificate(*g);
 }
 
+/// The gain file's numbers from a solution x of the normalised program t, rescaled by
+/// `scale` (P = scale P', Y = scale Y', eps, tau likewise, mu0 = scale mu0', mu1 = 1/scale:
+/// NOTES.md section 2, "Scale"), and rechecked at that scale.
+GainFile GainsFromNormalised(const ObserverProblem& d, const TheoremOneProgram& t, const CompiledLmiProgram& compiled,
+                             const VectorXd& x, double alpha, double margin_factor, double scale) {
+  const double eps = t.formulation == Formulation::kMultiplier ? 0.0 : compiled.Value(t.eps, x)(0, 0) * scale;
+  VectorXd tau(t.tau.size());
+  for (size_t k = 0; k < t.tau.size(); ++k) tau(k) = compiled.Value(t.tau[k], x)(0, 0) * scale;
+  const double mu0 = std::max(0.0, compiled.Value(t.mu0_var, x)(0, 0)) * scale;
+  const double mu2 = std::max(0.0, compiled.Value(t.mu2, x)(0, 0));  // not rescaled
+  GainFile g;
+  FillGains(d, t.formulation, alpha, compiled.Value(t.P, x) * scale, compiled.Value(t.Y, x) * scale, eps, tau, mu0,
+            1.0 / scale, mu2, margin_factor, &g);
+  return g;
+}
+
 DesignSummary Run(const ObserverProblem& d, const DesignOptions& options, const TheoremOneProgram& t,
                   CompiledLmiProgram* exported, sdp::Solution* sol) {
   DesignSummary summary;
@@ -525,19 +541,8 @@ DesignSummary SolveTheoremOne(const ObserverProblem& d, const DesignOptions& opt
   sdp::Solution sol;
   DesignSummary summary = Run(d, options, t, &compiled, &sol);
   if (summary.status == DesignStatus::kNotRun) {
-    const VectorXd& x = sol.x;
-    const double mu1 = options.mu1;
-    // User scaling (NOTES.md section 2, "Scale"): P = P'/mu1, Y = Y'/mu1, eps = eps'/mu1,
-    // tau = tau'/mu1, mu0 = mu0'/mu1; mu2 is not rescaled.
-    const MatrixXd P = compiled.Value(t.P, x) / mu1;
-    const MatrixXd Y = compiled.Value(t.Y, x) / mu1;
-    const double eps = t.formulation == Formulation::kMultiplier ? 0.0 : compiled.Value(t.eps, x)(0, 0) / mu1;
-    VectorXd tau(t.tau.size());
-    for (size_t k = 0; k < t.tau.size(); ++k) tau(k) = compiled.Value(t.tau[k], x)(0, 0) / mu1;
-    const double mu0 = std::max(0.0, compiled.Value(t.mu0_var, x)(0, 0)) / mu1;
-    const double mu2 = std::max(0.0, compiled.Value(t.mu2, x)(0, 0));
-    GainFile g;
-    FillGains(d, t.formulation, options.alpha, P, Y, eps, tau, mu0, mu1, mu2, options.margin_factor, &g);
+    // User scaling (NOTES.md section 2, "Scale"): P = P'/mu1, ..., mu0 = mu0'/mu1.
+    GainFile g = GainsFromNormalised(d, t, compiled, sol.x, options.alpha, options.margin_factor, 1.0 / options.mu1);
     summary.certificate = g.certificate;
     summary.mu = g.mu;
     g.solver_summary_json = SolverSummaryJson(summary.solver, options.backend.name);
@@ -582,13 +587,7 @@ DesignSummary SolveFixedMu0(const ObserverProblem& d, const DesignOptions& optio
         return summary;
       }
       const double s = mu0 / mu0n;
-      const double eps = t.formulation == Formulation::kMultiplier ? 0.0 : compiled.Value(t.eps, x)(0, 0) * s;
-      VectorXd tau(t.tau.size());
-      for (size_t k = 0; k < t.tau.size(); ++k) tau(k) = compiled.Value(t.tau[k], x)(0, 0) * s;
-      const double mu2 = std::max(0.0, compiled.Value(t.mu2, x)(0, 0));
-      GainFile g;
-      FillGains(d, t.formulation, options.alpha, compiled.Value(t.P, x) * s, compiled.Value(t.Y, x) * s, eps, tau,
-                mu0, 1.0 / s, mu2, options.margin_factor, &g);
+      const GainFile g = GainsFromNormalised(d, t, compiled, x, options.alpha, options.margin_factor, s);
       summary.certificate = g.certificate;
       summary.mu = g.mu;
       summary.status = g.certificate.holds ? DesignStatus::kCertified : DesignStatus::kRecheckFailed;
