@@ -118,8 +118,8 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     }
     if (request.witness_options.exhaustive && !none_tokens.empty())
       r += fmt::format(
-          "  No decoupling witness exists for {} ({} proved by the pattern enumeration alone, {} by the LPs): a "
-          "refutation there is not explained by a decoupled state.\n",
+          "  No decoupling witness exists for {} ({} proved by the pattern enumeration alone, {} by the LPs): "
+          "these states do not decouple anywhere in the region.\n",
           none_tokens, proved_none, no_regime);
   }
   return out;
