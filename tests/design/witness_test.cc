@@ -129,8 +129,12 @@ BOOST_AUTO_TEST_CASE(pattern_limit_falls_back_to_sampling) {
   std::vector<rd::StateWitnessSearch> report;
   const auto w = rd::FindDecouplingWitnesses(s.model, s.inputs, r, {1}, o, &report);
   BOOST_REQUIRE_EQUAL(report.size(), 1u);
+  // s2 has more than one pattern on the full box, so no LP ran; the outcome is "not
+  // exhaustive" unless the sampler then found a witness.
+  BOOST_CHECK_GT(report[0].patterns, 1);
+  BOOST_CHECK_EQUAL(report[0].regimes_checked, 0);
   BOOST_CHECK(report[0].outcome == rd::WitnessOutcome::kNotExhaustive ||
-              report[0].outcome == rd::WitnessOutcome::kWitness);
+              (report[0].outcome == rd::WitnessOutcome::kWitness && w.size() == 1));
   for (const rd::DecouplingWitness& x : w) CheckWitness(s, r, x);
 }
 
