@@ -228,6 +228,151 @@ class InteriorPoint {
 
   SolverSummary Run(Solution* solution);
 
+  /// Cleanup of an approximate dual ray y (y >= 0, tr(F_0 y) > 0, tr(F_i y) ~ 0 for the
+  /// leading k_ constraints), e.g. a phase-1 optimum Y* / t* whose residual exceeds the
+  /// certificate tolerance because t* is small. Near-degenerate certificates are often of
+  /// low rank (the only rays are singular), so neither a projection onto
+  /// {tr(F_i Y) = 0} (which leaves the cone) nor alternating projections (sublinear at a
+  /// singular intersection) reach the tolerance. Instead: y = W W' restricted to the
+  /// eigenpairs above kCleanupRank * lambda_max(y) (per block; diagonal blocks y = w o w),
+  /// and Gauss-Newton on W for the k_ + 1 equations
+  ///   tr(W' F_i W) = 0 (i = 1..k_),  tr(W' F_0 W) = 1,
+  /// least-squares steps J dW = -g with J's rows 2 vec(F_i W) (a complete orthogonal
+  /// decomposition, so rank-deficient J is fine). After each step the candidate
+  /// Y = W W' + s I, s the smallest of 0, 1e-16 ||Y||_F 4^j (j < 12) with a Cholesky
+  /// factor per block, normalised to tr(F_0 Y) = 1, is accepted when
+  /// ||(tr(F_i Y))_i||_2 <= the certificate tolerance. True with *ray and *residual
+  /// then. Skipped (false) when the Jacobian would exceed kCleanupMaxEntries entries.
+  bool CleanDualRay(const BlockMatrix& y, BlockMatrix* ray, double* residual) {
+    // Factor of y / tr(F_0 y) above the rank threshold.
+    const double t0 = Inner(F0_, y);
+    if (!(t0 > 0.0)) return false;
+    double lmax = 0.0;
+    std::vector<VectorXd> lambda(nb_);
+    std::vector<MatrixXd> vectors(nb_);
+    for (int b = 0; b < nb_; ++b) {
+      if (diagonal_[b]) {
+        lambda[b] = y.blocks[b].col(0) / t0;
+      } else {
+        eig_[b].compute(y.blocks[b], Eigen::ComputeEigenvectors);
+        lambda[b] = eig_[b].eigenvalues() / t0;
+        vectors[b] = eig_[b].eigenvectors();
+      }
+      if (lambda[b].size() > 0) lmax = std::max(lmax, lambda[b].maxCoeff());
+    }
+    if (!(lmax > 0.0)) return false;
+    std::vector<MatrixXd> w(nb_);
+    std::vector<std::vector<int>> kept(nb_);  // diagonal blocks: kept entries
+    long unknowns = 0;
+    for (int b = 0; b < nb_; ++b) {
+      const int n = static_cast<int>(lambda[b].size());
+      if (diagonal_[b]) {
+        for (int k = 0; k < n; ++k) {
+          if (lambda[b][k] > kCleanupRank * lmax) kept[b].push_back(k);
+        }
+        w[b] = VectorXd::Zero(n);
+        for (int k : kept[b]) w[b](k, 0) = std::sqrt(lambda[b][k]);
+        unknowns += static_cast<long>(kept[b].size());
+      } else {
+        int r = 0;
+        while (r < n && lambda[b][n - 1 - r] > kCleanupRank * lmax) ++r;
+        w[b] = vectors[b].rightCols(r) * lambda[b].tail(r).cwiseSqrt().asDiagonal();
+        unknowns += static_cast<long>(n) * r;
+      }
+    }
+    const long rows = k_ + 1;
+    if (unknowns == 0 || rows * unknowns > kCleanupMaxEntries) return false;
+    MatrixXd jac(rows, unknowns);
+    VectorXd g(rows);
+    std::vector<MatrixXd> fw(nb_);
+    for (int step = 0; step < kCleanupSteps; ++step) {
+      // g_i = tr(W' F_i W) and J's row i = 2 vec(F_i W), F_i from its entries.
+      for (long i = 0; i < rows; ++i) {
+        const int k = static_cast<int>(i);  // F_0, then F_1..F_k_
+        for (int b = 0; b < nb_; ++b) fw[b] = MatrixXd::Zero(w[b].rows(), w[b].cols());
+        for (const Entry& e : problem_.constraint_matrices[k]) {
+          MatrixXd& f = fw[e.block];
+          const MatrixXd& wb = w[e.block];
+          if (diagonal_[e.block]) {
+            f(e.row, 0) += e.value * wb(e.row, 0);
+          } else {
+            f.row(e.row) += e.value * wb.row(e.col);
+            if (e.row != e.col) f.row(e.col) += e.value * wb.row(e.row);
+          }
+        }
+        double gi = 0.0;
+        long col = 0;
+        for (int b = 0; b < nb_; ++b) {
+          gi += w[b].cwiseProduct(fw[b]).sum();
+          if (diagonal_[b]) {
+            for (int kk : kept[b]) jac(i, col++) = 2.0 * fw[b](kk, 0);
+          } else {
+            for (int c = 0; c < w[b].cols(); ++c) {
+              for (int r = 0; r < w[b].rows(); ++r) jac(i, col++) = 2.0 * fw[b](r, c);
+            }
+          }
+        }
+        g[i] = i == 0 ? gi - 1.0 : gi;
+      }
+      const VectorXd d = jac.completeOrthogonalDecomposition().solve(-g);
+      if (!d.allFinite()) return false;
+      long col = 0;
+      for (int b = 0; b < nb_; ++b) {
+        if (diagonal_[b]) {
+          for (int kk : kept[b]) w[b](kk, 0) += d[col++];
+        } else {
+          for (int c = 0; c < w[b].cols(); ++c) {
+            for (int r = 0; r < w[b].rows(); ++r) w[b](r, c) += d[col++];
+          }
+        }
+      }
+      // Candidate W W' + s I.
+      for (int b = 0; b < nb_; ++b) {
+        if (diagonal_[b]) {
+          ray_.blocks[b] = w[b].cwiseProduct(w[b]);
+        } else {
+          ray_.blocks[b].noalias() = w[b] * w[b].transpose();
+        }
+      }
+      const double norm = Norm(ray_);
+      double shift = 0.0;
+      for (int j = 0; j < 12; ++j) {
+        for (int b = 0; b < nb_; ++b) {
+          T2_.blocks[b] = ray_.blocks[b];
+          if (diagonal_[b]) {
+            T2_.blocks[b].array() += shift;
+          } else {
+            T2_.blocks[b].diagonal().array() += shift;
+          }
+        }
+        const double t = Inner(F0_, T2_);
+        if (!(t > 0.0)) return false;
+        bool pd = true;
+        for (int b = 0; b < nb_ && pd; ++b) {
+          T2_.blocks[b] /= t;
+          if (diagonal_[b]) {
+            pd = (T2_.blocks[b].array() > 0.0).all();
+          } else {
+            check_llt_[b].compute(T2_.blocks[b]);
+            pd = check_llt_[b].info() == Eigen::Success;
+          }
+        }
+        if (pd) {
+          ApplyAdjoint(T2_, &e_);
+          const double r = e_.head(k_).norm();
+          if (r <= options_.infeasibility_certificate_tolerance) {
+            *ray = T2_;
+            *residual = r;
+            return true;
+          }
+          break;  // a larger shift only adds to the residual
+        }
+        shift = shift == 0.0 ? 1e-16 * norm : 4.0 * shift;
+      }
+    }
+    return false;
+  }
+
  private:
   /// out += alpha * F_k (k = 0..m).
   void AddMatrix(int k, double alpha, BlockMatrix* out) const {
@@ -441,6 +586,11 @@ class InteriorPoint {
   static constexpr double kRayScreen = 1e-2;
   /// Below this ratio a halving ray ratio counts as progress.
   static constexpr double kRayRatio = 1e-4;
+  /// CleanDualRay: eigenvalues below this fraction of the largest are dropped from the
+  /// factor; Gauss-Newton steps; largest Jacobian (rows x unknowns) it forms.
+  static constexpr double kCleanupRank = 1e-10;
+  static constexpr int kCleanupSteps = 10;
+  static constexpr long kCleanupMaxEntries = 250000;
   const int k_;
   Eigen::LLT<MatrixXd> ray_gram_;
   bool have_ray_gram_ = false;
@@ -1092,6 +1242,9 @@ std::string SolverSummary::FullReport() const {
 
 namespace {
 
+/// The phase-1 ray cleanup runs only when t* > kCleanupMinPhaseOne (1 + ||F_0||_F).
+constexpr double kCleanupMinPhaseOne = 1e-12;
+
 /// Phase-1 problem for a suspected primal infeasibility (docs/sdp-solver.md):
 ///   min t  s.t.  sum_i F_i x_i + t I - F_0 >= 0      (strictly feasible for large t)
 ///   max tr(F_0 Y)  s.t.  tr(F_i Y) = 0, tr(Y) = 1, Y >= 0.
@@ -1161,29 +1314,58 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     const double t = ray ? 1.0 : s1.dual_objective;
     if (ray || ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
                 t > 0.0 && s1.primal_objective > 0.0)) {
-      // Certificate Yhat = Y / t; residual ||(tr(F_i Yhat))_i||_2.
-      Eigen::VectorXd residual(problem.num_variables());
-      for (int i = 0; i < problem.num_variables(); ++i) {
-        double v = 0.0;
-        for (const Entry& e : problem.constraint_matrices[i + 1]) {
-          const Eigen::MatrixXd& blk = aux_solution.Y.blocks[e.block];
-          v += problem.blocks[e.block].type == BlockType::kDiagonal
-                   ? e.value * blk(e.row, 0)
-                   : (e.row == e.col ? 1.0 : 2.0) * e.value * blk(e.row, e.col);
+      // ||(tr(F_i Y))_i||_2 / scale for the original constraints.
+      auto residual_of = [&problem](const BlockMatrix& y, double scale) {
+        double s2 = 0.0;
+        for (int i = 0; i < problem.num_variables(); ++i) {
+          double v = 0.0;
+          for (const Entry& e : problem.constraint_matrices[i + 1]) {
+            const Eigen::MatrixXd& blk = y.blocks[e.block];
+            v += problem.blocks[e.block].type == BlockType::kDiagonal
+                     ? e.value * blk(e.row, 0)
+                     : (e.row == e.col ? 1.0 : 2.0) * e.value * blk(e.row, e.col);
+          }
+          s2 += (v / scale) * (v / scale);
         }
-        residual[i] = v / t;
+        return std::sqrt(s2);
+      };
+      // Certificate Yhat = Y / t.
+      const double r = residual_of(aux_solution.Y, t);
+      // The phase-1 dual residual is relative to (1 + ||c||) = 2, so dividing by a small
+      // t* can leave Y* / t* just above the certificate tolerance: clean it up, but only
+      // when t* is above rounding. A certificate with tr(F_0 Y) = 1 proves
+      // lambda_min(sum F_i x_i - F_0) <= -1 / tr(Y) for every x, and tr(Y* / t*) = 1 / t*:
+      // with t* ~ 1e-16 ||F_0|| that margin is the data's rounding, and on weakly feasible
+      // problems the cleanup would turn such a phase-1 optimum into a "certificate".
+      double norm_f0 = 0.0;
+      for (const Entry& e : problem.constraint_matrices[0]) {
+        norm_f0 += (e.row == e.col || problem.blocks[e.block].type == BlockType::kDiagonal
+                        ? 1.0
+                        : 2.0) * e.value * e.value;
       }
-      const double r = residual.norm();
-      if (r <= options.infeasibility_certificate_tolerance) {
+      norm_f0 = std::sqrt(norm_f0);
+      BlockMatrix cleaned;
+      double rc = 0.0;
+      const bool clean = !ray && r > options.infeasibility_certificate_tolerance &&
+                         t > kCleanupMinPhaseOne * (1.0 + norm_f0) &&
+                         ipm.CleanDualRay(aux_solution.Y, &cleaned, &rc) &&
+                         (rc = residual_of(cleaned, 1.0)) <= options.infeasibility_certificate_tolerance;
+      if (r <= options.infeasibility_certificate_tolerance || clean) {
         summary.status = SolverStatus::kPrimalInfeasible;
         summary.message =
             ray ? "phase 1: dual ray Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1 (ratio test)"
                 : fmt::format("phase 1: min t = {:.6g} > 0; dual ray Y >= 0, tr(F_i Y) ~ 0, "
-                              "tr(F_0 Y) = 1", t);
-        summary.certificate_residual = r;
+                              "tr(F_0 Y) = 1{}", t,
+                              clean ? fmt::format(" (cleaned up from residual {:.2e})", r)
+                                    : std::string());
+        summary.certificate_residual = clean ? rc : r;
         if (solution != nullptr) {
-          solution->Y = aux_solution.Y;
-          for (Eigen::MatrixXd& blk : solution->Y.blocks) blk /= t;
+          if (clean) {
+            solution->Y = cleaned;
+          } else {
+            solution->Y = aux_solution.Y;
+            for (Eigen::MatrixXd& blk : solution->Y.blocks) blk /= t;
+          }
         }
       } else {
         summary.message += fmt::format("; phase 1 gave t = {:.3g} > 0 but the ray residual {:.2e} "

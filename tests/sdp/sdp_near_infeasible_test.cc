@@ -162,7 +162,9 @@ BOOST_AUTO_TEST_CASE(solved_within_tolerance_of_infeasible) {
 // 2470 DualInfeasible (both problems infeasible), 15 AlmostSolved, 1 Solved (the case
 // above), 229 InsufficientProgress, 12 NumericalError, 8 MaxIterations; all 16
 // Solved/AlmostSolved have eps <= 1e-5 and a bound below the tolerance they met
-// (largest bound 2.4e-7 against 1e-5; docs/sdp-solver.md).
+// (largest bound 2.4e-7 against 1e-5; docs/sdp-solver.md). With the phase-1 ray cleanup
+// 97 of the 99 runs whose phase 1 gave t* > 0 with a residual above 1e-8 are certified:
+// 17362 PrimalInfeasible, 144 InsufficientProgress, 0 NumericalError, the rest unchanged.
 BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
   std::mt19937 gen(12345);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -218,8 +220,9 @@ BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
   BOOST_TEST_MESSAGE("verdicts: " << tally);
   BOOST_TEST(wrong == 0);
   // DualInfeasible verdicts are right too (their dual is infeasible as well: the ray is
-  // checked above). Most problems must stay certified (17265 when this test was added).
-  BOOST_TEST(counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17000);
+  // checked above). The certified count (17362 observed; 17265 without the phase-1 ray
+  // cleanup) must not fall back.
+  BOOST_TEST(counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17350);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
