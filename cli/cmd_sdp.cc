@@ -56,6 +56,7 @@ nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s)
       s.status == sdp::SolverStatus::kDualInfeasible) {
     j["certificate_residual"] = s.certificate_residual;
   }
+  j["certificate_margin"] = s.certificate_margin;
   return j;
 }
 

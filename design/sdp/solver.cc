@@ -108,6 +108,9 @@ bool SolverOptions::IsValid(std::string* error) const {
   if (!positive(infeasibility_certificate_tolerance)) {
     return fail("infeasibility_certificate_tolerance must be > 0");
   }
+  if (!positive(certificate_margin_tolerance)) {
+    return fail("certificate_margin_tolerance must be > 0");
+  }
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(step_fraction_to_boundary > 0.0 && step_fraction_to_boundary < 1.0)) {
     return fail("step_fraction_to_boundary must be in (0, 1)");
@@ -128,6 +131,22 @@ double Inner(const BlockMatrix& a, const BlockMatrix& b) {
   double s = 0.0;
   for (size_t k = 0; k < a.blocks.size(); ++k) s += a.blocks[k].cwiseProduct(b.blocks[k]).sum();
   return s;
+}
+/// tr of a block matrix; diagonal blocks are stored as columns (n x 1).
+double Trace(const BlockMatrix& a) {
+  double s = 0.0;
+  for (const MatrixXd& blk : a.blocks) s += blk.cols() == 1 ? blk.sum() : blk.trace();
+  return s;
+}
+/// Whether a certificate's proven margin is a verdict: margin > tol (1 + scale), with
+/// scale ||F_0||_F for a dual ray, ||c||_2 for a primal ray (docs/sdp-solver.md,
+/// "Certificate margin").
+bool MeaningfulMargin(double margin, double scale, double tol) {
+  return std::isfinite(margin) && margin > tol * (1.0 + scale);
+}
+std::string RoundingLevelMessage(const char* what, double margin, double scale) {
+  return fmt::format("infeasible only at rounding level: margin {:.3e} ({}; relative {:.3e})",
+                     margin, what, margin / (1.0 + scale));
 }
 double Norm(const BlockMatrix& a) {
   double s = 0.0;
@@ -824,6 +843,9 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
 
   double alpha_p = 0.0, alpha_d = 0.0, sigma = 0.0;
   double best_measure = std::numeric_limits<double>::infinity();
+  // The last certificate's margin; rounding_level when it was refused.
+  double certificate_margin = 0.0;
+  bool rounding_level = false;
   double best_scaled = std::numeric_limits<double>::infinity();
   double best_dinf = std::numeric_limits<double>::infinity();
   int best_iteration = 0;
@@ -909,9 +931,18 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     }
     // Ratio tests (CSDP-style). Y / tr(F_0 Y) approaches a dual ray when the primal is
     // infeasible; x / (-c'x) a primal ray when the dual is infeasible.
+    // Each certificate must also prove a margin above rounding (MeaningfulMargin);
+    // otherwise the run ends undecided.
     if (dobj > 0.0 && aty_.head(k_).norm() / dobj <= options_.infeasibility_certificate_tolerance) {
-      status = SolverStatus::kPrimalInfeasible;
-      message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      certificate_margin = dobj / Trace(Y_);
+      if (MeaningfulMargin(certificate_margin, norm_f0_, options_.certificate_margin_tolerance)) {
+        status = SolverStatus::kPrimalInfeasible;
+        message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      } else {
+        rounding_level = true;
+        status = SolverStatus::kInsufficientProgress;
+        message = RoundingLevelMessage("dual ray, 1 / tr(Y)", certificate_margin, norm_f0_);
+      }
       break;
     }
     // Projected ray: once tr(F_0 Y) has grown large against ||A*(Y)|| (the dual objective
@@ -919,16 +950,31 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // span(F_i) is an exact-residual candidate ray; accepted if it stays PSD.
     if (dobj > 0.0 && have_ray_gram_ && aty_.head(k_).norm() / dobj <= kRayScreen &&
         ProjectedRay(dobj, &ray_residual_)) {
-      ray_found_ = true;
-      status = SolverStatus::kPrimalInfeasible;
-      message = "dual ray found (projected): Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      certificate_margin = 1.0 / Trace(ray_);
+      if (MeaningfulMargin(certificate_margin, norm_f0_, options_.certificate_margin_tolerance)) {
+        ray_found_ = true;
+        status = SolverStatus::kPrimalInfeasible;
+        message = "dual ray found (projected): Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
+      } else {
+        rounding_level = true;
+        status = SolverStatus::kInsufficientProgress;
+        message = RoundingLevelMessage("projected dual ray, 1 / tr(Y)", certificate_margin,
+                                       norm_f0_);
+      }
       break;
     }
     if (pobj < 0.0) {
       for (int b = 0; b < nb_; ++b) T1_.blocks[b] = F0_.blocks[b] + P_.blocks[b];
       if (Norm(T1_) / (-pobj) <= options_.infeasibility_certificate_tolerance) {
-        status = SolverStatus::kDualInfeasible;
-        message = "primal ray found: sum F_i x_i >= 0 (to the residual), c'x = -1";
+        certificate_margin = -pobj / x_.norm();
+        if (MeaningfulMargin(certificate_margin, norm_c_, options_.certificate_margin_tolerance)) {
+          status = SolverStatus::kDualInfeasible;
+          message = "primal ray found: sum F_i x_i >= 0 (to the residual), c'x = -1";
+        } else {
+          rounding_level = true;
+          status = SolverStatus::kInsufficientProgress;
+          message = RoundingLevelMessage("primal ray, 1 / ||x||_2", certificate_margin, norm_c_);
+        }
         break;
       }
     }
@@ -1143,7 +1189,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   summary.primal_infeasibility = rel_p;
   summary.dual_infeasibility = rel_d;
   if (status != SolverStatus::kSolved && status != SolverStatus::kPrimalInfeasible &&
-      status != SolverStatus::kDualInfeasible &&
+      status != SolverStatus::kDualInfeasible && !rounding_level &&
       rel_gap <= options_.reduced_relative_gap_tolerance &&
       rel_p <= options_.reduced_infeasibility_tolerance &&
       rel_d <= options_.reduced_infeasibility_tolerance) {
@@ -1152,6 +1198,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   }
   summary.status = status;
   summary.message = message;
+  summary.certificate_margin = certificate_margin;
 
   // DIMACS errors (docs/sdp-solver.md), in SDPA form.
   const double den = 1.0 + std::fabs(pobj) + std::fabs(dobj);
@@ -1232,6 +1279,13 @@ std::string SolverSummary::FullReport() const {
   if (status == SolverStatus::kPrimalInfeasible || status == SolverStatus::kDualInfeasible) {
     out += fmt::format("  certificate residual   {:.3e}\n", certificate_residual);
   }
+  if (certificate_margin > 0.0) {
+    out += fmt::format("  certificate margin     {:.3e}{}\n", certificate_margin,
+                       status == SolverStatus::kPrimalInfeasible ||
+                               status == SolverStatus::kDualInfeasible
+                           ? std::string()
+                           : std::string(" (refused: rounding level)"));
+  }
   out += fmt::format("  DIMACS errors          {:.2e} {:.2e} {:.2e} {:.2e} {:.2e} {:.2e}\n",
                      dimacs_errors[0], dimacs_errors[1], dimacs_errors[2], dimacs_errors[3],
                      dimacs_errors[4], dimacs_errors[5]);
@@ -1241,9 +1295,6 @@ std::string SolverSummary::FullReport() const {
 }
 
 namespace {
-
-/// The phase-1 ray cleanup runs only when t* > kCleanupMinPhaseOne (1 + ||F_0||_F).
-constexpr double kCleanupMinPhaseOne = 1e-12;
 
 /// Phase-1 problem for a suspected primal infeasibility (docs/sdp-solver.md):
 ///   min t  s.t.  sum_i F_i x_i + t I - F_0 >= 0      (strictly feasible for large t)
@@ -1347,10 +1398,18 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
       BlockMatrix cleaned;
       double rc = 0.0;
       const bool clean = !ray && r > options.infeasibility_certificate_tolerance &&
-                         t > kCleanupMinPhaseOne * (1.0 + norm_f0) &&
+                         t > options.certificate_margin_tolerance * (1.0 + norm_f0) &&
                          ipm.CleanDualRay(aux_solution.Y, &cleaned, &rc) &&
                          (rc = residual_of(cleaned, 1.0)) <= options.infeasibility_certificate_tolerance;
-      if (r <= options.infeasibility_certificate_tolerance || clean) {
+      // The margin 1 / tr(Yhat) (MeaningfulMargin), as for the main run's certificates.
+      const double margin = 1.0 / (clean ? Trace(cleaned) : Trace(aux_solution.Y) / t);
+      const bool passes = r <= options.infeasibility_certificate_tolerance || clean;
+      if (passes && !MeaningfulMargin(margin, norm_f0, options.certificate_margin_tolerance)) {
+        summary.status = SolverStatus::kInsufficientProgress;
+        summary.certificate_margin = margin;
+        summary.message += "; phase 1: " + RoundingLevelMessage("dual ray, 1 / tr(Y)", margin, norm_f0);
+      } else if (passes) {
+        summary.certificate_margin = margin;
         summary.status = SolverStatus::kPrimalInfeasible;
         summary.message =
             ray ? "phase 1: dual ray Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1 (ratio test)"
@@ -1374,6 +1433,10 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     } else {
       summary.message += fmt::format("; phase 1 ended {} with t = {:.3g}", ToString(s1.status),
                                      s1.primal_objective);
+      if (s1.certificate_margin > 0.0) {
+        summary.certificate_margin = s1.certificate_margin;
+        summary.message += " (" + s1.message + ")";
+      }
     }
   }
   return summary;

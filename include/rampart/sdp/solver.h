@@ -53,6 +53,11 @@ struct SolverOptions {
   double reduced_relative_gap_tolerance = 1e-5;  ///< for kAlmostSolved
   double reduced_infeasibility_tolerance = 1e-5; ///< for kAlmostSolved
   double infeasibility_certificate_tolerance = 1e-8;
+  /// A certificate is a verdict only when its proven margin (SolverSummary::
+  /// certificate_margin) exceeds this, relative: 1 / tr(Y) > tol (1 + ||F_0||_F) for a
+  /// dual ray, 1 / ||x||_2 > tol (1 + ||c||_2) for a primal ray (docs/sdp-solver.md,
+  /// "Certificate margin"). Below it the run ends kInsufficientProgress.
+  double certificate_margin_tolerance = 1e-12;
   int max_iterations = 100;
   /// Steps are this fraction of the largest step that keeps X and Y positive definite.
   double step_fraction_to_boundary = 0.98;
@@ -97,6 +102,12 @@ struct SolverSummary {
   /// For kPrimalInfeasible / kDualInfeasible: the residual of the ray stored in the
   /// Solution, normalised as documented.
   double certificate_residual = 0.0;
+  /// The margin the certificate proves (docs/sdp-solver.md, "Certificate margin"):
+  /// for kPrimalInfeasible 1 / tr(Y) with tr(F_0 Y) = 1, i.e. lambda_min(sum F_i x_i - F_0)
+  /// <= -certificate_margin for every x; for kDualInfeasible 1 / ||x||_2 with c'x = -1,
+  /// i.e. ||c - (tr(F_i Y))_i||_2 >= certificate_margin for every Y >= 0. Also set (to the
+  /// rejected candidate's margin) when a certificate was refused at rounding level; else 0.
+  double certificate_margin = 0.0;
   /// Final relative measures (docs/sdp-solver.md, "Status tests"):
   /// |c'x - tr(F_0 Y)| / (1 + |c'x| + |tr(F_0 Y)|), ||sum F_i x_i - F_0 - X||_F / (1 + ||F_0||_F),
   /// ||(c_i - tr(F_i Y))_i||_2 / (1 + ||c||_2).
