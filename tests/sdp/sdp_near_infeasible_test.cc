@@ -153,6 +153,41 @@ BOOST_AUTO_TEST_CASE(solved_within_tolerance_of_infeasible) {
   BOOST_TEST(s.primal_infeasibility <= 1e-8);
 }
 
+// A weakly feasible problem (order 2, m = 1): F_1 orthogonal to a rank-1 PSD Yr,
+// F_0 = x0 F_1 - X0 with X0 >= 0 of rank 1 orthogonal to Yr, so x0 is feasible (X = X0)
+// and every feasible X is singular. Trial 4775 of a 20,000-problem weakly feasible scan
+// (std::mt19937 seed 777, the infeasible scan's generator with the construction above;
+// docs/sdp-solver.md, "Certificate margin"), data printed with 17 digits. Before the
+// margin guard the main-run ratio test declared PrimalInfeasible with a certificate of
+// residual <= 1e-8 but tr(Y) = 3.7e16: margin 1 / tr(Y) = 2.7e-17, i.e. nothing at the
+// data's precision (1e-16 ||F_0||). Now the run ends undecided, saying so.
+BOOST_AUTO_TEST_CASE(weakly_feasible_rounding_level_certificate_is_not_a_verdict) {
+  sdp::Problem p;
+  p.blocks = {{sdp::BlockType::kSymmetric, 2}};
+  p.c = Eigen::VectorXd::Constant(1, -1.0);
+  p.constraint_matrices = {
+      {{0, 0, 0, -1.6160267455899082}, {0, 0, 1, 0.079507950827388818},
+       {0, 1, 1, 0.19862476037820739}},
+      {{0, 0, 0, 0.86725597362739526}, {0, 0, 1, 0.65082936472727759},
+       {0, 1, 1, -0.66585748977421222}}};
+  sdp::Solution sol;
+  const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_TEST(s.status != sdp::SolverStatus::kPrimalInfeasible);
+  BOOST_TEST(s.status == sdp::SolverStatus::kInsufficientProgress);
+  BOOST_TEST(s.message.find("infeasible only at rounding level") != std::string::npos);
+  // The refused candidate's margin is reported and is below the guard
+  // (1e-12 (1 + ||F_0||_F), ||F_0||_F = 1.63).
+  const double norm_f0 = Dense(p, 0, 2).norm();
+  BOOST_TEST(s.certificate_margin > 0.0);
+  BOOST_TEST(s.certificate_margin <= 1e-12 * (1.0 + norm_f0));
+  // The returned x is feasible at the same level: lambda_min(x F_1 - F_0) = -1.1e-15
+  // observed (x = -0.5718), asserted >= -1e-12 (1 + ||F_0||_F).
+  const double lmin = LambdaMin(sol.x[0] * Dense(p, 1, 2) - Dense(p, 0, 2));
+  BOOST_TEST_MESSAGE("lambda_min(x F_1 - F_0) = " << lmin << ", x = " << sol.x[0]);
+  BOOST_TEST(lmin >= -1e-12 * (1.0 + norm_f0));
+}
+
 // 20,000 random one-block problems (order 2-4, 1-3 variables), primal infeasible by
 // construction: Yr = V V' (V n x r, r = 1..n, standard normal), F_i = sym. matrices with
 // entries in Z/2 projected onto Yr's orthogonal complement, F_0 likewise plus
@@ -170,6 +205,7 @@ BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
   std::normal_distribution<double> normal(0.0, 1.0);
   int counts[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   int wrong = 0;
+  double min_margin = 1e300;  // smallest relative certificate margin of a verdict
   for (int t = 0; t < 20000; ++t) {
     const int n = 2 + static_cast<int>(gen() % 3);
     const int m = 1 + static_cast<int>(gen() % 3);
@@ -203,6 +239,9 @@ BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
     sdp::Solution sol;
     const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
     ++counts[static_cast<int>(s.status)];
+    if (s.status == sdp::SolverStatus::kPrimalInfeasible) {
+      min_margin = std::min(min_margin, s.certificate_margin / (1.0 + Dense(p, 0, n).norm()));
+    }
     const Check c = CheckVerdict(p, n, yr, s, sol);
     if (!c.ok) {
       ++wrong;
@@ -217,7 +256,8 @@ BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
                std::to_string(counts[k]) + ", ";
     }
   }
-  BOOST_TEST_MESSAGE("verdicts: " << tally);
+  BOOST_TEST_MESSAGE("verdicts: " << tally << "smallest relative certificate margin "
+                                   << min_margin);
   BOOST_TEST(wrong == 0);
   // DualInfeasible verdicts are right too (their dual is infeasible as well: the ray is
   // checked above). The certified count (17362 observed; 17265 without the phase-1 ray
