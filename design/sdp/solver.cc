@@ -932,17 +932,23 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // Ratio tests (CSDP-style). Y / tr(F_0 Y) approaches a dual ray when the primal is
     // infeasible; x / (-c'x) a primal ray when the dual is infeasible.
     // Each certificate must also prove a margin above rounding (MeaningfulMargin);
-    // otherwise the run ends undecided.
-    if (dobj > 0.0 && aty_.head(k_).norm() / dobj <= options_.infeasibility_certificate_tolerance) {
-      certificate_margin = dobj / Trace(Y_);
-      if (MeaningfulMargin(certificate_margin, norm_f0_, options_.certificate_margin_tolerance)) {
-        status = SolverStatus::kPrimalInfeasible;
-        message = "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
-      } else {
-        rounding_level = true;
-        status = SolverStatus::kInsufficientProgress;
-        message = RoundingLevelMessage("dual ray, 1 / tr(Y)", certificate_margin, norm_f0_);
+    // otherwise the run ends undecided. Returns whether the certificate is a verdict.
+    auto decide = [&](double margin, double scale, SolverStatus verdict, const char* found,
+                      const char* what) {
+      certificate_margin = margin;
+      if (MeaningfulMargin(margin, scale, options_.certificate_margin_tolerance)) {
+        status = verdict;
+        message = found;
+        return true;
       }
+      rounding_level = true;
+      status = SolverStatus::kInsufficientProgress;
+      message = RoundingLevelMessage(what, margin, scale);
+      return false;
+    };
+    if (dobj > 0.0 && aty_.head(k_).norm() / dobj <= options_.infeasibility_certificate_tolerance) {
+      decide(dobj / Trace(Y_), norm_f0_, SolverStatus::kPrimalInfeasible,
+             "dual ray found: Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1", "dual ray, 1 / tr(Y)");
       break;
     }
     // Projected ray: once tr(F_0 Y) has grown large against ||A*(Y)|| (the dual objective
@@ -950,31 +956,17 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // span(F_i) is an exact-residual candidate ray; accepted if it stays PSD.
     if (dobj > 0.0 && have_ray_gram_ && aty_.head(k_).norm() / dobj <= kRayScreen &&
         ProjectedRay(dobj, &ray_residual_)) {
-      certificate_margin = 1.0 / Trace(ray_);
-      if (MeaningfulMargin(certificate_margin, norm_f0_, options_.certificate_margin_tolerance)) {
-        ray_found_ = true;
-        status = SolverStatus::kPrimalInfeasible;
-        message = "dual ray found (projected): Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1";
-      } else {
-        rounding_level = true;
-        status = SolverStatus::kInsufficientProgress;
-        message = RoundingLevelMessage("projected dual ray, 1 / tr(Y)", certificate_margin,
-                                       norm_f0_);
-      }
+      ray_found_ = decide(1.0 / Trace(ray_), norm_f0_, SolverStatus::kPrimalInfeasible,
+                          "dual ray found (projected): Y >= 0, tr(F_i Y) ~ 0, tr(F_0 Y) = 1",
+                          "projected dual ray, 1 / tr(Y)");
       break;
     }
     if (pobj < 0.0) {
       for (int b = 0; b < nb_; ++b) T1_.blocks[b] = F0_.blocks[b] + P_.blocks[b];
       if (Norm(T1_) / (-pobj) <= options_.infeasibility_certificate_tolerance) {
-        certificate_margin = -pobj / x_.norm();
-        if (MeaningfulMargin(certificate_margin, norm_c_, options_.certificate_margin_tolerance)) {
-          status = SolverStatus::kDualInfeasible;
-          message = "primal ray found: sum F_i x_i >= 0 (to the residual), c'x = -1";
-        } else {
-          rounding_level = true;
-          status = SolverStatus::kInsufficientProgress;
-          message = RoundingLevelMessage("primal ray, 1 / ||x||_2", certificate_margin, norm_c_);
-        }
+        decide(-pobj / x_.norm(), norm_c_, SolverStatus::kDualInfeasible,
+               "primal ray found: sum F_i x_i >= 0 (to the residual), c'x = -1",
+               "primal ray, 1 / ||x||_2");
         break;
       }
     }
