@@ -188,6 +188,31 @@ BOOST_AUTO_TEST_CASE(weakly_feasible_rounding_level_certificate_is_not_a_verdict
   BOOST_TEST(lmin >= -1e-12 * (1.0 + norm_f0));
 }
 
+// The dual-side guard: min -x s.t. x >= 0 (one diagonal block of order 1, F_1 = 1,
+// F_0 = 0, c = -1) is unbounded; its dual (Y = -1, Y >= 0) infeasible. The primal ray
+// x = 1 (c'x = -1) proves ||c - tr(F_1 Y)||_2 >= 1 / ||x||_2 = 1 for every Y >= 0: margin
+// 1 (exact by hand), relative 1 / (1 + ||c||_2) = 0.5. With certificate_margin_tolerance
+// 0.6 the same ray is refused (not a verdict); with the default it is DualInfeasible.
+BOOST_AUTO_TEST_CASE(dual_ray_margin_guard) {
+  sdp::Problem p;
+  p.blocks = {{sdp::BlockType::kDiagonal, 1}};
+  p.c = Eigen::VectorXd::Constant(1, -1.0);
+  p.constraint_matrices = {{}, {{0, 0, 0, 1.0}}};
+  sdp::Solution sol;
+  const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
+  BOOST_TEST(s.status == sdp::SolverStatus::kDualInfeasible);
+  BOOST_TEST(s.certificate_margin == 1.0, boost::test_tools::tolerance(1e-12));
+  sdp::SolverOptions strict;
+  strict.certificate_margin_tolerance = 0.6;
+  const sdp::SolverSummary r = sdp::Solve(p, strict, &sol);
+  BOOST_TEST(r.status == sdp::SolverStatus::kInsufficientProgress);
+  BOOST_TEST(r.message.find("infeasible only at rounding level") != std::string::npos);
+  BOOST_TEST(r.certificate_margin == 1.0, boost::test_tools::tolerance(1e-12));
+  strict.certificate_margin_tolerance = 0.0;
+  std::string error;
+  BOOST_TEST(!strict.IsValid(&error));
+}
+
 // 20,000 random one-block problems (order 2-4, 1-3 variables), primal infeasible by
 // construction: Yr = V V' (V n x r, r = 1..n, standard normal), F_i = sym. matrices with
 // entries in Z/2 projected onto Yr's orthogonal complement, F_0 likewise plus
