@@ -118,6 +118,16 @@ void StudyVerify(StudyState& s, const model::Scenario& scenario, const StudyIo& 
   out << Indent(v.FullReport());
   s.summary.push_back("verify (certified gain): " + v.BriefReport());
   if (v.has_violation()) s.exit_code = std::max(s.exit_code, kExitViolation);
+  // The same runs with the estimate projected onto [0, rho_m] in the P-norm (the
+  // default of `rampart verify`, docs/verification.md): the certificate holds for
+  // that observer too, and far more steps stay inside the region.
+  verify::VerifyOptions op = o;
+  op.observer_projection = verify::ObserverProjection::kPhysicalBox;
+  const verify::VerifySummary vp = verify::RunVerification(model, *s.gains, context.inputs, op);
+  out << "  the same runs, estimate projected onto [0, rho_m] in the P-norm:\n"
+      << Indent(vp.FullReport());
+  s.summary.push_back("verify (certified gain, projected observer): " + vp.BriefReport());
+  if (vp.has_violation()) s.exit_code = std::max(s.exit_code, kExitViolation);
   // The check can fail: the same observer claimed with a tenfold smaller mu and a
   // tenfold faster decay (alpha = 0.5): not what was certified.
   design::GainFile bad = *s.gains;
@@ -134,6 +144,7 @@ void StudyVerify(StudyState& s, const model::Scenario& scenario, const StudyIo& 
                                   vb.violations, vb.has_violation() ? kExitViolation : kExitSuccess));
   if (!io.out_dir.empty()) {
     model::WriteFileAtomically(io.out_dir / "verify.json", v.ToJson() + "\n");
+    model::WriteFileAtomically(io.out_dir / "verify_projected.json", vp.ToJson() + "\n");
     model::WriteFileAtomically(io.out_dir / "verify_tampered_mu.json", vb.ToJson() + "\n");
   }
 }
