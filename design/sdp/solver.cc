@@ -262,6 +262,14 @@ class InteriorPoint {
   /// factor per block, normalised to tr(F_0 Y) = 1, is accepted when
   /// ||(tr(F_i Y))_i||_2 <= the certificate tolerance. True with *ray and *residual
   /// then. Skipped (false) when the Jacobian would exceed kCleanupMaxEntries entries.
+  /// ||F_0||_F of this problem (the phase-1 problem keeps the original F_0).
+  double norm_f0() const { return norm_f0_; }
+  /// ||(tr(F_i Y))_i||_2 / scale over the leading ray_constraints constraints (for the
+  /// phase-1 problem: the original problem's constraints).
+  double RayResidual(const BlockMatrix& y, double scale) {
+    ApplyAdjoint(y, &e_);
+    return e_.head(k_).norm() / scale;
+  }
   bool CleanDualRay(const BlockMatrix& y, BlockMatrix* ray, double* residual) {
     // Factor of y / tr(F_0 y) above the rank threshold.
     const double t0 = Inner(F0_, y);
@@ -1357,42 +1365,21 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     const double t = ray ? 1.0 : s1.dual_objective;
     if (ray || ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
                 t > 0.0 && s1.primal_objective > 0.0)) {
-      // ||(tr(F_i Y))_i||_2 / scale for the original constraints.
-      auto residual_of = [&problem](const BlockMatrix& y, double scale) {
-        double s2 = 0.0;
-        for (int i = 0; i < problem.num_variables(); ++i) {
-          double v = 0.0;
-          for (const Entry& e : problem.constraint_matrices[i + 1]) {
-            const Eigen::MatrixXd& blk = y.blocks[e.block];
-            v += problem.blocks[e.block].type == BlockType::kDiagonal
-                     ? e.value * blk(e.row, 0)
-                     : (e.row == e.col ? 1.0 : 2.0) * e.value * blk(e.row, e.col);
-          }
-          s2 += (v / scale) * (v / scale);
-        }
-        return std::sqrt(s2);
-      };
       // Certificate Yhat = Y / t.
-      const double r = residual_of(aux_solution.Y, t);
+      const double r = ipm.RayResidual(aux_solution.Y, t);
       // The phase-1 dual residual is relative to (1 + ||c||) = 2, so dividing by a small
       // t* can leave Y* / t* just above the certificate tolerance: clean it up, but only
       // when t* is above rounding. A certificate with tr(F_0 Y) = 1 proves
       // lambda_min(sum F_i x_i - F_0) <= -1 / tr(Y) for every x, and tr(Y* / t*) = 1 / t*:
       // with t* ~ 1e-16 ||F_0|| that margin is the data's rounding, and on weakly feasible
       // problems the cleanup would turn such a phase-1 optimum into a "certificate".
-      double norm_f0 = 0.0;
-      for (const Entry& e : problem.constraint_matrices[0]) {
-        norm_f0 += (e.row == e.col || problem.blocks[e.block].type == BlockType::kDiagonal
-                        ? 1.0
-                        : 2.0) * e.value * e.value;
-      }
-      norm_f0 = std::sqrt(norm_f0);
+      const double norm_f0 = ipm.norm_f0();
       BlockMatrix cleaned;
       double rc = 0.0;
       const bool clean = !ray && r > options.infeasibility_certificate_tolerance &&
                          t > options.certificate_margin_tolerance * (1.0 + norm_f0) &&
                          ipm.CleanDualRay(aux_solution.Y, &cleaned, &rc) &&
-                         (rc = residual_of(cleaned, 1.0)) <= options.infeasibility_certificate_tolerance;
+                         (rc = ipm.RayResidual(cleaned, 1.0)) <= options.infeasibility_certificate_tolerance;
       // The margin 1 / tr(Yhat) (MeaningfulMargin), as for the main run's certificates.
       const double margin = 1.0 / (clean ? Trace(cleaned) : Trace(aux_solution.Y) / t);
       const bool passes = r <= options.infeasibility_certificate_tolerance || clean;
