@@ -64,7 +64,7 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--out", o->out, "gain file (JSON), written only when certified");
   cmd->add_option("--mat", o->mat, "the same gain file as MATLAB v5 .mat");
   cmd->add_option("--export-sdpa", o->export_sdpa, "write the SDP solved (SDPA .dat-s) for csdp, SDPA, MOSEK");
-  cmd->add_option("--witness-samples", o->witness_samples, "states sampled when looking for decoupled states");
+  cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
 }
 
 inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
