@@ -17,6 +17,7 @@ void RegisterSdp(CLI::App& app, CommandResult& result);
 void RegisterCalibrate(CLI::App& app, CommandResult& result);
 void RegisterSumo(CLI::App& app, CommandResult& result);
 void RegisterEstimate(CLI::App& app, CommandResult& result);
+void RegisterScenario(CLI::App& app, CommandResult& result);
 
 void RegisterDesign(CLI::App& app, CommandResult& result);
 void RegisterCertify(CLI::App& app, CommandResult& result);

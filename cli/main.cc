@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   CommandResult result;
   // One line per subcommand (cli/commands.h).
   RegisterSimulate(app, result);
+  RegisterScenario(app, result);
   RegisterDemo(app, result);
   RegisterSdp(app, result);
   RegisterCalibrate(app, result);
