@@ -88,7 +88,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
                                   sampled_tokens, request.witness_options.samples);
     if (!request.witness_options.exhaustive)
       search_words = fmt::format("sampled, {} samples", request.witness_options.samples);
-    // Queue tails and ramp queues first (the patterns of NOTES.md section 3), then by state.
+    // Queue tails and ramp queues first (the patterns of docs/paper-notes.md section 3), then by state.
     auto rank = [](const DecouplingWitness& w) {
       if (w.kind == "queue tail") return 0;
       if (w.kind.rfind("ramp queue", 0) == 0) return 1;

@@ -490,7 +490,7 @@ void FillGains(const ObserverProblem& d, Formulation f, double alpha, const Matr
 
 /// The gain file's numbers from a solution x of the normalised program t, rescaled by
 /// `scale` (P = scale P', Y = scale Y', eps, tau likewise, mu0 = scale mu0', mu1 = 1/scale:
-/// NOTES.md section 2, "Scale"), and rechecked at that scale.
+/// docs/paper-notes.md section 2, "Scale"), and rechecked at that scale.
 GainFile GainsFromNormalised(const ObserverProblem& d, const TheoremOneProgram& t, const CompiledLmiProgram& compiled,
                              const VectorXd& x, double alpha, double margin_factor, double scale) {
   const double eps = t.formulation == Formulation::kMultiplier ? 0.0 : compiled.Value(t.eps, x)(0, 0) * scale;
@@ -541,7 +541,7 @@ DesignSummary SolveTheoremOne(const ObserverProblem& d, const DesignOptions& opt
   sdp::Solution sol;
   DesignSummary summary = Run(d, options, t, &compiled, &sol);
   if (summary.status == DesignStatus::kNotRun) {
-    // User scaling (NOTES.md section 2, "Scale"): P = P'/mu1, ..., mu0 = mu0'/mu1.
+    // User scaling (docs/paper-notes.md section 2, "Scale"): P = P'/mu1, ..., mu0 = mu0'/mu1.
     GainFile g = GainsFromNormalised(d, t, compiled, sol.x, options.alpha, options.margin_factor, 1.0 / options.mu1);
     summary.certificate = g.certificate;
     summary.mu = g.mu;

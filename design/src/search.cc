@@ -108,7 +108,7 @@ SearchSummary SearchAlphaMu0(const ObserverProblem& problem, const DesignOptions
       summary.nlopt_result = fmt::format("NLopt {} stopped: {}", options.algorithm, e.what());
     }
   }
-  // The mu0 flatness probe at the best alpha (NOTES.md section 2: mu does not depend on mu0).
+  // The mu0 flatness probe at the best alpha (docs/paper-notes.md section 2: mu does not depend on mu0).
   if (summary.found) {
     s.phase = "mu0 probe";
     const double alpha = summary.best_alpha;

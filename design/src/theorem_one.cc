@@ -42,7 +42,7 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
       return lmi;
     }
     case Formulation::kDerived: {
-      // NOTES.md section 2 (docs/lmi-derivations.md, "derived"), xi = [e; Delta f; w]:
+      // docs/paper-notes.md section 2 (docs/lmi-derivations.md, "derived"), xi = [e; Delta f; w]:
       //   [ (alpha-1)P + eps gamma^2 I     0          0           *  ]
       //   [ 0                           -eps I        0           *  ]  <= 0
       //   [ 0                              0    -alpha mu0 I      *  ]
@@ -95,7 +95,7 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
 ///   [  0  -mu2 I   *      ]  <= 0.
 ///   [  Z   0   -mu1 I     ]
 /// `p_margin` (n x n) is added to the P block only: the margin m tr(P)/n I there keeps
-/// the LMI homogeneous under the scaling (P, mu1) -> (t P, mu1 / t) of NOTES.md section 2.
+/// the LMI homogeneous under the scaling (P, mu1) -> (t P, mu1 / t) of docs/paper-notes.md section 2.
 BlockLmi OutputLmi(const ObserverProblem& d, const Variable& P, const Variable& mu2,
                    const AffineExpr& minus_mu1_I, const AffineExpr& p_margin) {
   const int n = d.n(), q = d.q(), nz = static_cast<int>(d.Z.rows());

@@ -1,4 +1,4 @@
-// Structural witnesses (include/rampart/design/witness.h, NOTES.md section 3).
+// Structural witnesses (include/rampart/design/witness.h, docs/paper-notes.md section 3).
 #include "rampart/design/witness.h"
 
 #include <algorithm>

@@ -21,7 +21,7 @@ log "2. Fundamental diagram from SUMO's edge data (Edie samples, 60 s windows, p
   --out "$out/calibration"
 
 log "3. Gain design for the calibrated scenario and its sensor layout"
-# Theorem 1 with A = I cannot be feasible with unmeasured states (NOTES.md section 3);
+# Theorem 1 with A = I cannot be feasible with unmeasured states (docs/paper-notes.md section 3);
 # the design uses the free-flow Jacobian as A on the uncongested region, multiplier LMI.
 set +e
 "$rampart" design --scenario "$out/calibration/scenario.json" --formulation multiplier \

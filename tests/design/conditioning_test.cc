@@ -1,7 +1,7 @@
 // Badly scaled subproblems of the search (docs/lmi-derivations.md, "Conditioning"): on
 // the N = 3 network every (alpha, mu0) with alpha in [0.005, 0.999] and mu0 in [1e-3, 1e3]
 // must end certified (the independent recheck at the scale mu0 holds) or refuted with a
-// ray that checks out on its own; mu must not depend on mu0 (NOTES.md section 2: mu0
+// ray that checks out on its own; mu must not depend on mu0 (docs/paper-notes.md section 2: mu0
 // only sets the scale of P). Also: the equilibration keeps the solutions of an SDP.
 #include <cmath>
 #include <string>

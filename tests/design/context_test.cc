@@ -19,7 +19,7 @@ BOOST_AUTO_TEST_CASE(sensor_list_round_trip_and_errors) {
   const std::string paper = "s2,s5,s10,on2,on4,on5,on7,on9,off1,off3,off6,off8,off10";
   const rm::SensorLayout layout = rd::ParseSensorList(" s10, s2,s5,on2,on4,on5,on7,on9,off1,off3,off6,off8,off10", s.network);
   BOOST_CHECK_EQUAL(rd::FormatSensorList(layout), paper);
-  // The paper's layout is the scenario's (NOTES.md section 1).
+  // The paper's layout is the scenario's (docs/paper-notes.md section 1).
   BOOST_CHECK(layout.StateIndices(s.network) == s.sensors.StateIndices(s.network));
   BOOST_CHECK_EQUAL(rd::StateToken(s.network, 0), "s1");
   BOOST_CHECK_EQUAL(rd::StateToken(s.network, 10), "on1");

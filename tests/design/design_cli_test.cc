@@ -54,7 +54,7 @@ fs::path TempDir(const std::string& name) {
 
 BOOST_AUTO_TEST_SUITE(design_cli_test)
 
-// NOTES.md section 3: the paper's case study with A = I (13 sensors, 30 states) has no gain.
+// docs/paper-notes.md section 3: the paper's case study with A = I (13 sensors, 30 states) has no gain.
 BOOST_AUTO_TEST_CASE(infeasible_design_writes_no_file_and_exits_3) {
   const fs::path dir = TempDir("infeasible");
   const fs::path gains = dir / "gains.json";

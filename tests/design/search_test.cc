@@ -1,6 +1,6 @@
 // The NLopt search over (alpha, log10 mu0) on a small network (N = 3): it finds a point
 // at least as good as the paper's fixed constants, infeasible points are flagged, and
-// mu does not depend on mu0 (NOTES.md section 2, homogeneity).
+// mu does not depend on mu0 (docs/paper-notes.md section 2, homogeneity).
 #include <cmath>
 #include <sstream>
 

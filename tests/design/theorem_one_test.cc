@@ -1,5 +1,5 @@
 // Each formulation of Theorem 1 on a small network (N = 3, one on-ramp and one
-// off-ramp at section 2, n = 5): answers known by hand (NOTES.md sections 2 and 3)
+// off-ramp at section 2, n = 5): answers known by hand (docs/paper-notes.md sections 2 and 3)
 // or cross-checked with csdp on the same exported problem (skipped when absent).
 #include <cmath>
 #include <string>
@@ -71,7 +71,7 @@ void CrossCheck(const rd::ObserverProblem& d, rd::Formulation f, rd::DesignStatu
 
 BOOST_AUTO_TEST_SUITE(theorem_one_test)
 
-// NOTES.md section 3: with A = I and an unmeasured state, (A - LC) e_j = e_j for every L
+// docs/paper-notes.md section 3: with A = I and an unmeasured state, (A - LC) e_j = e_j for every L
 // and LMI 1 (derived or printed) is infeasible. Section 2 of network unmeasured here.
 BOOST_AUTO_TEST_CASE(identity_a_with_unmeasured_state_is_infeasible) {
   const Setup s;
@@ -117,7 +117,7 @@ BOOST_AUTO_TEST_CASE(multiplier_uncongested_is_linear_and_certified) {
   CrossCheck(d, rd::Formulation::kMultiplier, rd::DesignStatus::kCertified, "multiplier, uncongested, s3 only");
 }
 
-// On the full box a queue tail in an unmeasured section decouples (NOTES.md section 3):
+// On the full box a queue tail in an unmeasured section decouples (docs/paper-notes.md section 3):
 // infeasible for the multiplier formulation, and the witness names that section.
 BOOST_AUTO_TEST_CASE(multiplier_full_box_is_refuted_with_a_witness) {
   const Setup s;
@@ -134,7 +134,7 @@ BOOST_AUTO_TEST_CASE(multiplier_full_box_is_refuted_with_a_witness) {
   BOOST_CHECK_SMALL((J.col(1) - Eigen::VectorXd::Unit(5, 1)).norm(), 1e-14);
 }
 
-// NOTES.md section 2 ("Scale"): mu does not depend on the fixed mu0; the subproblem at any
+// docs/paper-notes.md section 2 ("Scale"): mu does not depend on the fixed mu0; the subproblem at any
 // mu0 gives the normalised problem's mu (to solver accuracy, 1e-4 relative).
 BOOST_AUTO_TEST_CASE(mu_is_flat_in_mu0) {
   const Setup s;

@@ -45,7 +45,7 @@ void CheckWitness(const Setup& s, const rm::Region& r, const rd::DecouplingWitne
 
 BOOST_AUTO_TEST_CASE(full_box_every_unmeasured_state_has_a_verified_witness) {
   // One sensor on section 3: on the full box each of s1, s2, on1, off1 decouples in some
-  // regime (NOTES.md section 3: queue tails, ramp queues, off-ramps with constant flows).
+  // regime (docs/paper-notes.md section 3: queue tails, ramp queues, off-ramps with constant flows).
   const Setup s;
   const rm::Region r = rd::MakeRegion("full", s.model, s.inputs);
   std::vector<rd::StateWitnessSearch> report;

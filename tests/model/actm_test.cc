@@ -14,7 +14,7 @@ namespace rm = rampart::model;
 
 namespace {
 
-// The paper's case study network (NOTES.md section 1): N = 10, every section with
+// The paper's case study network (docs/paper-notes.md section 1): N = 10, every section with
 // an on-ramp and an off-ramp.
 rm::Network PaperNetwork() {
   rm::Network net;

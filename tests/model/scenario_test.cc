@@ -57,7 +57,7 @@ fs::path TempDir(const std::string& tag) {
 
 BOOST_AUTO_TEST_SUITE(scenario_test)
 
-// Reference: the paper's section IV and NOTES.md section 1.
+// Reference: the paper's section IV and docs/paper-notes.md section 1.
 BOOST_AUTO_TEST_CASE(default_is_the_paper_case_study) {
   const rm::Scenario s = rm::DefaultScenario();
   BOOST_TEST(s.network.num_sections == 10);

@@ -42,7 +42,7 @@ BOOST_AUTO_TEST_CASE(single_section_in_free_flow_is_exact) {
 }
 
 BOOST_AUTO_TEST_CASE(paper_case_full_box_brackets_and_refutes_gamma_half) {
-  // NOTES.md section 3: sampling |df/dx|_2 over the full box with xi = w_c / 2 gives
+  // docs/paper-notes.md section 3: sampling |df/dx|_2 over the full box with xi = w_c / 2 gives
   // about 0.59, so the paper's gamma = 0.5 is not a Lipschitz constant there.
   const model::Scenario sc = model::DefaultScenario();
   const model::ActmModel m(sc.network);

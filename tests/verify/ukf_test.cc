@@ -43,7 +43,7 @@ double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 BOOST_AUTO_TEST_SUITE(ukf_test)
 
 BOOST_AUTO_TEST_CASE(weights_of_the_paper_setting) {
-  // NOTES.md section 4: n = 30, alpha = 0.01, kappa = -4: n + lambda = 0.0026 and the
+  // docs/paper-notes.md section 4: n = 30, alpha = 0.01, kappa = -4: n + lambda = 0.0026 and the
   // centre weight lambda / (n + lambda) = 1 - 30 / 0.0026 = -11537.46.
   const Eigen::MatrixXd C = Eigen::MatrixXd::Identity(13, 30);
   UnscentedKalmanFilter ukf(C, UnscentedKalmanFilter::Options{});
@@ -186,7 +186,7 @@ BOOST_AUTO_TEST_CASE(actm_free_flow_agrees_with_kalman_filter) {
 }
 
 BOOST_AUTO_TEST_CASE(survives_paper_weights_on_3000_steps) {
-  // The paper's case study with the paper's UKF settings (NOTES.md section 4).
+  // The paper's case study with the paper's UKF settings (docs/paper-notes.md section 4).
   const rampart::model::Scenario scenario = rampart::model::DefaultScenario();
   const rampart::model::ActmModel model(scenario.network);
   const rampart::model::Simulation sim = rampart::model::Simulate(scenario);

@@ -1,5 +1,5 @@
 // Randomized L-infinity verification (docs/verification.md, "Randomized
-// L-infinity runs"; the bound is NOTES.md section 2, Theorem 1 as derived).
+// L-infinity runs"; the bound is docs/paper-notes.md section 2, Theorem 1 as derived).
 #include "rampart/verify/linf_check.h"
 
 #include <algorithm>

@@ -72,7 +72,7 @@ enum class DesignStatus {
   kNotRun,
   kCertified,      ///< solved and the independent recheck holds
   kInfeasible,     ///< the solver reports the LMIs infeasible (ray in the summary)
-  kRecheckFailed,  ///< the solver says solved, the recheck does not hold (NOTES.md section 3)
+  kRecheckFailed,  ///< the solver says solved, the recheck does not hold (docs/paper-notes.md section 3)
   kSolverFailed,   ///< numerical trouble, no conclusion
 };
 std::string ToString(DesignStatus s);
@@ -106,7 +106,7 @@ struct DesignSummary {
   std::string FullReport() const;
 };
 
-/// Solves the normalised problem (NOTES.md section 2) at options.alpha and fills the
+/// Solves the normalised problem (docs/paper-notes.md section 2) at options.alpha and fills the
 /// numbers of `gains` (L, P, Y, A, C, Bw, Dw, Z, alpha, mu*, gamma, epsilon or
 /// multipliers, structure, certificate) in the user's scaling P = P'/mu1. `gains` is
 /// filled only for kCertified. `exported` (optional) receives the compiled program.

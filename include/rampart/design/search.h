@@ -2,7 +2,7 @@
 // (NLopt; docs/lmi-derivations.md "search"). Each evaluation solves
 //   min mu0 mu1 + mu2  over P, Y, eps (or tau), mu1, mu2  at fixed (alpha, mu0);
 // an infeasible or unverified evaluation is flagged and gets a large penalty.
-// NOTES.md section 2 shows mu does not depend on mu0 (homogeneity): the table shows it.
+// docs/paper-notes.md section 2 shows mu does not depend on mu0 (homogeneity): the table shows it.
 #pragma once
 
 #include <string>

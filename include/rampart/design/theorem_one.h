@@ -1,5 +1,5 @@
 // Theorem 1 of the seed paper and its corrections, as LMI programs
-// (docs/lmi-derivations.md has every derivation; NOTES.md sections 2 and 3).
+// (docs/lmi-derivations.md has every derivation; docs/paper-notes.md sections 2 and 3).
 //
 // Error dynamics (paper eq. est_error_dynamics):
 //   e[k+1] = (A - L C) e[k] + Delta f[k] + (Bw - L Dw) w[k],   z = Z e,
@@ -19,7 +19,7 @@ namespace rampart::design {
 
 enum class Formulation {
   kPrinted,     ///< paper eq. l_inf_theorem2_1 exactly as printed (row 2: [P A - Y C, P - eps I, ...])
-  kDerived,     ///< the S-procedure derivation of NOTES.md section 2 (Lipschitz, one eps)
+  kDerived,     ///< the S-procedure derivation of docs/paper-notes.md section 2 (Lipschitz, one eps)
   kMultiplier,  ///< one S-procedure multiplier per 2-branch min of the model (exact branch geometry)
 };
 std::string ToString(Formulation f);
@@ -74,7 +74,7 @@ struct TheoremOneProgram {
   int output_block = 1;    ///< SDP block index of LMI 2
 };
 
-/// The normalised problem (NOTES.md section 2, "Scale"): mu1 = 1, so P' = mu1 P,
+/// The normalised problem (docs/paper-notes.md section 2, "Scale"): mu1 = 1, so P' = mu1 P,
 ///   min mu0' + mu2  s.t.  LMI1(P', Y', eps', mu0') + m tr(P')/n I <= 0,
 ///                         LMI2(P', mu2, mu1 = 1) + diag(m tr(P')/n I, 0, 0) <= 0,  eps', tau' >= 0,
 /// with m = solve_margin_factor (tr(P)/n >= lambda_min(P), so the margin is at least

@@ -1,4 +1,4 @@
-// Structural witnesses that no gain has a quadratic certificate (NOTES.md section 3,
+// Structural witnesses that no gain has a quadratic certificate (docs/paper-notes.md section 3,
 // docs/lmi-derivations.md "witnesses"), in the layout's own terms.
 #pragma once
 

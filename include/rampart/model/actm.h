@@ -4,7 +4,7 @@
 // Units throughout: densities in vehicles per metre, flows in vehicles per
 // second, lengths in metres, times in seconds.
 //
-// State ordering (paper section II, NOTES.md section 1), n = N + NI + NO:
+// State ordering (paper section II, docs/paper-notes.md section 1), n = N + NI + NO:
 //   x = [rho_1 .. rho_N, rhohat_(on-ramp 1) .. , rhocheck_(off-ramp 1) .. ]
 // Input ordering, m = 2 + NI + NO:
 //   u = [f_in, f_out, fhat_(on-ramp 1) .., fcheck_(off-ramp 1) ..]

@@ -1,4 +1,4 @@
-// Sensors and measurements: y = C x + D_w w (paper section III, NOTES.md section 1).
+// Sensors and measurements: y = C x + D_w w (paper section III, docs/paper-notes.md section 1).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 // Randomized L-infinity verification of an observer certificate
-// (docs/verification.md, "Randomized L-infinity runs"; NOTES.md section 2).
+// (docs/verification.md, "Randomized L-infinity runs"; docs/paper-notes.md section 2).
 //
 // The true model and the observer run side by side:
 //   x[k+1]    = F(x[k], u[k]) + B_w w[k]

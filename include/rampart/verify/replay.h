@@ -2,7 +2,7 @@
 // time-stamped measurements from a file instead of a simulation (docs/file-formats.md,
 // "Measurement CSV"; docs/sumo.md).
 //
-// Observer (paper section III, NOTES.md section 2), with a per-step sensor mask:
+// Observer (paper section III, docs/paper-notes.md section 2), with a per-step sensor mask:
 //   xhat[k+1] = F(xhat[k], u[k]) + sum_{i valid at k} L_i (y_i[k] - C_i xhat[k]),
 // i.e. the column L_i of a sensor whose reading is missing, NaN, out of [0, rho_m] or
 // flagged bad is not applied at that step. F is the ACTM (A x + f(x, u), whatever A
