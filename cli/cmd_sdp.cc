@@ -21,6 +21,7 @@ struct SdpCommandOptions {
   bool json = false;
   std::string direction = "hkm";
   std::string factorization = "auto";
+  std::string chordal = "auto";
   double tolerance = -1.0;  // < 0: the solver's default
   int max_iterations = -1;
   double max_time_seconds = -1.0;
@@ -57,6 +58,11 @@ nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s)
     j["certificate_residual"] = s.certificate_residual;
   }
   j["certificate_margin"] = s.certificate_margin;
+  j["chordal_used"] = s.chordal_used;
+  j["num_cliques"] = s.num_cliques;
+  j["largest_clique"] = s.largest_clique;
+  j["overlap_variables"] = s.overlap_variables;
+  j["sparse_path"] = s.sparse_path;
   return j;
 }
 
@@ -74,6 +80,9 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
   } else {
     throw std::invalid_argument("--schur: expected auto, dense or cholmod, found \"" +
                                 o.factorization + "\"");
+  }
+  if (!sdp::FromString(o.chordal, &options.chordal)) {
+    throw std::invalid_argument("--chordal: expected auto, on or off, found \"" + o.chordal + "\"");
   }
   if (o.tolerance >= 0.0) {
     options.relative_gap_tolerance = o.tolerance;
@@ -125,6 +134,9 @@ void RegisterSdp(CLI::App& app, CommandResult& result) {
   sub->add_option("--direction", o->direction, "search direction: hkm (default) or nt");
   sub->add_option("--schur", o->factorization,
                   "Schur complement factorization: auto (default), dense or cholmod");
+  sub->add_option("--chordal", o->chordal,
+                  "chordal conversion of large sparse blocks: auto (default), on, off "
+                  "(docs/sdp-solver.md, \"Sparse path\")");
   sub->add_option("--tolerance", o->tolerance,
                   "relative gap and relative infeasibility tolerance (default 1e-8)")
       ->check(CLI::PositiveNumber);

@@ -37,6 +37,8 @@ struct DesignCliOptions {
   std::string mat;
   std::string export_sdpa;
   int witness_samples = 20000;
+  int p_bandwidth = -1;
+  int gain_radius = -1;
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -64,6 +66,13 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--out", o->out, "gain file (JSON), written only when certified");
   cmd->add_option("--mat", o->mat, "the same gain file as MATLAB v5 .mat");
   cmd->add_option("--export-sdpa", o->export_sdpa, "write the SDP solved (SDPA .dat-s) for csdp, SDPA, MOSEK");
+  cmd->add_option("--p-bandwidth", o->p_bandwidth,
+                  "structured P: P_ab = 0 unless states a and b are at most CELLS cells apart (default dense)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--gain-radius", o->gain_radius,
+                  "local gains: sensor k corrects only states within CELLS cells of its own (dilated LMI 1; "
+                  "derived or multiplier; default dense)")
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
 }
 
@@ -74,6 +83,11 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
   r.problem.a.source = o.a_source;
   r.problem.gamma = o.gamma;
   r.problem.z_scale = o.z_scale;
+  r.problem.p_bandwidth_cells = o.p_bandwidth;
+  r.problem.gain_radius_cells = o.gain_radius;
+  if (o.gain_radius >= 0 && o.formulation == "printed")
+    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
+                     "printed");
   if (!design::FromString(o.formulation, &r.design.formulation))
     throw InputError("--formulation", "", "printed, derived or multiplier", o.formulation);
   r.design.alpha = o.alpha;
@@ -110,6 +124,12 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
   else
     out << fmt::format("multipliers: {} free 2-branch min nodes on the region\n", r.program.variables.empty() ? 0 :
                        static_cast<int>(r.program.variables.size()) - 4);
+  if (o.p_bandwidth >= 0 || o.gain_radius >= 0)
+    out << fmt::format("structure: P {}; gains {}\n",
+                       o.p_bandwidth >= 0 ? fmt::format("banded, {} cells", o.p_bandwidth) : std::string("dense"),
+                       o.gain_radius >= 0 ? fmt::format("local, within {} cells of each sensor (dilated LMI 1)",
+                                                        o.gain_radius)
+                                          : std::string("dense"));
   for (const std::string& w : r.warnings) out << "warning: " << w << "\n";
   if (r.search) {
     out << r.search->Table() << r.search->BriefReport() << "\n" << r.search->nlopt_result << "\n";

@@ -18,7 +18,7 @@ if(RAMPART_DESIGN_SOURCES)
   set_target_properties(rampart_design PROPERTIES EXPORT_NAME design OUTPUT_NAME rampart_design)
   target_include_directories(rampart_design PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(rampart_design PUBLIC rampart_model rampart_sdp NLopt::nlopt_cxx PRIVATE Matio::Matio)
+  target_link_libraries(rampart_design PUBLIC rampart_model rampart_sdp NLopt::nlopt_cxx PRIVATE Matio::Matio CHOLMOD::CHOLMOD)
   target_compile_options(rampart_design PRIVATE ${RAMPART_ARCH_FLAGS})
   set(RAMPART_DESIGN_TARGET rampart_design)
   set(RAMPART_DESIGN_TARGET rampart_design PARENT_SCOPE)

@@ -20,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "chordal.h"
 #include "schur.h"
 
 namespace rampart::sdp {
@@ -107,6 +108,10 @@ bool SolverOptions::IsValid(std::string* error) const {
   }
   if (!positive(infeasibility_certificate_tolerance)) {
     return fail("infeasibility_certificate_tolerance must be > 0");
+  }
+  if (chordal_min_order < 2) return fail("chordal_min_order must be >= 2");
+  if (!(chordal_max_storage_fraction > 0.0 && chordal_max_storage_fraction <= 1.0)) {
+    return fail("chordal_max_storage_fraction must be in (0, 1]");
   }
   if (!positive(certificate_margin_tolerance)) {
     return fail("certificate_margin_tolerance must be > 0");
@@ -1239,15 +1244,35 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
 
 }  // namespace
 
+std::string ToString(ChordalMode mode) {
+  switch (mode) {
+    case ChordalMode::kAutomatic: return "auto";
+    case ChordalMode::kOff: return "off";
+    case ChordalMode::kOn: return "on";
+  }
+  return "unknown";
+}
+
+bool FromString(const std::string& name, ChordalMode* mode) {
+  for (ChordalMode m : {ChordalMode::kAutomatic, ChordalMode::kOff, ChordalMode::kOn})
+    if (name == ToString(m)) {
+      *mode = m;
+      return true;
+    }
+  return false;
+}
+
 std::string SolverSummary::BriefReport() const {
   return fmt::format(
       "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
-      "infeas p {:.2e} d {:.2e}, {:.3f} s{}",
+      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}",
       ToString(status), iterations, primal_objective, dual_objective, relative_gap,
       primal_infeasibility, dual_infeasibility, total_seconds,
       phase_one_ran ? fmt::format(" (phase 1: {} iterations, {})", phase_one_iterations,
                                   ToString(phase_one_status))
-                    : std::string());
+                    : std::string(),
+      chordal_used ? fmt::format(" [{} cliques, largest {}]", num_cliques, largest_clique)
+                   : std::string());
 }
 
 std::string SolverSummary::FullReport() const {
@@ -1259,6 +1284,7 @@ std::string SolverSummary::FullReport() const {
   out += fmt::format("  Schur factorization    {} (density {:.3f})\n",
                      ToString(schur_factorization_used), schur_density);
   out += fmt::format("  factorization retries  {}\n", factorization_retries);
+  out += fmt::format("  sparse path            {}\n", sparse_path);
   out += "\n" + std::string(kLogHeader) + "\n";
   for (const IterationLog& r : log) out += FormatLogRow(r) + "\n";
   out += "\n";
@@ -1323,7 +1349,11 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
   std::string error;
   if (!problem.IsValid(&error)) throw std::invalid_argument("sdp::Solve: invalid problem: " + error);
   if (!options.IsValid(&error)) throw std::invalid_argument("sdp::Solve: invalid options: " + error);
+  // The sparse path (design/sdp/chordal.cc): large sparse blocks split into cliques.
+  const internal::ChordalPlan plan = internal::PlanChordal(problem, options);
+  if (!plan.trees.empty()) return internal::SolveChordal(problem, options, plan, solution);
   SolverSummary summary;
+  summary.sparse_path = plan.reason;
   {
     InteriorPoint ipm(problem, options);
     summary = ipm.Run(solution);

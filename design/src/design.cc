@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <Eigen/SparseCore>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -31,9 +32,26 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+/// |J|_2 for the sampled lower bound on the Lipschitz constant. Up to 200 states exactly
+/// (SVD); above, a Rayleigh quotient sqrt(v' J'J v), |v| = 1, after 60 power iterations on
+/// the sparse J (never above |J|_2, so still a lower bound, and linear in n per sample
+/// where the SVD is cubic).
 double SpectralNorm(const MatrixXd& m) {
-  Eigen::JacobiSVD<MatrixXd> svd(m);
-  return svd.singularValues()(0);
+  if (m.rows() <= 200) {
+    Eigen::JacobiSVD<MatrixXd> svd(m);
+    return svd.singularValues()(0);
+  }
+  const Eigen::SparseMatrix<double> s = m.sparseView();
+  VectorXd v = VectorXd::Ones(m.cols()).normalized();
+  double quotient = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    const VectorXd w = s.transpose() * (s * v);
+    quotient = std::max(quotient, v.dot(w));
+    const double norm = w.norm();
+    if (!(norm > 0.0)) break;
+    v = w / norm;
+  }
+  return std::sqrt(std::max(0.0, quotient));
 }
 
 bool Allowed(const model::Region& region, int node, int branch) {
@@ -78,7 +96,41 @@ bool ProblemOptions::IsValid(std::string* error) const {
     if (error) *error = "lipschitz_samples must be >= 0";
     return false;
   }
+  if (p_bandwidth_cells < -1 || gain_radius_cells < -1) {
+    if (error) *error = "p_bandwidth_cells and gain_radius_cells must be >= 0 (-1: dense)";
+    return false;
+  }
   return true;
+}
+
+std::vector<int> StateCells(const model::Network& net) {
+  std::vector<int> cell(net.NumStates());
+  for (int i = 0; i < net.num_sections; ++i) cell[i] = i;
+  for (int k = 0; k < net.NumOnRamps(); ++k) cell[net.OnRampStateIndex(k)] = net.on_ramp_sections[k];
+  for (int k = 0; k < net.NumOffRamps(); ++k) cell[net.OffRampStateIndex(k)] = net.off_ramp_sections[k];
+  return cell;
+}
+
+Sparsity MakeSparsity(const std::vector<int>& cell, const MatrixXd& C, int p_bandwidth_cells,
+                      int gain_radius_cells) {
+  // docs/lmi-derivations.md, "Structured formulations".
+  Sparsity s;
+  const int n = static_cast<int>(cell.size());
+  if (p_bandwidth_cells >= 0)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= j; ++i)
+        if (std::abs(cell[i] - cell[j]) <= p_bandwidth_cells) s.p_upper.emplace_back(i, j);
+  if (gain_radius_cells >= 0) {
+    s.dilated = true;
+    for (int k = 0; k < C.rows(); ++k) {
+      int measured = -1;
+      for (int j = 0; j < n; ++j)
+        if (C(k, j) != 0.0) measured = j;
+      for (int a = 0; a < n; ++a)
+        if (measured >= 0 && std::abs(cell[a] - cell[measured]) <= gain_radius_cells) s.gain_entries.emplace_back(a, k);
+    }
+  }
+  return s;
 }
 
 MatrixXd SensorMatrix(int n, const std::vector<int>& measured) {
@@ -392,6 +444,7 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
           options.gamma, region.name, pi.gamma_upper_bound, lower));
   }
   d.structure = BuildMultiplierStructure(m, inputs, region);
+  d.sparsity = MakeSparsity(StateCells(model_in.network()), C, options.p_bandwidth_cells, options.gain_radius_cells);
   return d;
 }
 
@@ -455,13 +508,15 @@ std::string SolverSummaryJson(const sdp::SolverSummary& s, const std::string& ba
 namespace {
 
 /// Fills the gain file's numbers from solved variables (user scaling) and rechecks.
+/// `L_given` (dilated structured formulation): L = G^-1 W, computed by the caller with the
+/// pattern of W; otherwise L = P^-1 Y.
 void FillGains(const ObserverProblem& d, Formulation f, double alpha, const MatrixXd& P_in,
                const MatrixXd& Y_in, double eps, const VectorXd& tau, double mu0, double mu1, double mu2,
-               double margin_factor, GainFile* g) {
+               double margin_factor, GainFile* g, const MatrixXd* L_given = nullptr) {
   const MatrixXd P = 0.5 * (P_in + P_in.transpose());
   g->formulation = ToString(f);
   g->P = P;
-  g->L = P.ldlt().solve(Y_in);
+  g->L = L_given ? *L_given : MatrixXd(P.ldlt().solve(Y_in));
   g->Y = P * g->L;
   g->A = d.A;
   g->C = d.C;
@@ -499,6 +554,18 @@ GainFile GainsFromNormalised(const ObserverProblem& d, const TheoremOneProgram& 
   const double mu0 = std::max(0.0, compiled.Value(t.mu0_var, x)(0, 0)) * scale;
   const double mu2 = std::max(0.0, compiled.Value(t.mu2, x)(0, 0));  // not rescaled
   GainFile g;
+  if (t.dilated) {
+    // W = G L with G diagonal: L = G^-1 W keeps the local pattern of W (scale-free).
+    const VectorXd gdiag = compiled.Value(t.G, x).diagonal();
+    if (!(gdiag.minCoeff() > 0.0)) {
+      g.certificate.blocks.push_back({"invalid: the dilation G is not positive", INFINITY});
+      return g;
+    }
+    const MatrixXd L = gdiag.cwiseInverse().asDiagonal() * compiled.Value(t.Y, x);
+    const MatrixXd P = compiled.Value(t.P, x) * scale;
+    FillGains(d, t.formulation, alpha, P, P * L, eps, tau, mu0, 1.0 / scale, mu2, margin_factor, &g, &L);
+    return g;
+  }
   FillGains(d, t.formulation, alpha, compiled.Value(t.P, x) * scale, compiled.Value(t.Y, x) * scale, eps, tau, mu0,
             1.0 / scale, mu2, margin_factor, &g);
   return g;
@@ -597,6 +664,8 @@ DesignSummary SolveFixedMu0(const ObserverProblem& d, const DesignOptions& optio
     }
     return summary;
   }
+  if (d.sparsity.dilated)
+    throw InputError("design options", "fixed_mu0_direct", "the normalised problem for local gains (not the direct one)");
   const TheoremOneProgram t = BuildFixedMu0(d, options.formulation, options.alpha, mu0, options.solve_margin_factor);
   CompiledLmiProgram compiled;
   sdp::Solution sol;

@@ -20,6 +20,7 @@
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "sparse_check.h"
 
 namespace rampart::design {
 namespace {
@@ -178,9 +179,62 @@ double MaxEigenvalue(const Eigen::MatrixXd& m) {
   return es.eigenvalues().maxCoeff();
 }
 
+/// The same LMIs as the dense recheck, evaluated as sparse matrices: the program is
+/// compiled with the nonzero patterns of the stored P and of Y = P L (the LMI at these
+/// numbers is then exactly the dense one), and each rule "B <= -t I" is decided by a
+/// CHOLMOD factorization of -B - t I (docs/lmi-derivations.md, "Structured formulations").
+Certificate RecheckSparse(const GainFile& g, Formulation f, ObserverProblem d, Certificate cert) {
+  cert.method = "sparse Cholesky (CHOLMOD)";
+  const int n = static_cast<int>(g.P.rows());
+  const Eigen::MatrixXd P = 0.5 * (g.P + g.P.transpose());
+  const Eigen::SparseMatrix<double> Ps = P.sparseView(0.0, 0.0);
+  const Eigen::SparseMatrix<double> Ls = g.L.sparseView(0.0, 0.0);
+  const Eigen::SparseMatrix<double> Ys = Ps * Ls;  // Y := P L from the stored L and P
+  d.sparsity = Sparsity();
+  for (int j = 0; j < n; ++j) {
+    d.sparsity.p_upper.emplace_back(j, j);
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Ps, j); it; ++it)
+      if (it.row() < j) d.sparsity.p_upper.emplace_back(static_cast<int>(it.row()), j);
+  }
+  for (int k = 0; k < Ys.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Ys, k); it; ++it)
+      d.sparsity.gain_entries.emplace_back(static_cast<int>(it.row()), k);
+  if (d.sparsity.gain_entries.empty()) d.sparsity.gain_entries.emplace_back(0, 0);
+  const TheoremOneProgram t = BuildFixedMu0(d, f, g.alpha, g.mu0, 0.0);
+  const CompiledLmiProgram c = t.program.Compile();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(c.problem.num_variables());
+  c.SetValue(t.P, P, x);
+  c.SetValue(t.Y, Eigen::MatrixXd(Ys), x);
+  c.SetValue(t.mu1, Eigen::MatrixXd::Constant(1, 1, g.mu1), x);
+  c.SetValue(t.mu2, Eigen::MatrixXd::Constant(1, 1, g.mu2), x);
+  if (f == Formulation::kMultiplier) {
+    for (size_t k = 0; k < t.tau.size(); ++k)
+      c.SetValue(t.tau[k], Eigen::MatrixXd::Constant(1, 1, g.multipliers(k)), x);
+  } else {
+    c.SetValue(t.eps, Eigen::MatrixXd::Constant(1, 1, g.epsilon), x);
+  }
+  // lambda_min(P) <= p.upper: the required margin uses the upper end (no less strict).
+  const EigenvalueBracket p = BracketMinEigenvalue(Ps, 0.0, 40);
+  cert.p_min_eigenvalue = p.upper;
+  cert.required_margin = cert.margin_factor * p.upper;
+  cert.holds = p.lower_is_proved;
+  // lambda_max(B) = -lambda_min(-B) <= -lower once -B - lower I is proved positive definite.
+  auto block = [&](const std::string& name, const Eigen::SparseMatrix<double>& b) {
+    const Eigen::SparseMatrix<double> minus = -b;
+    const EigenvalueBracket e = BracketMinEigenvalue(minus, cert.required_margin, 40);
+    cert.blocks.push_back({name, e.lower_is_proved ? -e.lower : INFINITY});
+    if (!e.lower_is_proved) cert.holds = false;
+  };
+  block(c.block_names[t.decrease_block], c.LmiValueSparse(t.decrease_block, x));
+  const Eigen::SparseMatrix<double> Zs = g.Z.sparseView(0.0, 0.0);
+  const Eigen::SparseMatrix<double> zz = Eigen::SparseMatrix<double>(Zs.transpose()) * Zs;
+  block("output (LMI 2, Schur form Z'Z/mu1 - P)", zz / g.mu1 - Ps);
+  return cert;
+}
+
 }  // namespace
 
-Certificate RecheckCertificate(const GainFile& g) {
+Certificate RecheckCertificate(const GainFile& g, RecheckMethod method) {
   Certificate cert;
   cert.margin_factor = g.certificate.margin_factor;
   auto fail = [&](const std::string& why) {
@@ -223,6 +277,12 @@ Certificate RecheckCertificate(const GainFile& g) {
   } catch (const std::exception& e) {
     return fail(e.what());
   }
+  const int lmi_order = 2 * n + static_cast<int>(g.Bw.cols()) +
+                        (f == Formulation::kMultiplier ? static_cast<int>(g.d_free.cols()) : n);
+  if (method == RecheckMethod::kSparseCholesky ||
+      (method == RecheckMethod::kAuto && lmi_order > kDenseRecheckMaxOrder))
+    return RecheckSparse(g, f, std::move(d), cert);
+  cert.method = "dense eigenvalues";
   const TheoremOneProgram t = BuildFixedMu0(d, f, g.alpha, g.mu0, 0.0);
   const CompiledLmiProgram c = t.program.Compile();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(c.problem.num_variables());

@@ -38,6 +38,16 @@ struct Triplet {
 /// matrix of every coordinate of v (symmetric off-diagonal coordinates have two).
 template <typename Emit>
 void ForEachBasisUnit(const Variable& v, int offset, Emit&& emit) {
+  if (v.pattern) {
+    const bool symmetric = v.kind == VariableKind::kSymmetric;
+    for (size_t k = 0; k < v.pattern->size(); ++k) {
+      const auto [i, j] = (*v.pattern)[k];
+      const int coord = offset + static_cast<int>(k);
+      emit(coord, i, j);
+      if (symmetric && i != j) emit(coord, j, i);
+    }
+    return;
+  }
   switch (v.kind) {
     case VariableKind::kScalar:
       emit(offset, 0, 0);
@@ -134,6 +144,7 @@ std::string ToString(VariableKind kind) {
 }
 
 int NumCoordinates(const Variable& v) {
+  if (v.pattern) return static_cast<int>(v.pattern->size());
   switch (v.kind) {
     case VariableKind::kScalar: return 1;
     case VariableKind::kFull: return v.rows * v.cols;
@@ -349,6 +360,10 @@ Variable LmiProgram::Add(const std::string& name, VariableKind kind, int rows, i
   v.kind = kind;
   v.rows = rows;
   v.cols = cols;
+  return Register(name, v);
+}
+
+Variable LmiProgram::Register(const std::string& name, const Variable& v) {
   variables_.push_back(v);
   names_.push_back(name);
   offsets_.push_back(next_offset_);
@@ -359,6 +374,42 @@ Variable LmiProgram::Add(const std::string& name, VariableKind kind, int rows, i
 Variable LmiProgram::AddSymmetric(const std::string& name, int n) {
   return Add(name, VariableKind::kSymmetric, n, n);
 }
+Variable LmiProgram::AddSymmetricPattern(const std::string& name, int n,
+                                         std::vector<std::pair<int, int>> upper) {
+  std::sort(upper.begin(), upper.end());
+  for (size_t k = 0; k < upper.size(); ++k) {
+    const auto [i, j] = upper[k];
+    Require(0 <= i && i <= j && j < n, fmt::format("{}: pattern entry ({}, {}) not in the upper triangle", name, i, j));
+    Require(k == 0 || upper[k - 1] != upper[k], fmt::format("{}: pattern entry ({}, {}) repeated", name, i, j));
+  }
+  Require(!upper.empty(), name + ": empty pattern");
+  Variable v;
+  v.id = static_cast<int>(variables_.size());
+  v.kind = VariableKind::kSymmetric;
+  v.rows = n;
+  v.cols = n;
+  v.pattern = std::make_shared<const std::vector<std::pair<int, int>>>(std::move(upper));
+  return Register(name, v);
+}
+
+Variable LmiProgram::AddFullPattern(const std::string& name, int rows, int cols,
+                                    std::vector<std::pair<int, int>> entries) {
+  std::sort(entries.begin(), entries.end());
+  for (size_t k = 0; k < entries.size(); ++k) {
+    const auto [i, j] = entries[k];
+    Require(0 <= i && i < rows && 0 <= j && j < cols, fmt::format("{}: pattern entry ({}, {}) out of range", name, i, j));
+    Require(k == 0 || entries[k - 1] != entries[k], fmt::format("{}: pattern entry ({}, {}) repeated", name, i, j));
+  }
+  Require(!entries.empty(), name + ": empty pattern");
+  Variable v;
+  v.id = static_cast<int>(variables_.size());
+  v.kind = VariableKind::kFull;
+  v.rows = rows;
+  v.cols = cols;
+  v.pattern = std::make_shared<const std::vector<std::pair<int, int>>>(std::move(entries));
+  return Register(name, v);
+}
+
 Variable LmiProgram::AddFull(const std::string& name, int rows, int cols) {
   return Add(name, VariableKind::kFull, rows, cols);
 }
@@ -477,6 +528,24 @@ void CompiledLmiProgram::SetValue(const Variable& v, const Eigen::Ref<const Eige
   ForEachBasisUnit(v, variable_offsets.at(v.id), [&](int coord, int a, int b) {
     if (a <= b || v.kind != VariableKind::kSymmetric) x(coord) = value(a, b);
   });
+}
+
+Eigen::SparseMatrix<double> CompiledLmiProgram::LmiValueSparse(
+    int block, const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  const sdp::BlockStructure& bs = problem.blocks.at(block);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < static_cast<int>(problem.constraint_matrices.size()); ++k) {
+    const double scale = k == 0 ? 1.0 : -x(k - 1);  // G = F_0 - sum_k F_k x_k
+    if (scale == 0.0) continue;
+    for (const sdp::Entry& e : problem.constraint_matrices[k]) {
+      if (e.block != block) continue;
+      t.emplace_back(e.row, e.col, scale * e.value);
+      if (e.row != e.col) t.emplace_back(e.col, e.row, scale * e.value);
+    }
+  }
+  Eigen::SparseMatrix<double> g(bs.size, bs.size);
+  g.setFromTriplets(t.begin(), t.end());
+  return g;
 }
 
 Eigen::MatrixXd CompiledLmiProgram::LmiValue(int block, const Eigen::Ref<const Eigen::VectorXd>& x) const {

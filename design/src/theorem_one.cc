@@ -16,15 +16,22 @@ MatrixXd Identity(int n) { return MatrixXd::Identity(n, n); }
 /// LMI 1, the decrease condition V[k+1] - (1 - alpha) V[k] - alpha mu0 |w|^2 <= 0 after
 /// the S-procedure and a Schur complement. `alpha_mu0` is the (w, w) block
 /// -alpha mu0 I_q (a constant for fixed mu0, a variable term when normalised).
+///
+/// Dilated (Sparsity::dilated, docs/lmi-derivations.md "Structured formulations"): the rows
+/// M = P [A - L C, ...] become G [A - L C, ...] with W = G L in place of Y, and the (4, 4)
+/// block -P becomes P - G - G'. Since G' P^-1 G >= G + G' - P, it implies the original.
 BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, const Variable& P,
                      const Variable& Y, const Variable& eps, const std::vector<Variable>& tau,
-                     const AffineExpr& minus_alpha_mu0_I) {
+                     const AffineExpr& minus_alpha_mu0_I, const Variable* G = nullptr) {
   const int n = d.n(), q = d.q();
   const MatrixXd I = Identity(n);
   const double gamma2 = d.gamma * d.gamma;
-  const AffineExpr Phi = P * d.Bw - Y * d.Dw;  // Phi = P Bw - Y Dw
+  const Variable& Pm = G ? *G : P;  // the factor of the rows M
+  const AffineExpr Phi = Pm * d.Bw - Y * d.Dw;  // Phi = P Bw - Y Dw (G Bw - W Dw)
+  const AffineExpr last = G ? AffineExpr(P) - 2.0 * AffineExpr(*G) : -AffineExpr(P);
   switch (f) {
     case Formulation::kPrinted: {
+      if (G) throw InputError("observer problem", "sparsity", "the derived or multiplier formulation for local gains (the printed one has no dilated form)");
       // Paper eq. (l_inf_theorem2_1), exactly as printed:
       //   [ (alpha-1)P + eps gamma^2 I      *            *           *  ]
       //   [ P A - Y C                    P - eps I       *           *  ]
@@ -51,10 +58,10 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
       lmi.Set(0, 0, (alpha - 1.0) * P + eps * (gamma2 * I));
       lmi.Set(1, 1, -eps * I);
       lmi.Set(2, 2, minus_alpha_mu0_I);
-      lmi.Set(3, 0, P * d.A - Y * d.C);
-      lmi.Set(3, 1, AffineExpr(P));
+      lmi.Set(3, 0, Pm * d.A - Y * d.C);
+      lmi.Set(3, 1, AffineExpr(Pm));
       lmi.Set(3, 2, Phi);
-      lmi.Set(3, 3, -P);
+      lmi.Set(3, 3, last);
       return lmi;
     }
     case Formulation::kMultiplier: {
@@ -78,12 +85,12 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
       if (F > 0) {
         lmi.Set(1, 0, -s_ve);
         lmi.Set(1, 1, -s_vv);
-        lmi.Set(3, 1, P * s.d_free);
+        lmi.Set(3, 1, Pm * s.d_free);
       }
       lmi.Set(2, 2, minus_alpha_mu0_I);
-      lmi.Set(3, 0, P * s.a_eff - Y * d.C);
+      lmi.Set(3, 0, Pm * s.a_eff - Y * d.C);
       lmi.Set(3, 2, Phi);
-      lmi.Set(3, 3, -P);
+      lmi.Set(3, 3, last);
       return lmi;
     }
   }
@@ -107,15 +114,37 @@ BlockLmi OutputLmi(const ObserverProblem& d, const Variable& P, const Variable& 
   return lmi;
 }
 
-/// The homogeneous strictness margin m tr(P)/n I (>= m lambda_min(P) I).
-AffineExpr Margin(const Variable& P, int size, double m) {
-  return AffineExpr::TraceTimes(P, (m / P.rows) * Identity(P.rows), Identity(size));
+/// The homogeneous strictness margin m tr(P)/n I (>= m lambda_min(P) I); for a structured
+/// formulation m tau I with the extra LMI P <= tau I (AddMarginScale), since tr(P) I would
+/// couple every diagonal entry of P to every row of the LMI and make the Schur complement of
+/// the chordal conversion dense (docs/lmi-derivations.md, "Structured formulations").
+AffineExpr Margin(const TheoremOneProgram& t, int size, double m) {
+  if (t.margin_scale.id >= 0) return AffineExpr::ScalarTimes(t.margin_scale, m * Identity(size));
+  return AffineExpr::TraceTimes(t.P, (m / t.P.rows) * Identity(t.P.rows), Identity(size));
+}
+
+/// tau with P <= tau I (tau >= lambda_max(P) >= tr(P)/n), for structured formulations.
+void AddMarginScale(TheoremOneProgram* t, const ObserverProblem& d, double m) {
+  if (!d.sparsity.active() || !(m > 0.0)) return;
+  t->margin_scale = t->program.AddScalar("tau_margin");
+  BlockLmi bound("margin scale (P <= tau I)", {d.n()});
+  bound.Set(0, 0, AffineExpr(t->P) - t->margin_scale * Identity(d.n()));
+  t->margin_lmi = std::move(bound);
 }
 
 void AddCommon(TheoremOneProgram* t, const ObserverProblem& d, Formulation f) {
   LmiProgram& prog = t->program;
-  t->P = prog.AddSymmetric("P", d.n());
-  t->Y = prog.AddFull("Y", d.n(), d.p());
+  const Sparsity& sp = d.sparsity;
+  t->P = sp.p_upper.empty() ? prog.AddSymmetric("P", d.n()) : prog.AddSymmetricPattern("P", d.n(), sp.p_upper);
+  t->dilated = sp.dilated;
+  if (sp.dilated) {
+    std::vector<std::pair<int, int>> diagonal;
+    for (int i = 0; i < d.n(); ++i) diagonal.emplace_back(i, i);
+    t->G = prog.AddSymmetricPattern("G", d.n(), std::move(diagonal));
+  }
+  const char* gain_name = sp.dilated ? "W" : "Y";
+  t->Y = sp.gain_entries.empty() ? prog.AddFull(gain_name, d.n(), d.p())
+                                 : prog.AddFullPattern(gain_name, d.n(), d.p(), sp.gain_entries);
   if (f != Formulation::kMultiplier) {
     t->eps = prog.AddScalar("epsilon");
   } else {
@@ -188,17 +217,20 @@ TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, doubl
   t.mu0_var = t.program.AddScalar("mu0'");
   t.mu2 = t.program.AddScalar("mu2");
   const int q = d.q(), nz = static_cast<int>(d.Z.rows());
-  BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q));
-  decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
+  BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q),
+                                  t.dilated ? &t.G : nullptr);
+  AddMarginScale(&t, d, solve_margin_factor);
+  decrease.AddToWhole(Margin(t, decrease.size(), solve_margin_factor));
   // LMI 2 at mu1 = 1 in its Schur form (docs/lmi-derivations.md, "Scale"): with the
   // constant -I block, [-P 0 Z'; 0 -mu2 I 0; Z 0 -I] <= 0 holds iff Z'Z - P <= 0 and
   // mu2 >= 0, so the solver gets an n x n block and mu2 a sign constraint.
   BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {d.n()});
   output.Set(0, 0, AffineExpr::Constant(d.Z.transpose() * d.Z) - AffineExpr(t.P) +
-                       Margin(t.P, d.n(), solve_margin_factor));
+                       Margin(t, d.n(), solve_margin_factor));
   (void)nz;
   t.program.AddLmi(std::move(decrease));
   t.program.AddLmi(std::move(output));
+  if (t.margin_lmi) t.program.AddLmi(std::move(*t.margin_lmi));
   AddSigns(&t, f);
   t.program.AddNonnegative(t.mu2);
   t.program.AddObjective(t.mu0_var, 1.0);  // mu^2 = mu0' + mu2
@@ -219,11 +251,14 @@ TheoremOneProgram BuildFixedMu0(const ObserverProblem& d, Formulation f, double 
   t.mu2 = t.program.AddScalar("mu2");
   const int q = d.q(), nz = static_cast<int>(d.Z.rows());
   BlockLmi decrease =
-      DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(q, -alpha * mu0));
-  BlockLmi output = OutputLmi(d, t.P, t.mu2, -(t.mu1 * Identity(nz)), Margin(t.P, d.n(), solve_margin_factor));
-  if (solve_margin_factor > 0.0) decrease.AddToWhole(Margin(t.P, decrease.size(), solve_margin_factor));
+      DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(q, -alpha * mu0),
+                  t.dilated ? &t.G : nullptr);
+  AddMarginScale(&t, d, solve_margin_factor);
+  BlockLmi output = OutputLmi(d, t.P, t.mu2, -(t.mu1 * Identity(nz)), Margin(t, d.n(), solve_margin_factor));
+  if (solve_margin_factor > 0.0) decrease.AddToWhole(Margin(t, decrease.size(), solve_margin_factor));
   t.program.AddLmi(std::move(decrease));
   t.program.AddLmi(std::move(output));
+  if (t.margin_lmi) t.program.AddLmi(std::move(*t.margin_lmi));
   AddSigns(&t, f);
   t.program.AddObjective(t.mu1, mu0);  // mu0 mu1 + mu2
   t.program.AddObjective(t.mu2, 1.0);

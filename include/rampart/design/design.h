@@ -29,6 +29,12 @@ struct ProblemOptions {
   /// Samples of the Jacobian for the lower bound on the Lipschitz constant.
   int lipschitz_samples = 2000;
   unsigned seed = 1;
+  /// Structured formulation (docs/lmi-derivations.md, "Structured formulations"): P_ab = 0
+  /// unless the cells of states a and b are at most this many cells apart; -1: dense P.
+  int p_bandwidth_cells = -1;
+  /// Gains with local support: L_ak = 0 unless state a is within this many cells of the
+  /// cell sensor k measures (dilated LMI 1); -1: dense L.
+  int gain_radius_cells = -1;
   bool IsValid(std::string* error) const;
 };
 
@@ -41,6 +47,14 @@ struct ProblemInfo {
   int lower_bound_samples_in_region = 0;
   std::vector<std::string> warnings;
 };
+
+/// The cell (0-based section) of each state: section i is cell i, a ramp is the cell of
+/// its section (size n).
+std::vector<int> StateCells(const model::Network& network);
+/// The free entries of a structured formulation: P within `p_bandwidth_cells` cells, the gain
+/// of sensor k (row k of C) within `gain_radius_cells` cells of its measured state; -1: dense.
+Sparsity MakeSparsity(const std::vector<int>& cell, const Eigen::MatrixXd& C, int p_bandwidth_cells,
+                      int gain_radius_cells);
 
 /// Sensor matrix C (p x n, unit rows) for 0-based state indices.
 Eigen::MatrixXd SensorMatrix(int n, const std::vector<int>& measured_states);

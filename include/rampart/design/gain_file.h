@@ -25,6 +25,10 @@ struct Certificate {
   double margin_factor = 0.0;
   double required_margin = 0.0;
   bool holds = false;
+  /// "dense eigenvalues", or "sparse Cholesky (CHOLMOD)": then each max_eigenvalue is an
+  /// upper bound on lambda_max (B + t I is proved negative definite by a factorization) and
+  /// p_min_eigenvalue an upper bound on lambda_min(P), so the rule is checked no less strictly.
+  std::string method;
 };
 
 /// Everything needed to run and to re-certify the observer
@@ -76,7 +80,16 @@ GainFile ReadGainFile(const std::string& path);
 void WriteGainFile(const GainFile& gains, const std::string& path);
 /// Writes the same content as a MATLAB v5 .mat file (libmatio), atomically.
 void WriteGainMat(const GainFile& gains, const std::string& path);
+/// How the certificate's LMIs are evaluated (docs/lmi-derivations.md, "Structured formulations").
+enum class RecheckMethod {
+  kAuto,            ///< dense up to kDenseRecheckMaxOrder, sparse Cholesky above
+  kDense,           ///< eigenvalues of the dense blocks
+  kSparseCholesky,  ///< sparse blocks, definiteness by CHOLMOD factorizations (bisection)
+};
+/// The largest order of LMI 1 that kAuto rechecks densely.
+constexpr int kDenseRecheckMaxOrder = 1500;
+
 /// Recomputes the certificate from the stored numbers alone.
-Certificate RecheckCertificate(const GainFile& gains);
+Certificate RecheckCertificate(const GainFile& gains, RecheckMethod method = RecheckMethod::kAuto);
 
 }  // namespace rampart::design

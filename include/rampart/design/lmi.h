@@ -34,6 +34,10 @@ struct Variable {
   VariableKind kind = VariableKind::kScalar;
   int rows = 0;
   int cols = 0;
+  /// A structured variable (docs/lmi-derivations.md, "Structured formulations"): only
+  /// these entries are coordinates, every other entry is zero. Symmetric: entries (i, j)
+  /// with i <= j, the mirror implied. Null: every entry is a coordinate.
+  std::shared_ptr<const std::vector<std::pair<int, int>>> pattern;
   bool is_scalar() const { return kind == VariableKind::kScalar; }
 };
 
@@ -155,6 +159,8 @@ struct CompiledLmiProgram {
   /// G(x) of SDP block b (the LMI reads G(x) <= 0; for the diagonal block of sign
   /// constraints, G = -diag(s)). Dense, symmetric.
   Eigen::MatrixXd LmiValue(int block, const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// The same G(x) as a sparse matrix (both triangles), for blocks too large to hold densely.
+  Eigen::SparseMatrix<double> LmiValueSparse(int block, const Eigen::Ref<const Eigen::VectorXd>& x) const;
 };
 
 /// A set of variables, LMIs, sign constraints and a linear objective.
@@ -163,6 +169,12 @@ class LmiProgram {
   Variable AddSymmetric(const std::string& name, int n);
   Variable AddFull(const std::string& name, int rows, int cols);
   Variable AddScalar(const std::string& name);
+  /// A symmetric n x n variable whose only nonzero entries are `upper` (i <= j, 0-based,
+  /// no repeats) and their mirrors; a full rows x cols one whose only nonzeros are `entries`.
+  /// Throws std::logic_error for an entry out of range, below the diagonal or repeated.
+  Variable AddSymmetricPattern(const std::string& name, int n, std::vector<std::pair<int, int>> upper);
+  Variable AddFullPattern(const std::string& name, int rows, int cols,
+                          std::vector<std::pair<int, int>> entries);
   /// G(x) <= 0.
   void AddLmi(BlockLmi lmi);
   /// s >= 0 for a scalar variable (collected into one diagonal SDP block).
@@ -182,6 +194,7 @@ class LmiProgram {
 
  private:
   Variable Add(const std::string& name, VariableKind kind, int rows, int cols);
+  Variable Register(const std::string& name, const Variable& v);
   std::vector<Variable> variables_;
   std::vector<std::string> names_;
   std::vector<int> offsets_;

@@ -8,7 +8,9 @@
 // hence |z[k]|^2 <= mu1 (1 - alpha)^k V[0] + (mu0 mu1 + mu2) |w|_inf^2.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +46,22 @@ struct MultiplierStructure {
   Eigen::MatrixXd Quadratic(int k) const;
 };
 
+/// A structured formulation (docs/lmi-derivations.md, "Structured formulations"): which
+/// entries of P and of the gain variable are free; every other entry is zero. The LMIs and
+/// the certificate are those of the dense formulation, restricted to these entries.
+struct Sparsity {
+  /// Free entries (i <= j, 0-based) of P; empty: P is dense.
+  std::vector<std::pair<int, int>> p_upper;
+  /// Free entries (state, sensor) of the n x p gain variable; empty: dense.
+  std::vector<std::pair<int, int>> gain_entries;
+  /// Dilated LMI 1 (de Oliveira, Bernussou, Geromel 1999): M = G [A - L C, ..] with a
+  /// diagonal G and W = G L, and the (4, 4) block P - G - G' in place of -P. It implies
+  /// the original LMI 1 at the same P and L, and L = G^-1 W has the pattern of W. Without
+  /// dilation the gain variable is Y = P L (L = P^-1 Y is dense in general).
+  bool dilated = false;
+  bool active() const { return !p_upper.empty() || !gain_entries.empty() || dilated; }
+};
+
 /// The data of Theorem 1 (dimensions: n states, p sensors, q disturbances, nz outputs).
 struct ObserverProblem {
   Eigen::MatrixXd A;   ///< n x n (Lipschitz formulations; the multiplier one uses structure.a_eff)
@@ -53,6 +71,7 @@ struct ObserverProblem {
   Eigen::MatrixXd Z;   ///< nz x n
   double gamma = 0.0;  ///< Lipschitz constant of f - (A - I) x on the region
   MultiplierStructure structure;  ///< multiplier formulation only
+  Sparsity sparsity;              ///< structured formulations; empty: dense
 
   int n() const { return static_cast<int>(C.cols()); }
   int p() const { return static_cast<int>(C.rows()); }
@@ -69,6 +88,13 @@ struct TheoremOneProgram {
   double alpha = 0.0;
   double mu0 = 0.0;     ///< fixed mu0 (not normalised)
   Variable P, Y, eps, mu0_var, mu1, mu2;
+  /// Dilated (sparsity.dilated): the diagonal G; Y is then W = G L.
+  Variable G;
+  bool dilated = false;
+  /// Structured formulations: the margin is m tau I with P <= tau I (SDP block 2) instead
+  /// of m tr(P)/n I; id -1 otherwise.
+  Variable margin_scale;
+  std::optional<BlockLmi> margin_lmi;  ///< pending until the program's LMIs are added
   std::vector<Variable> tau;
   int decrease_block = 0;  ///< SDP block index of LMI 1
   int output_block = 1;    ///< SDP block index of LMI 2

@@ -40,6 +40,16 @@ inline std::ostream& operator<<(std::ostream& os, SolverStatus s) { return os <<
 inline std::ostream& operator<<(std::ostream& os, SchurFactorization f) { return os << ToString(f); }
 inline std::ostream& operator<<(std::ostream& os, SearchDirection d) { return os << ToString(d); }
 
+/// Chordal conversion of large sparse blocks (docs/sdp-solver.md, "Sparse path").
+enum class ChordalMode {
+  kAutomatic,  ///< convert a block of order >= chordal_min_order when its cliques are small
+  kOff,        ///< solve the problem as given
+  kOn,         ///< convert every symmetric block of order >= 2 that splits into cliques
+};
+std::string ToString(ChordalMode mode);
+/// Parses "auto", "off", "on"; returns false when unknown.
+bool FromString(const std::string& name, ChordalMode* mode);
+
 /// How the corrector's target mu is chosen (docs/sdp-solver.md, "Method").
 enum class CenteringRule {
   kAdaptive,  ///< CSDP's rule from the predictor's mu (default)
@@ -65,6 +75,11 @@ struct SolverOptions {
   SearchDirection direction = SearchDirection::kHkm;
   CenteringRule centering = CenteringRule::kAdaptive;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
+  ChordalMode chordal = ChordalMode::kAutomatic;
+  /// kAutomatic converts a symmetric block of at least this order when the sum of its
+  /// cliques' squared orders is at most chordal_max_storage_fraction of its squared order.
+  int chordal_min_order = 200;
+  double chordal_max_storage_fraction = 0.3;
   int verbosity = 0;  ///< 0 silent, 1 per-iteration log to stderr
   bool IsValid(std::string* error) const;
 };
@@ -125,6 +140,14 @@ struct SolverSummary {
   SolverStatus phase_one_status = SolverStatus::kNotRun;
   int phase_one_iterations = 0;
   std::vector<IterationLog> log;
+  /// Sparse path (docs/sdp-solver.md): whether blocks were split into cliques, how many
+  /// cliques, the largest clique, the overlap variables added, and a one-line description.
+  /// The other fields describe the converted problem; x, X and Y are the original's.
+  bool chordal_used = false;
+  int num_cliques = 0;
+  int largest_clique = 0;
+  int overlap_variables = 0;
+  std::string sparse_path = "dense: blocks as given";
 
   bool IsSolved() const { return status == SolverStatus::kSolved; }
   std::string BriefReport() const;
