@@ -30,7 +30,6 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CHOLMOD REQUIRED)
-find_package(Matio REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
@@ -62,5 +61,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rampartConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersion.cmake
-              cmake/FindCHOLMOD.cmake cmake/FindMatio.cmake
+              cmake/FindCHOLMOD.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rampart)

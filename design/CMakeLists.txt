@@ -10,7 +10,7 @@ target_link_libraries(rampart_sdp PUBLIC Eigen3::Eigen fmt::fmt PRIVATE CHOLMOD:
 target_compile_options(rampart_sdp PRIVATE ${RAMPART_ARCH_FLAGS})
 
 # rampart::design - LMI layer, Theorem 1 formulations, NLopt search, gain files (design/src/).
-# Depends on: rampart::model, rampart::sdp, NLopt, matio.
+# Depends on: rampart::model, rampart::sdp, NLopt.
 file(GLOB RAMPART_DESIGN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 if(RAMPART_DESIGN_SOURCES)
   add_library(rampart_design ${RAMPART_DESIGN_SOURCES})
@@ -18,7 +18,7 @@ if(RAMPART_DESIGN_SOURCES)
   set_target_properties(rampart_design PROPERTIES EXPORT_NAME design OUTPUT_NAME rampart_design)
   target_include_directories(rampart_design PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(rampart_design PUBLIC rampart_model rampart_sdp NLopt::nlopt_cxx PRIVATE Matio::Matio)
+  target_link_libraries(rampart_design PUBLIC rampart_model rampart_sdp NLopt::nlopt_cxx)
   target_compile_options(rampart_design PRIVATE ${RAMPART_ARCH_FLAGS})
   set(RAMPART_DESIGN_TARGET rampart_design)
   set(RAMPART_DESIGN_TARGET rampart_design PARENT_SCOPE)

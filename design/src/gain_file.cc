@@ -14,11 +14,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
-#include <matio.h>
 #include <nlohmann/json.hpp>
 
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/input_error.h"
+#include "rampart/model/mat5.h"
 #include "rampart/model/output.h"
 
 namespace rampart::design {
@@ -354,42 +354,6 @@ GainFile ReadGainFile(const std::string& path) {
 
 namespace {
 
-class MatWriter {
- public:
-  explicit MatWriter(const std::string& path) : path_(path) {
-    mat_ = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
-    if (mat_ == nullptr) throw std::runtime_error("cannot create " + path);
-  }
-  ~MatWriter() {
-    if (mat_) Mat_Close(mat_);
-  }
-  void Close() {
-    Mat_Close(mat_);
-    mat_ = nullptr;
-  }
-  void Matrix(const char* name, const Eigen::MatrixXd& m) {
-    Eigen::MatrixXd copy = m;  // column-major, as MATLAB
-    size_t dims[2] = {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())};
-    Write(Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, copy.data(), 0), name);
-  }
-  void Scalar(const char* name, double v) { Matrix(name, Eigen::MatrixXd::Constant(1, 1, v)); }
-  void String(const char* name, const std::string& s) {
-    std::string copy = s;
-    size_t dims[2] = {1, s.size()};
-    Write(Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT8, 2, dims, copy.data(), 0), name);
-  }
-
- private:
-  void Write(matvar_t* v, const char* name) {
-    if (v == nullptr) throw std::runtime_error(std::string("matio cannot create variable ") + name);
-    const int rc = Mat_VarWrite(mat_, v, MAT_COMPRESSION_NONE);
-    Mat_VarFree(v);
-    if (rc != 0) throw std::runtime_error(std::string("matio cannot write variable ") + name + " to " + path_);
-  }
-  std::string path_;
-  mat_t* mat_ = nullptr;
-};
-
 std::string Join(const std::vector<std::string>& v, const std::string& sep) {
   std::string s;
   for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
@@ -401,61 +365,52 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 void WriteGainMat(const GainFile& gains, const std::string& path) {
   const Certificate cert = RecheckCertificate(gains);
   if (!cert.holds) throw std::runtime_error("refusing to write " + path + ": the certificate recheck fails");
-  namespace fs = std::filesystem;
-  const std::string tmp = path + fmt::format(".tmp.{}", ::getpid());
-  try {
-    MatWriter w(tmp);
-    w.String("format", gains.format);
-    w.Scalar("version", gains.version);
-    w.String("formulation", gains.formulation);
-    w.String("region_name", gains.region.name);
-    w.Matrix("region_lower", gains.region.lower);
-    w.Matrix("region_upper", gains.region.upper);
-    w.Matrix("L", gains.L);
-    w.Matrix("P", gains.P);
-    w.Matrix("Y", gains.Y);
-    w.Matrix("A", gains.A);
-    w.Matrix("C", gains.C);
-    w.Matrix("Bw", gains.Bw);
-    w.Matrix("Dw", gains.Dw);
-    w.Matrix("Z", gains.Z);
-    w.Scalar("alpha", gains.alpha);
-    w.Scalar("mu0", gains.mu0);
-    w.Scalar("mu1", gains.mu1);
-    w.Scalar("mu2", gains.mu2);
-    w.Scalar("mu", gains.mu);
-    w.Scalar("gamma", gains.gamma);
-    w.Scalar("epsilon", gains.epsilon);
-    w.Matrix("multipliers", gains.multipliers);
-    if (gains.formulation == "multiplier") {
-      w.Matrix("a_eff", gains.a_eff);
-      w.Matrix("d_free", gains.d_free);
-      w.Matrix("branch_a", gains.branch_a);
-      w.Matrix("branch_b", gains.branch_b);
-    }
-    w.String("sensor_names", Join(gains.sensor_names, ","));
-    w.String("scenario_json", gains.scenario_json);
-    w.String("solver_summary_json", gains.solver_summary_json);
-    w.Scalar("design_seconds", gains.design_seconds);
-    Eigen::VectorXd eig(cert.blocks.size());
-    std::vector<std::string> names;
-    for (size_t i = 0; i < cert.blocks.size(); ++i) {
-      eig(i) = cert.blocks[i].max_eigenvalue;
-      names.push_back(cert.blocks[i].name);
-    }
-    w.Matrix("certificate_max_eigenvalues", eig);
-    w.String("certificate_block_names", Join(names, ";"));
-    w.Scalar("certificate_p_min_eigenvalue", cert.p_min_eigenvalue);
-    w.Scalar("certificate_margin_factor", cert.margin_factor);
-    w.Scalar("certificate_required_margin", cert.required_margin);
-    w.Scalar("certificate_holds", cert.holds ? 1.0 : 0.0);
-    w.Close();
-    fs::rename(tmp, path);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
+  model::Mat5Writer w;
+  w.AddString("format", gains.format);
+  w.AddScalar("version", gains.version);
+  w.AddString("formulation", gains.formulation);
+  w.AddString("region_name", gains.region.name);
+  w.AddMatrix("region_lower", gains.region.lower);
+  w.AddMatrix("region_upper", gains.region.upper);
+  w.AddMatrix("L", gains.L);
+  w.AddMatrix("P", gains.P);
+  w.AddMatrix("Y", gains.Y);
+  w.AddMatrix("A", gains.A);
+  w.AddMatrix("C", gains.C);
+  w.AddMatrix("Bw", gains.Bw);
+  w.AddMatrix("Dw", gains.Dw);
+  w.AddMatrix("Z", gains.Z);
+  w.AddScalar("alpha", gains.alpha);
+  w.AddScalar("mu0", gains.mu0);
+  w.AddScalar("mu1", gains.mu1);
+  w.AddScalar("mu2", gains.mu2);
+  w.AddScalar("mu", gains.mu);
+  w.AddScalar("gamma", gains.gamma);
+  w.AddScalar("epsilon", gains.epsilon);
+  w.AddMatrix("multipliers", gains.multipliers);
+  if (gains.formulation == "multiplier") {
+    w.AddMatrix("a_eff", gains.a_eff);
+    w.AddMatrix("d_free", gains.d_free);
+    w.AddMatrix("branch_a", gains.branch_a);
+    w.AddMatrix("branch_b", gains.branch_b);
   }
+  w.AddString("sensor_names", Join(gains.sensor_names, ","));
+  w.AddString("scenario_json", gains.scenario_json);
+  w.AddString("solver_summary_json", gains.solver_summary_json);
+  w.AddScalar("design_seconds", gains.design_seconds);
+  Eigen::VectorXd eig(cert.blocks.size());
+  std::vector<std::string> names;
+  for (size_t i = 0; i < cert.blocks.size(); ++i) {
+    eig(i) = cert.blocks[i].max_eigenvalue;
+    names.push_back(cert.blocks[i].name);
+  }
+  w.AddMatrix("certificate_max_eigenvalues", eig);
+  w.AddString("certificate_block_names", Join(names, ";"));
+  w.AddScalar("certificate_p_min_eigenvalue", cert.p_min_eigenvalue);
+  w.AddScalar("certificate_margin_factor", cert.margin_factor);
+  w.AddScalar("certificate_required_margin", cert.required_margin);
+  w.AddScalar("certificate_holds", cert.holds ? 1.0 : 0.0);
+  model::WriteFileAtomically(path, w.Encode());
 }
 
 }  // namespace rampart::design
