@@ -1,6 +1,7 @@
 // `rampart verify`: randomized L-infinity runs of a gain file's observer against the
 // true model, checking the certificate's bound at every step (docs/cli.md,
 // docs/verification.md "Randomized L-infinity runs").
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -16,55 +17,93 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/verify/linf_check.h"
+#include "rampart/verify/sweep.h"
+#include "parallel_session.h"
+#include "sweep_cli.h"
 #include "verify_cli.h"
 
 namespace rampart::cli {
 namespace {
 
 struct VerifyCliOptions {
-  std::string gains;
-  verify::VerifyOptions verify;
-  std::string inputs = "generator";
-  bool no_episodes = false;
-  bool no_projection = false;
-  std::string observer = "physical-box";
+  verify::VerifyCampaign campaign;
   std::string json;
+  /// Sharded through the sweep runner (docs/sweeps.md): given, or under MPI, or runs >=
+  /// kShardedFromRuns. 0: not given.
+  int shard_runs = 0;
+  std::string results;
+  SweepRunOptions run;
 };
 
-void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
-  const design::GainFile gains = design::ReadGainFile(o.gains);
-  const model::Scenario scenario = ScenarioOfGains(gains, o.gains);
-  const design::DesignContext context = design::MakeDesignContext(scenario);
-  const model::ActmModel model(scenario.network);
-  CheckGainsFit(gains, model, o.gains);
-  verify::VerifyOptions vo = o.verify;
-  vo.input_mode = o.inputs == "uniform" ? verify::InputMode::kUniform : verify::InputMode::kGenerator;
-  vo.generator = scenario.generator;
-  if (o.no_episodes) {
-    vo.generator.bottlenecks.clear();
-    vo.generator.demand_peaks.clear();
-  }
-  vo.project_true_state = !o.no_projection;
-  vo.observer_projection = o.observer == "physical-box" ? verify::ObserverProjection::kPhysicalBox
-                           : o.observer == "region-box" ? verify::ObserverProjection::kRegionBox
-                                                        : verify::ObserverProjection::kNone;
-  std::string error;
-  if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
-  verify::VerifySummary s;
-  try {
-    s = verify::RunVerification(model, gains, context.inputs, vo);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::invalid_argument& e) {
-    // The gain file's numbers do not fit (alpha, mu, sizes, region): name the file.
-    throw InputError(o.gains, "", e.what());
-  }
-  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.gains, scenario.name);
+// From this many runs on, verify keeps totals only (per-run records would take
+// ~100 bytes each) and runs through the sweep runner.
+constexpr int kShardedFromRuns = 100000;
+
+void PrintReport(const verify::VerifySummary& s, const design::GainFile& gains, const std::string& path,
+                 const std::string& json, CommandResult& result) {
+  const model::Scenario scenario = ScenarioOfGains(gains, path);
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", path, scenario.name);
   std::cout << s.FullReport();
   if (s.covered_steps == 0)
     std::cerr << "rampart: warning: no step stayed in the certificate's region; nothing was tested\n";
-  if (!o.json.empty()) model::WriteFileAtomically(o.json, s.ToJson() + "\n");
+  if (!json.empty()) model::WriteFileAtomically(json, s.ToJson() + "\n");
   result.exit_code = s.has_violation() ? kExitViolation : kExitSuccess;
+}
+
+/// The campaign in shards through the sweep runner: threads or MPI ranks, restartable
+/// with --results; the report has the totals (no per-run records).
+int RunShardedVerify(const VerifyCliOptions& o, ParallelSession& session, CommandResult& result) {
+  verify::VerifyCampaign campaign = o.campaign;
+  campaign.shard_runs = o.shard_runs > 0 ? o.shard_runs : std::max(1, std::min(1000, campaign.options.runs / 64));
+  const verify::SweepSpec spec = verify::MakeVerifySweep(campaign);
+  const SweepOutcome outcome = RunSweepOnSession(session, spec, o.results, o.run);
+  if (!session.is_root()) return kExitSuccess;
+  std::cerr << outcome.Report();
+  for (const auto& row : outcome.rows)
+    if (row["status"] == "error") throw InputError(campaign.gains, "", row["message"].get<std::string>());
+  if (!outcome.complete()) return kExitFailure;
+  const design::GainFile gains = design::ReadGainFile(campaign.gains);
+  // The header fields (formulation, region, mu, projection) from a one-run summary.
+  verify::VerifySummary s = verify::RunVerifyShard(campaign, 0, 1, 1);
+  s.options.runs = 0;
+  s.worst_ratio = 0.0;
+  s.worst_run = s.worst_step = -1;
+  s.violations = s.covered_steps = s.uncovered_steps = s.uncovered_violations = 0;
+  s.projected_steps = s.projection_expansions = 0;
+  s.runs_with_violation = s.runs_left_region = s.runs_true_state_left = 0;
+  s.uncovered_worst_ratio = 0.0;
+  s.runs.clear();
+  for (const auto& row : outcome.rows) s.AddShardTotals(verify::VerifyTotalsFromRow(row));
+  s.SetVerdictMessage();
+  s.seconds = outcome.seconds;
+  s.threads_used = session.size() > 1 ? session.size() : 0;
+  PrintReport(s, gains, campaign.gains, o.json, result);
+  return result.exit_code;
+}
+
+void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
+  const design::GainFile gains = design::ReadGainFile(o.campaign.gains);
+  {
+    const model::Scenario scenario = ScenarioOfGains(gains, o.campaign.gains);
+    CheckGainsFit(gains, model::ActmModel(scenario.network), o.campaign.gains);
+  }
+  if (!o.results.empty()) CheckResultsPath(o.results, "--results");
+  ParallelSession session;
+  if (session.size() > 1 || o.shard_runs > 0 || !o.results.empty() || o.campaign.options.runs >= kShardedFromRuns) {
+    int code = kExitFailure;
+    try {
+      code = RunShardedVerify(o, session, result);
+    } catch (const std::exception& e) {
+      if (session.size() <= 1) throw;
+      std::cerr << "rampart: error: " << e.what() << "\n";
+      session.Abort(dynamic_cast<const std::invalid_argument*>(&e) ? kExitBadInput : kExitFailure);
+    }
+    result.exit_code = session.AgreeExitCode(code);
+    return;
+  }
+  const verify::VerifySummary s =
+      verify::RunVerifyShard(o.campaign, 0, o.campaign.options.runs, o.campaign.options.threads);
+  PrintReport(s, gains, o.campaign.gains, o.json, result);
 }
 
 }  // namespace
@@ -79,40 +118,53 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
       "check |z[k]| <= sqrt(mu1 (1-alpha)^k e0'P e0 + mu^2 |w|_inf^2) at every step. Steps after "
       "a run left the region are counted apart. Reproducible from --seed whatever --threads. "
       "Exit 0 when no in-region violation, 4 otherwise, 2 on bad input.");
-  sub->add_option("--gains", o->gains, "gain file (docs/file-formats.md)")->required();
-  sub->add_option("--runs", o->verify.runs, "number of runs (default 200)")->check(CLI::Range(1, 100000000));
-  sub->add_option("--steps", o->verify.steps, "steps per run (default 3000)")->check(CLI::Range(0, 100000000));
-  sub->add_option("--seed", o->verify.seed, "seed (default 1)");
-  sub->add_option("--disturbance-bound", o->verify.disturbance_bound,
+  sub->add_option("--gains", o->campaign.gains, "gain file (docs/file-formats.md)")->required();
+  sub->add_option("--runs", o->campaign.options.runs, "number of runs (default 200)")->check(CLI::Range(1, 100000000));
+  sub->add_option("--steps", o->campaign.options.steps, "steps per run (default 3000)")->check(CLI::Range(0, 100000000));
+  sub->add_option("--seed", o->campaign.options.seed, "seed (default 1)");
+  sub->add_option("--disturbance-bound", o->campaign.options.disturbance_bound,
                   "W [veh/m]: |w[k]|_2 <= W (default 2.875e-3, the paper's |w|_Linf)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--threads", o->verify.threads, "threads (default: all cores)")->check(CLI::Range(0, 4096));
-  sub->add_option("--inputs", o->inputs,
+  sub->add_option("--threads", o->campaign.options.threads, "threads (default: all cores)")->check(CLI::Range(0, 4096));
+  sub->add_option("--inputs", o->campaign.inputs,
                   "generator (the scenario's profile generator, reseeded per run; default) | uniform "
                   "(piecewise-constant uniform levels)")
       ->check(CLI::IsMember({"generator", "uniform"}));
-  sub->add_flag("--no-episodes", o->no_episodes,
+  sub->add_flag("--no-episodes", o->campaign.no_episodes,
                 "generator inputs without the scenario's bottleneck and demand-peak episodes (the "
                 "traffic an uncongested-region certificate is about)");
-  sub->add_flag("--no-projection", o->no_projection,
+  sub->add_flag("--no-projection", o->campaign.no_projection,
                 "do not keep the true state in [0, rho_m] (by default x+ = clamp(F(x) + Bw w), an "
                 "effective disturbance no larger than w)");
-  sub->add_option("--observer", o->observer,
+  sub->add_option("--observer", o->campaign.observer,
                   "physical-box (default: the estimate projected in the P-norm onto [0, rho_m]; the "
                   "certificate applies unchanged, docs/verification.md) | region-box (onto the "
                   "region's box) | plain (the paper's observer, no projection)")
       ->check(CLI::IsMember({"plain", "physical-box", "region-box"}));
-  sub->add_option("--bang-bang-share", o->verify.bang_bang_share,
+  sub->add_option("--bang-bang-share", o->campaign.options.bang_bang_share,
                   "share of runs with bang-bang disturbances (default 0.5)")
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--demand-max", o->verify.demand_max_fraction,
+  sub->add_option("--demand-max", o->campaign.options.demand_max_fraction,
                   "uniform inputs: demands in [0, this * capacity] (default 1)")
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--exit-capacity-min", o->verify.exit_capacity_min_fraction,
+  sub->add_option("--exit-capacity-min", o->campaign.options.exit_capacity_min_fraction,
                   "uniform inputs: exit capacities in [this * capacity, capacity] (default 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--json", o->json, "write the verify report (docs/file-formats.md)");
-  sub->callback([o, &result]() { RunVerify(*o, result); });
+  sub->add_option("--shard-runs", o->shard_runs,
+                  "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
+                  "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")
+      ->check(CLI::Range(1, 100000000));
+  sub->add_option("--results", o->results,
+                  "sharded: the shards' rows (.csv or .jsonl); rerun the same command to resume a killed campaign");
+  sub->add_option("--max-time-seconds", o->run.max_time_seconds,
+                  "sharded: no shard starts after this time (exit 1; resume with --results)")
+      ->check(CLI::NonNegativeNumber);
+  sub->callback([o, &result]() {
+    o->run.threads = o->campaign.options.threads;
+    o->run.quiet = true;
+    RunVerify(*o, result);
+  });
 }
 
 }  // namespace rampart::cli

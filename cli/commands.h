@@ -24,5 +24,7 @@ void RegisterCheckGains(CLI::App& app, CommandResult& result);
 void RegisterLipschitz(CLI::App& app, CommandResult& result);
 void RegisterVerify(CLI::App& app, CommandResult& result);
 void RegisterCompare(CLI::App& app, CommandResult& result);
+void RegisterSweep(CLI::App& app, CommandResult& result);
+void RegisterLayout(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli

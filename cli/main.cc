@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   RegisterLipschitz(app, result);
   RegisterVerify(app, result);
   RegisterCompare(app, result);
+  RegisterSweep(app, result);
+  RegisterLayout(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -34,3 +34,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/install/CMakeLists.txt)
   add_subdirectory(install)
 endif()
+# The MPI sweep test reports "skipped" in CTest when mpirun is not installed.
+if(TEST cli.sweep_mpi_test)
+  set_tests_properties(cli.sweep_mpi_test PROPERTIES SKIP_REGULAR_EXPRESSION "mpirun is not installed")
+endif()

@@ -55,6 +55,8 @@ bool VerifyOptions::IsValid(std::string* error) const {
     return false;
   };
   if (runs < 1) return fail(fmt::format("runs must be >= 1, got {}", runs));
+  if (first_run < 0 || first_run > std::numeric_limits<int>::max() - runs)
+    return fail(fmt::format("first_run must be in [0, INT_MAX - runs], got {}", first_run));
   if (steps < 0) return fail(fmt::format("steps must be >= 0, got {}", steps));
   if (!(disturbance_bound >= 0.0) || !std::isfinite(disturbance_bound))
     return fail(fmt::format("disturbance bound must be >= 0, got {}", disturbance_bound));
@@ -80,7 +82,32 @@ bool VerifyOptions::IsValid(std::string* error) const {
 }
 
 double VerifySummary::ShareOfRunsLeavingRegion() const {
-  return runs.empty() ? 0.0 : static_cast<double>(runs_left_region) / runs.size();
+  return options.runs <= 0 ? 0.0 : static_cast<double>(runs_left_region) / options.runs;
+}
+
+void VerifySummary::AddShardTotals(const VerifySummary& b) {
+  if (b.covered_steps > 0 && b.worst_run >= 0 && (b.worst_ratio > worst_ratio || worst_run < 0)) {
+    worst_ratio = b.worst_ratio;
+    worst_run = b.worst_run;
+    worst_step = b.worst_step;
+  }
+  violations += b.violations;
+  runs_with_violation += b.runs_with_violation;
+  covered_steps += b.covered_steps;
+  uncovered_steps += b.uncovered_steps;
+  runs_left_region += b.runs_left_region;
+  runs_true_state_left += b.runs_true_state_left;
+  uncovered_worst_ratio = std::max(uncovered_worst_ratio, b.uncovered_worst_ratio);
+  uncovered_violations += b.uncovered_violations;
+  projected_steps += b.projected_steps;
+  projection_expansions += b.projection_expansions;
+  options.runs += b.options.runs;
+}
+
+void VerifySummary::SetVerdictMessage() {
+  message = has_violation() ? fmt::format("VIOLATED: {} in-region steps exceed the certificate's bound", violations)
+                            : (covered_steps == 0 ? "no step stayed in the region: nothing was tested"
+                                                  : "no in-region violation");
 }
 
 double VerifySummary::ShareOfUncoveredSteps() const {
@@ -92,7 +119,7 @@ std::string VerifySummary::BriefReport() const {
   return fmt::format(
       "verify: {} runs x {} steps, worst |z|/zeta = {:.4f} (run {}, step {}), {} violations in "
       "region; {:.1f}% of runs left the region ({:.1f}% of steps uncovered), {:.2f} s on {} threads",
-      runs.size(), options.steps, worst_ratio, worst_run + 1, worst_step, violations,
+      options.runs, options.steps, worst_ratio, worst_run + 1, worst_step, violations,
       100.0 * ShareOfRunsLeavingRegion(), 100.0 * ShareOfUncoveredSteps(), seconds, threads_used);
 }
 
@@ -114,7 +141,7 @@ std::string VerifySummary::FullReport() const {
       "    worst |z|/zeta   {:.6f}, {} steps above the bound\n"
       "  time               {:.3f} s on {} threads\n"
       "  verdict            {}\n",
-      gains_formulation, region_name, mu, alpha, runs.size(), options.steps, options.seed,
+      gains_formulation, region_name, mu, alpha, options.runs, options.steps, options.seed,
       options.disturbance_bound, 100.0 * options.bang_bang_share,
       true_state_projected ? ",\n                     true state kept in [0, rho_m] (effective |w'| <= |w|)" : "",
       options.input_mode == InputMode::kGenerator
@@ -580,7 +607,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
         wk.projector = std::make_unique<PNormBoxProjector>(gains.P, sh.projection_lower, sh.projection_upper);
       for (int run; (run = next.fetch_add(1)) < options.runs;) {
         RunTrace* trace = trace_index[run] >= 0 ? &s.traces[trace_index[run]] : nullptr;
-        RunOne(sh, wk, run, &s.runs[run], trace);
+        RunOne(sh, wk, options.first_run + run, &s.runs[run], trace);
       }
     } catch (const std::exception& e) {
       errors[t] = e.what();
@@ -612,10 +639,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     s.projected_steps += r.projected_steps;
     s.projection_expansions += r.projection_expansions;
   }
-  s.message = s.has_violation()
-                  ? fmt::format("VIOLATED: {} in-region steps exceed the certificate's bound", s.violations)
-                  : (s.covered_steps == 0 ? "no step stayed in the region: nothing was tested"
-                                          : "no in-region violation");
+  s.SetVerdictMessage();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }

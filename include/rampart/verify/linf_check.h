@@ -73,6 +73,9 @@ std::string ToString(ObserverProjection projection);
 
 struct VerifyOptions {
   int runs = 200;
+  /// Index of the first run: the runs are first_run .. first_run + runs - 1, each with
+  /// RunSeed(seed, index), so shards of one campaign (rampart sweep) reproduce it exactly.
+  int first_run = 0;
   int steps = 3000;                   ///< steps per run, k = 0 .. steps
   uint64_t seed = 1;
   /// W [veh/m]: |w[k]|_2 <= W. Default: the paper's |w|_Linf = 2.875e-3.
@@ -113,7 +116,7 @@ struct RunTrace {
 };
 
 struct RunResult {
-  int run = 0;                       ///< 0-based run index
+  int run = 0;                       ///< 0-based run index (first_run + position)
   uint64_t seed = 0;                 ///< the run's own seed, derived from (seed, run)
   DisturbanceKind disturbance = DisturbanceKind::kRandom;
   double worst_ratio = 0.0;          ///< max |z| / zeta over covered steps
@@ -158,6 +161,12 @@ struct VerifySummary {
 
   bool true_state_projected = false;  ///< project_true_state was applicable and used
   [[nodiscard]] bool has_violation() const { return violations > 0; }
+  /// Adds the totals of a shard whose runs all come after this summary's (rampart
+  /// sweep): the merge in shard order gives the totals of one unsharded run, worst run
+  /// included. `runs` (per-run records) and traces are not merged; options.runs grows.
+  void AddShardTotals(const VerifySummary& shard);
+  /// Sets `message` from the totals (violated / nothing tested / no violation).
+  void SetVerdictMessage();
   double ShareOfRunsLeavingRegion() const;
   double ShareOfUncoveredSteps() const;
   std::string BriefReport() const;

@@ -1,0 +1,108 @@
+// Shared by tests/cli/sweep_test.cc and sweep_mpi_test.cc: a small scenario, a sweep
+// spec over it, and helpers to compare result files without their timing column.
+#pragma once
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_sandbox.h"
+
+namespace rampart::testing::sweep {
+
+// N = 3, one on-ramp and one off-ramp on section 2 (n = 5): items take well under a second.
+inline constexpr const char* kScenario = R"({
+  "format_version": 1, "name": "sweep_small",
+  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
+              "free_flow_speed_m_per_s": 28.8889, "congestion_wave_speed_m_per_s": 6.6667,
+              "critical_density_veh_per_m": 0.0249, "jam_density_veh_per_m": 0.1333,
+              "on_ramp_sections": [2], "off_ramp_sections": [2]},
+  "split_ratio": 0.1, "on_ramp_xi_m_per_s": 3.33335,
+  "sensors": {"sections": [1, 3], "on_ramps": [1], "off_ramps": [1], "noise_variance": 0.001},
+  "initial_state": {"sections_veh_per_m": 0.012, "on_ramps_veh_per_m": 0.002, "off_ramps_veh_per_m": 0.002},
+  "steps": 200, "seed": 1,
+  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.4, "on_ramp_demand_veh_per_s": 0.05,
+             "off_ramp_exit_capacity_veh_per_s": 0.5, "relative_variation": 0.15, "correlation_time_s": 60}}
+})";
+
+// 3 layouts x 2 regions x 2 alphas = 12 items, then one item whose layout names a
+// section the network does not have (reported in its row).
+inline std::string Spec(const std::string& extra_items = "") {
+  return std::string(R"({"task": "certify", "seed": 5, "output": "results.csv",
+    "defaults": {"scenario": "small.json", "formulation": "multiplier"},
+    "design": {"find_witnesses": false},
+    "grid": {"layout": ["s1,s2,s3,on1,off1", "s1,s3,on1,off1", "s2,on1"], "region": ["full", "uncongested"],
+             "alpha": [0.05, 0.2]})") +
+         extra_items + "}";
+}
+
+// The rows without their last cell (seconds, the only column that differs between runs).
+inline std::vector<std::string> RowsWithoutTiming(const std::string& csv) {
+  std::vector<std::string> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+inline int CountLines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// A verify report without its per-run records and timing (the sharded path keeps totals only).
+inline nlohmann::json Totals(const std::string& report) {
+  nlohmann::json j = nlohmann::json::parse(report);
+  j.erase("runs");
+  j.erase("timing");
+  return j;
+}
+
+/// Runs a shell command (not prefixed with the CLI) in the sandbox.
+inline CliResult RunCommand(const Sandbox& box, const std::string& command) {
+  const std::filesystem::path out = box.dir / "stdout.txt", err = box.dir / "stderr.txt";
+  const std::string cmd = "cd '" + box.dir.string() + "' && " + command + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+/// Starts `command` in the sandbox, waits until `results` has at least `lines` lines
+/// (or 120 s), sends `signal`, waits for the end. Returns the lines then in `results`.
+inline int KillWhenLines(const Sandbox& box, const std::string& command, const std::string& results, int lines,
+                         int signal) {
+  const std::string cmd = "cd '" + box.dir.string() + "' && exec " + command + " >killed.txt 2>&1";
+  const pid_t pid = ::fork();
+  BOOST_TEST_REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (CountLines(ReadText(box.dir / results)) < lines &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, signal);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return CountLines(ReadText(box.dir / results));
+}
+
+inline std::string Quoted(const std::string& s) { return "'" + s + "'"; }
+
+inline bool HaveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+inline constexpr const char* kMpirun = "mpirun -np 2 --allow-run-as-root --oversubscribe ";
+
+}  // namespace rampart::testing::sweep
+

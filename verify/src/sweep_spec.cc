@@ -1,0 +1,319 @@
+// Sweep specs: parsing, validation and expansion into items (docs/file-formats.md,
+// "sweep spec"). Every error names the spec field ("grid.alpha", "items[2].scenario").
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "rampart/model/input_error.h"
+#include "rampart/verify/sweep.h"
+
+namespace rampart::verify {
+namespace {
+
+using Json = nlohmann::json;
+
+const std::vector<std::string> kItemKeys = {"scenario", "layout", "region", "formulation", "alpha", "seed"};
+
+class SpecReader {
+ public:
+  SpecReader(std::string source, std::filesystem::path base) : source_(std::move(source)), base_(std::move(base)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& what) const {
+    throw InputError(source_, field, what);
+  }
+  void AllowOnly(const Json& object, const std::string& field, const std::vector<std::string>& keys) const {
+    if (!object.is_object()) Fail(field, "expected a JSON object");
+    for (auto it = object.begin(); it != object.end(); ++it)
+      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
+        std::string list;
+        for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + k;
+        Fail(Join(field, it.key()), "unknown key (expected one of: " + list + ")");
+      }
+  }
+  static std::string Join(const std::string& field, const std::string& key) {
+    return field.empty() ? key : field + "." + key;
+  }
+  std::string String(const Json& v, const std::string& field) const {
+    if (!v.is_string()) Fail(field, "expected a string, got " + v.dump());
+    return v.get<std::string>();
+  }
+  double Number(const Json& v, const std::string& field) const {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) Fail(field, "expected a finite number, got " + v.dump());
+    return v.get<double>();
+  }
+  int64_t Integer(const Json& v, const std::string& field, int64_t lo, int64_t hi) const {
+    if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
+      Fail(field, fmt::format("expected an integer in [{}, {}], got {}", lo, hi, v.dump()));
+    return v.get<int64_t>();
+  }
+  bool Bool(const Json& v, const std::string& field) const {
+    if (!v.is_boolean()) Fail(field, "expected true or false, got " + v.dump());
+    return v.get<bool>();
+  }
+  /// A path relative to the spec's folder; must exist.
+  std::string ExistingFile(const Json& v, const std::string& field) const {
+    std::filesystem::path p = String(v, field);
+    if (p.is_relative()) p = base_ / p;
+    if (!std::filesystem::is_regular_file(p)) Fail(field, "no such file: " + p.string());
+    return p.string();
+  }
+  std::string OutputPath(const Json& v, const std::string& field) const {
+    std::filesystem::path p = String(v, field);
+    if (p.empty()) Fail(field, "expected a file name");
+    if (p.is_relative()) p = base_ / p;
+    return p.string();
+  }
+
+  /// Sets one item field from a JSON value.
+  void SetItemField(const std::string& key, const Json& v, const std::string& field, SweepItem* item,
+                    bool* seed_given) const {
+    if (key == "scenario") {
+      item->scenario = v.is_string() && v.get<std::string>().empty() ? "" : ExistingFile(v, field);
+    } else if (key == "layout") {
+      item->layout = String(v, field);
+    } else if (key == "region") {
+      const std::string r = String(v, field);
+      item->region = (r == "full" || r == "uncongested") ? r : ExistingFile(v, field);
+    } else if (key == "formulation") {
+      const std::string f = String(v, field);
+      if (f != "printed" && f != "derived" && f != "multiplier") Fail(field, "expected printed, derived or multiplier, got " + v.dump());
+      item->formulation = f;
+    } else if (key == "alpha") {
+      const double a = Number(v, field);
+      if (!(a > 0.0 && a < 1.0)) Fail(field, fmt::format("expected alpha in (0, 1), got {}", a));
+      item->alpha = a;
+    } else if (key == "seed") {
+      item->seed = static_cast<uint64_t>(Integer(v, field, 0, INT64_MAX));
+      *seed_given = true;
+    }
+  }
+
+ private:
+  std::string source_;
+  std::filesystem::path base_;
+};
+
+uint64_t Fnv1a64(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void ReadVerifyBlock(const SpecReader& r, const Json& v, VerifyCampaign* c) {
+  r.AllowOnly(v, "verify",
+              {"gains", "runs", "steps", "seed", "shard_runs", "disturbance_bound", "bang_bang_share", "inputs",
+               "observer", "no_episodes", "no_projection"});
+  if (!v.contains("gains")) r.Fail("verify.gains", "expected the gain file of the campaign");
+  c->gains = r.ExistingFile(v["gains"], "verify.gains");
+  if (v.contains("runs")) c->options.runs = static_cast<int>(r.Integer(v["runs"], "verify.runs", 1, 100000000));
+  if (v.contains("steps")) c->options.steps = static_cast<int>(r.Integer(v["steps"], "verify.steps", 0, 100000000));
+  if (v.contains("seed")) c->options.seed = static_cast<uint64_t>(r.Integer(v["seed"], "verify.seed", 0, INT64_MAX));
+  if (v.contains("shard_runs"))
+    c->shard_runs = static_cast<int>(r.Integer(v["shard_runs"], "verify.shard_runs", 1, 100000000));
+  if (v.contains("disturbance_bound")) {
+    c->options.disturbance_bound = r.Number(v["disturbance_bound"], "verify.disturbance_bound");
+    if (c->options.disturbance_bound < 0) r.Fail("verify.disturbance_bound", "expected a number >= 0");
+  }
+  if (v.contains("bang_bang_share")) {
+    c->options.bang_bang_share = r.Number(v["bang_bang_share"], "verify.bang_bang_share");
+    if (c->options.bang_bang_share < 0 || c->options.bang_bang_share > 1)
+      r.Fail("verify.bang_bang_share", "expected a number in [0, 1]");
+  }
+  if (v.contains("inputs")) {
+    c->inputs = r.String(v["inputs"], "verify.inputs");
+    if (c->inputs != "generator" && c->inputs != "uniform") r.Fail("verify.inputs", "expected generator or uniform");
+  }
+  if (v.contains("observer")) {
+    c->observer = r.String(v["observer"], "verify.observer");
+    if (c->observer != "plain" && c->observer != "physical-box" && c->observer != "region-box")
+      r.Fail("verify.observer", "expected plain, physical-box or region-box");
+  }
+  if (v.contains("no_episodes")) c->no_episodes = r.Bool(v["no_episodes"], "verify.no_episodes");
+  if (v.contains("no_projection")) c->no_projection = r.Bool(v["no_projection"], "verify.no_projection");
+}
+
+}  // namespace
+
+std::string ToString(SweepTask task) {
+  switch (task) {
+    case SweepTask::kCertify: return "certify";
+    case SweepTask::kDesign: return "design";
+    case SweepTask::kVerify: return "verify";
+  }
+  return "unknown";
+}
+
+bool FromString(const std::string& text, SweepTask* task) {
+  for (SweepTask t : {SweepTask::kCertify, SweepTask::kDesign, SweepTask::kVerify})
+    if (ToString(t) == text) {
+      *task = t;
+      return true;
+    }
+  return false;
+}
+
+std::string SweepItem::Canonical() const {
+  return fmt::format("scenario={};layout={};region={};formulation={};alpha={:.17g};seed={};first_run={};runs={};{}",
+                     std::filesystem::path(scenario).filename().string(), layout,
+                     region == "full" || region == "uncongested" ? region
+                                                                 : std::filesystem::path(region).filename().string(),
+                     formulation, alpha, seed, first_run, runs, campaign);
+}
+
+std::string SweepItem::Key() const { return fmt::format("{:016x}", Fnv1a64(Canonical())); }
+
+std::vector<std::string> SweepSpec::Columns() const {
+  if (task == SweepTask::kVerify)
+    return {"item", "key", "status", "gains", "first_run", "runs", "steps", "seed", "worst_ratio", "worst_run",
+            "worst_step", "violations", "runs_with_violation", "covered_steps", "uncovered_steps",
+            "runs_left_region", "runs_true_state_left", "uncovered_worst_ratio", "uncovered_violations",
+            "projected_steps", "projection_expansions", "message", "seconds"};
+  return {"item", "key",        "status",    "scenario",  "layout", "num_sensors", "region",  "formulation",
+          "alpha", "seed",      "mu",        "witnesses", "gain_file", "message",  "seconds"};
+}
+
+SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
+  SpecReader r(source, base_dir);
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw InputError(source, "", std::string("expected a JSON object: ") + e.what());
+  }
+  r.AllowOnly(j, "", {"task", "seed", "output", "gains_dir", "defaults", "grid", "items", "design", "verify"});
+  SweepSpec spec;
+  spec.source = source;
+  if (!j.contains("task")) r.Fail("task", "expected certify, design or verify");
+  if (!FromString(r.String(j["task"], "task"), &spec.task))
+    r.Fail("task", "expected certify, design or verify, got " + j["task"].dump());
+  if (j.contains("seed")) spec.seed = static_cast<uint64_t>(r.Integer(j["seed"], "seed", 0, INT64_MAX));
+  if (j.contains("output")) spec.output = r.OutputPath(j["output"], "output");
+  if (j.contains("gains_dir")) {
+    if (spec.task != SweepTask::kDesign) r.Fail("gains_dir", "only for task design");
+    spec.gains_dir = r.OutputPath(j["gains_dir"], "gains_dir");
+  }
+  if (j.contains("design")) {
+    const Json& d = j["design"];
+    r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search"});
+    if (d.contains("mu1")) spec.design.mu1 = r.Number(d["mu1"], "design.mu1");
+    if (d.contains("z_scale")) spec.design.z_scale = r.Number(d["z_scale"], "design.z_scale");
+    if (d.contains("margin_factor")) spec.design.margin_factor = r.Number(d["margin_factor"], "design.margin_factor");
+    if (d.contains("witness_samples"))
+      spec.design.witness_samples = static_cast<int>(r.Integer(d["witness_samples"], "design.witness_samples", 1, 100000000));
+    if (d.contains("find_witnesses")) spec.design.find_witnesses = r.Bool(d["find_witnesses"], "design.find_witnesses");
+    if (d.contains("search")) spec.design.search = r.Bool(d["search"], "design.search");
+    if (!(spec.design.mu1 > 0)) r.Fail("design.mu1", "expected a number > 0");
+  }
+
+  if (spec.task == SweepTask::kVerify) {
+    for (const char* k : {"grid", "items", "defaults"})
+      if (j.contains(k)) r.Fail(k, "not for task verify: its items are the shards of the 'verify' block");
+    if (!j.contains("verify")) r.Fail("verify", "expected the verify block (gains, runs, shard_runs, ...)");
+    ReadVerifyBlock(r, j["verify"], &spec.verify);
+    if (!j["verify"].contains("seed")) spec.verify.options.seed = spec.seed;
+    const SweepSpec shards = MakeVerifySweep(spec.verify);
+    spec.items = shards.items;
+    return spec;
+  }
+  if (j.contains("verify")) r.Fail("verify", "only for task verify");
+
+  SweepItem defaults;
+  bool default_seed = false;
+  if (j.contains("defaults")) {
+    r.AllowOnly(j["defaults"], "defaults", kItemKeys);
+    for (auto it = j["defaults"].begin(); it != j["defaults"].end(); ++it)
+      r.SetItemField(it.key(), it.value(), "defaults." + it.key(), &defaults, &default_seed);
+  }
+  // Grid: the cartesian product in the fixed key order of kItemKeys (the last varies fastest).
+  std::vector<std::pair<SweepItem, bool>> expanded;
+  if (j.contains("grid")) {
+    const Json& g = j["grid"];
+    r.AllowOnly(g, "grid", kItemKeys);
+    if (g.empty()) r.Fail("grid", "expected at least one key with a non-empty list");
+    expanded.push_back({defaults, default_seed});
+    for (const std::string& key : kItemKeys) {
+      if (!g.contains(key)) continue;
+      const Json& values = g[key];
+      if (!values.is_array() || values.empty()) r.Fail("grid." + key, "expected a non-empty array");
+      std::vector<std::pair<SweepItem, bool>> next;
+      for (const auto& base : expanded)
+        for (size_t v = 0; v < values.size(); ++v) {
+          auto item = base;
+          r.SetItemField(key, values[v], fmt::format("grid.{}[{}]", key, v), &item.first, &item.second);
+          next.push_back(item);
+        }
+      expanded.swap(next);
+    }
+  }
+  if (j.contains("items")) {
+    const Json& list = j["items"];
+    if (!list.is_array() || list.empty()) r.Fail("items", "expected a non-empty array of item objects");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string field = fmt::format("items[{}]", i);
+      r.AllowOnly(list[i], field, kItemKeys);
+      std::pair<SweepItem, bool> item{defaults, default_seed};
+      for (auto it = list[i].begin(); it != list[i].end(); ++it)
+        r.SetItemField(it.key(), it.value(), field + "." + it.key(), &item.first, &item.second);
+      expanded.push_back(item);
+    }
+  }
+  if (expanded.empty()) r.Fail("grid", "expected a grid or an items list (the spec has no item)");
+  for (size_t i = 0; i < expanded.size(); ++i) {
+    SweepItem item = expanded[i].first;
+    item.index = static_cast<int>(i);
+    // The item's seed: given, or derived from the spec seed and the item's index.
+    if (!expanded[i].second) item.seed = RunSeed(spec.seed, static_cast<int>(i));
+    spec.items.push_back(item);
+  }
+  return spec;
+}
+
+SweepSpec LoadSweepSpec(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the sweep spec");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::filesystem::path base = std::filesystem::path(path).parent_path();
+  return ParseSweepSpec(ss.str(), path, base.empty() ? std::filesystem::path(".") : base);
+}
+
+SweepSpec MakeVerifySweep(const VerifyCampaign& campaign) {
+  SweepSpec spec;
+  spec.source = "verify";
+  spec.task = SweepTask::kVerify;
+  spec.seed = campaign.options.seed;
+  spec.verify = campaign;
+  const int total = campaign.options.runs;
+  const int shard = std::max(1, campaign.shard_runs);
+  const VerifyOptions& o = campaign.options;
+  const std::string words =
+      fmt::format("steps={};W={:.17g};bang={:.17g};inputs={};observer={};episodes={};projection={};demand={:.17g};"
+                  "exit={:.17g}",
+                  o.steps, o.disturbance_bound, o.bang_bang_share, campaign.inputs, campaign.observer,
+                  !campaign.no_episodes, !campaign.no_projection, o.demand_max_fraction,
+                  o.exit_capacity_min_fraction);
+  for (int first = 0, index = 0; first < total; first += shard, ++index) {
+    SweepItem item;
+    item.index = index;
+    item.scenario = campaign.gains;
+    item.region = "full";
+    item.formulation = "";
+    item.alpha = 0.0;
+    item.seed = campaign.options.seed;
+    item.first_run = first;
+    item.runs = std::min(shard, total - first);
+    item.campaign = words;
+    spec.items.push_back(item);
+  }
+  return spec;
+}
+
+}  // namespace rampart::verify

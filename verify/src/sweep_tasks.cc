@@ -1,0 +1,180 @@
+// Sweep items: certify, design and verify shards, each one row (docs/sweeps.md).
+#include <chrono>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "rampart/design/certify.h"
+#include "rampart/design/context.h"
+#include "rampart/design/gain_file.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/scenario.h"
+#include "rampart/verify/sweep.h"
+
+namespace rampart::verify {
+namespace {
+
+using Row = nlohmann::ordered_json;
+
+/// A row with every column of the spec, null until set.
+Row EmptyRow(const SweepSpec& spec, const SweepItem& item) {
+  Row row;
+  for (const std::string& c : spec.Columns()) row[c] = nullptr;
+  row["item"] = item.index;
+  row["key"] = item.Key();
+  return row;
+}
+
+std::string FirstLine(const std::string& text) {
+  const size_t end = text.find('\n');
+  return end == std::string::npos ? text : text.substr(0, end);
+}
+
+void RunDesignItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
+  (*row)["scenario"] = item.scenario.empty() ? "(paper case study)" : item.scenario;
+  (*row)["region"] = item.region;
+  (*row)["formulation"] = item.formulation;
+  (*row)["alpha"] = item.alpha;
+  (*row)["seed"] = item.seed;
+  (*row)["layout"] = item.layout;
+  const design::DesignContext context =
+      design::MakeDesignContext(item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario));
+  design::DesignRequest request;
+  request.sensors = item.layout;
+  request.region = item.region;
+  request.problem.z_scale = spec.design.z_scale;
+  if (!design::FromString(item.formulation, &request.design.formulation))
+    throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
+  request.design.alpha = item.alpha;
+  request.design.mu1 = spec.design.mu1;
+  request.design.margin_factor = spec.design.margin_factor;
+  request.design.solve_margin_factor = std::max(request.design.solve_margin_factor, 10.0 * spec.design.margin_factor);
+  request.search = spec.task == SweepTask::kDesign && spec.design.search;
+  request.find_witnesses = spec.design.find_witnesses;
+  request.witness_options.samples = spec.design.witness_samples;
+  request.witness_options.seed = static_cast<unsigned>(item.seed & 0xffffffffu);
+  std::string error;
+  if (!request.design.IsValid(&error)) throw InputError(spec.source, "design", error);
+  const design::DesignOutcome out = design::RunDesign(context, request);
+  (*row)["layout"] = design::FormatSensorList(out.layout);
+  (*row)["num_sensors"] = out.layout.NumSensors();
+  if (out.search && out.search->found) (*row)["alpha"] = out.search->best_alpha;
+  std::string witnesses;
+  for (const design::DecouplingWitness& w : out.witnesses)
+    witnesses += (witnesses.empty() ? "" : " ") + design::StateToken(context.scenario.network, w.state);
+  (*row)["witnesses"] = witnesses;
+  if (out.summary.is_certified()) {
+    (*row)["status"] = "certified";
+    (*row)["mu"] = out.gains.mu;
+    (*row)["message"] = "";
+    if (spec.task == SweepTask::kDesign && !spec.gains_dir.empty()) {
+      std::filesystem::create_directories(spec.gains_dir);
+      const std::string path = (std::filesystem::path(spec.gains_dir) / fmt::format("item-{}.json", item.index)).string();
+      design::WriteGainFile(out.gains, path);
+      (*row)["gain_file"] = path;
+    }
+    return;
+  }
+  (*row)["status"] = out.summary.status == design::DesignStatus::kSolverFailed ? "failed" : "refuted";
+  (*row)["message"] = FirstLine(out.refutation.empty() ? out.summary.message : out.refutation);
+}
+
+model::Scenario ScenarioOf(const design::GainFile& gains, const std::string& path) {
+  if (gains.scenario_json.empty()) return model::DefaultScenario();
+  return model::ParseScenario(gains.scenario_json, path + ": scenario_json");
+}
+
+}  // namespace
+
+VerifySummary RunVerifyShard(const VerifyCampaign& c, int first_run, int runs, int threads) {
+  const design::GainFile gains = design::ReadGainFile(c.gains);
+  const model::Scenario scenario = ScenarioOf(gains, c.gains);
+  const design::DesignContext context = design::MakeDesignContext(scenario);
+  const model::ActmModel model(scenario.network);
+  const int n = model.num_states();
+  if (gains.L.rows() != n || gains.P.rows() != n || gains.C.cols() != n)
+    throw InputError(c.gains, "L", std::to_string(n) + " rows (the scenario's n)", std::to_string(gains.L.rows()));
+  VerifyOptions vo = c.options;
+  vo.first_run = first_run;
+  vo.runs = runs;
+  vo.threads = threads;
+  vo.input_mode = c.inputs == "uniform" ? InputMode::kUniform : InputMode::kGenerator;
+  vo.generator = scenario.generator;
+  if (c.no_episodes) {
+    vo.generator.bottlenecks.clear();
+    vo.generator.demand_peaks.clear();
+  }
+  vo.project_true_state = !c.no_projection;
+  vo.observer_projection = c.observer == "physical-box" ? ObserverProjection::kPhysicalBox
+                           : c.observer == "region-box" ? ObserverProjection::kRegionBox
+                                                        : ObserverProjection::kNone;
+  std::string error;
+  if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
+  try {
+    return RunVerification(model, gains, context.inputs, vo);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    // The gain file's numbers do not fit (alpha, mu, sizes, region): name the file.
+    throw InputError(c.gains, "", e.what());
+  }
+}
+
+VerifySummary VerifyTotalsFromRow(const nlohmann::ordered_json& row) {
+  VerifySummary s;
+  s.options.runs = row.at("runs").get<int>();
+  s.worst_ratio = row.at("worst_ratio").get<double>();
+  s.worst_run = row.at("worst_run").get<int>() - 1;
+  s.worst_step = row.at("worst_step").get<int>();
+  s.violations = row.at("violations").get<int64_t>();
+  s.runs_with_violation = row.at("runs_with_violation").get<int>();
+  s.covered_steps = row.at("covered_steps").get<int64_t>();
+  s.uncovered_steps = row.at("uncovered_steps").get<int64_t>();
+  s.runs_left_region = row.at("runs_left_region").get<int>();
+  s.runs_true_state_left = row.at("runs_true_state_left").get<int>();
+  s.uncovered_worst_ratio = row.at("uncovered_worst_ratio").get<double>();
+  s.uncovered_violations = row.at("uncovered_violations").get<int64_t>();
+  s.projected_steps = row.at("projected_steps").get<int64_t>();
+  s.projection_expansions = row.at("projection_expansions").get<int64_t>();
+  return s;
+}
+
+nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item) {
+  const auto start = std::chrono::steady_clock::now();
+  Row row = EmptyRow(spec, item);
+  try {
+    if (spec.task == SweepTask::kVerify) {
+      row["gains"] = spec.verify.gains;
+      row["first_run"] = item.first_run;
+      row["runs"] = item.runs;
+      row["steps"] = spec.verify.options.steps;
+      row["seed"] = item.seed;
+      const VerifySummary s = RunVerifyShard(spec.verify, item.first_run, item.runs, 1);
+      row["status"] = s.has_violation() ? "violated" : "ok";
+      row["worst_ratio"] = s.worst_ratio;
+      row["worst_run"] = s.worst_run + 1;
+      row["worst_step"] = s.worst_step;
+      row["violations"] = s.violations;
+      row["runs_with_violation"] = s.runs_with_violation;
+      row["covered_steps"] = s.covered_steps;
+      row["uncovered_steps"] = s.uncovered_steps;
+      row["runs_left_region"] = s.runs_left_region;
+      row["runs_true_state_left"] = s.runs_true_state_left;
+      row["uncovered_worst_ratio"] = s.uncovered_worst_ratio;
+      row["uncovered_violations"] = s.uncovered_violations;
+      row["projected_steps"] = s.projected_steps;
+      row["projection_expansions"] = s.projection_expansions;
+      row["message"] = s.message;
+    } else {
+      RunDesignItem(spec, item, &row);
+    }
+  } catch (const std::exception& e) {
+    // A failing item is a row, never the end of the sweep.
+    row["status"] = "error";
+    row["message"] = e.what();
+  }
+  row["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
+}
+
+}  // namespace rampart::verify
