@@ -151,8 +151,10 @@ SweepResults::SweepResults(const std::string& path, const SweepSpec& spec)
 std::string SweepResults::FormatLine(const nlohmann::ordered_json& row) const {
   if (!csv_) return row.dump() + "\n";
   std::string line;
-  for (size_t c = 0; c < columns_.size(); ++c)
-    line += (c ? "," : "") + CsvCell(row.contains(columns_[c]) ? row[columns_[c]] : nlohmann::ordered_json());
+  for (size_t c = 0; c < columns_.size(); ++c) {
+    if (c) line += ',';
+    line += CsvCell(row.contains(columns_[c]) ? row[columns_[c]] : nlohmann::ordered_json());
+  }
   return line + "\n";
 }
 
