@@ -23,7 +23,7 @@ BOOST_AUTO_TEST_CASE(same_rows_with_one_or_two_threads_and_failing_item_in_its_r
   const auto b = RowsWithoutTiming(ReadText(box.dir / "two.csv"));
   BOOST_TEST_REQUIRE(a.size() == 14u);  // header + 13 rows
   BOOST_TEST(a == b, boost::test_tools::per_element());
-  BOOST_TEST(Contains(a[13], "12,") && Contains(a[13], ",error,") && Contains(a[13], "s9"), a[13]);
+  BOOST_TEST((Contains(a[13], "12,") && Contains(a[13], ",error,") && Contains(a[13], "s9")), a[13]);
   int decided = 0;
   for (int r = 1; r <= 12; ++r) decided += Contains(a[r], ",certified,") || Contains(a[r], ",refuted,");
   BOOST_TEST(decided == 12);
@@ -108,6 +108,23 @@ BOOST_AUTO_TEST_CASE(sharded_verify_equals_one_run_and_mpi_equals_threads) {
   BOOST_TEST(a["covered_steps"].get<long>() > 0);
   BOOST_TEST(a["options"]["runs"].get<int>() == 30);
 
+}
+
+BOOST_AUTO_TEST_CASE(layout_witness_bound_meets_backward_greedy) {
+  // On the full region every state of the N = 3 network has a decoupling witness, so the
+  // witness bound is K >= 5; the 5-sensor layout certifies and no 4-sensor one does.
+  Sandbox box;
+  WriteText(box.dir / "small.json", kScenario);
+  const auto r = box.Run("layout --scenario small.json --regions full --methods witness,backward --out-dir lay --quiet");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  BOOST_TEST(Contains(r.out, "5 forced state(s) (s1,s2,s3,on1,off1), lower bound K >= 5"), r.out);
+  BOOST_TEST(Contains(r.out, "5 is the minimum"), r.out);
+  BOOST_TEST(Contains(r.out, "6 layouts evaluated"), r.out);  // all 5, then the five 4-sensor ones
+  const std::string front = ReadText(box.dir / "lay/front.csv");
+  BOOST_TEST(CountLines(front) == 2, front);  // header + K = 5
+  BOOST_TEST(Contains(front, "\n5,1.000000,"), front);
+  BOOST_TEST(box.Exists("lay/winner_gains.json"));
+  BOOST_TEST(Contains(ReadText(box.dir / "lay/winner_scenario.json"), "\"on_ramps\": [\n      1\n    ]"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
