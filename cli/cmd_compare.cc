@@ -26,15 +26,16 @@ struct CompareCliOptions {
   long long seed = -1;
   std::string json;
   verify::CompareOptions compare;
+  bool allow_uncertified = false;
 };
 
 void RunCompare(const CompareCliOptions& o, CommandResult& result) {
-  const design::GainFile gains = design::ReadGainFile(o.gains);
-  model::Scenario scenario = o.scenario.empty() ? ScenarioOfGains(gains, o.gains) : model::LoadScenario(o.scenario);
+  const design::LoadedGains loaded = LoadGainsForRun(o.gains, o.scenario, o.allow_uncertified);
+  const design::GainFile& gains = loaded.gains;
+  model::Scenario scenario = loaded.scenario();
   for (const auto& w : scenario.warnings) std::cerr << "rampart: warning: " << w << "\n";
   if (o.seed >= 0) scenario.seed = static_cast<std::uint64_t>(o.seed);
-  const model::ActmModel model(scenario.network);
-  CheckGainsFit(gains, model, o.gains);
+  const model::ActmModel& model = *loaded.model;
   std::string error;
   if (!o.compare.IsValid(model.num_states(), &error)) throw InputError("compare options", "", error);
   if (!o.compare.ukf.IsValid(model.num_states(), static_cast<int>(gains.C.rows()), &error))
@@ -73,6 +74,7 @@ void RegisterCompare(CLI::App& app, CommandResult& result) {
   sub->add_option("--initial-density-fraction", o->compare.initial_density_fraction,
                   "xhat[0] = this * critical density on every cell, for both (default 0.5)")
       ->check(CLI::Range(0.0, 1.0));
+  AddAllowUncertified(sub, &o->allow_uncertified);
   sub->callback([o, &result]() { RunCompare(*o, result); });
 }
 

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/design/gain_file.h"
+#include "verify_cli.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
@@ -30,6 +31,7 @@ struct EstimateOptions {
   double ukf_process_noise = 1e-3, ukf_measurement_noise = 1e-3, ukf_initial_covariance = 1e-4;
   bool no_range_check = false;
   bool quiet = false;
+  bool allow_uncertified = false;
 };
 
 std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
@@ -51,22 +53,19 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   design::GainFile gains;
   model::Scenario scenario;
   if (!o.gains.empty()) {
-    gains = design::ReadGainFile(o.gains);
-    if (o.scenario.empty())
-      scenario = model::ParseScenario(gains.scenario_json, o.gains + " (scenario)", fs::path(o.gains).parent_path());
+    // The scenario of the gain file, or --scenario (same states and sensors).
+    const design::LoadedGains loaded = LoadGainsForRun(o.gains, o.scenario, o.allow_uncertified);
+    gains = loaded.gains;
+    scenario = loaded.scenario();
   } else if (want_observer) {
     throw InputError("--gains", "", "a gain file for --filter observer or both", "none");
-  }
-  if (!o.scenario.empty()) scenario = model::LoadScenario(o.scenario);
-  if (o.gains.empty() && o.scenario.empty())
+  } else if (!o.scenario.empty()) {
+    scenario = model::LoadScenario(o.scenario);
+  } else {
     throw InputError("--scenario", "", "a scenario (or --gains) to know the network and sensors", "none");
+  }
   const model::Network& net = scenario.network;
   const int n = net.NumStates(), p = scenario.sensors.NumSensors();
-  if (want_observer && (gains.L.rows() != n || gains.L.cols() != p))
-    throw InputError(o.gains, "L", fmt::format("{} x {} (the scenario's n x p)", n, p),
-                     fmt::format("{} x {}", gains.L.rows(), gains.L.cols()));
-  if (want_observer && gains.C.size() != 0 && !(gains.C - scenario.sensors.OutputMatrix(net)).isZero(0.0))
-    throw InputError(o.gains, "C", "the sensor layout of the scenario", "a different C");
   verify::MeasurementReadOptions read;
   read.effective_vehicle_length_m = o.effective_vehicle_length;
   read.range_check = !o.no_range_check;
@@ -160,6 +159,7 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
   sub->add_option("--ukf-initial-covariance", o->ukf_initial_covariance, "UKF P0 = s I (default 1e-4)")->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
+  AddAllowUncertified(sub, &o->allow_uncertified);
   sub->callback([o, &result]() { RunEstimate(*o, result); });
 }
 

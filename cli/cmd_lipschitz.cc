@@ -2,6 +2,7 @@
 // assumed gamma (docs/cli.md, docs/verification.md "Lipschitz constants").
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -31,19 +32,20 @@ struct LipschitzCliOptions {
   int local_starts = 8;
   int local_evaluations = 4000;
   std::string json;
+  bool allow_uncertified = false;
 };
 
 void RunLipschitz(const LipschitzCliOptions& o, CommandResult& result) {
-  design::GainFile gains;
   const bool with_gains = !o.gains.empty();
-  if (with_gains) gains = design::ReadGainFile(o.gains);
-  model::Scenario scenario = with_gains ? ScenarioOfGains(gains, o.gains)
-                                        : (o.scenario.empty() ? model::DefaultScenario()
-                                                              : model::LoadScenario(o.scenario));
+  std::optional<design::LoadedGains> loaded;
+  if (with_gains) loaded = LoadGainsForRun(o.gains, "", o.allow_uncertified);
+  const design::GainFile gains = with_gains ? loaded->gains : design::GainFile();
+  const design::DesignContext context =
+      with_gains ? loaded->context
+                 : design::MakeDesignContext(o.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(o.scenario));
+  const model::Scenario& scenario = context.scenario;
   for (const auto& w : scenario.warnings) std::cerr << "rampart: warning: " << w << "\n";
-  const design::DesignContext context = design::MakeDesignContext(scenario);
   const model::ActmModel plain(scenario.network);
-  if (with_gains) CheckGainsFit(gains, plain, o.gains);
 
   // The linear part A: f = F - A x.
   std::string a_name = o.linear_part.empty() ? (with_gains ? "gains" : "identity") : o.linear_part;
@@ -115,6 +117,7 @@ void RegisterLipschitz(CLI::App& app, CommandResult& result) {
   sub->add_option("--local-evaluations", o->local_evaluations, "evaluations per local search (default 4000)")
       ->check(CLI::Range(1, 100000000));
   sub->add_option("--json", o->json, "write the bracket as JSON");
+  AddAllowUncertified(sub, &o->allow_uncertified);
   sub->callback([o, &result]() { RunLipschitz(*o, result); });
 }
 

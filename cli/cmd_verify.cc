@@ -11,7 +11,6 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
-#include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -29,14 +28,14 @@ struct VerifyCliOptions {
   bool no_projection = false;
   std::string observer = "physical-box";
   std::string json;
+  bool allow_uncertified = false;
 };
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
-  const design::GainFile gains = design::ReadGainFile(o.gains);
-  const model::Scenario scenario = ScenarioOfGains(gains, o.gains);
-  const design::DesignContext context = design::MakeDesignContext(scenario);
-  const model::ActmModel model(scenario.network);
-  CheckGainsFit(gains, model, o.gains);
+  const design::LoadedGains loaded = LoadGainsForRun(o.gains, "", o.allow_uncertified);
+  const design::GainFile& gains = loaded.gains;
+  const model::Scenario& scenario = loaded.scenario();
+  const model::ActmModel& model = *loaded.model;
   verify::VerifyOptions vo = o.verify;
   vo.input_mode = o.inputs == "uniform" ? verify::InputMode::kUniform : verify::InputMode::kGenerator;
   vo.generator = scenario.generator;
@@ -52,7 +51,7 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
   verify::VerifySummary s;
   try {
-    s = verify::RunVerification(model, gains, context.inputs, vo);
+    s = verify::RunVerification(model, gains, loaded.nominal_inputs(), vo);
   } catch (const InputError&) {
     throw;
   } catch (const std::invalid_argument& e) {
@@ -112,6 +111,7 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                   "uniform inputs: exit capacities in [this * capacity, capacity] (default 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--json", o->json, "write the verify report (docs/file-formats.md)");
+  AddAllowUncertified(sub, &o->allow_uncertified);
   sub->callback([o, &result]() { RunVerify(*o, result); });
 }
 

@@ -11,6 +11,7 @@
 #include "rampart/design/certify.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/gain_recheck.h"
 #include "rampart/model/output.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
@@ -81,6 +82,14 @@ void StudyDesign(StudyState& s, const model::Scenario& scenario, const StudyIo& 
     if (!outcome.summary.is_certified()) {
       out << Indent(FirstParagraph(outcome.refutation), "      ");
       s.summary.push_back(fmt::format("design '{}': {}", c.label, design::ToString(outcome.summary.status)));
+      continue;
+    }
+    // The load-time recheck of every command that opens gains.json (design/gain_recheck.h).
+    const design::GainRecheck recheck = design::RecheckGains(outcome.gains, scenario);
+    if (!recheck.is_certified()) {
+      out << "      the load-time recheck refuses it: " << recheck.Verdict() << "\n";
+      s.summary.push_back(fmt::format("design '{}': {}", c.label, recheck.Verdict()));
+      s.exit_code = std::max(s.exit_code, kExitFailure);
       continue;
     }
     s.summary.push_back(fmt::format("design '{}': certified, mu = {:.4f}, computed in {:.3f} s", c.label,

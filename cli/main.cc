@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/design/gain_loader.h"
 
 int main(int argc, char** argv) {
   using namespace rampart::cli;
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitBadInput;
+  } catch (const rampart::design::GainFileRefused& e) {
+    std::cerr << "rampart: refused: " << e.what() << "\n";
+    return kExitRefuted;
   } catch (const std::invalid_argument& e) {
     std::cerr << "rampart: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -1,40 +1,33 @@
-// Helpers shared by `rampart lipschitz`, `rampart verify` and `rampart compare`
-// (docs/cli.md): the scenario of a gain file and the nominal step inputs.
+// Opening a gain file for `rampart verify`, `lipschitz`, `compare` and `estimate`
+// (docs/cli.md): one loader (design::LoadGains) and one policy, --allow-uncertified.
 #pragma once
 
+#include <iostream>
 #include <string>
 
-#include "rampart/design/gain_file.h"
-#include "rampart/model/actm.h"
-#include "rampart/model/input_error.h"
-#include "rampart/model/scenario.h"
+#include <CLI/CLI.hpp>
+
+#include "rampart/design/gain_loader.h"
 
 namespace rampart::cli {
 
-/// The scenario a gain file was designed for (its verbatim scenario_json), or the
-/// embedded paper case study when the file carries none.
-inline model::Scenario ScenarioOfGains(const design::GainFile& gains, const std::string& path) {
-  if (gains.scenario_json.empty()) return model::DefaultScenario();
-  return model::ParseScenario(gains.scenario_json, path + ": scenario_json");
+/// The option every command that runs a gain file has.
+inline void AddAllowUncertified(CLI::App* cmd, bool* flag) {
+  cmd->add_flag("--allow-uncertified", *flag,
+                "run a gain file the load-time recheck does not certify (a warning says why) instead of "
+                "refusing it with exit 3");
 }
 
-/// Nominal step inputs of a scenario: its split ratios and xi, u of its first step.
-inline model::StepInputs NominalInputs(const model::Scenario& scenario) {
-  model::StepInputs in;
-  in.beta = scenario.split_ratio;
-  in.xi = scenario.xi;
-  const model::InputProfile profile = scenario.BuildInputProfile();
-  profile.Get(0, &in);
-  return in;
-}
-
-/// Checks that a gain file fits a model (n states); throws InputError naming the file.
-inline void CheckGainsFit(const design::GainFile& gains, const model::ActmModel& model,
-                          const std::string& path) {
-  const int n = model.num_states();
-  if (gains.L.rows() != n || gains.P.rows() != n || gains.C.cols() != n)
-    throw InputError(path, "L", std::to_string(n) + " rows (the scenario's n)",
-                     std::to_string(gains.L.rows()));
+/// design::LoadGains; its warnings go to stderr. A refused file throws
+/// design::GainFileRefused (exit 3), bad input rampart::InputError (exit 2).
+inline design::LoadedGains LoadGainsForRun(const std::string& path, const std::string& scenario_override,
+                                           bool allow_uncertified) {
+  design::GainOverrides overrides;
+  overrides.scenario = scenario_override;
+  overrides.allow_uncertified = allow_uncertified;
+  design::LoadedGains loaded = design::LoadGains(path, overrides);
+  for (const std::string& w : loaded.warnings) std::cerr << "rampart: warning: " << w << "\n";
+  return loaded;
 }
 
 }  // namespace rampart::cli

@@ -119,17 +119,21 @@ model::Region MakeRegionForProfile(const std::string& spec, const model::ActmMod
   model::Region base = spec == "full" ? model.FullRegion()
                        : spec == "uncongested" ? model.UncongestedRegion(context.inputs)
                                                : ReadRegionFile(spec, model, context.inputs);
-  std::vector<std::vector<bool>> uni = r.allowed;
+  AddBranchesActiveOverProfile(base, model, context, &r.allowed);
+  return r;
+}
+
+void AddBranchesActiveOverProfile(const model::Region& region, const model::ActmModel& model,
+                                  const DesignContext& context, std::vector<std::vector<bool>>* table) {
+  std::vector<std::vector<bool>>& uni = *table;
   model::StepInputs step = context.inputs;
   for (int k = 0; k < context.profile.NumSteps(); ++k) {
     step.u = context.profile.u.col(k);
-    const model::JacobianEnclosure enc = model.EncloseJacobian(base, step);
+    const model::JacobianEnclosure enc = model.EncloseJacobian(region, step);
     if (enc.region_empty) continue;
     for (size_t j = 0; j < uni.size(); ++j)
       for (size_t b = 0; b < uni[j].size(); ++b) uni[j][b] = uni[j][b] || enc.possibly_active[j][b];
   }
-  r.allowed = uni;
-  return r;
 }
 
 }  // namespace rampart::design

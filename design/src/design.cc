@@ -331,7 +331,12 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
   ProblemInfo& pi = info ? *info : local;
   ObserverProblem d;
   const std::string& src = options.a.source;
-  if (src == "identity") {
+  if (options.a.matrix.size() > 0) {
+    if (options.a.matrix.rows() != n || options.a.matrix.cols() != n || !options.a.matrix.allFinite())
+      throw InputError(src, "A", fmt::format("a finite {} x {} matrix", n, n),
+                       fmt::format("{} x {}", options.a.matrix.rows(), options.a.matrix.cols()));
+    d.A = options.a.matrix;
+  } else if (src == "identity") {
     d.A = MatrixXd::Identity(n, n);
   } else if (src.rfind("regime:", 0) == 0) {
     const std::string name = src.substr(7);

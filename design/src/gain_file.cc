@@ -282,8 +282,11 @@ GainFile ReadGainFile(const std::string& path) {
   GainFile g;
   g.format = r.String("format");
   if (g.format != "rampart-gains") throw InputError(path, "format", "\"rampart-gains\"", g.format);
-  g.version = static_cast<int>(r.Number("version"));
-  if (g.version != 1) throw InputError(path, "version", "1", std::to_string(g.version));
+  // Exactly 1: a version this reader does not know (1.7, 2) is refused, never truncated.
+  if (r.Number("version") != 1.0)
+    throw InputError(path, "version", "1 (the only gain-file format version this rampart reads)",
+                     r.Get("version").dump());
+  g.version = 1;
   g.formulation = r.String("formulation");
   Formulation f;
   if (!FromString(g.formulation, &f))
@@ -306,6 +309,11 @@ GainFile ReadGainFile(const std::string& path) {
   g.mu = r.Number("mu");
   g.gamma = r.Number("gamma");
   g.epsilon = r.Number("epsilon");
+  // Impossible constants are bad input (exit 2), not a failed certificate.
+  if (!(g.alpha > 0.0 && g.alpha < 1.0)) throw InputError(path, "alpha", "a number in (0, 1)", r.Get("alpha").dump());
+  if (!(g.mu1 > 0.0)) throw InputError(path, "mu1", "a number > 0", r.Get("mu1").dump());
+  for (const char* field : {"mu0", "mu2", "mu", "gamma", "epsilon"})
+    if (!(r.Number(field) >= 0.0)) throw InputError(path, field, "a number >= 0", r.Get(field).dump());
   if (root.contains("mu0_normalised")) g.mu0_normalised = r.Number("mu0_normalised");
   if (root.contains("gamma_lower_bound")) g.gamma_lower_bound = r.Number("gamma_lower_bound");
   if (root.contains("gamma_certified")) g.gamma_certified = root["gamma_certified"].get<bool>();

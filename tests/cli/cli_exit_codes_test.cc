@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cli/cli_sandbox.h"
+#include "cli/small_gains.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -19,53 +20,12 @@ using rampart::testing::Contains;
 using rampart::testing::ReadText;
 using rampart::testing::Sandbox;
 using rampart::testing::WriteText;
+using rampart::testing::kSmallScenario;
+using rampart::testing::MakeGains;
+using rampart::testing::WriteEditedGains;
+using rampart::testing::WriteSmallScenario;
 
 namespace {
-
-// N = 3 sections of 200 m, an on-ramp and an off-ramp at section 2 (n = 5), the
-// paper's fundamental diagram, 4 sensors (sections 1 and 3, both ramps), 200 steps.
-// `rampart design --formulation multiplier --region uncongested` certifies it in
-// about 0.1 s (mu = 0.912 when this test was written).
-const char* kSmallScenario = R"({
-  "format_version": 1,
-  "name": "small",
-  "network": {
-    "num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 28.8889, "congestion_wave_speed_m_per_s": 6.6667,
-    "critical_density_veh_per_m": 0.0249, "jam_density_veh_per_m": 0.1333,
-    "on_ramp_sections": [2], "off_ramp_sections": [2]
-  },
-  "split_ratio": 0.1,
-  "on_ramp_xi_m_per_s": 3.33335,
-  "sensors": {"sections": [1, 3], "on_ramps": [1], "off_ramps": [1], "noise_variance": 0.00001},
-  "initial_state": {"sections_veh_per_m": 0.012, "on_ramps_veh_per_m": 0.002, "off_ramps_veh_per_m": 0.002},
-  "steps": 200,
-  "seed": 1,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05,
-    "off_ramp_exit_capacity_veh_per_s": 0.5, "relative_variation": 0.15, "correlation_time_s": 60}}
-}
-)";
-
-void WriteSmallScenario(const Sandbox& box, const std::string& name = "small.json") {
-  WriteText(box.dir / name, kSmallScenario);
-}
-
-/// small.json and its certified gain file gains.json in the sandbox.
-void MakeGains(const Sandbox& box) {
-  WriteSmallScenario(box);
-  const CliResult r =
-      box.Run("design --scenario small.json --formulation multiplier --region uncongested --out gains.json");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, "design: exit " << r.exit_code << "\n" << r.out << r.err);
-  BOOST_TEST_REQUIRE(box.Exists("gains.json"));
-}
-
-/// gains.json after `edit`, written as `name`.
-template <class Edit>
-void WriteEditedGains(const Sandbox& box, const std::string& name, Edit edit) {
-  json g = json::parse(ReadText(box.dir / "gains.json"));
-  edit(g);
-  WriteText(box.dir / name, g.dump(1));
-}
 
 /// Runs `args`, expects exit 2, every `parts` in stderr, and `entries` sandbox entries.
 void ExpectBadInput(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts,
@@ -142,7 +102,12 @@ BOOST_AUTO_TEST_CASE(verify) {
     g["mu"] = g["mu"].get<double>() * 0.1;
     g["alpha"] = 0.5;
   });
+  // The load-time recheck refuses it (exit 3, no report); --allow-uncertified runs it.
   r = box.Run("verify --gains claim.json --json claim_report.json" + quick);
+  BOOST_TEST(r.exit_code == 3, r.out << r.err);
+  BOOST_TEST(Contains(r.err, "refused"), r.err);
+  BOOST_TEST(!box.Exists("claim_report.json"));
+  r = box.Run("verify --gains claim.json --allow-uncertified --json claim_report.json" + quick);
   BOOST_TEST(r.exit_code == 4, r.out << r.err);
   BOOST_TEST(Contains(r.out, "VIOLATED"));
   BOOST_TEST_REQUIRE(box.Exists("claim_report.json"));
@@ -150,7 +115,7 @@ BOOST_AUTO_TEST_CASE(verify) {
   BOOST_TEST(v["violations"].get<int>() > 0);
   BOOST_TEST(v["verdict"].get<std::string>() == "violated");
   // The paper's observer (no projection) is refuted too.
-  r = box.Run("verify --gains claim.json --observer plain" + quick);
+  r = box.Run("verify --gains claim.json --allow-uncertified --observer plain" + quick);
   BOOST_TEST(r.exit_code == 4, r.out << r.err);
   fs::remove(box.dir / "claim_report.json");
   // small.json, gains.json, claim.json and nothing else.

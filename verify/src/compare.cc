@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/design/gain_loader.h"
 #include "rampart/verify/metrics.h"
 
 namespace rampart::verify {
@@ -77,9 +78,7 @@ CompareSummary RunComparison(const model::Scenario& scenario, const model::Simul
   const int n = model.num_states(), K = sim.NumSteps();
   std::string error;
   if (!options.IsValid(n, &error)) throw std::invalid_argument("compare options: " + error);
-  if (gains.L.rows() != n || gains.C.cols() != n)
-    throw std::invalid_argument(fmt::format("gain file is for n = {} states, the scenario has n = {}",
-                                            gains.L.rows(), n));
+  design::CheckFits(gains, scenario.network, "gain file");
   if (gains.C.rows() != sim.measurements.rows())
     throw std::invalid_argument(fmt::format("gain file has p = {} sensors, the scenario has p = {}",
                                             gains.C.rows(), sim.measurements.rows()));

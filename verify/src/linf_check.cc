@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/design/gain_loader.h"
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
@@ -466,21 +467,9 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("verify options: " + error);
   const int n = model.num_states();
-  const auto check = [&](const Eigen::MatrixXd& m, long rows, long cols, const char* name) {
-    if (m.rows() != rows || m.cols() != cols)
-      throw std::invalid_argument(fmt::format("gain file: {} is {} x {}, expected {} x {}", name,
-                                              m.rows(), m.cols(), rows, cols));
-  };
+  design::CheckFits(gains, model.network(), "gain file");
   const long p = gains.C.rows();
   const long q = gains.Bw.cols();
-  check(gains.C, p, n, "C");
-  check(gains.L, n, p, "L");
-  check(gains.P, n, n, "P");
-  check(gains.Bw, n, q, "Bw");
-  check(gains.Dw, p, q, "Dw");
-  if (gains.Z.cols() != n) throw std::invalid_argument("gain file: Z must have n columns");
-  if (gains.region.lower.size() != n || gains.region.upper.size() != n)
-    throw std::invalid_argument("gain file: region box must have size n");
   if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
     throw std::invalid_argument(fmt::format("gain file: alpha must be in (0, 1), got {}", gains.alpha));
   if (!(gains.mu1 > 0.0 && std::isfinite(gains.mu1)))

@@ -40,5 +40,10 @@ DesignContext MakeDesignContext(model::Scenario scenario);
 /// cannot be active on its box at any step of the profile removed (interval bounds).
 model::Region MakeRegionForProfile(const std::string& spec, const model::ActmModel& model,
                                    const DesignContext& context);
+/// ORs into `table` (node x branch) every branch that can be active on `region` at some
+/// step of the context's input profile (interval bounds; steps where the region is empty
+/// add nothing).
+void AddBranchesActiveOverProfile(const model::Region& region, const model::ActmModel& model,
+                                  const DesignContext& context, std::vector<std::vector<bool>>* table);
 
 }  // namespace rampart::design

@@ -17,6 +17,8 @@ namespace rampart::design {
 /// How A is chosen (docs/lmi-derivations.md, "A != I").
 struct LinearPartOptions {
   std::string source = "identity";  ///< "identity", "regime:NAME" (NAME = uncongested), or a matrix file
+  /// When not empty: A itself (n x n), and `source` only names it (no file is read).
+  Eigen::MatrixXd matrix;
 };
 
 /// Everything that turns (model, inputs, layout, region) into an ObserverProblem.

@@ -1,0 +1,170 @@
+// The recheck that derives, never trusts (docs/reliability.md, "What is rechecked on
+// load"), through the program (RAMPART_CLI): every tampering of a certified gain file
+// that the hostile-input campaign found accepted is refused by `check-gains` (exit 3,
+// the first mismatch named; exit 2 for an impossible value or an unknown version), and
+// `verify`, `compare`, `estimate` and `lipschitz` refuse the file (exit 3) unless
+// --allow-uncertified is given, which prints a warning and runs it.
+#include <boost/test/unit_test.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/cli_sandbox.h"
+#include "cli/small_gains.h"
+
+using json = nlohmann::json;
+using rampart::testing::CliResult;
+using rampart::testing::Contains;
+using rampart::testing::MakeGains;
+using rampart::testing::Sandbox;
+using rampart::testing::WriteEditedGains;
+
+namespace {
+
+struct Tampering {
+  std::string name;
+  std::function<void(json&)> edit;
+  int exit_code;         ///< of check-gains
+  std::string expected;  ///< in check-gains' output (stdout and stderr)
+};
+
+void Scale(json& m, double factor) {
+  for (json& row : m)
+    for (json& v : row) v = v.get<double>() * factor;
+}
+
+void Zero(json& m) { Scale(m, 0.0); }
+
+/// The embedded scenario with `sections` sections and no ramps (the gain file's matrices
+/// are for 5 states: 3 sections and 2 ramps).
+void SwapScenario(json& g, int sections) {
+  json& s = g["scenario"];
+  s["network"]["num_sections"] = sections;
+  s["network"]["on_ramp_sections"] = json::array();
+  s["network"]["off_ramp_sections"] = json::array();
+  s["sensors"]["on_ramps"] = json::array();
+  s["sensors"]["off_ramps"] = json::array();
+}
+
+std::vector<Tampering> Tamperings() {
+  return {
+      // The campaign's case: the box widened to [0, rho_m], named "full", certificate untouched.
+      {"region_widened_named_full",
+       [](json& g) {
+         g["region"]["name"] = "full";
+         for (json& u : g["region"]["upper"]) u = 0.1333;
+       },
+       3, "region.upper"},
+      // The same with every branch allowed (the multiplier structure no longer fits).
+      {"region_widened_all_branches",
+       [](json& g) {
+         g["region"]["name"] = "wide";
+         for (json& u : g["region"]["upper"]) u = 0.1333;
+         g["region"].erase("allowed");
+       },
+       3, "MISMATCH"},
+      {"bw_zeroed", [](json& g) { Zero(g["Bw"]); }, 3, "Bw["},
+      {"dw_zeroed", [](json& g) { Zero(g["Dw"]); }, 3, "Dw["},
+      {"bw_and_dw_zeroed",
+       [](json& g) {
+         Zero(g["Bw"]);
+         Zero(g["Dw"]);
+       },
+       3, "Bw["},
+      {"z_zeroed", [](json& g) { Zero(g["Z"]); }, 3, "Z"},
+      {"z_not_scalar", [](json& g) { g["Z"][1][1] = 0.5; }, 3, "Z[2][2]"},
+      {"c_changed",
+       [](json& g) {
+         g["C"][0][0] = 0.0;
+         g["C"][0][1] = 1.0;
+       },
+       3, "C[1]"},
+      {"a_half_identity_source_identity", [](json& g) { Scale(g["A"], 0.5); }, 3, "A[1][1]"},
+      {"l_scaled_by_10", [](json& g) { Scale(g["L"], 10.0); }, 3, "Y["},
+      {"l_and_y_scaled_by_10",
+       [](json& g) {
+         Scale(g["L"], 10.0);
+         Scale(g["Y"], 10.0);
+       },
+       3, "certificate FAILS"},
+      {"alpha_1_5", [](json& g) { g["alpha"] = 1.5; }, 2, "alpha"},
+      {"alpha_raised", [](json& g) { g["alpha"] = 0.5; }, 3, "certificate FAILS"},
+      {"alpha_lowered", [](json& g) { g["alpha"] = g["alpha"].get<double>() * 0.5; }, 3, "REFUSED"},
+      {"mu_cut_to_0_1", [](json& g) { g["mu"] = 0.1; }, 3, "certificate FAILS"},
+      {"mu0_mu2_cut_consistently",
+       [](json& g) {
+         const double f = 0.1 / g["mu"].get<double>();
+         g["mu0"] = g["mu0"].get<double>() * f * f;
+         g["mu2"] = g["mu2"].get<double>() * f * f;
+         g["mu"] = 0.1;
+         g["mu0_normalised"] = g["mu0"].get<double>() * g["mu1"].get<double>();
+       },
+       3, "certificate FAILS"},
+      {"scenario_swapped_same_size", [](json& g) { SwapScenario(g, 5); }, 3, "sensor_names[3]"},
+      {"scenario_swapped_for_30_states", [](json& g) { SwapScenario(g, 30); }, 3, "MISMATCH: n:"},
+      {"version_1_7", [](json& g) { g["version"] = 1.7; }, 2, "version"},
+      {"certificate_blocks_edited",
+       [](json& g) { g["certificate"]["blocks"][0]["max_eigenvalue"] = -1.0; }, 3, "stored certificate differs"},
+  };
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(gain_recheck_test)
+
+BOOST_AUTO_TEST_CASE(valid_file_is_certified) {
+  Sandbox box;
+  MakeGains(box);
+  const CliResult r = box.Run("check-gains gains.json");
+  BOOST_TEST(r.exit_code == 0, r.out << r.err);
+  BOOST_TEST(Contains(r.out, "certificate HOLDS"), r.out);
+  BOOST_TEST(Contains(r.out, "derived: multiplier structure"), r.out);
+}
+
+BOOST_AUTO_TEST_CASE(every_tampering_is_refused_by_check_gains) {
+  Sandbox box;
+  MakeGains(box);
+  for (const Tampering& t : Tamperings()) {
+    const std::string file = t.name + ".json";
+    WriteEditedGains(box, file, t.edit);
+    const CliResult r = box.Run("check-gains " + file);
+    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
+    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(runs_refuse_a_tampered_file_unless_allowed) {
+  Sandbox box;
+  MakeGains(box);
+  BOOST_TEST_REQUIRE(box.Run("simulate --scenario small.json --steps 30 --out sim").exit_code == 0);
+  WriteEditedGains(box, "wide.json", [](json& g) {
+    g["region"]["name"] = "full";
+    for (json& u : g["region"]["upper"]) u = 0.1333;
+  });
+  WriteEditedGains(box, "l10.json", [](json& g) { Scale(g["L"], 10.0); });
+  const std::string est = " --measurements sim/measurements.csv --inputs sim/inputs.csv --out est --filter observer";
+  const std::vector<std::string> runs = {
+      "verify --runs 2 --steps 50 --threads 1 --gains ",
+      "compare --gains ",
+      "lipschitz --samples 50 --local-starts 1 --local-evaluations 20 --gains ",
+  };
+  for (const std::string& file : {std::string("wide.json"), std::string("l10.json")}) {
+    std::vector<std::string> commands = runs;
+    commands.push_back("estimate" + est + " --gains ");
+    for (const std::string& c : commands) {
+      const std::string cmd = c + file;
+      CliResult r = box.Run(cmd);
+      BOOST_TEST(r.exit_code == 3, cmd << ": exit " << r.exit_code << "\n" << r.out << r.err);
+      BOOST_TEST(Contains(r.err, "refused"), cmd << ": " << r.err);
+      BOOST_TEST(!box.Exists("est"), cmd);
+      r = box.Run(cmd + " --allow-uncertified");
+      BOOST_TEST(r.exit_code != 3, cmd << " --allow-uncertified: exit " << r.exit_code << "\n" << r.err);
+      BOOST_TEST(r.exit_code != 2, cmd << " --allow-uncertified: exit " << r.exit_code << "\n" << r.err);
+      BOOST_TEST(Contains(r.err, "warning"), cmd << ": " << r.err);
+      std::filesystem::remove_all(box.dir / "est");
+    }
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
