@@ -21,30 +21,15 @@ void RegisterCertify(CLI::App& app, CommandResult& result) {
                   "when refuted, up to this many greedy rounds: add the sensors of every decoupled state found (or the first unmeasured state) and certify again");
   cmd->callback([options, greedy, &result]() {
     const design::DesignContext context = LoadContext(options->scenario);
-    design::DesignRequest request = MakeRequest(*options);
-    design::DesignOutcome outcome = design::RunDesign(context, request);
     const model::Network& net = context.scenario.network;
+    std::vector<int> added_states;
+    const design::DesignOutcome outcome = design::RunGreedyDesign(
+        context, MakeRequest(*options, context), *greedy, &added_states, [&net](int round, int state) {
+          std::cerr << fmt::format("greedy {}: refuted; adding sensor {} ({})\n", round, design::StateToken(net, state),
+                                   net.StateName(state));
+        });
     std::vector<std::string> added;
-    for (int step = 0; step < *greedy && !outcome.summary.is_certified(); ++step) {
-      // Greedy: every decoupled state found is necessary, so add them all at once; with
-      // no structural witness left, add the first unmeasured state.
-      model::SensorLayout layout = outcome.layout;
-      std::vector<int> states;
-      for (const design::DecouplingWitness& w : outcome.witnesses) states.push_back(w.state);
-      if (states.empty()) {
-        const std::vector<int> unmeasured = layout.UnmeasuredStates(net);
-        if (unmeasured.empty()) break;
-        states.push_back(unmeasured.front());
-      }
-      for (int state : states) {
-        design::AddSensorForState(net, state, &layout);
-        added.push_back(design::StateToken(net, state));
-        std::cerr << fmt::format("greedy {}: refuted; adding sensor {} ({})\n", step + 1, added.back(),
-                                 net.StateName(state));
-      }
-      request.sensors = design::FormatSensorList(layout);
-      outcome = design::RunDesign(context, request);
-    }
+    for (int state : added_states) added.push_back(design::StateToken(net, state));
     if (!added.empty()) {
       std::string list;
       for (size_t k = 0; k < added.size(); ++k) list += (k ? "," : "") + added[k];

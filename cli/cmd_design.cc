@@ -17,7 +17,7 @@ void RegisterDesign(CLI::App& app, CommandResult& result) {
   AddDesignOptions(cmd, options.get());
   cmd->callback([options, &result]() {
     const design::DesignContext context = LoadContext(options->scenario);
-    const design::DesignOutcome outcome = design::RunDesign(context, MakeRequest(*options));
+    const design::DesignOutcome outcome = design::RunDesign(context, MakeRequest(*options, context));
     result.exit_code = ReportOutcome(outcome, *options, context, std::cout);
   });
 }

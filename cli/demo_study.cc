@@ -70,7 +70,7 @@ void StudyDesign(StudyState& s, const model::Scenario& scenario, const StudyIo& 
   };
   for (const Case& c : cases) {
     design::DesignRequest request;
-    request.region = c.region;
+    request.region = design::MakeRegionForProfile(c.region, model::ActmModel(scenario.network), context);
     design::FromString(c.formulation, &request.design.formulation);
     request.design.backend.name = c.backend;
     if (c.formulation != "multiplier") request.problem.gamma = 0.5;

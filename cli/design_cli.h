@@ -67,10 +67,9 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
 }
 
-inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
+/// The request from the options: the only place a design reads the region and A files.
+inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design::DesignContext& c) {
   design::DesignRequest r;
-  r.sensors = o.sensors;
-  r.region = o.region;
   r.problem.a.source = o.a_source;
   r.problem.gamma = o.gamma;
   r.problem.z_scale = o.z_scale;
@@ -87,6 +86,11 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
   r.witness_options.samples = o.witness_samples;
   std::string error;
   if (!r.design.IsValid(&error)) throw InputError("options", "", error);
+  const model::Network& net = c.scenario.network;
+  if (!o.sensors.empty()) r.sensors = design::ParseSensorList(o.sensors, net);
+  r.region = design::MakeRegionForProfile(o.region, model::ActmModel(net), c);
+  if (o.a_source != "identity" && o.a_source.rfind("regime:", 0) != 0)
+    r.problem.a.matrix = design::ReadMatrixFile(o.a_source, net.NumStates());
   return r;
 }
 

@@ -5,17 +5,23 @@
 
 #include <fmt/format.h>
 
+#include "rampart/model/input_error.h"
+
 namespace rampart::design {
 
 DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request) {
   DesignOutcome out;
   const model::Scenario& scenario = context.scenario;
   const model::Network& net = scenario.network;
-  out.layout = request.sensors.empty() ? scenario.sensors : ParseSensorList(request.sensors, net);
-  out.layout.Validate(net, request.sensors.empty() ? scenario.source : "--sensors");
+  out.layout = request.sensors ? *request.sensors : scenario.sensors;
+  out.layout.Validate(net, request.sensors ? "--sensors" : scenario.source);
   out.measured_states = out.layout.StateIndices(net);
   const model::ActmModel model(net);
-  out.region = MakeRegionForProfile(request.region, model, context);
+  out.region = request.region;
+  if (out.region.lower.size() != net.NumStates() || out.region.upper.size() != net.NumStates())
+    throw InputError("region '" + out.region.name + "'", "lower/upper",
+                     fmt::format("boxes of {} entries (the scenario's states)", net.NumStates()),
+                     fmt::format("{} and {}", out.region.lower.size(), out.region.upper.size()));
   const Eigen::MatrixXd C = out.layout.OutputMatrix(net);
   const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, out.region, request.problem, &out.info);
   out.warnings = context.warnings;
@@ -123,6 +129,32 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
           none_tokens, proved_none, no_regime);
   }
   return out;
+}
+
+DesignOutcome RunGreedyDesign(const DesignContext& context, DesignRequest request, int max_rounds,
+                              std::vector<int>* added, const std::function<void(int, int)>& on_add) {
+  const model::Network& net = context.scenario.network;
+  DesignOutcome outcome = RunDesign(context, request);
+  for (int round = 1; round <= max_rounds && !outcome.summary.is_certified(); ++round) {
+    // Every decoupled state found is necessary, so add them all at once; with no
+    // structural witness left, add the first unmeasured state.
+    model::SensorLayout layout = outcome.layout;
+    std::vector<int> states;
+    for (const DecouplingWitness& w : outcome.witnesses) states.push_back(w.state);
+    if (states.empty()) {
+      const std::vector<int> unmeasured = layout.UnmeasuredStates(net);
+      if (unmeasured.empty()) break;
+      states.push_back(unmeasured.front());
+    }
+    for (int state : states) {
+      AddSensorForState(net, state, &layout);
+      if (added) added->push_back(state);
+      if (on_add) on_add(round, state);
+    }
+    request.sensors = layout;
+    outcome = RunDesign(context, request);
+  }
+  return outcome;
 }
 
 }  // namespace rampart::design

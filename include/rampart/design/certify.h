@@ -2,6 +2,7 @@
 // certified gain file, or a refutation with its reasons (docs/cli.md "design", "certify").
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,10 +14,13 @@
 
 namespace rampart::design {
 
+/// Typed data only: the caller reads the files (a region file, an A matrix file) once,
+/// at the edge; RunDesign and the greedy rounds do no file I/O.
 struct DesignRequest {
-  std::string sensors;            ///< sensor list (context.h syntax); empty: the scenario's layout
-  std::string region = "full";    ///< "full", "uncongested" or a region file
-  ProblemOptions problem;
+  std::optional<model::SensorLayout> sensors;  ///< the layout; none: the scenario's
+  /// The region, made for the scenario's profile (MakeRegionForProfile).
+  model::Region region;
+  ProblemOptions problem;  ///< an A from a file travels as problem.a.matrix
   DesignOptions design;
   bool search = false;
   SearchOptions search_options;
@@ -44,5 +48,13 @@ struct DesignOutcome {
 /// Runs the request. Throws rampart::InputError for bad input; numerical outcomes are
 /// in the summary.
 DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request);
+
+/// `certify --greedy`: RunDesign, then while refuted and fewer than `max_rounds` rounds
+/// ran, add the sensors of every decoupled state found (each one is necessary) or, with no
+/// witness left, the first unmeasured state, and run again. `added` (optional) receives
+/// the states added, in order; `on_add(round, state)` is called for each (1-based round).
+DesignOutcome RunGreedyDesign(const DesignContext& context, DesignRequest request, int max_rounds,
+                              std::vector<int>* added = nullptr,
+                              const std::function<void(int round, int state)>& on_add = {});
 
 }  // namespace rampart::design
