@@ -55,7 +55,7 @@ std::vector<Tampering> Tamperings() {
          g["region"]["name"] = "full";
          for (json& u : g["region"]["upper"]) u = 0.1333;
        },
-       3, "region.upper"},
+       3, "MISMATCH: region.allowed"},
       // The same with every branch allowed (the multiplier structure no longer fits).
       {"region_widened_all_branches",
        [](json& g) {
@@ -90,7 +90,7 @@ std::vector<Tampering> Tamperings() {
        3, "certificate FAILS"},
       {"alpha_1_5", [](json& g) { g["alpha"] = 1.5; }, 2, "alpha"},
       {"alpha_raised", [](json& g) { g["alpha"] = 0.5; }, 3, "certificate FAILS"},
-      {"alpha_lowered", [](json& g) { g["alpha"] = g["alpha"].get<double>() * 0.5; }, 3, "REFUSED"},
+      {"alpha_lowered", [](json& g) { g["alpha"] = g["alpha"].get<double>() * 0.5; }, 3, "VIOLATED"},
       {"mu_cut_to_0_1", [](json& g) { g["mu"] = 0.1; }, 3, "certificate FAILS"},
       {"mu0_mu2_cut_consistently",
        [](json& g) {
