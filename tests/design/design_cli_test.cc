@@ -86,7 +86,9 @@ BOOST_AUTO_TEST_CASE(certified_design_checks_and_tampering_fails) {
   std::ofstream(tampered) << j.dump();
   const Run bad = Cli("check-gains '" + tampered.string() + "'", dir);
   BOOST_CHECK_MESSAGE(bad.code == 3, bad.out);
-  BOOST_CHECK(bad.out.find("certificate FAILS") != std::string::npos);
+  // L changed alone no longer matches the stored Y = P L: refused before the LMIs.
+  BOOST_CHECK_MESSAGE(bad.out.find("MISMATCH: Y[") != std::string::npos, bad.out);
+  BOOST_CHECK(bad.out.find("certificate REFUSED") != std::string::npos);
   fs::remove_all(dir);
 }
 
