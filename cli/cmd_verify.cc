@@ -16,7 +16,10 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/multirate.h"
+#include "rampart/io/file.h"
 #include "rampart/verify/linf_check.h"
+#include "rampart/verify/multirate_check.h"
 #include "rampart/verify/sweep.h"
 #include "parallel_session.h"
 #include "sweep_cli.h"
@@ -33,26 +36,65 @@ struct VerifyCliOptions {
   int shard_runs = 0;
   std::string results;
   SweepRunOptions run;
+  bool allow_uncertified = false;
+  std::vector<double> sensor_periods_s;
+  double reading_noise_std = 1e-3;
+  int trace_run = 0;        ///< 1-based, 0: none
+  std::string trace_csv;
 };
+
+// --sensor-periods: the certificate's claim for multi-rate corrections.
+void RunMultirate(const VerifyCliOptions& o, const design::GainFile& gains, const model::Scenario& scenario,
+                  CommandResult& result) {
+  const int p = static_cast<int>(gains.C.rows());
+  std::vector<double> periods = o.sensor_periods_s;
+  if (periods.size() == 1) periods.assign(p, periods[0]);
+  model::SensorSchedule schedule;
+  schedule.period_steps = model::PeriodsInSteps(periods, scenario.network.time_step, "--sensor-periods", "--sensor-periods");
+  schedule.Validate(p, "--sensor-periods", "--sensor-periods");
+  verify::MultirateCheckOptions mo;
+  mo.runs = std::min(o.campaign.options.runs, 50);
+  mo.steps = std::max(1, std::min(o.campaign.options.steps, 3000));
+  mo.seed = o.campaign.options.seed;
+  mo.noise_std_veh_per_m = o.reading_noise_std;
+  const verify::MultirateCheck c = verify::CheckMultirate(scenario, gains, schedule, mo);
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, scenario.name) << c.FullReport();
+  if (!o.json.empty()) model::WriteFileAtomically(o.json, c.ToJson());
+  result.exit_code = !c.certified_for_schedule ? kExitRefuted : c.has_violation() ? kExitViolation : kExitSuccess;
+}
 
 // From this many runs on, verify keeps totals only (per-run records would take
 // ~100 bytes each) and runs through the sweep runner.
 constexpr int kShardedFromRuns = 100000;
 
-void PrintReport(const verify::VerifySummary& s, const design::GainFile& gains, const std::string& path,
-                 const std::string& json, CommandResult& result) {
-  const model::Scenario scenario = ScenarioOfGains(gains, path);
-  std::cout << fmt::format("gain file {} (scenario '{}')\n", path, scenario.name);
+void PrintReport(const verify::VerifySummary& s, const design::LoadedGains& loaded, const VerifyCliOptions& o,
+                 CommandResult& result) {
+  const design::GainFile& gains = loaded.gains;
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, loaded.scenario().name);
   std::cout << s.FullReport();
+  if (!o.trace_csv.empty() && !s.traces.empty()) {
+    // One row per step of the traced run (docs/verification.md, "Switched certificates").
+    const verify::RunTrace& t = s.traces.front();
+    const bool switched = gains.formulation == "switched";
+    std::string csv = "step,z_norm,zeta,covered,cell_bound_veh_per_km,cell_error_veh_per_km,class\n";
+    for (int k = 0; k < t.z_norm.size(); ++k)
+      csv += fmt::format("{},{:.9g},{:.9g},{},{:.9g},{:.9g},{}\n", k, t.z_norm[k], t.zeta[k], int(t.covered[k]),
+                         switched ? 1e3 * t.cell_bound[k] : 0.0,
+                         switched ? 1e3 * t.cell_error[k] : 1e3 * (t.x.col(k) - t.xhat.col(k)).cwiseAbs().maxCoeff(),
+                         switched ? t.regime_class[k] + 1 : 0);
+    model::WriteFileAtomically(o.trace_csv, csv);
+    std::cout << fmt::format("wrote the trace of run {} to {}\n", o.trace_run, o.trace_csv);
+  }
   if (s.covered_steps == 0)
     std::cerr << "rampart: warning: no step stayed in the certificate's region; nothing was tested\n";
-  if (!json.empty()) model::WriteFileAtomically(json, s.ToJson() + "\n");
+  if (!o.json.empty()) model::WriteFileAtomically(o.json, s.ToJson() + "\n");
   result.exit_code = s.has_violation() ? kExitViolation : kExitSuccess;
 }
 
 /// The campaign in shards through the sweep runner: threads or MPI ranks, restartable
 /// with --results; the report has the totals (no per-run records).
-int RunShardedVerify(const VerifyCliOptions& o, ParallelSession& session, CommandResult& result) {
+int RunShardedVerify(const VerifyCliOptions& o, const design::LoadedGains& loaded, ParallelSession& session,
+                     CommandResult& result) {
   verify::VerifyCampaign campaign = o.campaign;
   campaign.shard_runs = o.shard_runs > 0 ? o.shard_runs : std::max(1, std::min(1000, campaign.options.runs / 64));
   const verify::SweepSpec spec = verify::MakeVerifySweep(campaign);
@@ -62,7 +104,6 @@ int RunShardedVerify(const VerifyCliOptions& o, ParallelSession& session, Comman
   for (const auto& row : outcome.rows)
     if (row["status"] == "error") throw InputError(campaign.gains, "", row["message"].get<std::string>());
   if (!outcome.complete()) return kExitFailure;
-  const design::GainFile gains = design::ReadGainFile(campaign.gains);
   // The header fields (formulation, region, mu, projection) from a one-run summary.
   verify::VerifySummary s = verify::RunVerifyShard(campaign, 0, 1, 1);
   s.options.runs = 0;
@@ -77,22 +118,22 @@ int RunShardedVerify(const VerifyCliOptions& o, ParallelSession& session, Comman
   s.SetVerdictMessage();
   s.seconds = outcome.seconds;
   s.threads_used = session.size() > 1 ? session.size() : 0;
-  PrintReport(s, gains, campaign.gains, o.json, result);
+  PrintReport(s, loaded, o, result);
   return result.exit_code;
 }
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
-  const design::GainFile gains = design::ReadGainFile(o.campaign.gains);
-  {
-    const model::Scenario scenario = ScenarioOfGains(gains, o.campaign.gains);
-    CheckGainsFit(gains, model::ActmModel(scenario.network), o.campaign.gains);
-  }
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
+  // The recheck that derives, never trusts (LoadGainsForRun): on every rank, before any run.
+  const design::LoadedGains loaded = LoadGainsForRun(o.campaign.gains, "", o.allow_uncertified);
+  const design::GainFile& gains = loaded.gains;
+  if (!o.sensor_periods_s.empty()) return RunMultirate(o, gains, loaded.scenario(), result);
   if (!o.results.empty()) CheckResultsPath(o.results, "--results");
   ParallelSession session;
   if (session.size() > 1 || o.shard_runs > 0 || !o.results.empty() || o.campaign.options.runs >= kShardedFromRuns) {
     int code = kExitFailure;
     try {
-      code = RunShardedVerify(o, session, result);
+      code = RunShardedVerify(o, loaded, session, result);
     } catch (const std::exception& e) {
       if (session.size() <= 1) throw;
       std::cerr << "rampart: error: " << e.what() << "\n";
@@ -101,9 +142,10 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
     result.exit_code = session.AgreeExitCode(code);
     return;
   }
-  const verify::VerifySummary s =
-      verify::RunVerifyShard(o.campaign, 0, o.campaign.options.runs, o.campaign.options.threads);
-  PrintReport(s, gains, o.campaign.gains, o.json, result);
+  verify::VerifyCampaign campaign = o.campaign;
+  if (o.trace_run > 0) campaign.options.trace_runs = {o.trace_run - 1};
+  const verify::VerifySummary s = verify::RunVerifyShard(campaign, 0, campaign.options.runs, campaign.options.threads);
+  PrintReport(s, loaded, o, result);
 }
 
 }  // namespace
@@ -133,6 +175,10 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
   sub->add_flag("--no-episodes", o->campaign.no_episodes,
                 "generator inputs without the scenario's bottleneck and demand-peak episodes (the "
                 "traffic an uncongested-region certificate is about)");
+  sub->add_option("--trace-run", o->trace_run, "run (1-based) whose steps --trace-csv writes")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--trace-csv", o->trace_csv,
+                  "CSV of the traced run: step, |z|, zeta, covered, per-cell bound and max |e_i| [veh/km], class");
   sub->add_flag("--no-projection", o->campaign.no_projection,
                 "do not keep the true state in [0, rho_m] (by default x+ = clamp(F(x) + Bw w), an "
                 "effective disturbance no larger than w)");
@@ -151,6 +197,16 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                   "uniform inputs: exit capacities in [this * capacity, capacity] (default 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--json", o->json, "write the verify report (docs/file-formats.md)");
+  AddAllowUncertified(sub, &o->allow_uncertified);
+  sub->add_option("--sensor-periods", o->sensor_periods_s,
+                  "multi-rate corrections: sensor periods [s] (one for all or one per sensor). Checks the LMIs "
+                  "with L restricted to each arrival pattern (docs/lmi-derivations.md, \"Multi-rate corrections\") "
+                  "and, when all hold, the bound on runs of the multi-rate observer (at most 50 runs x 3000 "
+                  "steps). Exit 3 when a pattern fails, 4 on a violation")
+      ->delimiter(',');
+  sub->add_option("--reading-noise", o->reading_noise_std,
+                  "with --sensor-periods: standard deviation of one reading [veh/m] (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--shard-runs", o->shard_runs,
                   "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
                   "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")
