@@ -1,11 +1,14 @@
 // `rampart sdp FILE.dat-s`: solve an SDP in SDPA sparse format with rampart's own
 // interior-point solver (docs/sdp-solver.md). Exit 0 solved, 3 primal or dual
 // infeasible, 2 bad input (file, option), 1 otherwise (not solved to tolerance).
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -91,6 +94,15 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
   if (!options.IsValid(&error)) throw std::invalid_argument("invalid solver options: " + error);
 
   const sdp::Problem problem = sdp::ReadSdpa(o.file);  // SdpaFormatError -> exit 2
+  // A problem whose dense workspace cannot fit is bad input, refused before allocating.
+  const double needed = sdp::EstimateWorkspaceBytes(problem);
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0.0 && needed > memory) {
+    throw sdp::SdpaFormatError(fmt::format(
+        "{}: expected block sizes and m whose solver workspace fits in this machine's memory ({:.3g} GB), "
+        "found about {:.3g} GB (m = {}, {} blocks)",
+        o.file, memory / 1e9, needed / 1e9, problem.num_variables(), problem.blocks.size()));
+  }
   sdp::Solution solution;
   const sdp::SolverSummary summary = sdp::Solve(problem, options, &solution);
   if (o.json) {

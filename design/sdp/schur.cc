@@ -163,17 +163,26 @@ class SchurFactorizer {
   cholmod_dense* E_ = nullptr;
 };
 
+namespace {
+
+SchurFactorization Resolve(SchurFactorization requested, int m, double density) {
+  if (requested != SchurFactorization::kAutomatic) return requested;
+  return (m >= 100 && density < 0.10) ? SchurFactorization::kSparseCholmod : SchurFactorization::kDenseCholesky;
+}
+
+}  // namespace
+
+// The dense factorisations are sized in place: LLT(Index) and LDLT(Index) leave their
+// `m_info` uninitialised, so assigning a preallocated temporary would read it (UBSan).
 SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requested)
-    : structure_(problem), m_(problem.num_variables()), used_(requested) {
-  density_ = structure_.MDensity();
-  if (used_ == SchurFactorization::kAutomatic) {
-    used_ = (m_ >= 100 && density_ < 0.10) ? SchurFactorization::kSparseCholmod
-                                           : SchurFactorization::kDenseCholesky;
-  }
+    : structure_(problem),
+      m_(problem.num_variables()),
+      used_(Resolve(requested, m_, structure_.MDensity())),
+      density_(structure_.MDensity()),
+      llt_(used_ == SchurFactorization::kDenseCholesky ? m_ : 0),
+      ldlt_(used_ == SchurFactorization::kDenseCholesky ? m_ : 0) {
   if (used_ == SchurFactorization::kDenseCholesky) {
     M_ = MatrixXd::Zero(m_, m_);
-    llt_ = Eigen::LLT<MatrixXd, Eigen::Upper>(m_);
-    ldlt_ = Eigen::LDLT<MatrixXd, Eigen::Upper>(m_);
   } else {
     values_.assign(structure_.row_index.size(), 0.0);
     column_ = VectorXd::Zero(m_);

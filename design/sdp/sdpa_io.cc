@@ -1,14 +1,17 @@
 // SDPA sparse format reader and writer (include/rampart/sdp/sdpa_io.h).
 #include "rampart/sdp/sdpa_io.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -112,14 +115,28 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
     }
     return v;
   };
-  const long m = leading_int("the number of variables m", 0);
+  // Sizes are checked against the file's own length before anything is allocated:
+  // every objective coefficient and block size takes at least two bytes (a digit and a
+  // separator), and every row of a block must appear in an entry line ("0 1 1 1 1\n",
+  // at least 10 bytes, touches at most two rows), so the block sizes add up to at most
+  // the file's length (docs/file-formats.md, "SDPA limits").
+  const long bytes = static_cast<long>(text.size());
+  const long max_count = std::min<long>(std::numeric_limits<int>::max() - 1, (bytes + 1) / 2);
+  auto bounded = [&](long v, const std::string& what) {
+    if (v > max_count) {
+      lines.Fail(fmt::format("{} at most {} (two bytes per number in a file of {} bytes), found {}", what,
+                             max_count, bytes, v));
+    }
+    return v;
+  };
+  const long m = bounded(leading_int("the number of variables m", 0), "the number of variables m");
   if (!lines.Next(&line)) lines.FailAtEnd("the number of blocks");
-  const long nblocks = leading_int("the number of blocks", 1);
+  const long nblocks = bounded(leading_int("the number of blocks", 1), "the number of blocks");
 
   Problem problem;
   problem.blocks.resize(nblocks);
   {
-    long read = 0;
+    long read = 0, total = 0;
     while (read < nblocks) {
       if (!lines.Next(&line)) lines.FailAtEnd(fmt::format("{} block sizes", nblocks));
       for (const std::string& t : Tokens(StripPunctuation(line))) {
@@ -128,8 +145,19 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
         if (!ParseInt(t, &s) || s == 0) {
           lines.Fail(fmt::format("block size {} (a non-zero integer), found \"{}\"", read + 1, t));
         }
+        if (s < -max_count || s > max_count) {
+          lines.Fail(fmt::format("block size {} in -{}..{} (the file has {} bytes), found {}", read + 1,
+                                 max_count, max_count, bytes, t));
+        }
+        const long order = s < 0 ? -s : s;
+        total += order;
+        if (total > bytes) {
+          lines.Fail(fmt::format("block sizes adding up to at most {} (the file's length in bytes: every row "
+                                 "needs an entry), found {} by block {}",
+                                 bytes, total, read + 1));
+        }
         problem.blocks[read].type = s < 0 ? BlockType::kDiagonal : BlockType::kSymmetric;
-        problem.blocks[read].size = static_cast<int>(std::labs(s));
+        problem.blocks[read].size = static_cast<int>(order);
         ++read;
       }
     }
@@ -200,11 +228,23 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
 }
 
 Problem ReadSdpa(const std::string& path) {
+  // Only regular files, read up to their stat size: /dev/zero or a FIFO would never end.
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw SdpaFormatError(fmt::format("{}:0: expected a readable file", path));
+  if (!S_ISREG(st.st_mode)) {
+    throw SdpaFormatError(fmt::format("{}:0: expected a regular file, found a {}", path,
+                                      S_ISDIR(st.st_mode) ? "directory" : "device, FIFO or socket"));
+  }
+  if (st.st_size > kMaxSdpaFileBytes) {
+    throw SdpaFormatError(
+        fmt::format("{}:0: expected a file of at most {} bytes, found {} bytes", path, kMaxSdpaFileBytes, st.st_size));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SdpaFormatError(fmt::format("{}:0: expected a readable file", path));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return ParseSdpa(buffer.str(), path);
+  std::string text(static_cast<size_t>(st.st_size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return ParseSdpa(text, path);
 }
 
 std::string FormatSdpa(const Problem& problem) {

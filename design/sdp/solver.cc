@@ -193,6 +193,11 @@ class InteriorPoint {
                            &T2_, &AX_, &D_, &Ginv_, &SP_}) {
       alloc(b);
     }
+    // Reserved first: a reallocation would copy the preallocated LLT / eigensolvers, whose
+    // size constructors leave `m_info` uninitialised (a read UBSan reports).
+    for (auto* v : {&llt_x_, &llt_y_, &check_llt_}) v->reserve(nb_);
+    eig_.reserve(nb_);
+    lanczos_eig_.reserve(nb_);
     for (const BlockStructure& s : problem.blocks) {
       const int n = s.type == BlockType::kDiagonal ? 1 : s.size;
       llt_x_.emplace_back(n);
@@ -1419,6 +1424,16 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     }
   }
   return summary;
+}
+
+double EstimateWorkspaceBytes(const Problem& problem) {
+  double block_entries = 4.0;  // phase 1's extra 2 x 2 block
+  for (const BlockStructure& b : problem.blocks) {
+    const double s = b.size;
+    block_entries += b.type == BlockType::kDiagonal ? s : s * s;
+  }
+  const double m = problem.num_variables() + 1.0;
+  return 8.0 * (26.0 * block_entries + 5.0 * m * m);
 }
 
 }  // namespace rampart::sdp

@@ -23,11 +23,146 @@ using json = nlohmann::json;
 
 bool IsMultipleOf(double period, double step) {
   const double r = period / step;
-  return r >= 1.0 - 1e-9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
+  // The upper bound keeps lround(r) and the per-step loops within int (docs/reliability.md).
+  return r >= 1.0 - 1e-9 && r <= 1e9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
 }
 
+// A numeric attribute of a SUMO element: finite and >= 0 (counts, times, speeds), or
+// `fallback` when absent.
 double AttrOr(const sumo_xml::Tag& t, const char* name, double fallback, const std::string& source) {
-  return t.attrs.count(name) ? sumo_xml::Number(t, name, source) : fallback;
+  if (!t.attrs.count(name)) return fallback;
+  const double v = sumo_xml::Number(t, name, source);
+  if (!std::isfinite(v) || v < 0.0)
+    throw InputError(source, fmt::format("line {}, <{}> attribute '{}'", t.line, t.name, name),
+                     "a finite number >= 0", fmt::format("{}", v));
+  return v;
+}
+
+// A required attribute: finite and >= 0.
+double NonNegative(const sumo_xml::Tag& t, const char* name, const std::string& source) {
+  sumo_xml::Text(t, name, source);  // throws when absent
+  return AttrOr(t, name, 0.0, source);
+}
+
+// bridge.json as rampart sumo export writes it, read with the field path in every error.
+struct Bridge {
+  int steps = 0;
+  double detector_period_s = 0.0;
+  std::map<std::string, int> cell_of;       // edge id -> 0-based state
+  std::vector<std::string> section_last_edges;
+  std::string entry_edge, exit_edge;
+  std::vector<std::vector<std::string>> sensor_loops;
+  std::map<std::string, std::vector<double>> scenario_inputs;  // name -> one value per step
+};
+
+class BridgeReader {
+ public:
+  explicit BridgeReader(std::string path) : path_(std::move(path)) {}
+
+  const json& At(const json& obj, const std::string& key, const std::string& field) const {
+    if (!obj.is_object()) throw InputError(path_, field, "an object", obj.type_name());
+    const auto it = obj.find(key);
+    if (it == obj.end()) throw InputError(path_, field, "a required field", "nothing (missing)");
+    return *it;
+  }
+  std::string String(const json& v, const std::string& field) const {
+    if (!v.is_string()) throw InputError(path_, field, "a string", v.type_name());
+    return v.get<std::string>();
+  }
+  double Finite(const json& v, const std::string& field) const {
+    if (!v.is_number()) throw InputError(path_, field, "a number", v.type_name());
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) throw InputError(path_, field, "a finite number", v.dump());
+    return d;
+  }
+  int Integer(const json& v, const std::string& field, std::int64_t lo, std::int64_t hi) const {
+    const bool integral = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                                                    std::floor(v.get<double>()) == v.get<double>());
+    const std::string range = fmt::format("an integer in {}..{}", lo, hi);
+    if (!integral) throw InputError(path_, field, range, v.is_number() ? v.dump() : v.type_name());
+    const double d = v.get<double>();  // exact for the range checked below
+    if (d < static_cast<double>(lo) || d > static_cast<double>(hi)) throw InputError(path_, field, range, v.dump());
+    return static_cast<int>(d);
+  }
+  const json& Array(const json& v, const std::string& field, std::int64_t size = -1) const {
+    if (!v.is_array()) throw InputError(path_, field, "an array", v.type_name());
+    if (size >= 0 && static_cast<std::int64_t>(v.size()) != size)
+      throw InputError(path_, field, fmt::format("an array of {} entries", size), fmt::format("{} entries", v.size()));
+    return v;
+  }
+  std::vector<double> Values(const json& obj, const std::string& key, const std::string& parent, int size) const {
+    const std::string field = parent + "." + key;
+    const json& a = Array(At(obj, key, field), field, size);
+    std::vector<double> out(size);
+    for (int k = 0; k < size; ++k) out[k] = Finite(a[k], fmt::format("{}[{}]", field, k));
+    return out;
+  }
+
+ private:
+  std::string path_;
+};
+
+// Every field ConvertSumoOutputs uses, checked against the scenario it embeds. The step
+// count is bounded by the file's own size: scenario_inputs holds one number per step.
+Bridge ReadBridge(const json& j, const std::string& path, const Scenario& scenario, size_t file_bytes) {
+  const BridgeReader r(path);
+  const Network& net = scenario.network;
+  const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps(), n = net.NumStates();
+  const double T = net.time_step;
+  Bridge b;
+  const std::int64_t max_steps = std::max<std::int64_t>(1, std::min<std::int64_t>(100000000, file_bytes / 2));
+  b.steps = r.Integer(r.At(j, "steps", "steps"), "steps", 1, max_steps);
+  b.detector_period_s = r.Finite(r.At(j, "detector_period_s", "detector_period_s"), "detector_period_s");
+  if (!IsMultipleOf(b.detector_period_s, T))
+    throw InputError(path, "detector_period_s", fmt::format("a positive multiple of T = {} s (at most 1e9 T)", T),
+                     fmt::format("{}", b.detector_period_s));
+  b.entry_edge = r.String(r.At(j, "entry_edge", "entry_edge"), "entry_edge");
+  b.exit_edge = r.String(r.At(j, "exit_edge", "exit_edge"), "exit_edge");
+
+  const json& cells = r.Array(r.At(j, "cells", "cells"), "cells", n);
+  std::vector<bool> state_seen(n, false);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    const std::string field = fmt::format("cells[{}]", c);
+    const int state = r.Integer(r.At(cells[c], "state", field + ".state"), field + ".state", 1, n);
+    if (state_seen[state - 1])
+      throw InputError(path, field + ".state", fmt::format("each state 1..{} once", n), fmt::format("{} again", state));
+    state_seen[state - 1] = true;
+    const json& edges = r.Array(r.At(cells[c], "edges", field + ".edges"), field + ".edges");
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const std::string ef = fmt::format("{}.edges[{}]", field, e);
+      const std::string id = r.String(edges[e], ef);
+      if (!b.cell_of.emplace(id, state - 1).second)
+        throw InputError(path, ef, "an edge of one cell only", fmt::format("'{}', already in another cell", id));
+    }
+  }
+  const json& last = r.Array(r.At(j, "section_last_edges", "section_last_edges"), "section_last_edges", N);
+  for (int i = 0; i < N; ++i) b.section_last_edges.push_back(r.String(last[i], fmt::format("section_last_edges[{}]", i)));
+
+  const int p = scenario.sensors.NumSensors();
+  const json& sensors = r.Array(r.At(j, "sensors", "sensors"), "sensors", p);
+  for (int s = 0; s < p; ++s) {
+    const std::string field = fmt::format("sensors[{}].loops", s);
+    const json& loops = r.Array(r.At(sensors[s], "loops", field), field);
+    if (loops.empty()) throw InputError(path, field, "at least one loop", "none");
+    std::vector<std::string> ids;
+    for (size_t q = 0; q < loops.size(); ++q) ids.push_back(r.String(loops[q], fmt::format("{}[{}]", field, q)));
+    b.sensor_loops.push_back(std::move(ids));
+  }
+
+  const json& fixed = r.At(j, "scenario_inputs", "scenario_inputs");
+  const int K = b.steps;
+  b.scenario_inputs["f_out"] = r.Values(fixed, "f_out", "scenario_inputs", K);
+  for (int o = 0; o < NO; ++o) {
+    for (const char* name : {"fcheck", "beta"}) {
+      const std::string key = fmt::format("{}_{}", name, o + 1);
+      b.scenario_inputs[key] = r.Values(fixed, key, "scenario_inputs", K);
+    }
+  }
+  for (int i = 0; i < NI; ++i) {
+    const std::string key = fmt::format("xi_{}", i + 1);
+    b.scenario_inputs[key] = r.Values(fixed, key, "scenario_inputs", K);
+  }
+  return b;
 }
 
 }  // namespace
@@ -65,32 +200,37 @@ std::string SumoConvertSummary::BriefReport() const {
 SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& out_dir,
                                       const SumoConvertOptions& options) {
   const std::string bridge_path = (sumo_dir / "bridge.json").string();
+  const std::string bridge_text = sumo_xml::ReadFile(bridge_path);
   json bridge;
   try {
-    bridge = json::parse(sumo_xml::ReadFile(bridge_path));
+    bridge = json::parse(bridge_text);
   } catch (const json::exception& e) {
     throw InputError(bridge_path, "", "JSON written by rampart sumo export", e.what());
   }
-  if (bridge.value("format", "") != "rampart-sumo-bridge")
-    throw InputError(bridge_path, "format", "\"rampart-sumo-bridge\"", bridge.value("format", "none"));
-  const Scenario scenario = ParseScenario(bridge.at("scenario_json").get<std::string>(), bridge_path + " (scenario_json)",
-                                          bridge.value("scenario_base_dir", std::string()));
+  const BridgeReader reader(bridge_path);
+  if (!bridge.is_object() || bridge.value("format", json()) != "rampart-sumo-bridge")
+    throw InputError(bridge_path, "format", "\"rampart-sumo-bridge\"",
+                     bridge.is_object() && bridge.contains("format") ? bridge["format"].dump() : "none");
+  const std::string base_dir =
+      bridge.contains("scenario_base_dir") ? reader.String(bridge["scenario_base_dir"], "scenario_base_dir") : "";
+  const Scenario scenario = ParseScenario(reader.String(reader.At(bridge, "scenario_json", "scenario_json"), "scenario_json"),
+                                          bridge_path + " (scenario_json)", base_dir);
   const Network& net = scenario.network;
   std::string error;
   if (!options.IsValid(net.time_step, &error)) throw InputError("sumo convert options", "", error);
+  const Bridge b = ReadBridge(bridge, bridge_path, scenario, bridge_text.size());
   const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps(), n = net.NumStates();
-  const int K = bridge.at("steps").get<int>();
+  const int K = b.steps;
   const double T = net.time_step, l = net.cell_length;
   SumoConvertSummary summary;
   summary.steps = K;
 
   // Roles of edges.
-  std::map<std::string, int> cell_of;
-  for (const json& c : bridge.at("cells"))
-    for (const json& e : c.at("edges")) cell_of[e.get<std::string>()] = c.at("state").get<int>() - 1;
+  const std::map<std::string, int>& cell_of = b.cell_of;
   std::map<std::string, int> last_piece_of;
-  for (int i = 0; i < N; ++i) last_piece_of[bridge.at("section_last_edges")[i].get<std::string>()] = i;
-  const std::string entry = bridge.at("entry_edge"), exit = bridge.at("exit_edge");
+  for (int i = 0; i < N; ++i) last_piece_of[b.section_last_edges[i]] = i;
+  const std::string& entry = b.entry_edge;
+  const std::string& exit = b.exit_edge;
 
   // --- edgedata.xml: per step, vehicles per cell, Edie distance per cell, boundary counts.
   const std::string ed_path = (sumo_dir / "edgedata.xml").string();
@@ -104,15 +244,23 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   double duration = T;
   for (const sumo_xml::Tag& t : tags) {
     if (t.name == "interval") {
-      const double begin = sumo_xml::Number(t, "begin", ed_path), end = sumo_xml::Number(t, "end", ed_path);
-      k = static_cast<int>(std::lround(begin / T));
+      const double begin = NonNegative(t, "begin", ed_path), end = NonNegative(t, "end", ed_path);
       duration = end - begin;
+      const double step = begin / T;
+      // Intervals beyond the horizon are ignored; the bound keeps lround within int.
+      if (step >= K - 0.5) {
+        k = -1;
+        continue;
+      }
+      k = static_cast<int>(std::lround(step));
       if (std::fabs(begin - k * T) > 1e-6 || std::fabs(duration - T) > 1e-6)
         throw InputError(ed_path, fmt::format("line {}, <interval>", t.line),
                          fmt::format("intervals of T = {} s on the step grid", T),
                          fmt::format("begin {} end {}", begin, end));
-      if (k >= K) k = -1;
-      else seen[k] = true;
+      if (seen[k])
+        throw InputError(ed_path, fmt::format("line {}, <interval>", t.line), "one interval per step",
+                         fmt::format("a second interval beginning at {} s", begin));
+      seen[k] = true;
       continue;
     }
     if (t.name != "edge" || k < 0) continue;
@@ -128,7 +276,7 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
     if (id == exit) exit_entered[k] += AttrOr(t, "entered", 0.0, ed_path);
     const auto lp = last_piece_of.find(id);
     if (lp != last_piece_of.end()) section_left(lp->second, k) += AttrOr(t, "left", 0.0, ed_path);
-    if (c != cell_of.end() && c->second >= N && c->second < N + NI && id[0] == 'o' && id[1] == 'n')
+    if (c != cell_of.end() && c->second >= N && c->second < N + NI && id.rfind("on", 0) == 0)
       on_departed(c->second - N, k) += AttrOr(t, "departed", 0.0, ed_path);
     if (c != cell_of.end() && c->second >= N + NI && id.rfind("off", 0) == 0) {
       off_entered(c->second - N - NI, k) += AttrOr(t, "entered", 0.0, ed_path);
@@ -149,17 +297,16 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   summary.conservation_error = std::fabs(summary.vehicles_final - (summary.vehicles_entered - summary.vehicles_left));
 
   // --- detectors.xml: per sensor and interval, density = sum over loops occupancy / (100 L_eff).
-  const double P = bridge.at("detector_period_s").get<double>();
+  const double P = b.detector_period_s;
   const int Pk = static_cast<int>(std::lround(P / T));
   const int intervals = (K + Pk - 1) / Pk;
   summary.detector_intervals = intervals;
-  const json& sensors = bridge.at("sensors");
-  const int p = static_cast<int>(sensors.size());
+  const int p = static_cast<int>(b.sensor_loops.size());
   std::map<std::string, int> sensor_of_loop;
   std::vector<int> loops_of(p, 0);
   for (int s = 0; s < p; ++s)
-    for (const json& loop : sensors[s].at("loops")) {
-      sensor_of_loop[loop.get<std::string>()] = s;
+    for (const std::string& loop : b.sensor_loops[s]) {
+      sensor_of_loop[loop] = s;
       ++loops_of[s];
     }
   Eigen::MatrixXd density = Eigen::MatrixXd::Zero(p, intervals), flow = Eigen::MatrixXd::Zero(p, intervals);
@@ -171,12 +318,13 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
       if (t.name != "interval") continue;
       const auto s = sensor_of_loop.find(sumo_xml::Text(t, "id", det_path));
       if (s == sensor_of_loop.end()) continue;
-      const int q = static_cast<int>(std::lround(sumo_xml::Number(t, "begin", det_path) / P));
-      if (q < 0 || q >= intervals) continue;
-      const double occ = sumo_xml::Number(t, "occupancy", det_path);
+      const double slot = NonNegative(t, "begin", det_path) / P;
+      if (slot >= intervals - 0.5) continue;
+      const int q = static_cast<int>(std::lround(slot));
+      const double occ = NonNegative(t, "occupancy", det_path);
       density(s->second, q) += occ / (100.0 * options.effective_vehicle_length_m);
       occupancy(s->second, q) += occ / loops_of[s->second];
-      flow(s->second, q) += sumo_xml::Number(t, "flow", det_path);
+      flow(s->second, q) += NonNegative(t, "flow", det_path);
       ++records(s->second, q);
     }
   }
@@ -193,11 +341,11 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   profile.u.resize(net.NumInputs(), K);
   profile.beta.resize(NO, K);
   profile.xi.resize(NI, K);
-  const json& fixed = bridge.at("scenario_inputs");
+  const auto& fixed = b.scenario_inputs;
   for (int s = 0; s < K; ++s) {
-    profile.u(1, s) = fixed.at("f_out")[s].get<double>();
-    for (int o = 0; o < NO; ++o) profile.u(2 + NI + o, s) = fixed.at(fmt::format("fcheck_{}", o + 1))[s].get<double>();
-    for (int j = 0; j < NI; ++j) profile.xi(j, s) = fixed.at(fmt::format("xi_{}", j + 1))[s].get<double>();
+    profile.u(1, s) = fixed.at("f_out")[s];
+    for (int o = 0; o < NO; ++o) profile.u(2 + NI + o, s) = fixed.at(fmt::format("fcheck_{}", o + 1))[s];
+    for (int j = 0; j < NI; ++j) profile.xi(j, s) = fixed.at(fmt::format("xi_{}", j + 1))[s];
   }
   for (int k0 = 0; k0 < K; k0 += Pu) {
     const int len = std::min(Pu, K - k0);
@@ -212,7 +360,7 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
     for (int o = 0; o < NO; ++o) {
       const double out = section_left.row(net.off_ramp_sections[o]).segment(k0, len).sum();
       const double off = off_entered.row(o).segment(k0, len).sum();
-      const double beta = out > 0.0 ? std::min(1.0, off / out) : fixed.at(fmt::format("beta_{}", o + 1))[k0].get<double>();
+      const double beta = out > 0.0 ? std::min(1.0, off / out) : fixed.at(fmt::format("beta_{}", o + 1))[k0];
       profile.beta.row(o).segment(k0, len).setConstant(beta);
     }
   }
@@ -296,7 +444,11 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   if (summary.missing_detector_readings > 0)
     summary.warnings.push_back(fmt::format("{} (sensor, interval) detector readings missing: written as nan",
                                            summary.missing_detector_readings));
-  for (const json& w : bridge.value("warnings", json::array())) summary.warnings.push_back(w.get<std::string>());
+  if (bridge.contains("warnings")) {
+    const json& warnings = reader.Array(bridge["warnings"], "warnings");
+    for (size_t w = 0; w < warnings.size(); ++w)
+      summary.warnings.push_back(reader.String(warnings[w], fmt::format("warnings[{}]", w)));
+  }
   nlohmann::ordered_json sum;
   sum["format"] = "rampart-sumo-conversion";
   sum["format_version"] = 1;

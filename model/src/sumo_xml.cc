@@ -2,9 +2,10 @@
 #include "sumo_xml.h"
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -13,11 +14,22 @@
 namespace rampart::model::sumo_xml {
 
 std::string ReadFile(const std::string& path) {
+  // A regular file of at most 1 GiB, read up to its size: a device such as /dev/zero
+  // would never end.
+  constexpr std::uintmax_t kMaxBytes = std::uintmax_t{1} << 30;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw InputError(path, "", "a readable file", "cannot open it");
+  if (!std::filesystem::is_regular_file(status)) throw InputError(path, "", "a regular file", "something else");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxBytes)
+    throw InputError(path, "", fmt::format("a file of at most {} bytes", kMaxBytes), fmt::format("{} bytes", size));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "a readable file", "cannot open it");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text(size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text;
 }
 
 std::vector<Tag> Scan(const std::string& text, const std::string& source) {

@@ -75,7 +75,14 @@ std::string UnscentedKalmanFilter::Summary::FullReport() const {
 
 UnscentedKalmanFilter::UnscentedKalmanFilter(const Eigen::Ref<const Eigen::MatrixXd>& C,
                                              Options options)
-    : n_(static_cast<int>(C.cols())), p_(static_cast<int>(C.rows())), options_(std::move(options)), C_(C) {
+    : n_(static_cast<int>(C.cols())),
+      p_(static_cast<int>(C.rows())),
+      options_(std::move(options)),
+      C_(C),
+      // Sized in place: LLT(Index) leaves m_info uninitialised, which assigning a
+      // preallocated temporary would read (UBSan).
+      llt_(n_),
+      llt_y_(p_) {
   std::string error;
   if (!options_.IsValid(n_, p_, &error)) throw std::invalid_argument("UKF options: " + error);
   Q_ = options_.process_noise.size() != 0
@@ -110,8 +117,6 @@ UnscentedKalmanFilter::UnscentedKalmanFilter(const Eigen::Ref<const Eigen::Matri
   ymean_.setZero(p_);
   innovation_.setZero(p_);
   column_.setZero(n_);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
-  llt_y_ = Eigen::LLT<Eigen::MatrixXd>(p_);
 }
 
 void UnscentedKalmanFilter::Initialize(const Eigen::Ref<const Eigen::VectorXd>& x0) {

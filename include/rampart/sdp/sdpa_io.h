@@ -25,11 +25,16 @@ class SdpaFormatError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Reads a .dat-s file. Throws SdpaFormatError naming the file, the line and what was
+/// The largest .dat-s file ReadSdpa reads (256 MiB).
+inline constexpr long kMaxSdpaFileBytes = 1L << 28;
+
+/// Reads a .dat-s file (a regular file of at most kMaxSdpaFileBytes). Throws SdpaFormatError naming the file, the line and what was
 /// expected; the returned problem satisfies Problem::IsValid.
 Problem ReadSdpa(const std::string& path);
 
-/// Parses .dat-s text; `name` is used in error messages in place of a file name.
+/// Parses .dat-s text; `name` is used in error messages in place of a file name. m, the
+/// number of blocks and each block size are at most (bytes + 1) / 2, and the block sizes
+/// add up to at most the text's length, all checked before anything is allocated.
 Problem ParseSdpa(const std::string& text, const std::string& name = "<string>");
 
 /// Writes `problem` in .dat-s format with every double printed as %.17g, so that

@@ -144,4 +144,11 @@ struct Solution {
 /// throws std::invalid_argument when the problem or the options are invalid.
 SolverSummary Solve(const Problem& problem, const SolverOptions& options, Solution* solution);
 
+/// An upper estimate of the dense workspace Solve allocates for `problem` [bytes]: 26
+/// block-diagonal matrices shaped like the problem's blocks (iterates, directions,
+/// factorisations, eigensolvers; phase 1 adds one block of order 2) and, for the Schur
+/// complement and the constraint Gram matrix, five m x m matrices. Callers that load a
+/// problem from a file compare it with the machine's memory before solving.
+double EstimateWorkspaceBytes(const Problem& problem);
+
 }  // namespace rampart::sdp
