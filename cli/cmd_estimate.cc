@@ -4,9 +4,11 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
@@ -15,6 +17,9 @@
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
+#include "rampart/model/multirate.h"
+#include "rampart/verify/estimation_study.h"
+#include "rampart/verify/projection.h"
 #include "rampart/verify/replay.h"
 
 namespace rampart::cli {
@@ -30,6 +35,10 @@ struct EstimateOptions {
   double ukf_process_noise = 1e-3, ukf_measurement_noise = 1e-3, ukf_initial_covariance = 1e-4;
   bool no_range_check = false;
   bool quiet = false;
+  bool projection = false;
+  bool baselines = false;
+  std::vector<double> sensor_periods_s;
+  verify::EnsembleKalmanOptions enkf;
 };
 
 std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
@@ -70,7 +79,20 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   verify::MeasurementReadOptions read;
   read.effective_vehicle_length_m = o.effective_vehicle_length;
   read.range_check = !o.no_range_check;
-  const verify::MeasurementSeries m = verify::ReadMeasurementCsv(o.measurements, net, scenario.sensors, read);
+  verify::MeasurementSeries m = verify::ReadMeasurementCsv(o.measurements, net, scenario.sensors, read);
+  // Per-step values aggregated causally: each sensor's mean over its period, usable from
+  // the step after the period ends (model/multirate.h).
+  model::SensorSchedule schedule;
+  schedule.period_steps.assign(p, 1);
+  if (!o.sensor_periods_s.empty()) {
+    std::vector<double> periods = o.sensor_periods_s;
+    if (periods.size() == 1) periods.assign(p, periods[0]);
+    schedule.period_steps = model::PeriodsInSteps(periods, net.time_step, "--sensor-periods", "--sensor-periods");
+    schedule.Validate(p, "--sensor-periods", "--sensor-periods");
+    m.y = model::AggregateCausal(m.y, schedule);
+  }
+  std::string enkf_error;
+  if (o.baselines && !o.enkf.IsValid(&enkf_error)) throw InputError("--enkf-ensemble-size/--enkf-inflation", "", enkf_error);
   for (const std::string& w : m.warnings) std::cerr << "rampart: warning: " << w << "\n";
   const int K = m.last_step;
   if (K < 1) throw InputError(o.measurements, "rows", "measurements for at least two steps", "one");
@@ -96,8 +118,12 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   const std::vector<int> states = scenario.sensors.StateIndices(net);
   std::unique_ptr<verify::ReplayRun> obs, ukf;
   std::unique_ptr<verify::ErrorReport> obs_err, ukf_err;
+  std::unique_ptr<verify::PNormBoxProjector> projector;
+  if (want_observer && o.projection)
+    projector = std::make_unique<verify::PNormBoxProjector>(gains.P, Eigen::VectorXd::Zero(n), net.JamDensities());
   if (want_observer) {
-    obs = std::make_unique<verify::ReplayRun>(verify::ReplayObserver(model, gains.L, states, inputs, m.y, x0));
+    obs = std::make_unique<verify::ReplayRun>(
+        verify::ReplayObserver(model, gains.L, states, inputs, m.y, x0, projector.get()));
     if (truth.size()) obs_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(obs->estimates, truth, net.num_sections));
   }
   if (want_ukf) {
@@ -110,9 +136,36 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
     ukf = std::make_unique<verify::ReplayRun>(verify::ReplayUkf(model, uo, states, inputs, m.y, x0));
     if (truth.size()) ukf_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(ukf->estimates, truth, net.num_sections));
   }
-  const std::string summary =
+  // Baselines on the same readings and inputs (docs/verification.md, "Baselines").
+  std::vector<verify::EstimatorResult> baselines;
+  if (o.baselines) {
+    if (!truth.size()) throw InputError("--baselines", "", "a --truth file to score the baselines against", "none");
+    verify::EstimationStudyOptions so;
+    so.projection = o.projection;
+    so.enkf = o.enkf;
+    so.enkf.process_noise_variance = o.ukf_process_noise;
+    so.enkf.measurement_noise_variance = o.ukf_measurement_noise;
+    so.paper_ukf.initial_covariance_variance = o.ukf_initial_covariance;
+    verify::SensorGeometry g;
+    g.sensor_states = states;
+    for (int i = 0; i < p; ++i) g.reading_lag_s.push_back(0.5 * (schedule.period_steps[i] + 1) * net.time_step);
+    baselines = verify::RunEstimators(model, g, inputs, m.y, truth, want_observer ? &gains : nullptr, x0, so, nullptr,
+                                      nullptr);
+  }
+  std::string summary =
       verify::ReplaySummaryJson(scenario, m, o.measurements, obs.get(), ukf.get(), obs_err.get(), ukf_err.get());
+  if (!baselines.empty()) {
+    verify::EstimationStudy table;
+    table.scenario_name = scenario.name;
+    table.results = baselines;
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(summary);
+    j["baselines"] = nlohmann::ordered_json::parse(table.ToJson())["estimators"];
+    summary = j.dump(2) + "\n";
+    if (!o.quiet) std::cout << table.Table() << table.Targets();
+  }
   model::WriteDirectoryAtomically(o.out, [&](const fs::path& dir) {
+    for (const auto& r : baselines)
+      if (r.key != "observer") model::WriteFileAtomically(dir / ("estimates_" + r.key + ".csv"), EstimatesCsv(net, r.estimates));
     if (obs) model::WriteFileAtomically(dir / "estimates_observer.csv", EstimatesCsv(net, obs->estimates));
     if (ukf) model::WriteFileAtomically(dir / "estimates_ukf.csv", EstimatesCsv(net, ukf->estimates));
     model::WriteFileAtomically(dir / "summary.json", summary);
@@ -158,6 +211,18 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
   sub->add_option("--ukf-process-noise", o->ukf_process_noise, "UKF Q = q I (default 1e-3, the paper's)")->check(CLI::PositiveNumber);
   sub->add_option("--ukf-measurement-noise", o->ukf_measurement_noise, "UKF R = r I (default 1e-3)")->check(CLI::PositiveNumber);
   sub->add_option("--ukf-initial-covariance", o->ukf_initial_covariance, "UKF P0 = s I (default 1e-4)")->check(CLI::PositiveNumber);
+  sub->add_flag("--projection", o->projection,
+                "project the observer's estimate onto [0, rho_m] in its certificate's P-norm after every step");
+  sub->add_option("--sensor-periods", o->sensor_periods_s,
+                  "sensor periods [s] (one for all, or one per sensor): the file's per-step values are averaged "
+                  "over each period and used from the step after it ends (causal multi-rate readings)")
+      ->delimiter(',');
+  sub->add_flag("--baselines", o->baselines,
+                "also run open loop, interpolation, holding the upstream detector, adaptive smoothing, the UKF "
+                "with the paper's settings, the UKF with the given Q, R and an EnKF on the same data; needs --truth");
+  sub->add_option("--enkf-ensemble-size", o->enkf.ensemble_size, "EnKF members (default 50, at least 2)");
+  sub->add_option("--enkf-inflation", o->enkf.inflation, "EnKF multiplicative inflation (default 1.02)");
+  sub->add_option("--enkf-seed", o->enkf.seed, "EnKF seed (default 1)");
   sub->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
   sub->callback([o, &result]() { RunEstimate(*o, result); });

@@ -5,6 +5,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
+#include <algorithm>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -15,7 +17,9 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/multirate.h"
 #include "rampart/verify/linf_check.h"
+#include "rampart/verify/multirate_check.h"
 #include "verify_cli.h"
 
 namespace rampart::cli {
@@ -29,7 +33,29 @@ struct VerifyCliOptions {
   bool no_projection = false;
   std::string observer = "physical-box";
   std::string json;
+  std::vector<double> sensor_periods_s;
+  double reading_noise_std = 1e-3;
 };
+
+// --sensor-periods: the certificate's claim for multi-rate corrections.
+void RunMultirate(const VerifyCliOptions& o, const design::GainFile& gains, const model::Scenario& scenario,
+                  CommandResult& result) {
+  const int p = static_cast<int>(gains.C.rows());
+  std::vector<double> periods = o.sensor_periods_s;
+  if (periods.size() == 1) periods.assign(p, periods[0]);
+  model::SensorSchedule schedule;
+  schedule.period_steps = model::PeriodsInSteps(periods, scenario.network.time_step, "--sensor-periods", "--sensor-periods");
+  schedule.Validate(p, "--sensor-periods", "--sensor-periods");
+  verify::MultirateCheckOptions mo;
+  mo.runs = std::min(o.verify.runs, 50);
+  mo.steps = std::max(1, std::min(o.verify.steps, 3000));
+  mo.seed = o.verify.seed;
+  mo.noise_std_veh_per_m = o.reading_noise_std;
+  const verify::MultirateCheck c = verify::CheckMultirate(scenario, gains, schedule, mo);
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.gains, scenario.name) << c.FullReport();
+  if (!o.json.empty()) model::WriteFileAtomically(o.json, c.ToJson());
+  result.exit_code = !c.certified_for_schedule ? kExitRefuted : c.has_violation() ? kExitViolation : kExitSuccess;
+}
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   const design::GainFile gains = design::ReadGainFile(o.gains);
@@ -37,6 +63,7 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   const design::DesignContext context = design::MakeDesignContext(scenario);
   const model::ActmModel model(scenario.network);
   CheckGainsFit(gains, model, o.gains);
+  if (!o.sensor_periods_s.empty()) return RunMultirate(o, gains, scenario, result);
   verify::VerifyOptions vo = o.verify;
   vo.input_mode = o.inputs == "uniform" ? verify::InputMode::kUniform : verify::InputMode::kGenerator;
   vo.generator = scenario.generator;
@@ -112,6 +139,15 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                   "uniform inputs: exit capacities in [this * capacity, capacity] (default 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--json", o->json, "write the verify report (docs/file-formats.md)");
+  sub->add_option("--sensor-periods", o->sensor_periods_s,
+                  "multi-rate corrections: sensor periods [s] (one for all or one per sensor). Checks the LMIs "
+                  "with L restricted to each arrival pattern (docs/lmi-derivations.md, \"Multi-rate corrections\") "
+                  "and, when all hold, the bound on runs of the multi-rate observer (at most 50 runs x 3000 "
+                  "steps). Exit 3 when a pattern fails, 4 on a violation")
+      ->delimiter(',');
+  sub->add_option("--reading-noise", o->reading_noise_std,
+                  "with --sensor-periods: standard deviation of one reading [veh/m] (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
   sub->callback([o, &result]() { RunVerify(*o, result); });
 }
 

@@ -149,6 +149,25 @@ void StudyVerify(StudyState& s, const model::Scenario& scenario, const StudyIo& 
   }
 }
 
+void StudyEstimation(StudyState& s, const model::Scenario& scenario, const StudyIo& io) {
+  std::ostream& out = *io.log;
+  if (!s.gains) {
+    out << "  skipped (no certified gain)\n";
+    return;
+  }
+  verify::EstimationStudyOptions o;
+  s.estimation = verify::RunEstimationStudy(scenario, &*s.gains, o);
+  out << Indent(s.estimation->FullReport());
+  s.summary.push_back(s.estimation->BriefReport());
+  if (!io.out_dir.empty()) {
+    model::WriteFileAtomically(io.out_dir / "estimation.json", s.estimation->ToJson());
+    const std::filesystem::path dir = io.out_dir / "estimation_figures";
+    std::filesystem::create_directories(dir);
+    const auto files = verify::WriteEstimationFigures(dir.string(), scenario.network, *s.estimation);
+    out << fmt::format("  wrote estimation.json and {} files in estimation_figures/\n", files.size());
+  }
+}
+
 void StudyCompare(StudyState& s, const model::Scenario& scenario, const model::Simulation& sim,
                   const StudyIo& io) {
   std::ostream& out = *io.log;
@@ -158,8 +177,11 @@ void StudyCompare(StudyState& s, const model::Scenario& scenario, const model::S
   }
   verify::CompareOptions o;
   s.comparison = verify::RunComparison(scenario, sim, *s.gains, o);
-  out << Indent(s.comparison->FullReport());
-  s.summary.push_back(s.comparison->BriefReport());
+  out << "  PAPER REPRODUCTION (the seed paper's setting: estimators given the true inputs, no process\n"
+         "  disturbance, every sensor every step, noise variance r = 1e-3; this says nothing about\n"
+         "  estimation, see the table above): "
+      << s.comparison->BriefReport() << "\n";
+  s.summary.push_back("paper reproduction (Table II setting): " + s.comparison->BriefReport());
   const model::ActmModel model(scenario.network);
   s.bound = verify::TraceBound(model, sim, *s.gains, s.comparison->observer.estimates);
   out << fmt::format(

@@ -15,6 +15,7 @@
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/compare.h"
+#include "rampart/verify/estimation_study.h"
 #include "rampart/verify/figures.h"
 
 namespace rampart::cli {
@@ -23,6 +24,7 @@ struct StudyState {
   std::optional<design::GainFile> gains;   ///< the certified design used downstream
   std::optional<verify::CompareSummary> comparison;
   std::optional<verify::BoundTrace> bound;
+  std::optional<verify::EstimationStudy> estimation;  ///< the honest-protocol table
   int exit_code = 0;                        ///< worst outcome (4 on a verify violation)
   std::vector<std::string> summary;         ///< one line per result, printed at the end
 };
@@ -38,6 +40,9 @@ void StudyDesign(StudyState& s, const model::Scenario& scenario, const StudyIo& 
 void StudyVerify(StudyState& s, const model::Scenario& scenario, const StudyIo& io);
 void StudyCompare(StudyState& s, const model::Scenario& scenario, const model::Simulation& simulation,
                   const StudyIo& io);
+/// The observer against the baselines under the scenario's estimation protocol
+/// (training and test seeds differ), the table that replaces Table II.
+void StudyEstimation(StudyState& s, const model::Scenario& scenario, const StudyIo& io);
 void StudyFigures(StudyState& s, const model::Scenario& scenario, const model::Simulation& simulation,
                   const StudyIo& io);
 void StudySummary(StudyState& s, const StudyIo& io);

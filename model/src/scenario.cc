@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "rampart/model/input_error.h"
+#include "rampart/model/multirate.h"
 #include "rampart/model/random.h"
 
 namespace rampart::model {
@@ -220,6 +221,62 @@ std::string FormatWarningContinuity(const Network& net) {
       cap, back, 100.0 * net.ContinuityMismatch());
 }
 
+// The "estimation" section (protocol.h; docs/file-formats.md).
+void ParseEstimation(const Obj& top, Scenario* s) {
+  const std::string& file = top.file();
+  const Obj e = top.Child(
+      "estimation", {"inputs", "demand_noise_relative", "demand_bias_relative", "split_ratios",
+                     "split_ratio_variation_relative", "capacity_fluctuation_relative",
+                     "process_disturbance_veh_per_m", "measurement_noise_std_veh_per_m",
+                     "sensor_periods_s", "training_seed"});
+  EstimationProtocol& p = s->estimation;
+  p.present = true;
+  const std::string inputs = e.StringOr("inputs", "measured");
+  if (inputs == "true") p.inputs = InputKnowledge::kTrue;
+  else if (inputs == "measured") p.inputs = InputKnowledge::kMeasured;
+  else if (inputs == "nominal") p.inputs = InputKnowledge::kNominal;
+  else throw InputError(file, "estimation.inputs", "\"true\", \"measured\" or \"nominal\"", "\"" + inputs + "\"");
+  p.demand_noise_relative = e.NonNegativeOr("demand_noise_relative", 0.0);
+  p.demand_bias_relative = e.NonNegativeOr("demand_bias_relative", 0.0);
+  if (p.inputs != InputKnowledge::kMeasured && (e.Has("demand_noise_relative") || e.Has("demand_bias_relative")))
+    throw InputError(file, e.Has("demand_noise_relative") ? "estimation.demand_noise_relative" : "estimation.demand_bias_relative",
+                     "no demand noise or bias unless inputs is \"measured\"", "inputs \"" + inputs + "\"");
+  if (p.demand_bias_relative >= 1.0)
+    throw InputError(file, "estimation.demand_bias_relative", "a relative bias < 1", fmt::format("{}", p.demand_bias_relative));
+  const std::string split = e.StringOr("split_ratios", "known");
+  if (split == "known") p.split_ratios = SplitKnowledge::kKnown;
+  else if (split == "nominal") p.split_ratios = SplitKnowledge::kNominal;
+  else throw InputError(file, "estimation.split_ratios", "\"known\" or \"nominal\"", "\"" + split + "\"");
+  p.split_ratio_variation_relative = e.NonNegativeOr("split_ratio_variation_relative", 0.0);
+  p.capacity_fluctuation_relative = e.NonNegativeOr("capacity_fluctuation_relative", 0.0);
+  if (p.capacity_fluctuation_relative >= 1.0 / 3.0)
+    throw InputError(file, "estimation.capacity_fluctuation_relative", "a value < 1/3 (the AR(1) factor is clipped to +-3)",
+                     fmt::format("{}", p.capacity_fluctuation_relative));
+  p.process_disturbance_veh_per_m = e.NonNegativeOr("process_disturbance_veh_per_m", 0.0);
+  if (!e.Has("measurement_noise_std_veh_per_m"))
+    throw InputError(file, "estimation.measurement_noise_std_veh_per_m", "a required standard deviation [veh/m]",
+                     "nothing (missing)");
+  p.measurement_noise_std_veh_per_m = e.NonNegativeOr("measurement_noise_std_veh_per_m", 0.0);
+  const int num_sensors = s->sensors.NumSensors();
+  if (e.Has("sensor_periods_s")) {
+    const Eigen::VectorXd periods = e.Values("sensor_periods_s", num_sensors, "sensor", 1.0, true);
+    p.sensor_periods_s.assign(periods.data(), periods.data() + periods.size());
+    const std::vector<int> steps =
+        PeriodsInSteps(p.sensor_periods_s, s->network.time_step, file, "estimation.sensor_periods_s");
+    for (size_t i = 0; i < steps.size(); ++i)
+      if (steps[i] > s->steps)
+        throw InputError(file, fmt::format("estimation.sensor_periods_s[{}]", i + 1),
+                         fmt::format("a period within the horizon of {} steps", s->steps), std::to_string(steps[i]));
+  }
+  const std::int64_t training = e.Integer("training_seed");
+  if (training < 0)
+    throw InputError(file, "estimation.training_seed", "an integer >= 0", std::to_string(training));
+  p.training_seed = static_cast<std::uint64_t>(training);
+  if (p.training_seed == s->seed)
+    throw InputError(file, "estimation.training_seed", fmt::format("a seed other than the test seed {}", s->seed),
+                     std::to_string(training));
+}
+
 }  // namespace
 
 std::string ToString(InputSource source) {
@@ -249,7 +306,8 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   const std::string& file = source_name;
   const Obj top(root, "", file,
                 {"format_version", "name", "description", "network", "split_ratio",
-                 "on_ramp_xi_m_per_s", "sensors", "initial_state", "steps", "seed", "inputs"});
+                 "on_ramp_xi_m_per_s", "sensors", "initial_state", "steps", "seed", "inputs",
+                 "estimation"});
   Scenario s;
   s.source = source_name;
   s.json_text = json_text;
@@ -309,12 +367,25 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
                        fmt::format("{}", s.xi[j]));
 
   // sensors
-  const Obj sens = top.Child("sensors", {"sections", "on_ramps", "off_ramps", "noise_variance"});
+  const Obj sens =
+      top.Child("sensors", {"sections", "on_ramps", "off_ramps", "noise_variance", "noise_std_veh_per_m"});
   s.sensors.sections = sens.IndexList("sections", n.num_sections, "section", false);
   s.sensors.on_ramps = sens.IndexList("on_ramps", ni, "on-ramp", false);
   s.sensors.off_ramps = sens.IndexList("off_ramps", no, "off-ramp", false);
   s.sensors.Validate(n, file);
-  s.noise_variance = sens.Number("noise_variance");
+  if (sens.Has("noise_variance") == sens.Has("noise_std_veh_per_m"))
+    throw InputError(file, "sensors.noise_variance",
+                     "exactly one of 'noise_variance' [(veh/m)^2] or 'noise_std_veh_per_m'",
+                     sens.Has("noise_variance") ? "both" : "neither");
+  if (sens.Has("noise_std_veh_per_m")) {
+    const double sd = sens.Number("noise_std_veh_per_m");
+    if (sd < 0.0)
+      throw InputError(file, "sensors.noise_std_veh_per_m", "a standard deviation >= 0 [veh/m]",
+                       fmt::format("{}", sd));
+    s.noise_variance = sd * sd;
+  } else {
+    s.noise_variance = sens.Number("noise_variance");
+  }
   if (s.noise_variance < 0.0)
     throw InputError(file, "sensors.noise_variance", "a variance >= 0 [(veh/m)^2]",
                      fmt::format("{}", s.noise_variance));
@@ -413,6 +484,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     std::string error;
     if (!g.IsValid(&error)) throw InputError(file, "inputs.generator", error);
   }
+  if (top.Has("estimation")) ParseEstimation(top, &s);
   return s;
 }
 

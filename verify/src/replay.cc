@@ -301,7 +301,7 @@ model::InputProfile ReadInputCsvWithUnits(const std::string& path, const model::
 ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const Eigen::MatrixXd>& L,
                          const std::vector<int>& sensor_states, const model::InputProfile& inputs,
                          const Eigen::Ref<const Eigen::MatrixXd>& y,
-                         const Eigen::Ref<const Eigen::VectorXd>& xhat0) {
+                         const Eigen::Ref<const Eigen::VectorXd>& xhat0, PNormBoxProjector* projector) {
   CheckRun(model, sensor_states, inputs, y, xhat0, "ReplayObserver");
   const int n = model.num_states(), p = static_cast<int>(sensor_states.size());
   if (L.rows() != n || L.cols() != p)
@@ -328,6 +328,7 @@ ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const E
     }
     model.Step(xhat, step, next);
     next.noalias() += L * innovation;
+    if (projector) projector->Project(next);
     xhat.swap(next);
     run.estimates.col(k + 1) = xhat;
   }

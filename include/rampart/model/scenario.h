@@ -10,6 +10,7 @@
 
 #include "rampart/model/actm.h"
 #include "rampart/model/profiles.h"
+#include "rampart/model/protocol.h"
 #include "rampart/model/sensors.h"
 
 namespace rampart::model {
@@ -26,7 +27,9 @@ struct Scenario {
   std::string source;  ///< the file it was read from, or "<embedded default scenario>"
   Network network;
   SensorLayout sensors;
-  double noise_variance = 1e-3;   ///< r [(veh/m)^2]: w ~ N(0, r I)
+  /// r [(veh/m)^2]: w ~ N(0, r I). The file gives sensors.noise_variance or
+  /// sensors.noise_std_veh_per_m (then r = std^2).
+  double noise_variance = 1e-3;
   int steps = 3000;               ///< K = k_f
   std::uint64_t seed = 1;         ///< seeds the generator (stream 1) and the noise (stream 2)
   Eigen::VectorXd initial_state;  ///< x[0], size n [veh/m]
@@ -35,6 +38,9 @@ struct Scenario {
   InputSource input_source = InputSource::kGenerator;
   ProfileGeneratorSpec generator;
   std::filesystem::path input_csv;  ///< resolved path (relative to the scenario file)
+  /// What estimators know and what disturbs the truth (protocol.h); `present` false
+  /// without an "estimation" section (the paper's setting).
+  EstimationProtocol estimation;
   /// Accepted but noteworthy facts, e.g. the fundamental diagram's discontinuity.
   std::vector<std::string> warnings;
   /// The JSON text it was parsed from (verbatim), for provenance in outputs.

@@ -24,6 +24,7 @@
 #include "rampart/model/profiles.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/sensors.h"
+#include "rampart/verify/projection.h"
 #include "rampart/verify/ukf.h"
 
 namespace rampart::verify {
@@ -93,12 +94,14 @@ struct ReplayRun {
 };
 
 /// The observer with gain L (n x p) and sensors `sensor_states` (size p, C = unit rows)
-/// over inputs u[0..K-1] and readings y (p x (K + 1), NaN = skip). Throws
+/// over inputs u[0..K-1] and readings y (p x (K + 1), NaN = skip). With `projector`,
+/// every estimate is projected (PNormBoxProjector::Project) after its step. Throws
 /// std::invalid_argument on sizes.
 ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const Eigen::MatrixXd>& L,
                          const std::vector<int>& sensor_states, const model::InputProfile& inputs,
                          const Eigen::Ref<const Eigen::MatrixXd>& y,
-                         const Eigen::Ref<const Eigen::VectorXd>& xhat0);
+                         const Eigen::Ref<const Eigen::VectorXd>& xhat0,
+                         PNormBoxProjector* projector = nullptr);
 
 /// The UKF with the same conventions (C from `sensor_states`).
 ReplayRun ReplayUkf(const model::ActmModel& model, const UnscentedKalmanFilter::Options& options,

@@ -1,0 +1,34 @@
+// One run of a scenario's estimation protocol (rampart/model/protocol.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "rampart/model/multirate.h"
+#include "rampart/model/profiles.h"
+#include "rampart/model/protocol.h"
+#include "rampart/model/scenario.h"
+#include "rampart/model/simulator.h"
+
+namespace rampart::model {
+
+/// One run of the protocol.
+struct ProtocolRun {
+  std::uint64_t seed = 0;
+  Simulation truth;               ///< states and true inputs; measurements = C x + w each step
+  InputProfile estimator_inputs;  ///< what every estimator is given
+  Eigen::MatrixXd readings;       ///< p x (K + 1), causal multi-rate readings, NaN = none
+  SensorSchedule schedule;
+  Eigen::MatrixXd disturbance;    ///< n x K, d[k] as applied (before the clamp)
+  double max_disturbance = 0.0;   ///< max |d|
+};
+
+/// The schedule of a scenario's sensors (every step when the protocol gives no periods).
+SensorSchedule ScheduleOf(const Scenario& scenario);
+
+/// Runs the scenario's protocol with `seed`. Without an estimation section (or with
+/// `paper_setting`), the paper's run: Simulate(scenario) with that seed, estimator
+/// inputs = true inputs, readings[k] = y[k] (used at step k, no aggregation).
+ProtocolRun SimulateProtocol(const Scenario& scenario, std::uint64_t seed, bool paper_setting = false);
+
+}  // namespace rampart::model

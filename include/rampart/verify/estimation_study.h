@@ -1,0 +1,133 @@
+// The observer against the estimators engineers run, on the same causal readings and
+// the same inputs, trained and tested on different seeds (docs/verification.md,
+// "Estimation study"; docs/case-study.md, "Estimation under an honest protocol").
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/design/gain_file.h"
+#include "rampart/model/protocol_run.h"
+#include "rampart/model/scenario.h"
+#include "rampart/verify/baselines.h"
+#include "rampart/verify/ukf.h"
+
+namespace rampart::verify {
+
+/// Errors e[k] = x[k] - xhat[k] over k = 1..K. Cells of the time-space plane are the
+/// (section, step) pairs; a cell is congested when the true density is above the
+/// section's critical density.
+struct EstimationMetrics {
+  double rmse = 0.0;           ///< the paper's: sum over all n states of the RMS over k = 1..K
+  double sections_rmse = 0.0;  ///< the same sum over the N sections
+  /// sum over sections i of sqrt((1/K) sum_{k: cell (i, k) free} e_i[k]^2), and the
+  /// congested counterpart: per section free^2 + congested^2 = rms_i^2.
+  double free_rmse = 0.0, congested_rmse = 0.0;
+  double mae = 0.0;                          ///< mean |e| over all states and k = 1..K
+  double free_mae = 0.0, congested_mae = 0.0;  ///< mean |e| over free / congested section cells
+  long long free_cells = 0, congested_cells = 0;
+  Eigen::VectorXd per_state_rms;  ///< size n
+  Eigen::VectorXd per_section_free_rms, per_section_congested_rms;  ///< size N
+};
+EstimationMetrics ComputeMetrics(const model::Network& network, const Eigen::Ref<const Eigen::MatrixXd>& truth,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& estimates);
+
+struct EstimatorResult {
+  std::string key;       ///< observer, open_loop, interpolation, hold_upstream, asm, ukf_paper, ukf_tuned, enkf
+  std::string name;      ///< for tables
+  std::string settings;  ///< one line: the parameters it ran with
+  Eigen::MatrixXd estimates;
+  EstimationMetrics metrics;
+  double seconds = 0.0;
+  double microseconds_per_step = 0.0;
+};
+
+/// The UKF tuning on the training run: every (Q = q I, R = r I) of the grid, standard
+/// sigma points (alpha = 1, beta = 2, kappa = 0), the paper's RMSE on the training run.
+struct TuningRecord {
+  std::vector<double> q, r, training_rmse;
+  double best_q = 0.0, best_r = 0.0, best_training_rmse = 0.0;
+};
+
+struct EstimationStudyOptions {
+  /// The seed paper's setting (estimators given the true inputs, no disturbance, every
+  /// sensor every step, sensors.noise_variance) instead of the scenario's protocol.
+  bool paper_setting = false;
+  /// The observer's estimate projected onto [0, rho_m] in its certificate's P-norm.
+  bool projection = false;
+  /// xhat[0] for every estimator: initial_density_fraction * rho_c unless given.
+  Eigen::VectorXd initial_estimate;
+  double initial_density_fraction = 0.5;
+  std::vector<double> ukf_q_grid = {1e-7, 1e-6, 1e-5, 1e-4};
+  std::vector<double> ukf_r_grid = {1e-6, 1e-5, 1e-4};
+  UnscentedKalmanFilter::Options paper_ukf;  ///< the paper's settings (defaults)
+  /// The EnKF; its Q and R are replaced by the tuned UKF's unless keep_enkf_noise.
+  EnsembleKalmanOptions enkf;
+  bool keep_enkf_noise = false;
+  AdaptiveSmoothingOptions adaptive_smoothing;
+  /// Keys of the estimators to run (EstimatorResult::key); empty runs all.
+  std::vector<std::string> estimators;
+  bool IsValid(int num_states, std::string* error) const;
+  bool Wants(const std::string& key) const;
+};
+
+struct EstimationStudy {
+  std::string scenario_name;
+  std::string protocol;  ///< "paper reproduction" or a one-line description of the protocol
+  std::uint64_t training_seed = 0, test_seed = 0;
+  int steps = 0, num_states = 0, num_sensors = 0;
+  std::vector<int> sensor_periods_steps;
+  double max_disturbance = 0.0;
+  TuningRecord tuning;
+  std::vector<EstimatorResult> results;
+  std::string gains_formulation, gains_region;
+  Eigen::MatrixXd truth;  ///< n x (K + 1), the test run's states
+
+  const EstimatorResult* Find(const std::string& key) const;
+  /// The table: per estimator RMSE, sections split free / congested, MAE, us per step.
+  std::string Table() const;
+  /// Whether the observer meets each target (docs/case-study.md), with the figures.
+  std::string Targets() const;
+  std::string BriefReport() const;
+  std::string FullReport() const;
+  std::string ToJson() const;
+};
+
+/// Every estimator on one set of data: `inputs` (what the estimators know), causal
+/// `readings` (p x (K + 1)), sensor geometry, `truth` (n x (K + 1)) for the metrics.
+/// `gains` may be null (no observer). `tuning` chooses the tuned UKF's Q and R (and the
+/// EnKF's); null means the tuned UKF and EnKF use options.enkf's variances.
+std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const SensorGeometry& geometry,
+                                           const model::InputProfile& inputs,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                                           const Eigen::Ref<const Eigen::MatrixXd>& truth,
+                                           const design::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                           const EstimationStudyOptions& options, const TuningRecord* tuning,
+                                           std::ostream* progress);
+
+/// Grid search of the UKF's (q, r) on a training run (the paper's RMSE against its truth).
+TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& geometry,
+                     const model::InputProfile& inputs, const Eigen::Ref<const Eigen::MatrixXd>& readings,
+                     const Eigen::Ref<const Eigen::MatrixXd>& truth, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                     const EstimationStudyOptions& options, std::ostream* progress);
+
+/// The geometry of a scenario's sensors under its protocol (reading lags from periods).
+SensorGeometry GeometryOf(const model::Scenario& scenario, const model::SensorSchedule& schedule, bool instant);
+
+/// Training run (tuning) with the protocol's training seed, test run with the
+/// scenario's seed, every estimator on the test run. Throws rampart::InputError when
+/// the two seeds are equal or the gain file does not fit the scenario.
+EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const design::GainFile* gains,
+                                   const EstimationStudyOptions& options, std::ostream* progress = nullptr);
+
+/// The study's figures: per estimator the error time-space diagram of the sections
+/// (CSV + gnuplot script) and one bar chart of the table; PNGs when gnuplot is found.
+/// Returns the file names written into `dir` (an existing folder).
+std::vector<std::string> WriteEstimationFigures(const std::string& dir, const model::Network& network,
+                                                const EstimationStudy& study);
+
+}  // namespace rampart::verify

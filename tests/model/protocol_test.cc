@@ -1,0 +1,111 @@
+// The estimation protocol (include/rampart/model/protocol.h): parsing, bad input, and
+// what a run gives the estimators.
+#include <cmath>
+#include <string>
+
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rampart/model/input_error.h"
+#include "rampart/model/protocol_run.h"
+#include "rampart/model/scenario.h"
+
+namespace rm = rampart::model;
+using json = nlohmann::json;
+
+namespace {
+
+// Three sections, on-ramp at 2, off-ramp at 3; sensors: section 2, on-ramp 1, off-ramp 1.
+json Base() {
+  return json::parse(R"({
+  "name": "three_cells",
+  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
+    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
+    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
+    "on_ramp_sections": [2], "off_ramp_sections": [3]},
+  "split_ratio": 0.2,
+  "sensors": {"sections": [2], "on_ramps": [1], "off_ramps": [1], "noise_std_veh_per_m": 0.001},
+  "initial_state": {"sections_veh_per_m": 0.01},
+  "steps": 120, "seed": 3,
+  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05}},
+  "estimation": {"inputs": "measured", "demand_noise_relative": 0.1, "demand_bias_relative": 0.05,
+    "split_ratios": "nominal", "split_ratio_variation_relative": 0.2, "capacity_fluctuation_relative": 0.1,
+    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
+    "sensor_periods_s": [20, 30, 60], "training_seed": 4}
+})");
+}
+
+std::string ErrorOf(const json& j) {
+  try {
+    rm::ParseScenario(j.dump(), "s.json");
+  } catch (const rampart::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(protocol_test)
+
+BOOST_AUTO_TEST_CASE(parses_and_rejects_inconsistent_fields) {
+  const rm::Scenario s = rm::ParseScenario(Base().dump(), "s.json");
+  BOOST_TEST(s.estimation.present);
+  BOOST_TEST(s.noise_variance == 1e-6, boost::test_tools::tolerance(1e-12));  // std 1e-3 -> variance 1e-6
+  BOOST_TEST(rm::ScheduleOf(s).period_steps[2] == 60);
+  json j = Base();
+  j["estimation"]["training_seed"] = 3;  // equal to the test seed
+  BOOST_TEST(Contains(ErrorOf(j), "estimation.training_seed"));
+  j = Base();
+  j["estimation"]["inputs"] = "nominal";  // demand noise without measured inputs
+  BOOST_TEST(Contains(ErrorOf(j), "estimation.demand_noise_relative"));
+  j = Base();
+  j["estimation"]["sensor_periods_s"] = {20, 30.5, 60};  // not a multiple of T = 1 s
+  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s[2]"));
+  j = Base();
+  j["estimation"]["sensor_periods_s"] = {20, 30};  // one per sensor
+  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s"));
+  j = Base();
+  j["sensors"]["noise_variance"] = 1e-3;  // both readings of the noise
+  BOOST_TEST(Contains(ErrorOf(j), "sensors.noise_variance"));
+  j = Base();
+  j["estimation"].erase("measurement_noise_std_veh_per_m");
+  BOOST_TEST(Contains(ErrorOf(j), "measurement_noise_std_veh_per_m"));
+}
+
+BOOST_AUTO_TEST_CASE(estimators_never_see_the_true_inputs_and_readings_are_causal) {
+  const rm::Scenario s = rm::ParseScenario(Base().dump(), "s.json");
+  const rm::ProtocolRun run = rm::SimulateProtocol(s, s.seed);
+  const int K = s.steps;
+  // Measured demands differ from the truth; f_out is the nominal (no fluctuation).
+  BOOST_TEST((run.estimator_inputs.u.row(0) - run.truth.inputs.u.row(0)).cwiseAbs().maxCoeff() > 1e-3);
+  BOOST_TEST((run.estimator_inputs.beta - run.truth.inputs.beta).cwiseAbs().maxCoeff() > 1e-3);
+  BOOST_TEST(run.max_disturbance <= 2e-4);
+  BOOST_TEST(run.max_disturbance > 1e-4);
+  // Sensor 1 (period 20): readings at steps 20, 40, ..., each the mean of its interval
+  // plus the noise of one reading.
+  int arrivals = 0;
+  for (int k = 0; k <= K; ++k) {
+    if (std::isnan(run.readings(0, k))) continue;
+    ++arrivals;
+    BOOST_TEST(k % 20 == 0);
+    const int state = s.sensors.StateIndices(s.network)[0];
+    const double mean = run.truth.states.row(state).segment(k - 20, 20).mean();
+    BOOST_TEST(std::fabs(run.readings(0, k) - mean) < 6e-3);  // 6 sigma
+  }
+  BOOST_TEST(arrivals == K / 20);
+  // Reproducible; a different seed gives a different run.
+  const rm::ProtocolRun again = rm::SimulateProtocol(s, s.seed);
+  BOOST_TEST((again.truth.states - run.truth.states).cwiseAbs().maxCoeff() == 0.0);
+  const rm::ProtocolRun other = rm::SimulateProtocol(s, 4);
+  BOOST_TEST((other.truth.states - run.truth.states).cwiseAbs().maxCoeff() > 0.0);
+  // The paper's setting is the plain simulation.
+  const rm::ProtocolRun paper = rm::SimulateProtocol(s, s.seed, true);
+  const rm::Simulation sim = rm::Simulate(s);
+  BOOST_TEST((paper.truth.states - sim.states).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((paper.estimator_inputs.u - sim.inputs.u).cwiseAbs().maxCoeff() == 0.0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
