@@ -49,6 +49,12 @@ log "4b. The UKF with noise levels matched to SUMO's data instead of the paper's
   --truth "$out/sumo_run/states.csv" --ukf-process-noise 1e-6 --ukf-measurement-noise 1e-5 \
   --ukf-initial-covariance 1e-6 --out "$out/estimate_ukf_tuned"
 
+log "4c. Causal readings (each 10 s value used from the step after its interval) and every baseline"
+"$rampart" estimate --gains "$out/gains.json" --scenario "$out/calibration/scenario.json" \
+  --measurements "$out/sumo_run/measurements.csv" --inputs "$out/sumo_run/inputs.csv" \
+  --truth "$out/sumo_run/states.csv" --sensor-periods 10 --baselines --projection \
+  --ukf-process-noise 1e-6 --ukf-measurement-noise 1e-5 --out "$out/estimate_baselines"
+
 log "5. Time-space diagrams"
 gnuplot -e "truth='$out/sumo_run/states.csv'; obs='$out/estimate/estimates_observer.csv'; \
   ukf='$out/estimate/estimates_ukf.csv'; out='$out/time_space.png'; N=20" "$here/time_space.gp"

@@ -206,6 +206,22 @@ BOOST_AUTO_TEST_CASE(estimate) {
   ExpectBadInput(box, "estimate --gains gains.json --measurements sim/measurements.csv --effective-vehicle-length -5 --out est",
                  {"--effective-vehicle-length"}, 7);
   ExpectBadInput(box, "estimate --measurements sim/measurements.csv --out est", {"--gains"}, 7);
+  // Baselines on the same data, causal 10 s readings, the observer projected.
+  r = box.Run(
+      "estimate --gains gains.json --measurements sim/measurements.csv --inputs sim/inputs.csv "
+      "--truth sim/states.csv --baselines --sensor-periods 10 --projection --enkf-ensemble-size 8 --out est");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  BOOST_TEST(Contains(r.out, "adaptive smoothing"));
+  BOOST_TEST(box.Exists("est/estimates_enkf.csv"));
+  BOOST_TEST(json::parse(ReadText(box.dir / "est/summary.json"))["baselines"].size() == 8u);
+  fs::remove_all(box.dir / "est");
+  // An ensemble of one member, a period that is no multiple of T: exit 2, nothing written.
+  ExpectBadInput(box,
+                 "estimate --gains gains.json --measurements sim/measurements.csv --truth sim/states.csv "
+                 "--baselines --enkf-ensemble-size 1 --out est",
+                 {"ensemble size"}, 7);
+  ExpectBadInput(box, "estimate --gains gains.json --measurements sim/measurements.csv --sensor-periods 2.5 --out est",
+                 {"--sensor-periods[1]", "multiple"}, 7);
 }
 
 BOOST_AUTO_TEST_CASE(sumo) {
@@ -289,9 +305,17 @@ BOOST_AUTO_TEST_CASE(compare) {
   MakeGains(box);
   CliResult r = box.Run("compare --gains gains.json --json c.json");
   BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
-  BOOST_TEST(Contains(r.out, "Observer versus UKF"));
-  BOOST_TEST(box.Exists("c.json"));
+  // The small scenario has no estimation section: the paper's setting, labelled.
+  BOOST_TEST(Contains(r.out, "paper reproduction"));
+  BOOST_TEST(Contains(r.out, "UKF, Q and R tuned"));
+  BOOST_TEST(json::parse(ReadText(box.dir / "c.json"))["format"] == "rampart-estimation-study");
   fs::remove(box.dir / "c.json");
+  r = box.Run("compare --gains gains.json --table-two --json c.json");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  BOOST_TEST(Contains(r.out, "Observer versus UKF"));
+  fs::remove(box.dir / "c.json");
+  // An unknown estimator is bad input.
+  ExpectBadInput(box, "compare --gains gains.json --estimators enkf,bogus --json c.json", {"bogus"}, 2);
   WriteEditedGains(box, "nan.json", [](json& g) { g["P"][1][1] = nullptr; });
   ExpectBadInput(box, "compare --gains nan.json --json c.json", {"nan.json", "P[2][2]"}, 3);
   ExpectBadInput(box, "compare --gains gains.json --initial-density-fraction 2 --json c.json",
