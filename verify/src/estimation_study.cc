@@ -167,9 +167,17 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
     out.push_back(std::move(r));
   };
   // Open loop: the observer's model with L = 0 (also the ramps' fallback below).
+  // The cheap estimators run 5 times and report the fastest (on a loaded machine one
+  // preemption is longer than their whole run); the filters run once.
+  constexpr int kCheapRepetitions = 5;
   auto start = std::chrono::steady_clock::now();
-  const ReplayRun open = ReplayObserver(model, Eigen::MatrixXd::Zero(n, p), g.sensor_states, inputs, y, x0);
-  const double open_seconds = Seconds(start);
+  ReplayRun open;
+  double open_seconds = std::numeric_limits<double>::infinity();
+  for (int rep = 0; rep < kCheapRepetitions; ++rep) {
+    start = std::chrono::steady_clock::now();
+    open = ReplayObserver(model, Eigen::MatrixXd::Zero(n, p), g.sensor_states, inputs, y, x0);
+    open_seconds = std::min(open_seconds, Seconds(start));
+  }
   if (gains && o.Wants("observer")) {
     std::unique_ptr<PNormBoxProjector> projector;
     if (o.projection) projector = std::make_unique<PNormBoxProjector>(gains->P, Eigen::VectorXd::Zero(n), net.JamDensities());
@@ -178,9 +186,12 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
     r.name = o.projection ? "certified observer (projected)" : "certified observer";
     r.settings = fmt::format("gain file: formulation {}, region {}, mu = {:.4g}{}", gains->formulation,
                              gains->region.name, gains->mu, o.projection ? ", P-norm projection onto [0, rho_m]" : "");
-    const ReplayRun run = ReplayObserver(model, gains->L, g.sensor_states, inputs, y, x0, projector.get());
-    r.estimates = run.estimates;
-    r.seconds = run.seconds;
+    r.seconds = std::numeric_limits<double>::infinity();
+    for (int rep = 0; rep < kCheapRepetitions; ++rep) {
+      const ReplayRun run = ReplayObserver(model, gains->L, g.sensor_states, inputs, y, x0, projector.get());
+      r.estimates = run.estimates;
+      r.seconds = std::min(r.seconds, run.seconds);
+    }
     add(std::move(r));
   }
   if (o.Wants("open_loop")) {
