@@ -459,7 +459,7 @@ std::vector<std::string> WriteEstimationFigures(const std::string& dir_name, con
     model::WriteFileAtomically(dir / data, csv);
     model::WriteFileAtomically(
         dir / script,
-        fmt::format("set terminal pngcairo size 900,500\nset output 'error_{}.png'\n"
+        fmt::format("set terminal pngcairo size 900,500 noenhanced\nset output 'error_{}.png'\n"
                     "set title 'estimation error (truth - estimate) [veh/m], {}: {}'\n"
                     "set xlabel 'time [s]'\nset ylabel 'section'\nset cblabel 'veh/m'\n"
                     "set palette defined (-1 'blue', 0 'white', 1 'red')\nset cbrange [-0.05:0.05]\n"
@@ -477,7 +477,7 @@ std::vector<std::string> WriteEstimationFigures(const std::string& dir_name, con
   model::WriteFileAtomically(dir / "estimators.dat", bars);
   model::WriteFileAtomically(
       dir / "estimators.gp",
-      fmt::format("set terminal pngcairo size 1000,500\nset output 'estimators.png'\n"
+      fmt::format("set terminal pngcairo size 1000,500 noenhanced\nset output 'estimators.png'\nset logscale y\n"
                   "set title 'RMSE (paper definition) on {}, test seed {}'\nset style data histograms\n"
                   "set style histogram clustered gap 1\nset style fill solid 0.8 border -1\nset ylabel 'veh/m'\n"
                   "set xtics rotate by -30\nset key top left\n"
