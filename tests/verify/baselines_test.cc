@@ -96,7 +96,8 @@ BOOST_AUTO_TEST_CASE(enkf_is_seeded_and_checks_its_options) {
   const rv::EnsembleKalmanRun a = rv::RunEnsembleKalman(model, o, states, run.estimator_inputs, run.readings, x0);
   const rv::EnsembleKalmanRun b = rv::RunEnsembleKalman(model, o, states, run.estimator_inputs, run.readings, x0);
   BOOST_TEST((a.estimates - b.estimates).cwiseAbs().maxCoeff() == 0.0);
-  BOOST_TEST(a.analyses == s.steps / 10);  // readings every 10 steps
+  // Readings every 10 steps arrive at 10, 20, ..., 300 = K; the one at K only ends the horizon.
+  BOOST_TEST(a.analyses == s.steps / 10 - 1);
   o.ensemble_size = 1;
   std::string error;
   BOOST_TEST(!o.IsValid(&error));
