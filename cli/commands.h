@@ -16,6 +16,7 @@ void RegisterDemo(CLI::App& app, CommandResult& result);
 void RegisterSdp(CLI::App& app, CommandResult& result);
 void RegisterCalibrate(CLI::App& app, CommandResult& result);
 void RegisterSumo(CLI::App& app, CommandResult& result);
+void RegisterImport(CLI::App& app, CommandResult& result);
 void RegisterEstimate(CLI::App& app, CommandResult& result);
 
 void RegisterDesign(CLI::App& app, CommandResult& result);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   RegisterSdp(app, result);
   RegisterCalibrate(app, result);
   RegisterSumo(app, result);
+  RegisterImport(app, result);
   RegisterEstimate(app, result);
   RegisterDesign(app, result);
   RegisterCertify(app, result);

@@ -17,7 +17,9 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
   const model::ActmModel model(net);
   out.region = MakeRegionForProfile(request.region, model, context);
   const Eigen::MatrixXd C = out.layout.OutputMatrix(net);
-  const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, out.region, request.problem, &out.info);
+  ProblemOptions problem = request.problem;
+  problem.envelope.insert(problem.envelope.end(), context.envelope.begin(), context.envelope.end());
+  const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, out.region, problem, &out.info);
   out.warnings = context.warnings;
   if (request.design.formulation != Formulation::kMultiplier)
     out.warnings.insert(out.warnings.end(), out.info.warnings.begin(), out.info.warnings.end());

@@ -103,10 +103,26 @@ DesignContext MakeDesignContext(model::Scenario scenario) {
   if (beta_spread > 0.0 || xi_spread > 0.0) {
     c.inputs.beta = c.profile.beta.col(0);
     c.inputs.xi = c.profile.xi.col(0);
+    // The envelope: each distinct (beta, xi) of the profile (piecewise-constant profiles,
+    // such as split ratios counted over periods, have few).
+    for (int k = 1; k < c.profile.NumSteps(); ++k) {
+      const bool same_as_before = c.profile.beta.col(k) == c.profile.beta.col(k - 1) &&
+                                  c.profile.xi.col(k) == c.profile.xi.col(k - 1);
+      if (same_as_before) continue;
+      bool seen = c.profile.beta.col(k) == c.inputs.beta && c.profile.xi.col(k) == c.inputs.xi;
+      for (const model::StepInputs& e : c.envelope)
+        seen = seen || (e.beta == c.profile.beta.col(k) && e.xi == c.profile.xi.col(k));
+      if (seen) continue;
+      model::StepInputs e = c.inputs;
+      e.beta = c.profile.beta.col(k);
+      e.xi = c.profile.xi.col(k);
+      c.envelope.push_back(std::move(e));
+    }
     c.warnings.push_back(fmt::format(
-        "the split ratios or xi vary over the profile (spread {:.3g}, {:.3g}); the design uses those of "
-        "step 1",
-        beta_spread, xi_spread));
+        "the split ratios or xi vary over the profile (spread {:.3g}, {:.3g}): the certified Lipschitz bound "
+        "covers all {} distinct values (the envelope) and the region every step's; the multiplier "
+        "formulation's structure uses those of step 1",
+        beta_spread, xi_spread, c.envelope.size() + 1));
   }
   c.scenario = std::move(scenario);
   return c;
@@ -123,6 +139,8 @@ model::Region MakeRegionForProfile(const std::string& spec, const model::ActmMod
   model::StepInputs step = context.inputs;
   for (int k = 0; k < context.profile.NumSteps(); ++k) {
     step.u = context.profile.u.col(k);
+    step.beta = context.profile.beta.col(k);
+    step.xi = context.profile.xi.col(k);
     const model::JacobianEnclosure enc = model.EncloseJacobian(base, step);
     if (enc.region_empty) continue;
     for (size_t j = 0; j < uni.size(); ++j)

@@ -356,7 +356,19 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
   // Lipschitz constant of f - (A - I) x on the region: certified upper bound from the
   // enclosure, sampled lower bound from Jacobians at states of the region.
   const model::ActmModel m = WithStateMatrix(model_in, d.A);
-  const model::JacobianEnclosure enc = m.EncloseJacobian(region, inputs);
+  model::JacobianEnclosure enc = m.EncloseJacobian(region, inputs);
+  // The envelope over time-varying split ratios and xi: the entry-wise hull of the
+  // enclosures bounds every step's Jacobian, so its norm bound covers the whole profile.
+  for (const model::StepInputs& other : options.envelope) {
+    const model::JacobianEnclosure e = m.EncloseJacobian(region, other);
+    if (e.region_empty) continue;
+    if (enc.region_empty) {
+      enc = e;
+      continue;
+    }
+    enc.lower = enc.lower.cwiseMin(e.lower);
+    enc.upper = enc.upper.cwiseMax(e.upper);
+  }
   pi.gamma_upper_bound = enc.SpectralNormUpperBound();
   std::mt19937 rng(options.seed);
   double lower = 0.0;

@@ -63,6 +63,27 @@ std::string Network::StateName(int j) const {
   return fmt::format("off-ramp {} (section {})", k + 1, off_ramp_sections[k] + 1);
 }
 
+double Network::Length(int j) const {
+  if (j < num_sections) return cell_lengths.empty() ? cell_length : cell_lengths[j];
+  if (j < num_sections + NumOnRamps())
+    return on_ramp_lengths.empty() ? cell_length : on_ramp_lengths[j - num_sections];
+  return off_ramp_lengths.empty() ? cell_length
+                                  : off_ramp_lengths[j - num_sections - NumOnRamps()];
+}
+
+bool Network::UniformLengths() const {
+  for (int j = 0; j < NumStates(); ++j)
+    if (Length(j) != cell_length) return false;
+  return true;
+}
+
+double Network::Vehicles(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  if (UniformLengths()) return cell_length * x.sum();
+  double v = 0.0;
+  for (int j = 0; j < NumStates(); ++j) v += Length(j) * x[j];
+  return v;
+}
+
 double Network::CriticalDensity(int j) const {
   return j < num_sections ? Lanes(j) * fd.critical_density : fd.critical_density;
 }
@@ -108,15 +129,58 @@ void Network::Validate(const std::string& source) const {
   if (fd.critical_density >= fd.jam_density)
     throw InputError(source, "critical_density_veh_per_m",
                      "0 < rho_c < rho_m = " + Num(fd.jam_density), Num(fd.critical_density));
-  const double cfl = fd.free_flow_speed * time_step / cell_length;
+  // Per-cell lengths: sizes and signs first, then the CFL condition of every cell.
+  auto check_lengths = [&](const std::vector<double>& v, int count, const char* field,
+                           const char* per) {
+    if (v.empty()) return;
+    if (static_cast<int>(v.size()) != count)
+      throw InputError(source, field, fmt::format("an array of {} lengths (one per {})", count, per),
+                       fmt::format("{} entries", v.size()));
+    for (size_t k = 0; k < v.size(); ++k)
+      if (!std::isfinite(v[k]) || v[k] <= 0.0)
+        throw InputError(source, fmt::format("{}[{}]", field, k + 1),
+                         "a finite positive length [m]", Num(v[k]));
+  };
+  check_lengths(cell_lengths, num_sections, "cell_length_m", "section");
+  check_lengths(on_ramp_lengths, NumOnRamps(), "on_ramp_length_m", "on-ramp");
+  check_lengths(off_ramp_lengths, NumOffRamps(), "off_ramp_length_m", "off-ramp");
+  // CFL v_f T / l_j <= 1 and w_c T / l_j <= 1 (paper section II) in every cell; with one
+  // length this is the paper's single check on `cell_length_m`. The ramp lists are
+  // checked below, so the shortest cell is found only once their sizes are known to fit.
+  double shortest = cell_length;
+  std::string where;
+  if (!UniformLengths() || !cell_lengths.empty()) {
+    auto consider = [&](double v, std::string name) {
+      if (where.empty() || v < shortest) {
+        shortest = v;
+        where = std::move(name);
+      }
+    };
+    for (int i = 0; i < num_sections; ++i)
+      consider(Length(i), cell_lengths.empty() ? "cell_length_m"
+                                               : fmt::format("cell_length_m[{}]", i + 1));
+    for (int j = 0; j < NumOnRamps(); ++j)
+      consider(Length(num_sections + j), on_ramp_lengths.empty()
+                                             ? "cell_length_m"
+                                             : fmt::format("on_ramp_length_m[{}]", j + 1));
+    for (int l = 0; l < NumOffRamps(); ++l)
+      consider(Length(num_sections + NumOnRamps() + l),
+               off_ramp_lengths.empty() ? "cell_length_m"
+                                        : fmt::format("off_ramp_length_m[{}]", l + 1));
+  }
+  const std::string at = where.empty() ? std::string() : " at " + where;
+  const double cfl = fd.free_flow_speed * time_step / shortest;
   if (cfl > 1.0)
-    throw InputError(source, "time_step_s", "the CFL condition v_f T / l <= 1 (paper section II)",
-                     fmt::format("v_f T / l = {} * {} / {} = {:.6g}", Num(fd.free_flow_speed),
-                                 Num(time_step), Num(cell_length), cfl));
-  const double cflw = fd.congestion_wave_speed * time_step / cell_length;
+    throw InputError(source, "time_step_s",
+                     where.empty() ? "the CFL condition v_f T / l <= 1 (paper section II)"
+                                   : "the CFL condition v_f T / l <= 1 (paper section II) in every cell",
+                     fmt::format("v_f T / l = {} * {} / {} = {:.6g}{}", Num(fd.free_flow_speed),
+                                 Num(time_step), Num(shortest), cfl, at));
+  const double cflw = fd.congestion_wave_speed * time_step / shortest;
   if (cflw > 1.0)
-    throw InputError(source, "time_step_s", "w_c T / l <= 1",
-                     fmt::format("w_c T / l = {:.6g}", cflw));
+    throw InputError(source, "time_step_s",
+                     where.empty() ? "w_c T / l <= 1" : "w_c T / l <= 1 in every cell",
+                     fmt::format("w_c T / l = {:.6g}{}", cflw, at));
   auto check_ramps = [&](const std::vector<int>& v, const char* field) {
     for (size_t k = 0; k < v.size(); ++k)
       if (v[k] < 0 || v[k] >= num_sections)
@@ -201,6 +265,14 @@ ActmModel::ActmModel(Network network) : network_(std::move(network)) {
   }
   for (int j = 0; j < num_on_; ++j) on_of_section_[network_.on_ramp_sections[j]] = j;
   for (int l = 0; l < num_off_; ++l) off_of_section_[network_.off_ramp_sections[l]] = l;
+  state_scale_.resize(network_.NumStates());
+  row_ratio_.resize(network_.NumStates());
+  for (int j = 0; j < network_.NumStates(); ++j) {
+    const double lj = network_.Length(j);
+    // Uniform lengths give exactly T / l and 1: the paper's case is bit-for-bit unchanged.
+    state_scale_[j] = lj == network_.cell_length ? scale_ : network_.time_step / lj;
+    row_ratio_[j] = lj == network_.cell_length ? 1.0 : network_.cell_length / lj;
+  }
 }
 
 ActmModel::ActmModel(Network network, const Eigen::Ref<const Eigen::MatrixXd>& state_matrix)
@@ -265,7 +337,7 @@ void ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow, 
   const double inv_wc = 1.0 / wc;
   const double ramp_cap = vf * network_.fd.critical_density;
   const double ramp_jam = network_.fd.jam_density;
-  const double c = scale_;
+  const double* c = state_scale_.data();
   const double* cap = capacity_.data();
   const double* jam = jam_.data();
   const int* on_of = on_of_section_.data();
@@ -307,17 +379,17 @@ void ActmModel::Kernel(const double* x, const StepInputs& inputs, double* flow, 
       const double s_flow = b * out;
       const double s_exit = Min3(vf * x[s], ramp_cap, u[2 + num_on_ + l]);
       out_total += s_exit;
-      if (flow) flow[s] = c * (s_flow - s_exit);
+      if (flow) flow[s] = c[s] * (s_flow - s_exit);
     } else {
       out = q_down = std::min(demand, sigma_next);
     }
-    if (flow) flow[i] = c * (q_up + r_cur - out);
+    if (flow) flow[i] = c[i] * (q_up + r_cur - out);
     const int j = on_of[i];
     if (j >= 0) {
       const int s = on_base + j;
       const double r_hat = Min3(wc * (ramp_jam - x[s]), ramp_cap, u[2 + j]);
       in += r_hat;
-      if (flow) flow[s] = c * (r_hat - r_cur);
+      if (flow) flow[s] = c[s] * (r_hat - r_cur);
     }
     q_up = q_down;
     r_cur = r_next;
@@ -358,6 +430,22 @@ double ActmModel::NetBoundaryFlow(const Eigen::Ref<const Eigen::VectorXd>& x,
 void ActmModel::BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
                               double* inflow, double* outflow) const {
   Kernel(x.data(), inputs, nullptr, inflow, outflow);
+}
+
+void ActmModel::OriginFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+                            Eigen::Ref<Eigen::VectorXd> delivered) const {
+  // The same expressions as the kernel's q_0 and rhat_j (eqs. 7, 8, 11a).
+  const double vf = network_.fd.free_flow_speed, wc = network_.fd.congestion_wave_speed;
+  const double ramp_cap = vf * network_.fd.critical_density, ramp_jam = network_.fd.jam_density;
+  double r1 = 0.0;
+  if (on_of_section_[0] >= 0) {
+    const int j = on_of_section_[0];
+    const double xij = inputs.xi[j];
+    r1 = Min3(vf * x[num_sections_ + j], xij * (jam_[0] - x[0]), xij * (1.0 / wc) * capacity_[0]);
+  }
+  delivered[0] = std::min(inputs.u[0], std::min(wc * (jam_[0] - x[0]), capacity_[0]) - r1);
+  for (int j = 0; j < num_on_; ++j)
+    delivered[1 + j] = Min3(wc * (ramp_jam - x[num_sections_ + j]), ramp_cap, inputs.u[2 + j]);
 }
 
 // ---------------------------------------------------------------------------
@@ -536,6 +624,9 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
     g.output(off_state(l), g.section_outflow[i]) += inputs.beta[l];
     g.output(off_state(l), g.off_ramp_outflow[l]) -= 1.0;
   }
+  // Per-cell lengths: row j of f is (T / l_j) (...) = (T / l) (l / l_j) (...).
+  if (!network_.UniformLengths())
+    for (int j = 0; j < n; ++j) g.output.row(j) *= row_ratio_[j];
   for (int k = 0; k < g.NumNodes(); ++k) g.nodes[k].free_flow_branch = 0;
   return g;
 }
@@ -600,8 +691,12 @@ void ActmModel::UpdateMinGraph(const StepInputs& inputs, MinGraph* g) const {
       if (down_was_omitted)
         down.description = l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : "f_out";
     }
-    if (i + 1 < nsec) g->output(i + 1, g->section_outflow[i]) = l >= 0 ? 1.0 - b : 1.0;
-    if (l >= 0) g->output(network_.OffRampStateIndex(l), g->section_outflow[i]) = b;
+    if (i + 1 < nsec)
+      g->output(i + 1, g->section_outflow[i]) = (l >= 0 ? 1.0 - b : 1.0) * row_ratio_[i + 1];
+    if (l >= 0) {
+      const int s = network_.OffRampStateIndex(l);
+      g->output(s, g->section_outflow[i]) = b * row_ratio_[s];
+    }
   }
   for (int j = 0; j < num_on_; ++j)
     g->nodes[g->on_ramp_inflow[j]].branches[0].constant = inputs.u[2 + j];

@@ -264,14 +264,17 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   const Obj net = top.Child(
       "network", {"num_sections", "cell_length_m", "time_step_s", "free_flow_speed_m_per_s",
                   "congestion_wave_speed_m_per_s", "critical_density_veh_per_m",
-                  "jam_density_veh_per_m", "on_ramp_sections", "off_ramp_sections", "lanes"});
+                  "jam_density_veh_per_m", "on_ramp_sections", "off_ramp_sections", "lanes",
+                  "on_ramp_length_m", "off_ramp_length_m", "upstream_queue"});
   Network& n = s.network;
   const std::int64_t sections = net.Integer("num_sections");
   if (sections < 1 || sections > 1000000)
     throw InputError(file, "network.num_sections", "an integer in 1..1000000",
                      std::to_string(sections));
   n.num_sections = static_cast<int>(sections);
-  n.cell_length = net.Number("cell_length_m");
+  // A number (every section and ramp) or one length per section (docs/file-formats.md).
+  const bool per_section_lengths = net.Has("cell_length_m") && net.raw()["cell_length_m"].is_array();
+  if (!per_section_lengths) n.cell_length = net.Number("cell_length_m");
   n.time_step = net.Number("time_step_s");
   n.fd.free_flow_speed = net.Number("free_flow_speed_m_per_s");
   n.fd.congestion_wave_speed = net.Number("congestion_wave_speed_m_per_s");
@@ -287,6 +290,26 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
                          fmt::format("{}", lanes[i]));
       n.lanes.push_back(static_cast<int>(lanes[i]));
     }
+  }
+  if (per_section_lengths) {
+    const Eigen::VectorXd v = net.Values("cell_length_m", n.num_sections, "section", 0.0, true);
+    n.cell_lengths.assign(v.data(), v.data() + v.size());
+    n.cell_length = n.cell_lengths.front();
+  }
+  auto ramp_lengths = [&](const char* key, int count, const char* per) {
+    std::vector<double> out;
+    if (!net.Has(key)) return out;
+    const Eigen::VectorXd v = net.Values(key, count, per, 0.0, true);
+    out.assign(v.data(), v.data() + v.size());
+    return out;
+  };
+  n.on_ramp_lengths = ramp_lengths("on_ramp_length_m", n.NumOnRamps(), "on-ramp");
+  n.off_ramp_lengths = ramp_lengths("off_ramp_length_m", n.NumOffRamps(), "off-ramp");
+  if (net.Has("upstream_queue")) {
+    const json& q = net.raw()["upstream_queue"];
+    if (!q.is_boolean())
+      throw InputError(file, "network.upstream_queue", "true or false", Describe(q));
+    n.upstream_queue = q.get<bool>();
   }
   ValidateNetwork(n, file);
   if (n.ContinuityMismatch() > 1e-6) s.warnings.push_back(FormatWarningContinuity(n));

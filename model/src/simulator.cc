@@ -35,11 +35,25 @@ Simulation Simulate(const ActmModel& model, const InputProfile& inputs,
   step.u.resize(inputs.u.rows());
   step.beta.resize(inputs.beta.rows());
   step.xi.resize(inputs.xi.rows());
+  const int origins = 1 + net.NumOnRamps();
+  const double T = net.time_step;
+  Eigen::VectorXd delivered(origins);
+  if (net.upstream_queue) sim.queues = Eigen::MatrixXd::Zero(origins, steps + 1);
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
     step.u = inputs.u.col(k);
     step.beta = inputs.beta.col(k);
     step.xi = inputs.xi.col(k);
+    if (net.upstream_queue) {
+      // Demand plus what waits: f + Q / T; what is not delivered stays in Q.
+      step.u[0] += sim.queues(0, k) / T;
+      for (int j = 1; j < origins; ++j) step.u[1 + j] += sim.queues(j, k) / T;
+      model.OriginFlows(sim.states.col(k), step, delivered);
+      sim.queues(0, k + 1) = std::max(0.0, T * (step.u[0] - delivered[0]));
+      for (int j = 1; j < origins; ++j)
+        sim.queues(j, k + 1) = std::max(0.0, T * (step.u[1 + j] - delivered[j]));
+      sim.inputs.u.col(k) = step.u;  // what the step saw, so inputs.csv replays the run
+    }
     model.Step(sim.states.col(k), step, sim.states.col(k + 1), &sim.boundary_inflow[k],
                &sim.boundary_outflow[k]);
   }
@@ -69,8 +83,9 @@ SimulationSummary Summarize(const Scenario& scenario, const Simulation& sim) {
   s.steps = sim.NumSteps();
   s.seed = scenario.seed;
   s.time_step_seconds = net.time_step;
-  s.vehicles_initial = net.cell_length * sim.states.col(0).sum();
-  s.vehicles_final = net.cell_length * sim.states.col(s.steps).sum();
+  s.vehicles_initial = net.Vehicles(sim.states.col(0));
+  s.vehicles_final = net.Vehicles(sim.states.col(s.steps));
+  if (sim.queues.size() > 0) s.vehicles_queued_final = sim.queues.col(s.steps).sum();
   double net_flow = 0.0;
   for (int k = 0; k < s.steps; ++k)
     net_flow += net.time_step * (sim.boundary_inflow[k] - sim.boundary_outflow[k]);
@@ -174,6 +189,7 @@ std::string SummaryJson(const Scenario& scenario, const SimulationSummary& s) {
   j["vehicles_final"] = s.vehicles_final;
   j["vehicles_entered"] = s.vehicles_in;
   j["vehicles_left"] = s.vehicles_out;
+  if (scenario.network.upstream_queue) j["vehicles_queued_final"] = s.vehicles_queued_final;
   j["conservation_relative_error"] = s.conservation_relative_error;
   j["max_density_veh_per_m"] = s.max_density_veh_per_m;
   j["congested_steps"] = s.congested_steps;

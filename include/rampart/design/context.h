@@ -31,6 +31,9 @@ struct DesignContext {
   model::Scenario scenario;
   model::StepInputs inputs;
   model::InputProfile profile;
+  /// Every distinct (beta, xi) of the profile other than the nominal one, with step 1's u:
+  /// the envelope the certified gamma covers (ProblemOptions::envelope).
+  std::vector<model::StepInputs> envelope;
   std::vector<std::string> warnings;
 };
 /// Throws rampart::InputError.

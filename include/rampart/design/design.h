@@ -29,6 +29,10 @@ struct ProblemOptions {
   /// Samples of the Jacobian for the lower bound on the Lipschitz constant.
   int lipschitz_samples = 2000;
   unsigned seed = 1;
+  /// Further step inputs (split ratios, xi) the certificate must cover besides the nominal
+  /// ones, e.g. every distinct (beta, xi) of a time-varying profile: the certified gamma is
+  /// then the bound on the entry-wise hull of all their Jacobian enclosures (the envelope).
+  std::vector<model::StepInputs> envelope;
   bool IsValid(std::string* error) const;
 };
 

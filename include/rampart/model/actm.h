@@ -33,7 +33,9 @@ struct FundamentalDiagram {
 /// Static layout of a freeway stretch with ramps.
 struct Network {
   int num_sections = 0;        ///< N
-  double cell_length = 200.0;  ///< l [m], every section and ramp
+  /// l [m]: the reference cell length, the length of every section and ramp that
+  /// `cell_lengths`, `on_ramp_lengths` or `off_ramp_lengths` do not set.
+  double cell_length = 200.0;
   double time_step = 1.0;      ///< T [s]
   FundamentalDiagram fd;
   std::vector<int> on_ramp_sections;   ///< sorted 0-based sections with an on-ramp (size NI)
@@ -42,6 +44,15 @@ struct Network {
   /// `a` lanes has critical density a rho_c, jam density a rho_m, capacity a v_f rho_c
   /// (speeds unchanged). Ramps always have one lane.
   std::vector<int> lanes;
+  /// Geometry (docs/model.md, "Geometry"): lengths [m] per section (size N), per on-ramp
+  /// (size NI) and per off-ramp (size NO), each empty for `cell_length` everywhere.
+  std::vector<double> cell_lengths;
+  std::vector<double> on_ramp_lengths;
+  std::vector<double> off_ramp_lengths;
+  /// When true, a simulation keeps the mainline and on-ramp demand that the first cell
+  /// or the ramp cannot take in an insertion queue (vehicles wait instead of vanishing;
+  /// Simulate, docs/model.md "Upstream queue"). The model's step F(x, u) is unchanged.
+  bool upstream_queue = false;
 
   int NumOnRamps() const { return static_cast<int>(on_ramp_sections.size()); }
   int NumOffRamps() const { return static_cast<int>(off_ramp_sections.size()); }
@@ -53,6 +64,12 @@ struct Network {
   std::string StateName(int j) const;
   /// Lanes of section i (1 when `lanes` is empty).
   int Lanes(int section) const { return lanes.empty() ? 1 : lanes[section]; }
+  /// Length [m] of state j (section, on-ramp or off-ramp), `cell_length` unless set.
+  double Length(int j) const;
+  /// True when every section and ramp has the length `cell_length` (the paper's case).
+  bool UniformLengths() const;
+  /// Vehicles on the stretch, sum_j Length(j) x_j (l sum(x) when the lengths are uniform).
+  double Vehicles(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// Critical and jam density [veh/m] of state j (section j scaled by its lanes; ramps one lane).
   double CriticalDensity(int j) const;
   double JamDensity(int j) const;
@@ -66,7 +83,7 @@ struct Network {
 
   /// Throws rampart::InputError (a std::invalid_argument) naming `source` and the
   /// field (scenario-file names, docs/file-formats.md) when a parameter is impossible:
-  /// CFL v_f T / l <= 1 (and w_c T / l <= 1), positive lengths and speeds,
+  /// CFL v_f T / l_j <= 1 (and w_c T / l_j <= 1) for every cell j, positive lengths and speeds,
   /// 0 < rho_c < rho_m, ramp sections in range, sorted and unique, lanes >= 1.
   void Validate(const std::string& source = "network") const;
   /// Relative mismatch of the fundamental diagram's continuity assumption
@@ -249,6 +266,11 @@ class ActmModel {
   /// outflow = q_N + sum_l scheck_l.
   void BoundaryFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
                      double* inflow, double* outflow) const;
+  /// What each origin delivers in the step [veh/s], size 1 + NI: q_0 = min(f_in, sigma_1)
+  /// and rhat_j = min(fhat_j, v_f rho_c, w_c (rho_m - rhohat_j)) (the upstream queue's
+  /// outflow). No allocation.
+  void OriginFlows(const Eigen::Ref<const Eigen::VectorXd>& x, const StepInputs& inputs,
+                   Eigen::Ref<Eigen::VectorXd> delivered) const;
 
   /// The min graph at these inputs.
   MinGraph BuildMinGraph(const StepInputs& inputs) const;
@@ -288,6 +310,8 @@ class ActmModel {
   Network network_;
   int num_sections_ = 0, num_on_ = 0, num_off_ = 0;
   double scale_ = 0.0;               // T / l
+  std::vector<double> state_scale_;  // per state: T / l_j
+  std::vector<double> row_ratio_;    // per state: l / l_j (1 when uniform)
   std::vector<double> capacity_;     // per section: lanes v_f rho_c
   std::vector<double> jam_;          // per section: lanes rho_m
   std::vector<int> on_of_section_;   // on-ramp index or -1

@@ -17,18 +17,26 @@ namespace rampart::model {
 /// One run. Time k is k T seconds; x[k+1] = F(x[k], u[k]); y[k] = C x[k] + w[k].
 struct Simulation {
   Eigen::MatrixXd states;            ///< n x (K+1), column k = x[k] [veh/m]
-  InputProfile inputs;               ///< K steps, column k = u[k], beta[k], xi[k]
+  /// K steps, column k = u[k], beta[k], xi[k]; with an upstream queue, u[k] holds the
+  /// demand the step saw (f + Q / T), so a replay of these inputs repeats the run.
+  InputProfile inputs;
   Eigen::MatrixXd measurements;      ///< p x (K+1), column k = y[k] [veh/m]
   Eigen::MatrixXd noise;             ///< p x (K+1), column k = w[k] [veh/m]
   Eigen::VectorXd boundary_inflow;   ///< size K: q_0 + sum rhat of step k [veh/s]
   Eigen::VectorXd boundary_outflow;  ///< size K: q_N + sum scheck of step k [veh/s]
+  /// Vehicles waiting to enter, (1 + NI) x (K+1): row 0 at the mainline entry, row 1 + j
+  /// at on-ramp j; empty (0 x 0) unless the network has `upstream_queue`.
+  Eigen::MatrixXd queues;
   double wall_time_seconds = 0.0;    ///< time spent in the model steps
 
   int NumSteps() const { return static_cast<int>(states.cols()) - 1; }
 };
 
 /// Runs the model from x0 over the profile, measuring with `sensors` (may be null:
-/// no measurements). Throws rampart::InputError on bad sizes or inputs.
+/// no measurements). With `network.upstream_queue` each origin (f_in, fhat_j) has a
+/// queue Q: the step sees the demand f + Q / T and Q+ = Q + T (f - delivered), so demand
+/// above supply waits (docs/model.md, "Upstream queue"). Throws rampart::InputError on
+/// bad sizes or inputs.
 Simulation Simulate(const ActmModel& model, const InputProfile& inputs,
                     const Eigen::Ref<const Eigen::VectorXd>& x0, MeasurementModel* sensors);
 /// Runs a scenario (its steps, seed, inputs, sensors and initial state).
@@ -44,6 +52,8 @@ struct SimulationSummary {
   double conservation_relative_error = 0.0;
   double vehicles_initial = 0.0, vehicles_final = 0.0;  ///< l sum(x) over all cells
   double vehicles_in = 0.0, vehicles_out = 0.0;         ///< T sum of boundary in/outflows
+  /// Vehicles waiting in the upstream queues at the end (0 without `upstream_queue`).
+  double vehicles_queued_final = 0.0;
   double max_density_veh_per_m = 0.0;
   /// Steps (of K+1 states) with at least one section above its critical density.
   int congested_steps = 0;

@@ -1,0 +1,1015 @@
+// Any SUMO corridor and its outputs -> a rampart scenario and data files
+// (include/rampart/model/sumo_import.h, docs/sumo.md "Importing a SUMO network").
+#include "rampart/model/sumo_import.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "rampart/model/input_error.h"
+#include "rampart/model/output.h"
+#include "rampart/model/profiles.h"
+#include "rampart/model/scenario.h"
+#include "rampart/model/simulator.h"
+#include "sumo_xml.h"
+
+namespace rampart::model {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------
+// The network: drivable edges and their connections.
+
+struct Edge {
+  std::string id, from, to;
+  int lanes = 0;
+  double length = 0.0, speed = 0.0;
+  int line = 0;
+};
+
+struct Net {
+  std::map<std::string, Edge> edges;
+  std::map<std::string, std::set<std::string>> succ, pred;
+};
+
+bool PassengerLane(const sumo_xml::Tag& t) {
+  auto has = [](const std::string& list, const std::string& word) {
+    size_t p = 0;
+    while ((p = list.find(word, p)) != std::string::npos) {
+      const bool start = p == 0 || list[p - 1] == ' ';
+      const bool end = p + word.size() == list.size() || list[p + word.size()] == ' ';
+      if (start && end) return true;
+      p += word.size();
+    }
+    return false;
+  };
+  const auto a = t.attrs.find("allow"), d = t.attrs.find("disallow");
+  if (a != t.attrs.end() && !has(a->second, "passenger") && !has(a->second, "all")) return false;
+  if (d != t.attrs.end() && (has(d->second, "passenger") || has(d->second, "all"))) return false;
+  return true;
+}
+
+Net ReadNet(const std::string& path) {
+  Net net;
+  const std::vector<sumo_xml::Tag> tags = sumo_xml::Scan(sumo_xml::ReadFile(path), path);
+  Edge* current = nullptr;
+  bool any_edge_tag = false;
+  for (const sumo_xml::Tag& t : tags) {
+    if (t.name == "edge") {
+      any_edge_tag = true;
+      current = nullptr;
+      const auto f = t.attrs.find("function");
+      if (f != t.attrs.end() && f->second != "normal") continue;  // internal, walkingarea, ...
+      Edge e;
+      e.id = sumo_xml::Text(t, "id", path);
+      e.from = t.attrs.count("from") ? t.attrs.at("from") : "";
+      e.to = t.attrs.count("to") ? t.attrs.at("to") : "";
+      e.line = t.line;
+      current = &net.edges.emplace(e.id, e).first->second;
+      if (t.self_closing) current = nullptr;
+    } else if (t.name == "/edge") {
+      current = nullptr;
+    } else if (t.name == "lane" && current) {
+      if (!PassengerLane(t)) continue;
+      ++current->lanes;
+      current->length = std::max(current->length, sumo_xml::Number(t, "length", path));
+      current->speed = std::max(current->speed, sumo_xml::Number(t, "speed", path));
+    } else if (t.name == "connection") {
+      const auto f = t.attrs.find("from"), to = t.attrs.find("to");
+      if (f == t.attrs.end() || to == t.attrs.end()) continue;
+      net.succ[f->second].insert(to->second);
+      net.pred[to->second].insert(f->second);
+    }
+  }
+  if (!any_edge_tag)
+    throw InputError(path, "<net>", "a SUMO network (netconvert output) with <edge> elements",
+                     "no <edge> element");
+  for (auto it = net.edges.begin(); it != net.edges.end();)
+    it = it->second.lanes == 0 ? net.edges.erase(it) : std::next(it);
+  // Keep connections between drivable edges only.
+  for (auto* m : {&net.succ, &net.pred}) {
+    for (auto it = m->begin(); it != m->end();) {
+      if (!net.edges.count(it->first)) {
+        it = m->erase(it);
+        continue;
+      }
+      for (auto s = it->second.begin(); s != it->second.end();)
+        s = net.edges.count(*s) ? std::next(s) : it->second.erase(s);
+      ++it;
+    }
+  }
+  return net;
+}
+
+const std::set<std::string>& Of(const std::map<std::string, std::set<std::string>>& m,
+                                const std::string& id) {
+  static const std::set<std::string> kEmpty;
+  const auto it = m.find(id);
+  return it == m.end() ? kEmpty : it->second;
+}
+
+// The mainline: the source-to-sink path of largest lane-metres (DP on the edge graph).
+std::vector<std::string> FindMainline(const Net& net, const std::string& path) {
+  std::map<std::string, double> best;
+  std::map<std::string, std::string> next;
+  std::map<std::string, int> state;  // 1 visiting, 2 done
+  std::function<double(const std::string&)> visit = [&](const std::string& id) -> double {
+    if (state[id] == 2) return best[id];
+    if (state[id] == 1)
+      throw InputError(path, fmt::format("<edge id=\"{}\">", id),
+                       "a corridor without cycles (or a mainline named with --mainline)",
+                       "a cycle through this edge");
+    state[id] = 1;
+    const Edge& e = net.edges.at(id);
+    double tail = 0.0;
+    for (const std::string& s : Of(net.succ, id)) {
+      const double v = visit(s);
+      if (v > tail) {
+        tail = v;
+        next[id] = s;
+      }
+    }
+    state[id] = 2;
+    return best[id] = e.lanes * e.length + tail;
+  };
+  std::string start;
+  double top = 0.0;
+  for (const auto& [id, e] : net.edges) {
+    if (!Of(net.pred, id).empty()) continue;
+    const double v = visit(id);
+    if (v > top) {
+      top = v;
+      start = id;
+    }
+  }
+  if (start.empty())
+    throw InputError(path, "<edge>",
+                     "a mainline: an edge without predecessors from which a path of edges leads on "
+                     "(or --mainline)",
+                     net.edges.empty() ? "no drivable edge" : "no edge without predecessors");
+  std::vector<std::string> out = {start};
+  while (next.count(out.back())) out.push_back(next.at(out.back()));
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// The corridor: cells on the mainline, ramps as chains of edges.
+
+struct Piece {
+  std::string edge;
+  double fraction = 1.0;  // of the edge inside the cell
+};
+struct Cell {
+  std::vector<Piece> pieces;
+  double length = 0.0;
+  int lanes = 1;
+  double start = 0.0;  // position along the mainline [m]
+};
+struct Ramp {
+  std::vector<std::string> edges;  // in driving order
+  double length = 0.0;
+  int section = 0;   // 0-based cell it merges into / leaves from
+  int cut = 0;       // mainline edge index of the merge (first edge after) / diverge (first after)
+};
+
+struct Corridor {
+  std::vector<std::string> mainline;
+  std::vector<double> offset;  // start position of each mainline edge
+  std::vector<Cell> cells;
+  std::vector<Ramp> on, off;
+  double free_flow_speed = 0.0;
+};
+
+std::vector<std::string> RampChain(const Net& net, const std::set<std::string>& mainline,
+                                   const std::string& first, bool upstream) {
+  std::vector<std::string> chain = {first};
+  std::set<std::string> seen = {first};
+  for (;;) {
+    const std::string& cur = upstream ? chain.front() : chain.back();
+    const auto& nb = upstream ? Of(net.pred, cur) : Of(net.succ, cur);
+    if (nb.size() != 1) break;
+    const std::string& cand = *nb.begin();
+    const auto& back = upstream ? Of(net.succ, cand) : Of(net.pred, cand);
+    if (back.size() != 1 || mainline.count(cand) || seen.count(cand)) break;
+    seen.insert(cand);
+    if (upstream)
+      chain.insert(chain.begin(), cand);
+    else
+      chain.push_back(cand);
+  }
+  return chain;
+}
+
+Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSummary* summary) {
+  const std::string& path = o.net_path;
+  Corridor c;
+  if (o.mainline.empty()) {
+    c.mainline = FindMainline(net, path);
+    summary->guessed.push_back(fmt::format(
+        "mainline: the source-to-sink path of most lane-metres, {} edges from '{}' to '{}' "
+        "(override with --mainline)",
+        c.mainline.size(), c.mainline.front(), c.mainline.back()));
+  } else {
+    c.mainline = o.mainline;
+    for (size_t k = 0; k < c.mainline.size(); ++k) {
+      if (!net.edges.count(c.mainline[k]))
+        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
+                         "a drivable edge of " + path, "no such edge");
+      if (k > 0 && !Of(net.succ, c.mainline[k - 1]).count(c.mainline[k]))
+        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
+                         fmt::format("an edge connected from '{}' in {}", c.mainline[k - 1], path),
+                         "no connection");
+    }
+  }
+  const std::set<std::string> main_set(c.mainline.begin(), c.mainline.end());
+  const int M = static_cast<int>(c.mainline.size());
+  c.offset.resize(M + 1, 0.0);
+  for (int k = 0; k < M; ++k) c.offset[k + 1] = c.offset[k] + net.edges.at(c.mainline[k]).length;
+
+  // Ramps: edges merging into / diverging from the mainline at a node between edges.
+  std::vector<int> cuts = {0};
+  std::vector<std::string> on_at(M + 1), off_at(M + 1);
+  for (int k = 1; k < M; ++k) {
+    bool cut = false;
+    for (const std::string& p : Of(net.pred, c.mainline[k])) {
+      if (p == c.mainline[k - 1]) continue;
+      if (!on_at[k].empty())
+        throw InputError(path, fmt::format("<edge id=\"{}\">", c.mainline[k]),
+                         "at most one on-ramp merging at a node (ACTM: one per section)",
+                         fmt::format("'{}' and '{}'", on_at[k], p));
+      on_at[k] = p;
+      cut = true;
+    }
+    for (const std::string& s : Of(net.succ, c.mainline[k - 1])) {
+      if (s == c.mainline[k]) continue;
+      if (!off_at[k].empty())
+        throw InputError(path, fmt::format("<edge id=\"{}\">", c.mainline[k - 1]),
+                         "at most one off-ramp diverging at a node (ACTM: one per section)",
+                         fmt::format("'{}' and '{}'", off_at[k], s));
+      off_at[k] = s;
+      cut = true;
+    }
+    if (cut) cuts.push_back(k);
+  }
+  cuts.push_back(M);
+
+  // Cells: each segment between ramp nodes cut into equal cells near the target length.
+  std::map<int, int> first_cell_at_cut, last_cell_before_cut;
+  for (size_t s = 0; s + 1 < cuts.size(); ++s) {
+    const int a = cuts[s], b = cuts[s + 1];
+    const double len = c.offset[b] - c.offset[a];
+    const int count = std::max(1, static_cast<int>(std::lround(len / o.target_cell_length_m)));
+    first_cell_at_cut[a] = static_cast<int>(c.cells.size());
+    for (int q = 0; q < count; ++q) {
+      Cell cell;
+      cell.start = c.offset[a] + q * len / count;
+      const double end = q + 1 == count ? c.offset[b] : c.offset[a] + (q + 1) * len / count;
+      cell.length = end - cell.start;
+      std::map<int, double> lanes_length;
+      for (int k = a; k < b; ++k) {
+        const Edge& e = net.edges.at(c.mainline[k]);
+        const double overlap = std::min(end, c.offset[k + 1]) - std::max(cell.start, c.offset[k]);
+        if (overlap <= 1e-9 * std::max(1.0, e.length)) continue;
+        cell.pieces.push_back({e.id, std::min(1.0, overlap / e.length)});
+        lanes_length[e.lanes] += overlap;
+      }
+      // The lane count that covers most of the cell; shorter auxiliary lanes are merged.
+      double most = -1.0;
+      for (const auto& [l, m] : lanes_length)
+        if (m > most) {
+          most = m;
+          cell.lanes = l;
+        }
+      c.cells.push_back(cell);
+    }
+    last_cell_before_cut[b] = static_cast<int>(c.cells.size()) - 1;
+  }
+  for (size_t i = 0; i < c.cells.size(); ++i) {
+    const Cell& cell = c.cells[i];
+    if (cell.pieces.size() > 1) {
+      std::string list, lanes;
+      for (const Piece& p : cell.pieces) {
+        const Edge& e = net.edges.at(p.edge);
+        list += (list.empty() ? "" : " + ") + fmt::format("{} ({:.0f} m, {} lanes)", p.edge, p.fraction * e.length, e.lanes);
+      }
+      summary->merged.push_back(fmt::format("cell {} ({:.1f} m, {} lanes) = {}", i + 1, cell.length, cell.lanes, list));
+    }
+    for (const Piece& p : cell.pieces)
+      if (p.fraction < 1.0 - 1e-9)
+        summary->guessed.push_back(fmt::format(
+            "cell {} holds {:.0f} % of edge '{}': its vehicles are shared by length (uniform density along the edge)",
+            i + 1, 100.0 * p.fraction, p.edge));
+  }
+  for (int k = 1; k < M; ++k) {
+    if (!on_at[k].empty()) {
+      Ramp r;
+      r.edges = RampChain(net, main_set, on_at[k], true);
+      r.cut = k;
+      r.section = first_cell_at_cut.at(k);
+      for (const std::string& e : r.edges) r.length += net.edges.at(e).length;
+      c.on.push_back(r);
+    }
+    if (!off_at[k].empty()) {
+      Ramp r;
+      r.edges = RampChain(net, main_set, off_at[k], false);
+      r.cut = k;
+      r.section = last_cell_before_cut.at(k);
+      for (const std::string& e : r.edges) r.length += net.edges.at(e).length;
+      c.off.push_back(r);
+    }
+  }
+  for (const auto* list : {&c.on, &c.off})
+    for (const Ramp& r : *list)
+      if (r.edges.size() > 1) {
+        std::string s;
+        for (const std::string& e : r.edges) s += (s.empty() ? "" : " + ") + e;
+        summary->merged.push_back(fmt::format("{} of section {} ({:.1f} m) = {}", list == &c.on ? "on-ramp" : "off-ramp",
+                                              r.section + 1, r.length, s));
+      }
+  double vmax = 0.0, vmin = std::numeric_limits<double>::infinity();
+  for (const std::string& id : c.mainline) {
+    vmax = std::max(vmax, net.edges.at(id).speed);
+    vmin = std::min(vmin, net.edges.at(id).speed);
+  }
+  c.free_flow_speed = vmax;
+  if (vmin < vmax)
+    summary->warnings.push_back(fmt::format(
+        "the mainline's speed limits range from {:.2f} to {:.2f} m/s; the model has one v_f", vmin, vmax));
+  return c;
+}
+
+// ---------------------------------------------------------------------------
+// Interval data (edgeData, detectors): a common period on the step grid.
+
+bool OnGrid(double t, double T) { return std::fabs(t / T - std::round(t / T)) <= 1e-6 * std::max(1.0, t / T); }
+
+struct EdgeInterval {
+  double begin = 0.0, end = 0.0;
+  std::map<std::string, std::map<std::string, double>> edges;  // edge -> attribute -> value
+};
+
+std::vector<EdgeInterval> ReadEdgeData(const std::string& path, double T) {
+  std::vector<EdgeInterval> out;
+  for (const sumo_xml::Tag& t : sumo_xml::Scan(sumo_xml::ReadFile(path), path)) {
+    if (t.name == "interval") {
+      EdgeInterval iv;
+      iv.begin = sumo_xml::Number(t, "begin", path);
+      iv.end = sumo_xml::Number(t, "end", path);
+      const std::string where = fmt::format("line {}, <interval>", t.line);
+      if (!OnGrid(iv.begin, T) || !OnGrid(iv.end - iv.begin, T) || iv.end <= iv.begin)
+        throw InputError(path, where, fmt::format("begin and period multiples of T = {} s", T),
+                         fmt::format("begin {} end {}", iv.begin, iv.end));
+      if (!out.empty()) {
+        const double p0 = out.front().end - out.front().begin;
+        if (std::fabs(iv.begin - out.back().end) > 1e-6 || std::fabs(iv.end - iv.begin - p0) > 1e-6 * p0) {
+          // SUMO's last interval is cut at the end of the run: keep it only when it is full.
+          if (std::fabs(iv.begin - out.back().end) <= 1e-6 && iv.end - iv.begin < p0) break;
+          throw InputError(path, where, fmt::format("contiguous intervals of one period {} s", p0),
+                           fmt::format("begin {} end {} after an interval ending at {}", iv.begin, iv.end,
+                                       out.back().end));
+        }
+      }
+      out.push_back(iv);
+    } else if (t.name == "edge" && !out.empty()) {
+      auto& m = out.back().edges[sumo_xml::Text(t, "id", path)];
+      for (const char* a : {"sampledSeconds", "departed", "arrived", "entered", "left", "speed"})
+        if (t.attrs.count(a)) m[a] = sumo_xml::Number(t, a, path);
+    }
+  }
+  if (out.empty()) throw InputError(path, "<interval>", "edgeData intervals (SUMO meandata output)", "none");
+  return out;
+}
+
+double Get(const EdgeInterval& iv, const std::string& edge, const char* attr) {
+  const auto e = iv.edges.find(edge);
+  if (e == iv.edges.end()) return 0.0;  // SUMO leaves out edges without traffic
+  const auto a = e->second.find(attr);
+  return a == e->second.end() ? 0.0 : a->second;
+}
+
+// ---------------------------------------------------------------------------
+// Detectors: E1 loops and E2 lane areas, mapped to cells by position and lane.
+
+struct Detector {
+  std::string id, lane, edge, kind;  // kind "E1" or "E2"
+  int lane_index = 0;
+  double pos = 0.0, length = 0.0;    // position along its edge; E2 length
+  std::string output;                // resolved output file
+  int state = -1;                    // rampart state it measures
+  int line = 0;
+};
+
+struct Reading {
+  double begin = 0.0, end = 0.0, value = kNaN;  // value: per-lane density [veh/m]
+};
+
+}  // namespace
+
+bool SumoImportOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& e) {
+    if (error) *error = e;
+    return false;
+  };
+  if (net_path.empty()) return fail("--net: a SUMO network is required");
+  for (auto [v, name] : {std::pair{target_cell_length_m, "--cell-length"}, {time_step_s, "--time-step"},
+                         {effective_vehicle_length_m, "--effective-vehicle-length"},
+                         {split_period_s, "--split-period"}, {calibration_period_s, "--calibration-period"},
+                         {capacity_veh_per_s_per_lane, "--capacity"}, {jam_density_veh_per_m, "--jam-density"}})
+    if (!(v > 0.0) || !std::isfinite(v)) return fail(fmt::format("{}: expected a positive number, got {}", name, v));
+  if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));
+  if (!OnGrid(split_period_s, time_step_s) || !OnGrid(calibration_period_s, time_step_s))
+    return fail(fmt::format("--split-period and --calibration-period: expected multiples of T = {} s", time_step_s));
+  return true;
+}
+
+std::string SumoImportSummary::BriefReport() const {
+  std::string s = fmt::format("{} sections, {} on-ramps, {} off-ramps, {} sensors; {} steps", num_sections,
+                              num_on_ramps, num_off_ramps, num_sensors, steps);
+  if (has_truth)
+    s += fmt::format("; vehicles in the cells: SUMO {:.1f}, imported model {:.1f} on average ({:.2f} % apart)",
+                     sumo_vehicles_mean, model_vehicles_mean, 100.0 * vehicle_count_relative_error);
+  return s;
+}
+
+SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("import options", "", error);
+  SumoImportSummary summary;
+  const double T = o.time_step_s;
+  const Net net = ReadNet(o.net_path);
+  const Corridor c = BuildCorridor(net, o, &summary);
+  summary.mainline = c.mainline;
+  const int N = static_cast<int>(c.cells.size()), NI = static_cast<int>(c.on.size()),
+            NO = static_cast<int>(c.off.size());
+
+  // --- Edge data.
+  std::vector<EdgeInterval> ed;
+  int K = 0, Pk = 0;
+  if (!o.edgedata_path.empty()) {
+    ed = ReadEdgeData(o.edgedata_path, T);
+    const double P = ed.front().end - ed.front().begin;
+    Pk = static_cast<int>(std::lround(P / T));
+    K = static_cast<int>(ed.size()) * Pk;
+    summary.data_period_s = P;
+    summary.has_truth = true;
+    if (ed.front().begin != 0.0)
+      summary.warnings.push_back(fmt::format("the edge data begins at {} s: step 0 is that time", ed.front().begin));
+  }
+  // Free-flow speed: from the edge data when there is some (the speed drivers keep in
+  // light traffic, below a quarter of the guessed critical density), else the speed limit.
+  double vf_guess = c.free_flow_speed;
+  std::string vf_source = "the mainline's largest speed limit";
+  if (!ed.empty() && o.free_flow_speed_m_per_s <= 0) {
+    const double light = 0.25 * o.capacity_veh_per_s_per_lane / c.free_flow_speed;
+    double seconds = 0.0, metres = 0.0;
+    for (const EdgeInterval& iv : ed)
+      for (const std::string& id : c.mainline) {
+        const Edge& e = net.edges.at(id);
+        const double ss = Get(iv, id, "sampledSeconds"), v = Get(iv, id, "speed");
+        const double per_lane = ss / (iv.end - iv.begin) / (e.length * e.lanes);
+        if (ss > 0 && v > 0 && per_lane < light) {
+          seconds += ss;
+          metres += ss * v;
+        }
+      }
+    if (seconds > 0) {
+      vf_guess = metres / seconds;
+      vf_source = fmt::format("the mean speed on the mainline in light traffic (edge data, {:.0f} vehicle-seconds)", seconds);
+    }
+  }
+  // The network of the scenario.
+  Network nw;
+  nw.num_sections = N;
+  nw.time_step = T;
+  for (const Cell& cell : c.cells) {
+    nw.cell_lengths.push_back(cell.length);
+    nw.lanes.push_back(cell.lanes);
+  }
+  nw.cell_length = nw.cell_lengths.front();
+  for (const Ramp& r : c.on) {
+    nw.on_ramp_sections.push_back(r.section);
+    nw.on_ramp_lengths.push_back(r.length);
+  }
+  for (const Ramp& r : c.off) {
+    nw.off_ramp_sections.push_back(r.section);
+    nw.off_ramp_lengths.push_back(r.length);
+  }
+  nw.upstream_queue = true;
+  nw.fd.free_flow_speed = o.free_flow_speed_m_per_s > 0 ? o.free_flow_speed_m_per_s : vf_guess;
+  if (o.free_flow_speed_m_per_s > 0) vf_source = "--free-flow-speed";
+  nw.fd.jam_density = o.jam_density_veh_per_m;
+  nw.fd.critical_density = o.capacity_veh_per_s_per_lane / nw.fd.free_flow_speed;
+  if (!(nw.fd.critical_density < nw.fd.jam_density))
+    throw InputError("--capacity", "", fmt::format("a capacity below v_f rho_m = {:.3g} veh/s per lane",
+                                                   nw.fd.free_flow_speed * nw.fd.jam_density),
+                     fmt::format("{}", o.capacity_veh_per_s_per_lane));
+  nw.fd.congestion_wave_speed = o.capacity_veh_per_s_per_lane / (nw.fd.jam_density - nw.fd.critical_density);
+  summary.guessed.push_back(fmt::format(
+      "fundamental diagram per lane: v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s, rho_m = {:.4f} veh/m, so rho_c = "
+      "{:.4f} veh/m and w_c = {:.2f} m/s (fit fd_samples.csv with `rampart calibrate` and pass the result)",
+      nw.fd.free_flow_speed, vf_source, o.capacity_veh_per_s_per_lane, nw.fd.jam_density, nw.fd.critical_density,
+      nw.fd.congestion_wave_speed));
+  try {
+    nw.Validate(o.net_path + " (imported network)");
+  } catch (const InputError& e) {
+    throw InputError(e.file(), e.field(),
+                     e.detail() + fmt::format(" (cells are cut near --cell-length {} m; raise it or lower "
+                                              "--time-step)", o.target_cell_length_m));
+  }
+  const int n = nw.NumStates();
+
+  // Which cell each edge (piece) belongs to, for truth and counts.
+  std::vector<std::vector<Piece>> state_pieces(n);
+  for (int i = 0; i < N; ++i) state_pieces[i] = c.cells[i].pieces;
+  for (int j = 0; j < NI; ++j)
+    for (const std::string& e : c.on[j].edges) state_pieces[N + j].push_back({e, 1.0});
+  for (int l = 0; l < NO; ++l)
+    for (const std::string& e : c.off[l].edges) state_pieces[N + NI + l].push_back({e, 1.0});
+
+  const double t0 = ed.empty() ? 0.0 : ed.front().begin;
+
+  // --- Detectors.
+  std::vector<Detector> dets;
+  if (!o.detectors_path.empty()) {
+    const std::string& dp = o.detectors_path;
+    for (const sumo_xml::Tag& t : sumo_xml::Scan(sumo_xml::ReadFile(dp), dp)) {
+      if (t.name != "inductionLoop" && t.name != "e1Detector" && t.name != "laneAreaDetector" && t.name != "e2Detector")
+        continue;
+      Detector d;
+      d.kind = (t.name == "inductionLoop" || t.name == "e1Detector") ? "E1" : "E2";
+      d.id = sumo_xml::Text(t, "id", dp);
+      d.lane = sumo_xml::Text(t, "lane", dp);
+      d.line = t.line;
+      d.pos = sumo_xml::Number(t, "pos", dp);
+      const size_t us = d.lane.rfind('_');
+      d.edge = us == std::string::npos ? d.lane : d.lane.substr(0, us);
+      d.lane_index = us == std::string::npos ? 0 : std::atoi(d.lane.c_str() + us + 1);
+      if (d.kind == "E2") {
+        d.length = t.attrs.count("length") ? sumo_xml::Number(t, "length", dp)
+                   : t.attrs.count("endPos") ? sumo_xml::Number(t, "endPos", dp) - d.pos
+                                             : 0.0;
+        if (!(d.length > 0.0))
+          throw InputError(dp, fmt::format("line {}, <{} id=\"{}\">", t.line, t.name, d.id),
+                           "a positive 'length' (or endPos > pos)", fmt::format("{}", d.length));
+      }
+      if (t.attrs.count("file")) d.output = (fs::path(dp).parent_path() / t.attrs.at("file")).string();
+      dets.push_back(d);
+    }
+    if (dets.empty())
+      throw InputError(dp, "<additional>", "inductionLoop or laneAreaDetector definitions", "none");
+    // Map each detector to a state by edge and position.
+    int on_network = 0;
+    for (Detector& d : dets) {
+      const auto e = net.edges.find(d.edge);
+      if (e == net.edges.end()) continue;
+      ++on_network;
+      double pos = d.pos < 0 ? e->second.length + d.pos : d.pos;
+      if (d.kind == "E2") pos += 0.5 * d.length;  // the middle of the area
+      const auto k = std::find(c.mainline.begin(), c.mainline.end(), d.edge);
+      if (k != c.mainline.end()) {
+        const double x = c.offset[k - c.mainline.begin()] + std::clamp(pos, 0.0, e->second.length);
+        int i = 0;
+        while (i + 1 < N && c.cells[i + 1].start <= x) ++i;
+        d.state = i;
+        continue;
+      }
+      for (int j = 0; j < NI && d.state < 0; ++j)
+        if (std::count(c.on[j].edges.begin(), c.on[j].edges.end(), d.edge)) d.state = N + j;
+      for (int l = 0; l < NO && d.state < 0; ++l)
+        if (std::count(c.off[l].edges.begin(), c.off[l].edges.end(), d.edge)) d.state = N + NI + l;
+      if (d.state < 0)
+        summary.warnings.push_back(fmt::format("detector '{}' is on edge '{}', neither mainline nor ramp: ignored",
+                                               d.id, d.edge));
+    }
+    if (on_network == 0)
+      throw InputError(dp, fmt::format("line {}, <{}>", dets.front().line, dets.front().id),
+                       "detectors on lanes of " + o.net_path,
+                       fmt::format("all {} detectors on lanes that are not in the network (first: '{}')", dets.size(),
+                                   dets.front().lane));
+    // Overlapping stations: two detectors on one lane of one cell.
+    std::map<std::pair<int, std::string>, std::string> lane_owner;
+    for (const Detector& d : dets) {
+      if (d.state < 0) continue;
+      const auto key = std::make_pair(d.state, d.kind + ":" + std::to_string(d.lane_index));
+      const auto [it, fresh] = lane_owner.emplace(key, d.id);
+      if (!fresh)
+        throw InputError(dp, fmt::format("line {}, <{}>", d.line, d.id),
+                         fmt::format("one detector per lane and cell ({} measures lane {} of {} already)", it->second,
+                                     d.lane_index, nw.StateName(d.state)),
+                         "overlapping stations");
+    }
+  }
+  // Detector outputs, per detector: readings with their own period on the step grid.
+  std::map<std::string, std::vector<Reading>> readings;
+  if (!dets.empty()) {
+    std::map<std::string, const Detector*> by_id;
+    std::set<std::string> files;
+    for (const Detector& d : dets) {
+      by_id[d.id] = &d;
+      if (d.state >= 0 && o.detector_output_paths.empty()) {
+        if (d.output.empty())
+          throw InputError(o.detectors_path, fmt::format("line {}, <{}>", d.line, d.id),
+                           "a 'file' attribute (or --detector-output)", "none");
+        files.insert(d.output);
+      }
+    }
+    for (const std::string& f : o.detector_output_paths) files.insert(f);
+    for (const std::string& f : files) {
+      for (const sumo_xml::Tag& t : sumo_xml::Scan(sumo_xml::ReadFile(f), f)) {
+        if (t.name != "interval" || !t.attrs.count("id")) continue;
+        const auto d = by_id.find(t.attrs.at("id"));
+        if (d == by_id.end() || d->second->state < 0) continue;
+        Reading r;
+        r.begin = sumo_xml::Number(t, "begin", f) - t0;
+        r.end = sumo_xml::Number(t, "end", f) - t0;
+        if (!OnGrid(r.begin, T) || !OnGrid(r.end - r.begin, T) || r.end <= r.begin)
+          throw InputError(f, fmt::format("line {}, <interval id=\"{}\">", t.line, d->first),
+                           fmt::format("a period that is a multiple of T = {} s, on the step grid", T),
+                           fmt::format("begin {} end {}", r.begin + t0, r.end + t0));
+        if (d->second->kind == "E1") {
+          const double occ = sumo_xml::Number(t, "occupancy", f);
+          r.value = occ / (100.0 * o.effective_vehicle_length_m);
+        } else {
+          const double vn = t.attrs.count("meanVehicleNumber") ? sumo_xml::Number(t, "meanVehicleNumber", f)
+                                                               : sumo_xml::Number(t, "meanOccupancy", f) *
+                                                                     d->second->length / (100.0 * o.effective_vehicle_length_m);
+          r.value = vn / d->second->length;
+        }
+        readings[d->first].push_back(r);
+      }
+    }
+  }
+  if (K == 0)
+    for (const auto& [id, rs] : readings)
+      for (const Reading& r : rs) K = std::max(K, static_cast<int>(std::lround(r.end / T)));
+  if (K < 2)
+    throw InputError(o.edgedata_path.empty() ? o.detectors_path.empty() ? o.net_path : o.detectors_path
+                                             : o.edgedata_path,
+                     "<interval>", "data over at least 2 steps (edge data or detector output)",
+                     fmt::format("{} steps", K));
+  summary.steps = K;
+
+  // --- Sensors: one per measured state; value at step k from each lane's latest reading
+  // complete by time k T (causal), held until the next one, dropped when older than two
+  // of its periods; the cell's density is lanes x the mean over its fresh lanes.
+  std::vector<int> measured;
+  for (const Detector& d : dets)
+    if (d.state >= 0 && readings.count(d.id)) measured.push_back(d.state);
+  std::sort(measured.begin(), measured.end());
+  measured.erase(std::unique(measured.begin(), measured.end()), measured.end());
+  SensorLayout layout;
+  for (int j : measured) {
+    if (j < N) layout.sections.push_back(j);
+    else if (j < N + NI) layout.on_ramps.push_back(j - N);
+    else layout.off_ramps.push_back(j - N - NI);
+  }
+  const int p = static_cast<int>(measured.size());
+  summary.num_sensors = p;
+  Eigen::MatrixXd y = Eigen::MatrixXd::Constant(p, K, kNaN);
+  int missing = 0;
+  for (int s = 0; s < p; ++s) {
+    const int j = measured[s];
+    const double lanes = j < N ? nw.Lanes(j) : 1.0;
+    std::vector<const std::vector<Reading>*> lane_series;
+    for (const Detector& d : dets)
+      if (d.state == j && readings.count(d.id)) {
+        std::vector<Reading>& rs = readings[d.id];
+        std::sort(rs.begin(), rs.end(), [](const Reading& a, const Reading& b) { return a.end < b.end; });
+        lane_series.push_back(&rs);
+      }
+    for (int k = 0; k < K; ++k) {
+      double sum = 0.0;
+      int fresh = 0;
+      for (const auto* rs : lane_series) {
+        // Latest reading with end <= k T.
+        auto it = std::upper_bound(rs->begin(), rs->end(), k * T + 1e-9,
+                                   [](double t, const Reading& r) { return t < r.end; });
+        if (it == rs->begin()) continue;
+        const Reading& r = *std::prev(it);
+        if (k * T - r.end >= 2.0 * (r.end - r.begin) - 1e-9 || !std::isfinite(r.value)) continue;
+        sum += r.value;
+        ++fresh;
+      }
+      if (fresh > 0) y(s, k) = lanes * sum / fresh;
+      else ++missing;
+    }
+  }
+  if (missing > 0)
+    summary.warnings.push_back(fmt::format(
+        "{} (sensor, step) readings have no fresh detector value (before the first interval ends, or a gap): "
+        "written as nan",
+        missing));
+
+  // --- Truth and counted inputs from the edge data.
+  Eigen::MatrixXd truth = Eigen::MatrixXd::Zero(n, K), distance = Eigen::MatrixXd::Zero(n, K);
+  InputProfile profile;
+  profile.u = Eigen::MatrixXd::Zero(nw.NumInputs(), K);
+  profile.beta = Eigen::MatrixXd::Zero(NO, K);
+  profile.xi = Eigen::MatrixXd::Constant(NI, K, DefaultXi(nw));
+  profile.u.row(1).setConstant(nw.fd.free_flow_speed * nw.CriticalDensity(N - 1));
+  for (int l = 0; l < NO; ++l) profile.u.row(2 + NI + l).setConstant(nw.fd.Capacity());
+  summary.guessed.push_back("f_out = the capacity of the last cell and fcheck = the off-ramps' capacity (free exits)");
+  Eigen::VectorXd split_default = Eigen::VectorXd::Constant(NO, 0.1);
+  if (!ed.empty()) {
+    const double P = Pk * T;
+    Eigen::MatrixXd off_in = Eigen::MatrixXd::Zero(NO, ed.size()), sec_out = Eigen::MatrixXd::Zero(NO, ed.size());
+    double inner_departures = 0.0;
+    for (size_t q = 0; q < ed.size(); ++q) {
+      const EdgeInterval& iv = ed[q];
+      for (int j = 0; j < n; ++j)
+        for (const Piece& pc : state_pieces[j]) {
+          truth.block(j, q * Pk, 1, Pk).array() += pc.fraction * Get(iv, pc.edge, "sampledSeconds") / P / nw.Length(j);
+          distance.block(j, q * Pk, 1, Pk).array() +=
+              pc.fraction * Get(iv, pc.edge, "sampledSeconds") * Get(iv, pc.edge, "speed") / Pk;
+        }
+      // f_in: vehicles inserted on (or entering) the first mainline edge; departures on
+      // later mainline edges are added to it (they enter the cells somewhere).
+      double fin = Get(iv, c.mainline.front(), "departed") + Get(iv, c.mainline.front(), "entered");
+      for (size_t k = 1; k < c.mainline.size(); ++k) {
+        const double dep = Get(iv, c.mainline[k], "departed");
+        fin += dep;
+        inner_departures += dep;
+      }
+      profile.u.row(0).segment(q * Pk, Pk).setConstant(fin / P);
+      for (int j = 0; j < NI; ++j) {
+        double in = Get(iv, c.on[j].edges.front(), "entered");
+        for (const std::string& e : c.on[j].edges) in += Get(iv, e, "departed");
+        profile.u.row(2 + j).segment(q * Pk, Pk).setConstant(in / P);
+      }
+      for (int l = 0; l < NO; ++l) {
+        off_in(l, q) = Get(iv, c.off[l].edges.front(), "entered");
+        sec_out(l, q) = Get(iv, c.mainline[c.off[l].cut - 1], "left");
+      }
+    }
+    if (inner_departures > 0)
+      summary.guessed.push_back(fmt::format(
+          "{:.0f} vehicles departed on mainline edges after the first: counted in f_in (the model has one mainline entry)",
+          inner_departures));
+    // Split ratios over split periods (a whole number of data periods, at least one).
+    const int per = std::max(1, static_cast<int>(std::lround(o.split_period_s / P)));
+    for (int l = 0; l < NO; ++l) {
+      const double total_out = sec_out.row(l).sum();
+      split_default[l] = total_out > 0 ? std::min(1.0, off_in.row(l).sum() / total_out) : 0.1;
+      for (size_t q0 = 0; q0 < ed.size(); q0 += per) {
+        const int len = std::min<int>(per, static_cast<int>(ed.size() - q0));
+        const double out = sec_out.row(l).segment(q0, len).sum(), off = off_in.row(l).segment(q0, len).sum();
+        profile.beta.row(l).segment(q0 * Pk, len * Pk).setConstant(out > 0 ? std::min(1.0, off / out) : split_default[l]);
+      }
+    }
+    if (per * P != o.split_period_s)
+      summary.guessed.push_back(fmt::format("split period {} s rounded to {} data periods ({} s)", o.split_period_s, per,
+                                            per * P));
+  } else {
+    profile.beta.colwise() = split_default;
+    summary.guessed.push_back("no edge data: split ratios 0.1, no counted inputs (give --edgedata or --routes)");
+  }
+
+  // --- Demands from routes (optional): rates per origin over the data period, replacing
+  // the counted f_in and fhat; the upstream queue holds what the first cell cannot take.
+  if (!o.routes_path.empty()) {
+    const std::string& rp = o.routes_path;
+    std::map<std::string, std::string> route_first;  // named route -> first edge
+    Eigen::MatrixXd demand = Eigen::MatrixXd::Zero(1 + NI, K);
+    int unplaced = 0;
+    auto origin_of = [&](const std::string& edge) -> int {
+      if (std::find(c.mainline.begin(), c.mainline.end(), edge) != c.mainline.end()) return 0;
+      for (int j = 0; j < NI; ++j)
+        if (std::count(c.on[j].edges.begin(), c.on[j].edges.end(), edge)) return 1 + j;
+      return -1;
+    };
+    std::string pending_first;  // a <vehicle>/<flow> waiting for its nested <route>
+    const sumo_xml::Tag* pending = nullptr;
+    const std::vector<sumo_xml::Tag> tags = sumo_xml::Scan(sumo_xml::ReadFile(rp), rp);
+    auto add = [&](const sumo_xml::Tag& t, const std::string& first) {
+      const int org = origin_of(first);
+      if (org < 0) {
+        ++unplaced;
+        return;
+      }
+      auto num = [&](const char* a, double fb) { return t.attrs.count(a) ? sumo_xml::Number(t, a, rp) : fb; };
+      if (t.name == "flow") {
+        const double b = num("begin", 0.0) - t0, e = num("end", K * T + t0) - t0;
+        double rate = 0.0;
+        if (t.attrs.count("vehsPerHour")) rate = num("vehsPerHour", 0) / 3600.0;
+        else if (t.attrs.count("probability")) rate = num("probability", 0) / 1.0;
+        else if (t.attrs.count("number")) rate = num("number", 0) / std::max(e - b, T);
+        else if (t.attrs.count("period")) {
+          const std::string& s = t.attrs.at("period");
+          rate = s.rfind("exp(", 0) == 0 ? std::atof(s.c_str() + 4) : 1.0 / sumo_xml::Number(t, "period", rp);
+        } else
+          throw InputError(rp, fmt::format("line {}, <flow>", t.line), "vehsPerHour, period, probability or number",
+                           "none");
+        for (int k = std::max(0, static_cast<int>(std::ceil(b / T - 1e-9))); k < K && k * T < e; ++k)
+          demand(org, k) += rate;
+      } else {
+        const int k = static_cast<int>(std::floor((num("depart", 0.0) - t0) / T));
+        if (k >= 0 && k < K) demand(org, k) += 1.0 / T;
+      }
+    };
+    for (const sumo_xml::Tag& t : tags) {
+      if (t.name == "route" && t.attrs.count("id") && !pending) {
+        const std::string edges = sumo_xml::Text(t, "edges", rp);
+        route_first[t.attrs.at("id")] = edges.substr(0, edges.find(' '));
+        continue;
+      }
+      if (t.name == "vehicle" || t.name == "flow" || t.name == "trip") {
+        std::string first;
+        if (t.attrs.count("from")) first = t.attrs.at("from");
+        else if (t.attrs.count("route") && route_first.count(t.attrs.at("route"))) first = route_first.at(t.attrs.at("route"));
+        if (!first.empty() || t.self_closing) {
+          if (first.empty())
+            throw InputError(rp, fmt::format("line {}, <{}>", t.line, t.name), "'from', a known 'route' or a nested <route>",
+                             "none");
+          add(t, first);
+        } else {
+          pending = &t;
+        }
+        continue;
+      }
+      if (t.name == "route" && pending) {
+        const std::string edges = sumo_xml::Text(t, "edges", rp);
+        add(*pending, edges.substr(0, edges.find(' ')));
+        pending = nullptr;
+      }
+      if ((t.name == "/vehicle" || t.name == "/flow") && pending) {
+        throw InputError(rp, fmt::format("line {}, <{}>", pending->line, pending->name), "a route", "none");
+      }
+    }
+    // Averaged over the data period (or kept per step without edge data).
+    const int avg = Pk > 0 ? Pk : 1;
+    for (int r = 0; r <= NI; ++r)
+      for (int k0 = 0; k0 < K; k0 += avg) {
+        const int len = std::min(avg, K - k0);
+        const double mean = demand.row(r).segment(k0, len).mean();
+        profile.u.row(r == 0 ? 0 : 1 + r).segment(k0, len).setConstant(mean);
+      }
+    if (unplaced > 0)
+      summary.warnings.push_back(fmt::format("{} routes/flows start on edges that are neither mainline nor on-ramp: ignored",
+                                             unplaced));
+    summary.guessed.push_back("boundary demands from the routes file, averaged over the data period; excess waits in the "
+                              "upstream queue");
+  }
+
+  // --- The imported model on these inputs vs SUMO's vehicles in the cells.
+  Eigen::VectorXd split_ratio = split_default;
+  if (summary.has_truth) {
+    const ActmModel model(nw);
+    InputProfile run = profile;
+    run.u = profile.u.leftCols(K - 1);
+    run.beta = profile.beta.leftCols(K - 1);
+    run.xi = profile.xi.leftCols(K - 1);
+    const Simulation sim = Simulate(model, run, truth.col(0), nullptr);
+    double sumo = 0.0, model_v = 0.0, diff = 0.0;
+    for (int k = 0; k < K; ++k) {
+      const double a = nw.Vehicles(truth.col(k)), b = nw.Vehicles(sim.states.col(k));
+      sumo += a;
+      model_v += b;
+      diff += std::fabs(a - b);
+    }
+    summary.sumo_vehicles_mean = sumo / K;
+    summary.model_vehicles_mean = model_v / K;
+    summary.vehicle_count_relative_error = sumo > 0 ? diff / sumo : 0.0;
+  }
+
+  // --- Files (nothing is written before this point).
+  const std::vector<std::string> state_cols = StateColumnNames(nw);
+  auto matrix_csv = [&](const std::vector<std::string>& header, const Eigen::MatrixXd& m, int stride,
+                        const std::string& comment) {
+    std::string s = comment;
+    for (size_t k = 0; k < header.size(); ++k) s += (k ? "," : "") + header[k];
+    s += "\n";
+    for (int k = 0; k < m.cols(); k += stride) {
+      s += fmt::format("{},{:.17g}", k, k * T);
+      for (int r = 0; r < m.rows(); ++r)
+        s += std::isfinite(m(r, k)) ? fmt::format(",{:.17g}", m(r, k)) : std::string(",nan");
+      s += "\n";
+    }
+    return s;
+  };
+  if (summary.has_truth) {
+    WriteFileAtomically(out_dir / "states.csv", matrix_csv(state_cols, truth, 1, ""));
+    WriteFileAtomically(out_dir / "truth.csv",
+                        matrix_csv(state_cols, truth, Pk,
+                                   fmt::format("# SUMO edge data: mean density of each cell over [t, t + {} s)\n", Pk * T)));
+    summary.files.insert(summary.files.end(), {"states.csv", "truth.csv"});
+    std::string fd = "# Edie flow-density samples per section and window, per lane (imported lane counts)\n";
+    fd += "section,lanes,window_begin_s,density_veh_per_m,flow_veh_per_s\n";
+    const int Pc = std::max(Pk, static_cast<int>(std::lround(o.calibration_period_s / T)) / Pk * Pk);
+    for (int k0 = 0; k0 + Pc <= K; k0 += Pc)
+      for (int i = 0; i < N; ++i) {
+        const double tau = Pc * T, l = nw.Length(i), a = nw.Lanes(i);
+        const double tts = truth.row(i).segment(k0, Pc).sum() * T * l, ttd = distance.row(i).segment(k0, Pc).sum();
+        fd += fmt::format("{},{},{:.6g},{:.9g},{:.9g}\n", i + 1, a, k0 * T, tts / (l * tau * a), ttd / (l * tau * a));
+      }
+    WriteFileAtomically(out_dir / "fd_samples.csv", fd);
+    summary.files.push_back("fd_samples.csv");
+  }
+  if (p > 0) {
+    std::vector<std::string> cols = SensorColumnNames(nw, layout);
+    std::string comment = fmt::format(
+        "# SUMO detectors: density = lanes x mean over the cell's fresh lanes of occupancy / (100 x {} m) (E1) or "
+        "vehicles / length (E2); a reading over [a, b) is used from b on (causal), held until the next\n# units: ",
+        o.effective_vehicle_length_m);
+    for (size_t k = 2; k < cols.size(); ++k) comment += (k > 2 ? ", " : "") + cols[k] + "=veh/m";
+    comment += "\n";
+    WriteFileAtomically(out_dir / "measurements.csv", matrix_csv(cols, y, 1, comment));
+    summary.files.push_back("measurements.csv");
+  }
+  WriteFileAtomically(out_dir / "inputs.csv", InputProfileToCsv(nw, profile));
+  summary.files.push_back("inputs.csv");
+
+  json net_j;
+  net_j["num_sections"] = N;
+  net_j["cell_length_m"] = nw.cell_lengths;
+  net_j["time_step_s"] = T;
+  net_j["free_flow_speed_m_per_s"] = nw.fd.free_flow_speed;
+  net_j["congestion_wave_speed_m_per_s"] = nw.fd.congestion_wave_speed;
+  net_j["critical_density_veh_per_m"] = nw.fd.critical_density;
+  net_j["jam_density_veh_per_m"] = nw.fd.jam_density;
+  auto one_based = [](const std::vector<int>& v) {
+    std::vector<int> o1;
+    for (int x : v) o1.push_back(x + 1);
+    return o1;
+  };
+  net_j["on_ramp_sections"] = one_based(nw.on_ramp_sections);
+  net_j["off_ramp_sections"] = one_based(nw.off_ramp_sections);
+  net_j["lanes"] = nw.lanes;
+  if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
+  if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
+  net_j["upstream_queue"] = true;
+  json sc;
+  sc["format_version"] = 1;
+  sc["name"] = fs::path(o.net_path).stem().stem().string();
+  sc["description"] = "imported from " + o.net_path + " by rampart import sumo";
+  sc["network"] = net_j;
+  if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
+  json sens;
+  sens["sections"] = one_based(layout.sections);
+  sens["on_ramps"] = one_based(layout.on_ramps);
+  sens["off_ramps"] = one_based(layout.off_ramps);
+  sens["noise_variance"] = o.noise_variance;
+  sc["sensors"] = sens;
+  sc["steps"] = K - 1;
+  sc["seed"] = 1;
+  sc["inputs"] = {{"csv", "inputs.csv"}};
+  WriteFileAtomically(out_dir / "scenario.json", sc.dump(2) + "\n");
+  summary.files.push_back("scenario.json");
+  if (p == 0) summary.guessed.push_back("no detectors: the scenario has no sensors (design needs at least one)");
+  summary.guessed.push_back(fmt::format("sensor noise variance r = {} (veh/m)^2", o.noise_variance));
+
+  summary.num_sections = N;
+  summary.num_on_ramps = NI;
+  summary.num_off_ramps = NO;
+  json rep;
+  rep["format"] = "rampart-sumo-import";
+  rep["format_version"] = 1;
+  rep["net"] = o.net_path;
+  rep["edgedata"] = o.edgedata_path;
+  rep["detectors"] = o.detectors_path;
+  rep["routes"] = o.routes_path;
+  rep["time_step_s"] = T;
+  rep["steps"] = K;
+  rep["data_period_s"] = summary.data_period_s;
+  rep["mainline"] = c.mainline;
+  json cells = json::array();
+  for (int j = 0; j < n; ++j) {
+    json e;
+    e["state"] = j + 1;
+    e["name"] = nw.StateName(j);
+    e["length_m"] = nw.Length(j);
+    e["lanes"] = j < N ? nw.Lanes(j) : 1;
+    json pieces = json::array();
+    for (const Piece& pc : state_pieces[j]) pieces.push_back({{"edge", pc.edge}, {"fraction", pc.fraction}});
+    e["edges"] = pieces;
+    cells.push_back(e);
+  }
+  rep["cells"] = cells;
+  json sj = json::array();
+  for (const Detector& d : dets)
+    sj.push_back({{"id", d.id}, {"kind", d.kind}, {"lane", d.lane}, {"state", d.state < 0 ? json(nullptr) : json(nw.StateName(d.state))},
+                  {"readings", readings.count(d.id) ? readings.at(d.id).size() : 0}});
+  rep["detectors_mapped"] = sj;
+  rep["missing_sensor_steps"] = missing;
+  rep["merged"] = summary.merged;
+  rep["guessed"] = summary.guessed;
+  rep["warnings"] = summary.warnings;
+  if (summary.has_truth)
+    rep["vehicle_count"] = {{"sumo_mean", summary.sumo_vehicles_mean},
+                            {"model_mean", summary.model_vehicles_mean},
+                            {"relative_error", summary.vehicle_count_relative_error}};
+  summary.files.push_back("import.json");
+  rep["files"] = summary.files;
+  WriteFileAtomically(out_dir / "import.json", rep.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace rampart::model

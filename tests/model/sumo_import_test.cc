@@ -1,0 +1,220 @@
+// `rampart import sumo` (model/src/sumo_import.cc, docs/sumo.md "Importing a SUMO
+// network") on three networks of different geometry built here with netconvert (a lane
+// drop with auxiliary ramp lanes, long edges cut into cells, a one-lane corridor run in
+// SUMO), and its refusals of bad input. Skipped with a message when SUMO is absent.
+#include "rampart/model/sumo_import.h"
+
+#include <unistd.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "rampart/model/input_error.h"
+#include "rampart/model/output.h"
+#include "rampart/model/scenario.h"
+
+namespace fs = std::filesystem;
+namespace rm = rampart::model;
+
+namespace {
+
+bool HaveSumo() {
+  for (const char* p : {"netconvert", "sumo"})
+    if (std::system((std::string("command -v ") + p + " > /dev/null 2>&1").c_str()) != 0) return false;
+  return true;
+}
+
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& tag)
+      : path(fs::temp_directory_path() / ("rampart_import_" + tag + "_" + std::to_string(getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Dir() { fs::remove_all(path); }
+  void Write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
+};
+
+// netconvert from plain nodes and edges; true on success.
+bool Netconvert(const Dir& d, bool ramps_guess) {
+  const std::string cmd = "cd '" + d.path.string() +
+                          "' && netconvert --node-files n.nod.xml --edge-files e.edg.xml --no-turnarounds true" +
+                          (ramps_guess ? " --ramps.guess true" : "") + " -o net.net.xml > nc.log 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+rm::SumoImportOptions Options(const Dir& d) {
+  rm::SumoImportOptions o;
+  o.net_path = (d.path / "net.net.xml").string();
+  return o;
+}
+
+// Expects ImportSumo to refuse with a message containing every fragment, and to write nothing.
+void ExpectRefused(const rm::SumoImportOptions& o, const fs::path& out, const std::vector<std::string>& fragments) {
+  try {
+    rm::WriteDirectoryAtomically(out, [&](const fs::path& dir) { rm::ImportSumo(o, dir); });
+    BOOST_FAIL("accepted bad input");
+  } catch (const rampart::InputError& e) {
+    for (const std::string& f : fragments)
+      BOOST_TEST(std::string(e.what()).find(f) != std::string::npos, "'" << f << "' not in: " << e.what());
+  }
+  BOOST_TEST(!fs::exists(out));
+}
+
+const char* kStraightNodes = R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="1500" y="0"/>
+  <node id="c" x="3000" y="0"/><node id="d" x="4500" y="0"/><node id="x" x="1800" y="-200"/>
+  <node id="y" x="3300" y="-200"/></nodes>)";
+const char* kStraightEdges = R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+  <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+  <edge id="X" from="b" to="x" numLanes="1" speed="15"/><edge id="Y" from="c" to="y" numLanes="1" speed="15"/></edges>)";
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(sumo_import_test)
+
+// Network 1: the example's lane drop (3 -> 2 lanes) and two on-ramps and an off-ramp with
+// netconvert's auxiliary lanes: the split pieces are merged into cells, ramps attach where they join.
+BOOST_AUTO_TEST_CASE(lane_drop_and_auxiliary_lanes) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  const char* src = std::getenv("RAMPART_SOURCE_DIR");
+  BOOST_REQUIRE(src);
+  Dir d("lanedrop");
+  const fs::path ex = fs::path(src) / "examples" / "bring_your_own";
+  fs::copy_file(ex / "corridor.nod.xml", d.path / "n.nod.xml");
+  fs::copy_file(ex / "corridor.edg.xml", d.path / "e.edg.xml");
+  BOOST_REQUIRE(Netconvert(d, true));
+  const fs::path out = d.path / "out";
+  fs::create_directory(out);
+  const rm::SumoImportSummary s = rm::ImportSumo(Options(d), out);
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  const std::vector<std::string> mainline = {"m1", "m2", "m3-AddedOnRampEdge", "m3", "m3-AddedOffRampEdge",
+                                             "m4", "m5-AddedOnRampEdge", "m5"};
+  BOOST_TEST(s.mainline == mainline, boost::test_tools::per_element());
+  BOOST_TEST(s.num_on_ramps == 2);
+  BOOST_TEST(s.num_off_ramps == 1);
+  // Segments between ramp nodes (the lane drop at n1 is not one): 1400, 600, 800 and 1000 m,
+  // cut near 200 m.
+  BOOST_TEST(s.num_sections == 7 + 3 + 4 + 5);
+  const rm::Scenario sc = rm::LoadScenario((out / "scenario.json").string());
+  BOOST_TEST(sc.network.Lanes(0) == 3);
+  BOOST_TEST(sc.network.Lanes(3) == 2);
+  BOOST_TEST(sc.network.on_ramp_sections[0] == 7);   // first cell after n2 (1400 m)
+  BOOST_TEST(sc.network.off_ramp_sections[0] == 9);  // last cell before n3 (2000 m)
+  BOOST_TEST(sc.network.upstream_queue);
+  bool merged_aux = false;
+  for (const std::string& m : s.merged) merged_aux = merged_aux || m.find("m3-AddedOnRampEdge") != std::string::npos;
+  BOOST_TEST(merged_aux);
+}
+
+// Network 2: 1500 m edges cut into cells (each shares its edge by length, reported as a
+// guess); two off-ramps; a mainline override that skips the search.
+BOOST_AUTO_TEST_CASE(long_edges_are_cut_into_cells) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  Dir d("long");
+  d.Write("n.nod.xml", kStraightNodes);
+  d.Write("e.edg.xml", kStraightEdges);
+  BOOST_REQUIRE(Netconvert(d, false));
+  fs::create_directory(d.path / "out");
+  rm::SumoImportOptions o = Options(d);
+  o.target_cell_length_m = 300.0;
+  const rm::SumoImportSummary s = rm::ImportSumo(o, d.path / "out");
+  BOOST_TEST(s.num_sections == 15);
+  BOOST_TEST(s.num_off_ramps == 2);
+  BOOST_TEST(s.num_on_ramps == 0);
+  bool shared = false;
+  for (const std::string& g : s.guessed) shared = shared || g.find("shared by length") != std::string::npos;
+  BOOST_TEST(shared);
+  o.mainline = {"A", "B", "C"};
+  fs::remove_all(d.path / "out");
+  fs::create_directory(d.path / "out");
+  BOOST_TEST(rm::ImportSumo(o, d.path / "out").num_sections == 15);
+  o.mainline = {"A", "C"};  // not connected
+  ExpectRefused(o, d.path / "bad", {"--mainline", "'C'"});
+}
+
+// Network 3: one lane, an on-ramp and an off-ramp, run in SUMO for 600 s with 30 s edge
+// data and E1 loops: truth, inputs and sensors come out; the imported model's vehicles
+// track SUMO's (the figure is printed; the bound here is loose, docs/sumo.md has the measure).
+BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  Dir d("run");
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="800" y="0"/>
+    <node id="c" x="1600" y="0"/><node id="d" x="2400" y="0"/><node id="r" x="500" y="-150"/>
+    <node id="x" x="1900" y="-150"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+    <edge id="R" from="r" to="b" numLanes="1" speed="15"/><edge id="X" from="c" to="x" numLanes="1" speed="15"/></edges>)");
+  BOOST_REQUIRE(Netconvert(d, false));
+  d.Write("r.rou.xml", R"(<routes><flow id="m" from="A" to="C" begin="0" end="600" vehsPerHour="900"/>
+    <flow id="mx" from="A" to="X" begin="0" end="600" vehsPerHour="150"/>
+    <flow id="r" from="R" to="C" begin="0" end="600" vehsPerHour="200"/></routes>)");
+  d.Write("d.add.xml", R"(<additional><inductionLoop id="LB" lane="B_0" pos="400" period="30" file="loops.xml"/>
+    <inductionLoop id="LR" lane="R_0" pos="100" period="60" file="loops.xml"/>
+    <edgeData id="e" period="30" file="ed.xml" excludeEmpty="false"/></additional>)");
+  const std::string cmd = "cd '" + d.path.string() +
+                          "' && sumo -n net.net.xml -r r.rou.xml -a d.add.xml -b 0 -e 600 --time-to-teleport -1 "
+                          "--seed 7 --no-step-log true > sumo.log 2>&1";
+  BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
+  rm::SumoImportOptions o = Options(d);
+  o.edgedata_path = (d.path / "ed.xml").string();
+  o.detectors_path = (d.path / "d.add.xml").string();
+  fs::create_directory(d.path / "out");
+  const rm::SumoImportSummary s = rm::ImportSumo(o, d.path / "out");
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  BOOST_TEST(s.steps == 600);
+  BOOST_TEST(s.num_sensors == 2);
+  BOOST_TEST(s.has_truth);
+  BOOST_TEST(s.sumo_vehicles_mean > 10.0);
+  BOOST_TEST(s.vehicle_count_relative_error < 0.10);
+  for (const char* f : {"states.csv", "truth.csv", "measurements.csv", "inputs.csv", "fd_samples.csv", "import.json"})
+    BOOST_TEST(fs::exists(d.path / "out" / f), f);
+  const rm::Scenario sc = rm::LoadScenario((d.path / "out" / "scenario.json").string());
+  BOOST_TEST(sc.steps == 599);
+  BOOST_TEST(sc.sensors.NumSensors() == 2);
+
+  // Bad input: periods that are not multiples of T, named with the file and the element.
+  o.time_step_s = 7.0;
+  o.split_period_s = 7.0 * 40;
+  o.calibration_period_s = 7.0 * 10;
+  ExpectRefused(o, d.path / "bad1", {"ed.xml", "<interval>", "multiples of T = 7"});
+  // Detectors off every edge.
+  o = Options(d);
+  o.edgedata_path = (d.path / "ed.xml").string();
+  d.Write("off.add.xml", R"(<additional><inductionLoop id="L9" lane="nowhere_0" pos="4" period="30" file="loops.xml"/></additional>)");
+  o.detectors_path = (d.path / "off.add.xml").string();
+  ExpectRefused(o, d.path / "bad2", {"off.add.xml", "L9", "not in the network"});
+  // Overlapping stations: two loops on one lane of one cell.
+  d.Write("two.add.xml", R"(<additional><inductionLoop id="L1" lane="B_0" pos="400" period="30" file="loops.xml"/>
+    <inductionLoop id="L2" lane="B_0" pos="450" period="30" file="loops.xml"/></additional>)");
+  o.detectors_path = (d.path / "two.add.xml").string();
+  ExpectRefused(o, d.path / "bad3", {"two.add.xml", "L2", "overlapping stations"});
+}
+
+// No mainline: a ring has no edge without predecessors.
+BOOST_AUTO_TEST_CASE(ring_has_no_mainline) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  Dir d("ring");
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="500" y="0"/><node id="c" x="250" y="400"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="ab" from="a" to="b" numLanes="1" speed="20"/>
+    <edge id="bc" from="b" to="c" numLanes="1" speed="20"/><edge id="ca" from="c" to="a" numLanes="1" speed="20"/></edges>)");
+  BOOST_REQUIRE(Netconvert(d, false));
+  ExpectRefused(Options(d), d.path / "out", {"net.net.xml", "mainline"});
+}
+
+BOOST_AUTO_TEST_SUITE_END()
