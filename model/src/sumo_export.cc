@@ -69,6 +69,11 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
   const Network& net = scenario.network;
   std::string error;
   if (!options.IsValid(net.time_step, &error)) throw InputError("sumo export options", "", error);
+  if (!net.UniformLengths())
+    throw InputError(scenario.source, "network.cell_length_m",
+                     "one length for every section and ramp (export builds uniform cells; an imported "
+                     "corridor already has its SUMO network)",
+                     "per-cell lengths");
   SumoExportSummary summary;
   summary.directory = dir;
   const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps();

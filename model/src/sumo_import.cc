@@ -269,10 +269,20 @@ Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSum
     const double len = c.offset[b] - c.offset[a];
     const int count = std::max(1, static_cast<int>(std::lround(len / o.target_cell_length_m)));
     first_cell_at_cut[a] = static_cast<int>(c.cells.size());
+    // Equal cells, each inner boundary moved onto an edge boundary within a quarter cell
+    // (so an edge is not shared for a sliver).
+    std::vector<double> bounds(count + 1);
+    for (int q = 0; q <= count; ++q) {
+      bounds[q] = c.offset[a] + q * len / count;
+      if (q == 0 || q == count) continue;
+      for (int k = a + 1; k < b; ++k)
+        if (std::fabs(c.offset[k] - bounds[q]) < 0.25 * len / count) bounds[q] = c.offset[k];
+    }
+    bounds[count] = c.offset[b];
     for (int q = 0; q < count; ++q) {
       Cell cell;
-      cell.start = c.offset[a] + q * len / count;
-      const double end = q + 1 == count ? c.offset[b] : c.offset[a] + (q + 1) * len / count;
+      cell.start = bounds[q];
+      const double end = bounds[q + 1];
       cell.length = end - cell.start;
       std::map<int, double> lanes_length;
       for (int k = a; k < b; ++k) {
