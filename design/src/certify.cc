@@ -23,7 +23,9 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
                      fmt::format("boxes of {} entries (the scenario's states)", net.NumStates()),
                      fmt::format("{} and {}", out.region.lower.size(), out.region.upper.size()));
   const Eigen::MatrixXd C = out.layout.OutputMatrix(net);
-  const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, out.region, request.problem, &out.info);
+  ProblemOptions problem = request.problem;
+  problem.envelope.insert(problem.envelope.end(), context.envelope.begin(), context.envelope.end());
+  const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, out.region, problem, &out.info);
   out.warnings = context.warnings;
   if (request.design.formulation != Formulation::kMultiplier)
     out.warnings.insert(out.warnings.end(), out.info.warnings.begin(), out.info.warnings.end());

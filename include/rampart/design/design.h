@@ -37,6 +37,10 @@ struct ProblemOptions {
   /// Gains with local support: L_ak = 0 unless state a is within this many cells of the
   /// cell sensor k measures (dilated LMI 1); -1: dense L.
   int gain_radius_cells = -1;
+  /// Further step inputs (split ratios, xi) the certificate must cover besides the nominal
+  /// ones, e.g. every distinct (beta, xi) of a time-varying profile: the certified gamma is
+  /// then the bound on the entry-wise hull of all their Jacobian enclosures (the envelope).
+  std::vector<model::StepInputs> envelope;
   bool IsValid(std::string* error) const;
 };
 
