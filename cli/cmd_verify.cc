@@ -29,6 +29,8 @@ struct VerifyCliOptions {
   bool no_projection = false;
   std::string observer = "physical-box";
   std::string json;
+  int trace_run = 0;        ///< 1-based, 0: none
+  std::string trace_csv;
 };
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
@@ -48,6 +50,7 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   vo.observer_projection = o.observer == "physical-box" ? verify::ObserverProjection::kPhysicalBox
                            : o.observer == "region-box" ? verify::ObserverProjection::kRegionBox
                                                         : verify::ObserverProjection::kNone;
+  if (o.trace_run > 0) vo.trace_runs = {o.trace_run - 1};
   std::string error;
   if (!vo.IsValid(&error)) throw InputError("verify options", "", error);
   verify::VerifySummary s;
@@ -61,6 +64,19 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   }
   std::cout << fmt::format("gain file {} (scenario '{}')\n", o.gains, scenario.name);
   std::cout << s.FullReport();
+  if (!o.trace_csv.empty() && !s.traces.empty()) {
+    // One row per step of the traced run (docs/verification.md, "Switched certificates").
+    const verify::RunTrace& t = s.traces.front();
+    const bool switched = gains.formulation == "switched";
+    std::string csv = "step,z_norm,zeta,covered,cell_bound_veh_per_km,cell_error_veh_per_km,class\n";
+    for (int k = 0; k < t.z_norm.size(); ++k)
+      csv += fmt::format("{},{:.9g},{:.9g},{},{:.9g},{:.9g},{}\n", k, t.z_norm[k], t.zeta[k], int(t.covered[k]),
+                         switched ? 1e3 * t.cell_bound[k] : 0.0,
+                         switched ? 1e3 * t.cell_error[k] : 1e3 * (t.x.col(k) - t.xhat.col(k)).cwiseAbs().maxCoeff(),
+                         switched ? t.regime_class[k] + 1 : 0);
+    model::WriteFileAtomically(o.trace_csv, csv);
+    std::cout << fmt::format("wrote the trace of run {} to {}\n", o.trace_run, o.trace_csv);
+  }
   if (s.covered_steps == 0)
     std::cerr << "rampart: warning: no step stayed in the certificate's region; nothing was tested\n";
   if (!o.json.empty()) model::WriteFileAtomically(o.json, s.ToJson() + "\n");
@@ -94,6 +110,10 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
   sub->add_flag("--no-episodes", o->no_episodes,
                 "generator inputs without the scenario's bottleneck and demand-peak episodes (the "
                 "traffic an uncongested-region certificate is about)");
+  sub->add_option("--trace-run", o->trace_run, "run (1-based) whose steps --trace-csv writes")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--trace-csv", o->trace_csv,
+                  "CSV of the traced run: step, |z|, zeta, covered, per-cell bound and max |e_i| [veh/km], class");
   sub->add_flag("--no-projection", o->no_projection,
                 "do not keep the true state in [0, rho_m] (by default x+ = clamp(F(x) + Bw w), an "
                 "effective disturbance no larger than w)");

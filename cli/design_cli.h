@@ -37,12 +37,20 @@ struct DesignCliOptions {
   std::string mat;
   std::string export_sdpa;
   int witness_samples = 20000;
+  std::vector<std::string> classes;      ///< switched: further regime classes
+  std::vector<double> class_alphas;      ///< switched: their rates (default 0)
+  double growth_weight = 1e3;            ///< switched: objective weight of the growth slacks
+  double time_limit = 0.0;               ///< seconds, 0: none
+  bool fixed_rates = false;              ///< switched: no growth slack
+  int refinements = 1;                   ///< switched: refinement passes
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--scenario", o->scenario, "scenario JSON file (default: the paper's case study)");
-  cmd->add_option("--formulation", o->formulation, "printed | derived | multiplier (docs/lmi-derivations.md)")
-      ->check(CLI::IsMember({"printed", "derived", "multiplier"}));
+  cmd->add_option("--formulation", o->formulation,
+                  "printed | derived | multiplier | switched (one P and L, a rate per regime class; "
+                  "docs/lmi-derivations.md)")
+      ->check(CLI::IsMember({"printed", "derived", "multiplier", "switched"}));
   cmd->add_option("--region", o->region, "full | uncongested | region JSON file (docs/file-formats.md)");
   cmd->add_option("--sensors", o->sensors,
                   "sensor list replacing the scenario's, e.g. s2,s5,s10,on2,on4,off1 (1-based: s = section, "
@@ -64,6 +72,24 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--out", o->out, "gain file (JSON), written only when certified");
   cmd->add_option("--mat", o->mat, "the same gain file as MATLAB v5 .mat");
   cmd->add_option("--export-sdpa", o->export_sdpa, "write the SDP solved (SDPA .dat-s) for csdp, SDPA, MOSEK");
+  cmd->add_option("--class", o->classes,
+                  "switched: a further regime class (full | uncongested | region file), repeatable; class 1 is "
+                  "--region at --alpha");
+  cmd->add_option("--class-alpha", o->class_alphas,
+                  "switched: the rate asked for each --class (default 0); a growth slack is added and the "
+                  "certified rate written to the gain file");
+  cmd->add_option("--growth-weight", o->growth_weight,
+                  "switched: objective weight of the growth slacks against the disturbance gains")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--fixed-rates", o->fixed_rates,
+                "switched: every class at exactly its --class-alpha, no growth slack (infeasible: a checked ray)");
+  cmd->add_option("--refinements", o->refinements,
+                  "switched: solves after the first with the growth slack shaped by the previous P (each no worse)")
+      ->check(CLI::Range(0, 10));
+  cmd->add_option("--time-limit", o->time_limit,
+                  "wall-clock limit in seconds for the solve and the witness search (0: none); states the "
+                  "search did not decide are named")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
 }
 
@@ -74,8 +100,19 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
   r.problem.a.source = o.a_source;
   r.problem.gamma = o.gamma;
   r.problem.z_scale = o.z_scale;
-  if (!design::FromString(o.formulation, &r.design.formulation))
-    throw InputError("--formulation", "", "printed, derived or multiplier", o.formulation);
+  r.switched = o.formulation == "switched";
+  if (r.switched) {
+    r.design.formulation = design::Formulation::kMultiplier;
+    r.classes = o.classes;
+    r.class_alphas = o.class_alphas;
+    r.switched_options.growth_weight = o.growth_weight;
+    r.switched_options.fixed_rates = o.fixed_rates;
+    r.switched_options.refinements = o.refinements;
+  } else if (!design::FromString(o.formulation, &r.design.formulation)) {
+    throw InputError("--formulation", "", "printed, derived, multiplier or switched", o.formulation);
+  } else if (!o.classes.empty()) {
+    throw InputError("--class", "", "only with --formulation switched", o.classes.front());
+  }
   r.design.alpha = o.alpha;
   r.design.mu1 = o.mu1;
   r.design.margin_factor = o.margin_factor;
@@ -85,6 +122,8 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o) {
   r.search_options.max_evaluations = o.search_evaluations;
   r.search_options.grid_points = o.search_grid;
   r.witness_options.samples = o.witness_samples;
+  r.time_limit_seconds = o.time_limit;
+  r.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   std::string error;
   if (!r.design.IsValid(&error)) throw InputError("options", "", error);
   return r;
@@ -102,7 +141,7 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
   out << fmt::format("layout: {} sensors for {} states: {}\n", r.layout.NumSensors(), net.NumStates(),
                      design::FormatSensorList(r.layout));
   out << fmt::format("region: '{}'; formulation: {}; A: {}\n", r.region.name, o.formulation, r.info.a_source);
-  if (o.formulation != "multiplier")
+  if (o.formulation != "multiplier" && o.formulation != "switched")
     out << fmt::format("gamma: {:.6g} ({}); certified upper bound {:.6g}, sampled lower bound {:.6g} ({} samples in the region)\n",
                        o.gamma >= 0 ? o.gamma : r.info.gamma_upper_bound,
                        o.gamma >= 0 ? "given" : "certified bound", r.info.gamma_upper_bound, r.info.gamma_lower_bound,
@@ -119,6 +158,16 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
   if (!o.export_sdpa.empty() && !r.program.problem.blocks.empty()) {
     sdp::WriteSdpa(r.program.problem, o.export_sdpa);
     out << "exported the SDP to " << o.export_sdpa << "\n";
+  }
+  if (r.summary.is_certified() && r.gains.formulation == "switched") {
+    out << "CERTIFIED (switched): V[k+1] <= (1 - alpha_c) V[k] + beta_c |w[k]|^2 whenever x[k] and xhat[k] are both "
+           "in class c; |z[k]|^2 <= mu1 V[k]\n";
+    for (size_t c = 0; c < r.gains.classes.size(); ++c) {
+      const design::RegimeClass& k = r.gains.classes[c];
+      out << fmt::format("  class {} '{}': alpha = {:.6g} ({}), beta = {:.6g}, {} free min nodes\n", c + 1,
+                         k.region.name, k.alpha, k.alpha > 0 ? "decay" : "growth factor " + fmt::format("{:.6g}", 1.0 - k.alpha),
+                         k.beta, k.multipliers.size());
+    }
   }
   if (r.summary.is_certified()) {
     out << fmt::format("CERTIFIED: mu = {:.6f}: |z[k]|^2 <= mu1 (1 - alpha)^k V[0] + mu^2 |w|_inf^2 on region '{}'\n",

@@ -2,12 +2,24 @@
 #include "rampart/design/certify.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include <fmt/format.h>
 
+#include "rampart/model/input_error.h"
+
 namespace rampart::design {
 
-DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request) {
+DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request_in) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  DesignRequest request = request_in;
+  auto say = [&](const std::string& line) {
+    if (request.progress) request.progress(line);
+  };
+  if (request.time_limit_seconds > 0.0)
+    request.design.backend.solver.max_time_seconds =
+        std::min(request.design.backend.solver.max_time_seconds, request.time_limit_seconds);
   DesignOutcome out;
   const model::Scenario& scenario = context.scenario;
   const model::Network& net = scenario.network;
@@ -23,11 +35,42 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     out.warnings.insert(out.warnings.end(), out.info.warnings.begin(), out.info.warnings.end());
 
   DesignOptions design = request.design;
-  if (request.search) {
+  say(fmt::format("certify: region '{}' ready, {:.1f} s; solving", out.region.name, elapsed()));
+  std::vector<SwitchedClassInput> classes;
+  const model::Region* witness_class = &out.region;
+  if (request.switched) {
+    // docs/lmi-derivations.md, "switched": one P, one L, a rate per regime class.
+    if (request.search) throw InputError("--search", "", "not available with the switched formulation", "--search");
+    if (!request.class_alphas.empty() && request.class_alphas.size() != request.classes.size())
+      throw InputError("--class-alpha", "", fmt::format("one rate per --class ({})", request.classes.size()),
+                       std::to_string(request.class_alphas.size()));
+    SwitchedClassInput first;
+    first.spec = request.region;
+    first.region = out.region;
+    first.structure = d.structure;
+    first.alpha = design.alpha;
+    first.allow_growth = false;
+    classes.push_back(std::move(first));
+    for (size_t c = 0; c < request.classes.size(); ++c) {
+      SwitchedClassInput k;
+      k.spec = request.classes[c];
+      k.region = MakeRegionForProfile(k.spec, model, context);
+      k.structure = BuildMultiplierStructure(model, context.inputs, k.region);
+      k.alpha = request.class_alphas.empty() ? 0.0 : request.class_alphas[c];
+      k.allow_growth = !request.switched_options.fixed_rates;
+      classes.push_back(std::move(k));
+    }
+    for (const SwitchedClassInput& k : classes)
+      if (!k.allow_growth && k.alpha >= 0.0) witness_class = &k.region;
+    SwitchedOptions switched_options = request.switched_options;
+    if (!switched_options.progress) switched_options.progress = request.progress;
+    out.summary = SolveSwitched(d, classes, design, switched_options, &out.gains, &out.program);
+  } else if (request.search) {
     out.search = SearchAlphaMu0(d, design, request.search_options);
     if (out.search->found) design.alpha = out.search->best_alpha;
   }
-  out.summary = SolveTheoremOne(d, design, &out.gains, &out.program);
+  if (!request.switched) out.summary = SolveTheoremOne(d, design, &out.gains, &out.program);
+  say(fmt::format("certify: {} after {:.1f} s", ToString(out.summary.status), elapsed()));
 
   if (out.summary.is_certified()) {
     GainFile& g = out.gains;
@@ -36,7 +79,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     g.sensor_names.clear();
     for (int k = 0; k < out.layout.NumSensors(); ++k) g.sensor_names.push_back(out.layout.SensorName(net, k));
     g.a_source = out.info.a_source;
-    g.gamma_certified = design.formulation == Formulation::kMultiplier ? true : out.info.gamma_certified;
+    g.gamma_certified = design.formulation == Formulation::kMultiplier || request.switched ? true : out.info.gamma_certified;
     g.gamma_lower_bound = out.info.gamma_lower_bound;
     g.warnings = out.warnings;
     return out;
@@ -51,7 +94,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
         "Refuted: no observer gain has a certificate of Theorem 1 ({} formulation, alpha = {}) for {} on region "
         "'{}'. The SDP solver reports the LMIs infeasible; its infeasibility certificate (a dual ray Y >= 0 with "
         "tr(F_i Y) = 0 and tr(F_0 Y) > 0), checked on its own: {}.\n",
-        ToString(design.formulation), design.alpha, layout_words, out.region.name, out.summary.ray.Report());
+        request.switched ? std::string("switched") : ToString(design.formulation), design.alpha, layout_words, out.region.name, out.summary.ray.Report());
   } else if (out.summary.status == DesignStatus::kRecheckFailed) {
     r = fmt::format(
         "Not certified: {}. The numbers violate LMI 1 or 2 (see the certificate blocks); rampart writes no gain "
@@ -66,12 +109,26 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       if (out.undetectable.found) r += "\nWhy (A and the layout): " + out.undetectable.explanation + "\n";
     }
     const std::vector<int> unmeasured = out.layout.UnmeasuredStates(net);
-    out.witnesses = FindDecouplingWitnesses(model, context.inputs, out.region, unmeasured, request.witness_options,
+    WitnessSearchOptions witness_options = request.witness_options;
+    if (!witness_options.progress) witness_options.progress = request.progress;
+    if (request.time_limit_seconds > 0.0) {
+      const double left = std::max(1e-3, request.time_limit_seconds - elapsed());
+      witness_options.time_limit_seconds =
+          witness_options.time_limit_seconds > 0.0 ? std::min(witness_options.time_limit_seconds, left) : left;
+    }
+    // Switched with fixed rates: a witness refutes any class asked for alpha_c >= 0; the
+    // search runs on the last such class (class 1 otherwise), usually the widest.
+    const model::Region& witness_region = request.switched ? *witness_class : out.region;
+    say(fmt::format("certify: witness search over {} unmeasured state(s) in region '{}'", unmeasured.size(),
+                    witness_region.name));
+    out.witnesses = FindDecouplingWitnesses(model, context.inputs, witness_region, unmeasured, witness_options,
                                             &out.witness_search);
     // What the search established (docs/lmi-derivations.md, "Witnesses: what the search guarantees").
     int proved_none = 0, no_regime = 0, sampled = 0;
-    std::string none_tokens, sampled_tokens;
+    std::string none_tokens, sampled_tokens, undecided_tokens;
     for (const StateWitnessSearch& s : out.witness_search) {
+      if (s.outcome == WitnessOutcome::kNotDecided)
+        undecided_tokens += (undecided_tokens.empty() ? "" : ",") + StateToken(net, s.state);
       if (s.outcome == WitnessOutcome::kNoDecouplingPattern || s.outcome == WitnessOutcome::kNoRealizablePattern) {
         none_tokens += (none_tokens.empty() ? "" : ",") + StateToken(net, s.state);
         (s.outcome == WitnessOutcome::kNoDecouplingPattern ? proved_none : no_regime)++;
@@ -100,7 +157,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     if (!out.witnesses.empty()) {
       r += fmt::format(
           "\nWhy (the region's regimes): {} unmeasured state(s) decouple in some regime of region '{}' ({}): ",
-          out.witnesses.size(), out.region.name, search_words);
+          out.witnesses.size(), witness_region.name, search_words);
       std::vector<std::string> tokens;
       for (const DecouplingWitness& w : out.witnesses) tokens.push_back(StateToken(net, w.state) + " (" + w.kind + ")");
       for (size_t k = 0; k < tokens.size(); ++k) r += (k ? ", " : "") + tokens[k];
@@ -114,8 +171,13 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       r += "  Sensors that would remove these witnesses: " + add +
            " (necessary, not sufficient: rerun certify with them).\n";
     } else if (out.summary.status == DesignStatus::kInfeasible) {
-      r += fmt::format("\nNo decoupled state in region '{}' ({}).\n", out.region.name, search_words);
+      r += fmt::format("\nNo decoupled state in region '{}' ({}).\n", witness_region.name, search_words);
     }
+    if (!undecided_tokens.empty())
+      r += fmt::format(
+          "  The time limit ({:g} s) ended the witness search: not decided (no claim either way): {}.\n",
+          request.time_limit_seconds > 0.0 ? request.time_limit_seconds : witness_options.time_limit_seconds,
+          undecided_tokens);
     if (request.witness_options.exhaustive && !none_tokens.empty())
       r += fmt::format(
           "  No decoupling witness exists for {} ({} proved by the pattern enumeration alone, {} by the LPs): "

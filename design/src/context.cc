@@ -8,6 +8,7 @@
 
 #include "rampart/design/design.h"
 #include "rampart/model/input_error.h"
+#include "rampart/model/random.h"
 
 namespace rampart::design {
 
@@ -112,8 +113,65 @@ DesignContext MakeDesignContext(model::Scenario scenario) {
   return c;
 }
 
+model::Region EnvelopeRegion(const model::ActmModel& model, const DesignContext& context, int runs,
+                             double disturbance, double radius, int probes) {
+  if (runs < 1) throw InputError("envelope region", "runs", "at least 1", std::to_string(runs));
+  const model::Network& net = model.network();
+  const int n = model.num_states();
+  const Eigen::VectorXd jam = net.JamDensities();
+  model::Region r = model.FullRegion();
+  r.name = fmt::format("envelope of {} run(s)", runs);
+  const model::MinGraph g = model.BuildMinGraph(context.inputs);
+  std::vector<std::vector<bool>> visited(g.NumNodes());
+  for (int v = 0; v < g.NumNodes(); ++v) visited[v].assign(g.nodes[v].branches.size(), false);
+  const int steps = std::max(1, context.scenario.steps);
+  model::Random rng(0x656e76656c6f7065ull);  // "envelope"
+  Eigen::VectorXd x(n), next(n), probe(n), w(n);
+  model::StepInputs step = context.inputs;
+  auto mark = [&](const Eigen::VectorXd& state) {
+    const model::Regime regime = model.ActiveRegime(state, step);
+    for (int v = 0; v < g.NumNodes(); ++v) visited[v][regime.active[v]] = true;
+  };
+  for (int run = 0; run < runs; ++run) {
+    const model::InputProfile profile =
+        run == 0 || context.scenario.input_source != model::InputSource::kGenerator
+            ? context.profile
+            : model::GenerateInputProfile(net, context.scenario.generator, context.inputs.beta, context.inputs.xi, steps,
+                                          static_cast<std::uint64_t>(run) * 0x9E3779B97F4A7C15ull + 17);
+    x = context.scenario.initial_state.size() == n ? context.scenario.initial_state : Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < profile.NumSteps(); ++k) {
+      profile.Get(k, &step);
+      mark(x);
+      for (int t = 0; t < probes; ++t) {
+        for (int i = 0; i < n; ++i) probe[i] = std::clamp(x[i] + radius * (2.0 * rng.Uniform() - 1.0), 0.0, jam[i]);
+        mark(probe);
+      }
+      model.Step(x, step, next);
+      for (int i = 0; i < n; ++i) w[i] = rng.Normal();
+      if (w.norm() > 0.0) w *= disturbance * rng.Uniform() / w.norm();
+      for (int i = 0; i < n; ++i) x[i] = std::clamp(next[i] + w[i], 0.0, jam[i]);
+    }
+  }
+  r.allowed = visited;
+  return r;
+}
+
 model::Region MakeRegionForProfile(const std::string& spec, const model::ActmModel& model,
                                    const DesignContext& context) {
+  if (spec == "envelope" || spec.rfind("envelope:", 0) == 0) {
+    int runs = 20;
+    if (spec.size() > 9) {
+      try {
+        size_t used = 0;
+        runs = std::stoi(spec.substr(9), &used);
+        if (used != spec.size() - 9) throw std::invalid_argument(spec);
+      } catch (const std::exception&) {
+        throw InputError("--region/--class", "", "envelope or envelope:RUNS (RUNS an integer >= 1)", spec);
+      }
+    }
+    // The paper's |w|_Linf as the process disturbance; estimates within 0.01 veh/m.
+    return EnvelopeRegion(model, context, runs, 2.875e-3, 0.01, 2);
+  }
   model::Region r = MakeRegion(spec, model, context.inputs);
   // Union of the possibly-active branches over every step (inputs move constants only).
   model::Region base = spec == "full" ? model.FullRegion()

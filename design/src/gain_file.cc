@@ -17,6 +17,7 @@
 #include <matio.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/design/switched.h"
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -152,6 +153,27 @@ json ToJson(const GainFile& g) {
     s["branch_b"] = MatrixToJson(g.branch_b);
     j["multiplier_structure"] = s;
   }
+  if (g.formulation == "switched") {
+    // docs/file-formats.md, "gain file", switched formulation: one entry per regime class.
+    json classes = json::array();
+    for (const RegimeClass& c : g.classes) {
+      json jc;
+      jc["spec"] = c.spec;
+      jc["region"] = RegionToJson(c.region);
+      jc["alpha"] = c.alpha;
+      jc["beta"] = c.beta;
+      jc["multipliers"] = VectorToJson(c.multipliers);
+      json s;
+      s["names"] = c.multiplier_names;
+      s["a_eff"] = MatrixToJson(c.a_eff);
+      s["d_free"] = MatrixToJson(c.d_free);
+      s["branch_a"] = MatrixToJson(c.branch_a);
+      s["branch_b"] = MatrixToJson(c.branch_b);
+      jc["multiplier_structure"] = s;
+      classes.push_back(std::move(jc));
+    }
+    j["classes"] = classes;
+  }
   json scenario = json::parse(g.scenario_json, nullptr, /*allow_exceptions=*/false);
   j["scenario"] = scenario.is_discarded() ? json(g.scenario_json) : scenario;
   json summary = json::parse(g.solver_summary_json, nullptr, false);
@@ -180,7 +202,19 @@ double MaxEigenvalue(const Eigen::MatrixXd& m) {
 
 }  // namespace
 
+std::string StoredGainProblem(const GainFile& g) {
+  const int n = static_cast<int>(g.P.rows());
+  if (n == 0 || g.P.cols() != n || g.L.rows() != n || g.L.cols() != g.C.rows() || g.C.cols() != n)
+    return "inconsistent sizes of P, L, C";
+  if (!g.P.allFinite() || !g.L.allFinite()) return "non-finite P or L";
+  if ((g.P - g.P.transpose()).cwiseAbs().maxCoeff() > 1e-12 * g.P.cwiseAbs().maxCoeff()) return "P is not symmetric";
+  if (!(g.certificate.margin_factor >= kMinimumMarginFactor))
+    return fmt::format("margin_factor below the minimum {}", kMinimumMarginFactor);
+  return "";
+}
+
 Certificate RecheckCertificate(const GainFile& g) {
+  if (g.formulation == "switched") return RecheckSwitchedCertificate(g);
   Certificate cert;
   cert.margin_factor = g.certificate.margin_factor;
   auto fail = [&](const std::string& why) {
@@ -191,13 +225,7 @@ Certificate RecheckCertificate(const GainFile& g) {
   Formulation f;
   if (!FromString(g.formulation, &f)) return fail("unknown formulation '" + g.formulation + "'");
   const int n = static_cast<int>(g.P.rows());
-  if (n == 0 || g.P.cols() != n || g.L.rows() != n || g.L.cols() != g.C.rows() || g.C.cols() != n)
-    return fail("inconsistent sizes of P, L, C");
-  if (!g.P.allFinite() || !g.L.allFinite()) return fail("non-finite P or L");
-  if ((g.P - g.P.transpose()).cwiseAbs().maxCoeff() > 1e-12 * g.P.cwiseAbs().maxCoeff())
-    return fail("P is not symmetric");
-  if (!(cert.margin_factor >= kMinimumMarginFactor))
-    return fail(fmt::format("margin_factor below the minimum {}", kMinimumMarginFactor));
+  if (const std::string why = StoredGainProblem(g); !why.empty()) return fail(why);
   if (!(g.alpha > 0.0 && g.alpha < 1.0)) return fail("alpha outside (0, 1)");
   if (!(g.mu0 >= 0.0 && g.mu1 > 0.0 && g.mu2 >= 0.0 && g.epsilon >= 0.0 && g.gamma >= 0.0))
     return fail("a negative constant among mu0, mu1, mu2, epsilon, gamma");
@@ -285,9 +313,10 @@ GainFile ReadGainFile(const std::string& path) {
   g.version = static_cast<int>(r.Number("version"));
   if (g.version != 1) throw InputError(path, "version", "1", std::to_string(g.version));
   g.formulation = r.String("formulation");
-  Formulation f;
-  if (!FromString(g.formulation, &f))
-    throw InputError(path, "formulation", "printed, derived or multiplier", g.formulation);
+  Formulation f = Formulation::kMultiplier;
+  const bool switched = g.formulation == "switched";
+  if (!switched && !FromString(g.formulation, &f))
+    throw InputError(path, "formulation", "printed, derived, multiplier or switched", g.formulation);
   g.C = r.Matrix("C");
   const int n = static_cast<int>(g.C.cols()), p = static_cast<int>(g.C.rows());
   if (n == 0 || p == 0) throw InputError(path, "C", "a nonempty p x n matrix", "an empty one");
@@ -311,7 +340,52 @@ GainFile ReadGainFile(const std::string& path) {
   if (root.contains("gamma_certified")) g.gamma_certified = root["gamma_certified"].get<bool>();
   if (root.contains("A_source")) g.a_source = r.String("A_source");
   g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
-  if (f == Formulation::kMultiplier) {
+  auto read_structure = [&](const json& s, const std::string& prefix, int F, Eigen::MatrixXd* a_eff,
+                            Eigen::MatrixXd* d_free, Eigen::MatrixXd* branch_a, Eigen::MatrixXd* branch_b,
+                            std::vector<std::string>* names) {
+    const Reader rs{path, s};
+    *a_eff = rs.Matrix("a_eff", n, n);
+    *d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
+    *branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+    *branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+    if (s.contains("names")) {
+      if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
+      *names = s["names"].get<std::vector<std::string>>();
+    }
+  };
+  auto read_region = [&](const json& region, const std::string& prefix, model::Region* out) {
+    const Reader rr{path, region};
+    out->name = rr.String("name");
+    out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
+    out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
+    if (out->lower.size() != n || out->upper.size() != n)
+      throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
+                       fmt::format("{} and {}", out->lower.size(), out->upper.size()));
+    if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+  };
+  if (switched) {
+    const json& classes = r.Get("classes");
+    if (!classes.is_array() || classes.empty())
+      throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
+    for (size_t c = 0; c < classes.size(); ++c) {
+      const std::string prefix = fmt::format("classes[{}].", c + 1);
+      if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
+      const Reader rc{path, classes[c]};
+      RegimeClass k;
+      k.spec = classes[c].value("spec", std::string());
+      k.alpha = rc.Number("alpha");
+      k.beta = rc.Number("beta");
+      if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
+      if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
+      k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
+      read_structure(rc.Get("multiplier_structure"), prefix + "multiplier_structure.",
+                     static_cast<int>(k.multipliers.size()), &k.a_eff, &k.d_free, &k.branch_a, &k.branch_b,
+                     &k.multiplier_names);
+      read_region(rc.Get("region"), prefix + "region.", &k.region);
+      g.classes.push_back(std::move(k));
+    }
+  }
+  if (!switched && f == Formulation::kMultiplier) {
     const json& s = r.Get("multiplier_structure");
     const Reader rs{path, s};
     g.a_eff = rs.Matrix("a_eff", n, n);
@@ -432,6 +506,18 @@ void WriteGainMat(const GainFile& gains, const std::string& path) {
       w.Matrix("d_free", gains.d_free);
       w.Matrix("branch_a", gains.branch_a);
       w.Matrix("branch_b", gains.branch_b);
+    }
+    if (gains.formulation == "switched") {
+      Eigen::VectorXd alpha(gains.classes.size()), beta(gains.classes.size());
+      std::vector<std::string> names;
+      for (size_t c = 0; c < gains.classes.size(); ++c) {
+        alpha(c) = gains.classes[c].alpha;
+        beta(c) = gains.classes[c].beta;
+        names.push_back(gains.classes[c].region.name);
+      }
+      w.Matrix("class_alpha", alpha);
+      w.Matrix("class_beta", beta);
+      w.String("class_names", Join(names, ";"));
     }
     w.String("sensor_names", Join(gains.sensor_names, ","));
     w.String("scenario_json", gains.scenario_json);

@@ -57,35 +57,8 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
       lmi.Set(3, 3, -P);
       return lmi;
     }
-    case Formulation::kMultiplier: {
-      // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:
-      //   [ (alpha-1)P - S_ee        *             *            *  ]
-      //   [ -S_ve                  -S_vv           *            *  ]  <= 0,
-      //   [ 0                        0       -alpha mu0 I       *  ]
-      //   [ P A_eff - Y C          P D_free       Phi          -P  ]
-      // with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k.
-      const MultiplierStructure& s = d.structure;
-      const int F = s.num_free();
-      BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
-      AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
-      for (int k = 0; k < F; ++k) {
-        const MatrixXd Q = s.Quadratic(k);
-        s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
-        s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
-        s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
-      }
-      lmi.Set(0, 0, (alpha - 1.0) * P - s_ee);
-      if (F > 0) {
-        lmi.Set(1, 0, -s_ve);
-        lmi.Set(1, 1, -s_vv);
-        lmi.Set(3, 1, P * s.d_free);
-      }
-      lmi.Set(2, 2, minus_alpha_mu0_I);
-      lmi.Set(3, 0, P * s.a_eff - Y * d.C);
-      lmi.Set(3, 2, Phi);
-      lmi.Set(3, 3, -P);
-      return lmi;
-    }
+    case Formulation::kMultiplier:
+      return MultiplierDecreaseLmi(d, alpha, P, Y, tau, minus_alpha_mu0_I, AffineExpr());
   }
   throw std::logic_error("unknown formulation");
 }
@@ -130,6 +103,42 @@ void AddSigns(TheoremOneProgram* t, Formulation f) {
 }
 
 }  // namespace
+
+BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const Variable& P, const Variable& Y,
+                               const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
+                               const AffineExpr& extra_ee) {
+  // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:
+  //   [ (alpha-1)P - S_ee + extra   *             *            *  ]
+  //   [ -S_ve                     -S_vv           *            *  ]  <= 0,
+  //   [ 0                           0       minus_w_block      *  ]
+  //   [ P A_eff - Y C             P D_free       Phi          -P  ]
+  // with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k.
+  const int n = d.n(), q = d.q();
+  const MultiplierStructure& s = d.structure;
+  const int F = s.num_free();
+  const AffineExpr Phi = P * d.Bw - Y * d.Dw;
+  BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
+  AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
+  for (int k = 0; k < F; ++k) {
+    const Eigen::MatrixXd Q = s.Quadratic(k);
+    s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
+    s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
+    s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
+  }
+  AffineExpr ee = (alpha - 1.0) * P - s_ee;
+  if (extra_ee.rows() == n) ee += extra_ee;
+  lmi.Set(0, 0, ee);
+  if (F > 0) {
+    lmi.Set(1, 0, -s_ve);
+    lmi.Set(1, 1, -s_vv);
+    lmi.Set(3, 1, P * s.d_free);
+  }
+  lmi.Set(2, 2, minus_w_block);
+  lmi.Set(3, 0, P * s.a_eff - Y * d.C);
+  lmi.Set(3, 2, Phi);
+  lmi.Set(3, 3, -P);
+  return lmi;
+}
 
 std::string ToString(Formulation f) {
   switch (f) {

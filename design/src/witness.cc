@@ -2,6 +2,8 @@
 #include "rampart/design/witness.h"
 
 #include <algorithm>
+#include <chrono>
+#include <functional>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -270,7 +272,8 @@ double MaxSlack(const model::RegimeAffine& ra, const std::vector<char>& keep_nod
 /// Returns true with a verified witness state in *x; fills `stat`.
 bool ExhaustiveSearch(const model::ActmModel& model, const model::StepInputs& inputs, const model::MinGraph& g,
                       const model::Region& region, const std::vector<char>& restricted, int j, long limit,
-                      SdpBackend* lp, StateWitnessSearch* stat, VectorXd* x, model::Regime* regime_out) {
+                      SdpBackend* lp, const std::function<bool()>& out_of_time, StateWitnessSearch* stat,
+                      VectorXd* x, model::Regime* regime_out) {
   const int nn = g.NumNodes();
   auto finite = [&](int v, int b) { return std::isfinite(g.nodes[v].branches[b].constant); };
   // Nodes whose value depends on x_j (topological order: references have smaller indices).
@@ -342,6 +345,10 @@ bool ExhaustiveSearch(const model::ActmModel& model, const model::StepInputs& in
       on_rest.Start(&regime);
       bool more_rest = !on_rest.nodes.empty();
       do {
+        if (out_of_time()) {
+          stat->outcome = WitnessOutcome::kNotDecided;
+          return false;
+        }
         ++stat->regimes_checked;
         const model::RegimeAffine ra = g.Affine(regime);
         VectorXd cand;
@@ -376,6 +383,7 @@ std::string ToString(WitnessOutcome o) {
     case WitnessOutcome::kNoDecouplingPattern: return "no decoupling pattern (proved)";
     case WitnessOutcome::kNoRealizablePattern: return "no realizable decoupling regime (LPs)";
     case WitnessOutcome::kNotExhaustive: return "not exhaustive (sampled)";
+    case WitnessOutcome::kNotDecided: return "not decided (time limit)";
   }
   return "unknown";
 }
@@ -396,6 +404,14 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
   std::vector<StateWitnessSearch>& stats = report ? *report : local;
   stats.clear();
   std::set<int> todo;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const std::function<bool()> out_of_time = [&] {
+    return options.time_limit_seconds > 0.0 && elapsed() > options.time_limit_seconds;
+  };
+  auto say = [&](const std::string& line) {
+    if (options.progress) options.progress(line);
+  };
   if (options.exhaustive) {
     // A node is restricted when the region forbids a branch that could be active on its box.
     model::Region box = region;
@@ -409,18 +425,25 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
           restricted[v] = 1;
     BackendOptions lp_options;
     auto lp = SdpBackend::Create(lp_options);
-    for (int j : candidates) {
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      const int j = candidates[c];
       StateWitnessSearch s;
       s.state = j;
       VectorXd x;
       model::Regime regime;
-      if (static_cast<int>(out.size()) < options.max_witnesses &&
-          ExhaustiveSearch(model, inputs, g, region, restricted, j, options.max_patterns_per_state, lp.get(), &s,
-                           &x, &regime))
+      if (out_of_time()) {
+        s.outcome = WitnessOutcome::kNotDecided;
+      } else if (static_cast<int>(out.size()) < options.max_witnesses &&
+                 ExhaustiveSearch(model, inputs, g, region, restricted, j, options.max_patterns_per_state, lp.get(),
+                                  out_of_time, &s, &x, &regime)) {
         out.push_back(MakeWitness(net, g, region, j, x, regime));
-      else if (s.outcome == WitnessOutcome::kNotExhaustive)
+      } else if (s.outcome == WitnessOutcome::kNotExhaustive) {
         todo.insert(j);
+      }
       stats.push_back(s);
+      say(fmt::format("witness search: state {} of {} ({}): {}, {} patterns, {} LPs, {:.1f} s", c + 1,
+                      candidates.size(), net.StateName(j), ToString(s.outcome), s.patterns, s.regimes_checked,
+                      elapsed()));
     }
   } else {
     for (int j : candidates) {
@@ -446,6 +469,18 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
   const int per_candidate = static_cast<int>(fractions.size()) * sweep;
   const int num_scans = static_cast<int>(sampled.size()) * per_candidate;
   for (int s = 0; s < num_scans + options.samples && !todo.empty(); ++s) {
+    if (s % 2048 == 0) {
+      if (out_of_time()) {
+        for (StateWitnessSearch& st : stats)
+          if (todo.count(st.state)) st.outcome = WitnessOutcome::kNotDecided;
+        say(fmt::format("witness search: time limit after {} of {} scans and samples; {} state(s) not decided",
+                        s, num_scans + options.samples, todo.size()));
+        return out;
+      }
+      if (s > 0 && elapsed() > 1.0)
+        say(fmt::format("witness search: {} of {} scans and samples, {} state(s) open, {:.1f} s", s,
+                        num_scans + options.samples, todo.size(), elapsed()));
+    }
     if (s < num_scans) {
       const int j = sampled[s / per_candidate];
       if (!todo.count(j)) continue;

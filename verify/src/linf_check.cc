@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/design/switched.h"
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
@@ -136,6 +137,18 @@ std::string VerifySummary::FullReport() const {
       runs_left_region - runs_true_state_left, uncovered_steps,
       100.0 * ShareOfUncoveredSteps(), uncovered_worst_ratio, uncovered_violations, seconds,
       threads_used, message);
+  if (gains_formulation == "switched" && covered_steps > 0) {
+    // docs/verification.md, "Switched certificates".
+    const int64_t total = covered_steps + uncovered_steps;
+    out += fmt::format(
+        "  switched bound     coverage {:.2f}% of steps ({} of {}); per-cell bound max_i sqrt(B (P^-1)_ii): "
+        "mean {:.3f} veh/km, largest {:.3f} veh/km; actual max_i |e_i|: mean {:.3f} veh/km\n",
+        100.0 * covered_steps / std::max<int64_t>(1, total), covered_steps, total, 1e3 * cell_bound_sum / covered_steps,
+        1e3 * cell_bound_max, 1e3 * cell_error_sum / covered_steps);
+    std::string used;
+    for (size_t c = 0; c < class_steps.size(); ++c) used += fmt::format("{}class {}: {}", c ? ", " : "", c + 1, class_steps[c]);
+    out += "  class updates      " + used + "\n";
+  }
   return out;
 }
 
@@ -176,6 +189,14 @@ std::string VerifySummary::ToJson(bool include_timing) const {
   j["projected_steps"] = projected_steps;
   j["projection_expansions"] = projection_expansions;
   j["verdict"] = has_violation() ? "violated" : "no violation";
+  if (gains_formulation == "switched") {
+    const int64_t total = covered_steps + uncovered_steps;
+    j["coverage"] = total > 0 ? static_cast<double>(covered_steps) / total : 0.0;
+    j["class_steps"] = class_steps;
+    j["cell_bound_mean_veh_per_km"] = covered_steps > 0 ? 1e3 * cell_bound_sum / covered_steps : 0.0;
+    j["cell_bound_max_veh_per_km"] = 1e3 * cell_bound_max;
+    j["cell_error_mean_veh_per_km"] = covered_steps > 0 ? 1e3 * cell_error_sum / covered_steps : 0.0;
+  }
   nlohmann::json runs_json = nlohmann::json::array();
   for (const RunResult& r : runs) {
     runs_json.push_back({{"run", r.run + 1},
@@ -225,6 +246,8 @@ struct Shared {
   bool project;            // clamp the true state, with the effective disturbance
   Eigen::VectorXd jam;     // upper corner of the invariant box
   Eigen::VectorXd projection_lower, projection_upper;  // the observer's box (if projected)
+  bool switched = false;   // formulation "switched": the bound is the class recursion
+  design::SwitchedBound switched_bound;
 };
 
 /// Workspaces of one thread.
@@ -237,6 +260,7 @@ struct Worker {
   model::MinGraph graph;
   std::vector<int> hold_left;
   model::InputProfile profile;
+  std::vector<char> applicable;  // switched: classes containing both x[k] and xhat[k]
 };
 
 bool DrawInRegion(const Shared& sh, Worker& wk, model::Random& rng, Eigen::VectorXd* z) {
@@ -337,7 +361,15 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     trace->z_norm.resize(K + 1);
     trace->zeta.resize(K + 1);
     trace->covered.assign(K + 1, 0);
+    trace->cell_bound = Eigen::VectorXd::Zero(K + 1);
+    trace->cell_error = Eigen::VectorXd::Zero(K + 1);
+    trace->regime_class.assign(K + 1, -1);
   }
+  const design::SwitchedBound& sb = sh.switched_bound;
+  const int num_classes = sh.switched ? sb.num_classes() : 0;
+  wk.applicable.assign(num_classes, 0);
+  if (sh.switched) result->class_steps.assign(num_classes, 0);
+  double bound_v = v0;  // switched: B[k] >= V(e[k]) (docs/lmi-derivations.md, "switched")
   double w_sup = 0.0, decay = 1.0;
   const double contraction = 1.0 - sh.bound.alpha;
   const double wmax = o.disturbance_bound;
@@ -401,8 +433,20 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     w_sup = std::max(w_sup, (sh.project && k < K) ? wk.w_applied.norm() : wk.w.norm());
     // Region membership of both trajectories at this step's inputs.
     // (With no branch restriction the graph is not consulted: a box test.)
-    const bool x_in = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime);
-    const bool in_region = x_in && InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+    bool x_in = false, in_region = false;
+    if (sh.switched) {
+      // A class applies when it contains both states (its LMI holds for every such pair).
+      for (int c = 0; c < num_classes; ++c) {
+        const model::Region& region = g.classes[c].region;
+        const bool xc = InRegionWithGraph(region, wk.graph, wk.x, &wk.values, &wk.regime);
+        x_in = x_in || xc;
+        wk.applicable[c] = xc && InRegionWithGraph(region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+        in_region = in_region || wk.applicable[c];
+      }
+    } else {
+      x_in = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime);
+      in_region = x_in && InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+    }
     if (!in_region && covered) {
       covered = false;
       result->first_exit_step = k;
@@ -411,7 +455,9 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     wk.e = wk.x - wk.xhat;
     wk.z.noalias() = g.Z * wk.e;
     const double z_norm = wk.z.norm();
-    const double zeta = std::sqrt(sh.bound.mu1 * decay * v0 + sh.bound.mu_squared * w_sup * w_sup);
+    const double w_now = (sh.project && k < K) ? wk.w_applied.norm() : wk.w.norm();
+    const double zeta = sh.switched ? std::sqrt(sb.mu1 * bound_v + sb.mu2 * w_now * w_now)
+                                    : std::sqrt(sh.bound.mu1 * decay * v0 + sh.bound.mu_squared * w_sup * w_sup);
     const double ratio =
         zeta > 0.0 ? z_norm / zeta : (z_norm > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
     const bool violated = z_norm > (1.0 + o.ratio_tolerance) * zeta;
@@ -422,6 +468,16 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
         result->worst_step = k;
       }
       if (violated) ++result->violations;
+      if (sh.switched) {
+        double cell = 0.0, err = 0.0;
+        for (int i = 0; i < n; ++i) {
+          cell = std::max(cell, sb.CellBound(bound_v, i));
+          err = std::max(err, std::abs(wk.e[i]));
+        }
+        result->cell_bound_sum += cell;
+        result->cell_bound_max = std::max(result->cell_bound_max, cell);
+        result->cell_error_sum += err;
+      }
     } else {
       ++result->uncovered_steps;
       if (in_region) ++result->uncovered_in_region_steps;
@@ -434,6 +490,22 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       trace->z_norm[k] = z_norm;
       trace->zeta[k] = zeta;
       trace->covered[k] = covered ? 1 : 0;
+    }
+    if (sh.switched && trace) {
+      double cell = 0.0, err = 0.0;
+      for (int i = 0; i < n; ++i) {
+        cell = std::max(cell, sb.CellBound(bound_v, i));
+        err = std::max(err, std::abs(wk.e[i]));
+      }
+      trace->cell_bound[k] = covered ? cell : std::numeric_limits<double>::quiet_NaN();
+      trace->cell_error[k] = err;
+    }
+    if (sh.switched && covered && k < K) {
+      // B[k+1] = min over the applicable classes of (1 - alpha_c) B[k] + beta_c |w[k]|^2.
+      int chosen = -1;
+      bound_v = sb.Step(bound_v, w_now * w_now, wk.applicable, &chosen);
+      if (chosen >= 0) ++result->class_steps[chosen];
+      if (trace) trace->regime_class[k] = chosen;
     }
     if (k == K) break;
     wk.x.swap(wk.x_next);
@@ -497,6 +569,16 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   sh.bound = LinfBound::FromGains(gains);
   sh.u_max = InputUpperBounds(model);
   sh.needs_graph = !gains.region.allowed.empty();
+  if (gains.formulation == "switched") {
+    if (gains.classes.empty()) throw std::invalid_argument("gain file: a switched certificate without classes");
+    sh.switched = true;
+    sh.switched_bound = design::SwitchedBound::FromGains(gains);
+    for (const design::RegimeClass& c : gains.classes) {
+      if (c.region.lower.size() != n || c.region.upper.size() != n)
+        throw std::invalid_argument("gain file: every class region box must have size n");
+      sh.needs_graph = sh.needs_graph || !c.region.allowed.empty();
+    }
+  }
   sh.jam = model.network().JamDensities();
   {
     // The projection needs w_1 (the first n entries of w) to act on x alone.
@@ -517,12 +599,16 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   if (options.observer_projection != ObserverProjection::kNone) {
     // The certificate carries over only when the box contains the region (a covered
     // x[k+1] is then in the box) and P is positive definite (checked by the projector).
-    for (int i = 0; i < n; ++i)
-      if (gains.region.lower[i] < sh.projection_lower[i] || gains.region.upper[i] > sh.projection_upper[i])
-        throw std::invalid_argument(fmt::format(
-            "projected observer: the {} box does not contain the region '{}' (state {}); the "
-            "certificate would not carry over (use the plain observer)",
-            ToString(options.observer_projection), gains.region.name, i + 1));
+    // Switched: every class (a covered x[k+1] is in one of them).
+    std::vector<const model::Region*> regions{&gains.region};
+    for (const design::RegimeClass& c : gains.classes) regions.push_back(&c.region);
+    for (const model::Region* r : regions)
+      for (int i = 0; i < n; ++i)
+        if (r->lower[i] < sh.projection_lower[i] || r->upper[i] > sh.projection_upper[i])
+          throw std::invalid_argument(fmt::format(
+              "projected observer: the {} box does not contain the region '{}' (state {}); the "
+              "certificate would not carry over (use the plain observer)",
+              ToString(options.observer_projection), r->name, i + 1));
     (void)PNormBoxProjector(gains.P, sh.projection_lower, sh.projection_upper);
   }
   // u = [f_in, f_out, on-ramp demands, off-ramp outflow limits]: f_out and the
@@ -611,6 +697,13 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     s.uncovered_violations += r.uncovered_violations;
     s.projected_steps += r.projected_steps;
     s.projection_expansions += r.projection_expansions;
+    if (!r.class_steps.empty()) {
+      s.class_steps.resize(r.class_steps.size(), 0);
+      for (size_t c = 0; c < r.class_steps.size(); ++c) s.class_steps[c] += r.class_steps[c];
+    }
+    s.cell_bound_sum += r.cell_bound_sum;
+    s.cell_error_sum += r.cell_error_sum;
+    s.cell_bound_max = std::max(s.cell_bound_max, r.cell_bound_max);
   }
   s.message = s.has_violation()
                   ? fmt::format("VIOLATED: {} in-region steps exceed the certificate's bound", s.violations)

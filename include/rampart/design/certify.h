@@ -2,6 +2,7 @@
 // certified gain file, or a refutation with its reasons (docs/cli.md "design", "certify").
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "rampart/design/context.h"
 #include "rampart/design/design.h"
 #include "rampart/design/search.h"
+#include "rampart/design/switched.h"
 #include "rampart/design/witness.h"
 
 namespace rampart::design {
@@ -22,6 +24,19 @@ struct DesignRequest {
   SearchOptions search_options;
   bool find_witnesses = true;
   WitnessSearchOptions witness_options;
+  /// Switched formulation (docs/lmi-derivations.md, "switched"): class 0 is `region` at
+  /// design.alpha without growth; `classes` are the further regime classes ("full",
+  /// "uncongested" or region files), each at the rate of `class_alphas` (default 0) with a
+  /// growth slack. Empty: the single-region formulations.
+  bool switched = false;
+  std::vector<std::string> classes;
+  std::vector<double> class_alphas;
+  SwitchedOptions switched_options;
+  /// Wall-clock limit of the request (<= 0: none): the SDP solve gets it, the witness
+  /// search what remains; states the search did not decide are named in the refutation.
+  double time_limit_seconds = 0.0;
+  /// Progress lines of long work (stages, witness search); may be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 struct DesignOutcome {

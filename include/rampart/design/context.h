@@ -36,8 +36,18 @@ struct DesignContext {
 /// Throws rampart::InputError.
 DesignContext MakeDesignContext(model::Scenario scenario);
 
-/// The region `spec` ("full", "uncongested" or a region file) with every branch that
-/// cannot be active on its box at any step of the profile removed (interval bounds).
+/// The envelope of the regimes the scenario's traffic visits (docs/lmi-derivations.md,
+/// "switched"): the full box [0, rho_m]^n with, per min node, the branches active at some
+/// state of `runs` simulated runs (the scenario's own profile, then runs - 1 generator
+/// profiles reseeded like `rampart verify`'s, each with a random process disturbance of
+/// norm up to `disturbance` and the state kept in the box), and at `probes` random states
+/// within `radius` (max-norm) of each (an estimate near the truth). Deterministic.
+model::Region EnvelopeRegion(const model::ActmModel& model, const DesignContext& context, int runs,
+                             double disturbance, double radius, int probes);
+
+/// The region `spec` ("full", "uncongested", "envelope", "envelope:RUNS" or a region file)
+/// with every branch that cannot be active on its box at any step of the profile removed
+/// (interval bounds).
 model::Region MakeRegionForProfile(const std::string& spec, const model::ActmModel& model,
                                    const DesignContext& context);
 

@@ -27,6 +27,21 @@ struct Certificate {
   bool holds = false;
 };
 
+/// One regime class of the switched formulation (docs/lmi-derivations.md, "switched"):
+/// for every pair of states x, xhat both in `region`,
+///   V(e[k+1]) <= (1 - alpha) V(e[k]) + beta |w[k]|^2,
+/// with alpha < 1 (alpha <= 0: the class allows a growth of V by the factor 1 - alpha).
+/// The branch geometry is the multiplier formulation's on `region`.
+struct RegimeClass {
+  std::string spec;                 ///< how the region was given ("full", "uncongested" or a file name)
+  model::Region region;
+  double alpha = 0.0;               ///< certified rate (negative: growth)
+  double beta = 0.0;                ///< disturbance gain >= 0
+  Eigen::VectorXd multipliers;      ///< one per free min node, >= 0
+  Eigen::MatrixXd a_eff, d_free, branch_a, branch_b;  ///< theorem_one.h, MultiplierStructure
+  std::vector<std::string> multiplier_names;
+};
+
 /// Everything needed to run and to re-certify the observer
 ///   xhat[k+1] = A xhat[k] + f(xhat[k], u[k]) - (A - I)... see docs/lmi-derivations.md
 /// and its L-infinity bound
@@ -67,6 +82,9 @@ struct GainFile {
   double gamma_lower_bound = 0.0;   ///< sampled lower bound on the Lipschitz constant (0: not sampled)
   std::vector<std::string> warnings;  ///< e.g. "unsound assumption: gamma below the sampled lower bound"
   double mu0_normalised = 0.0;      ///< mu0' = mu0 mu1 of the normalised problem (mu^2 = mu0' + mu2)
+  /// Switched formulation only (formulation "switched"): the regime classes, class 0
+  /// being `region` with rate `alpha`. Empty otherwise.
+  std::vector<RegimeClass> classes;
 };
 
 /// Reads and validates a gain file; throws rampart::InputError naming the file and field.
@@ -76,6 +94,9 @@ GainFile ReadGainFile(const std::string& path);
 void WriteGainFile(const GainFile& gains, const std::string& path);
 /// Writes the same content as a MATLAB v5 .mat file (libmatio), atomically.
 void WriteGainMat(const GainFile& gains, const std::string& path);
+/// What makes the stored P, L, C and margin factor unusable for a recheck (sizes, finite
+/// numbers, symmetric P, margin_factor >= 1e-9), or "" when nothing does.
+std::string StoredGainProblem(const GainFile& gains);
 /// Recomputes the certificate from the stored numbers alone.
 Certificate RecheckCertificate(const GainFile& gains);
 

@@ -61,6 +61,15 @@ struct ObserverProblem {
   void Validate(Formulation f) const;
 };
 
+/// LMI 1 of the multiplier formulation (docs/lmi-derivations.md, "multiplier"): the
+/// decrease V[k+1] <= (1 - alpha) V[k] + (w-block terms) after the S-procedure, with
+/// `minus_w_block` the (w, w) block (-alpha mu0 I_q, or -beta I_q for the switched form)
+/// and `extra_ee` (empty, or n x n) added to the (e, e) block (-gamma I for a growth slack).
+/// `alpha` may be <= 0 (growth allowed: the switched formulation, docs/lmi-derivations.md).
+BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const Variable& P, const Variable& Y,
+                               const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
+                               const AffineExpr& extra_ee);
+
 /// The variables of a compiled Theorem 1 program.
 struct TheoremOneProgram {
   LmiProgram program;

@@ -2,6 +2,7 @@
 // docs/lmi-derivations.md "witnesses"), in the layout's own terms.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ struct WitnessSearchOptions {
   unsigned seed = 7;
   /// Stop after this many distinct decoupled states.
   int max_witnesses = 50;
+  /// Wall-clock limit for the whole search (<= 0: none). States not finished when it
+  /// ends are reported as kNotDecided.
+  double time_limit_seconds = 0.0;
+  /// Progress lines (one per state searched, and every few thousand samples); may be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 /// What the search established for one candidate state.
@@ -61,6 +67,7 @@ enum class WitnessOutcome {
   kNoRealizablePattern,   ///< decoupling patterns exist, but no regime with one of them has
                           ///< an interior point in the region (one LP per regime, solved)
   kNotExhaustive,         ///< too many patterns: sampled, none found (no conclusion)
+  kNotDecided,            ///< the time limit ended the search before this state was decided
 };
 std::string ToString(WitnessOutcome o);
 

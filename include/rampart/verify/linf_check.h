@@ -110,6 +110,10 @@ struct RunTrace {
   Eigen::MatrixXd x, xhat;       ///< n x (steps + 1)
   Eigen::VectorXd z_norm, zeta;  ///< size steps + 1
   std::vector<char> covered;     ///< size steps + 1
+  /// Switched certificates: max_i sqrt(B[k] (P^-1)_ii), max_i |e_i[k]| [veh/m] and the
+  /// class that gave B[k+1] (-1: none applied), size steps + 1.
+  Eigen::VectorXd cell_bound, cell_error;
+  std::vector<int> regime_class;
 };
 
 struct RunResult {
@@ -132,6 +136,11 @@ struct RunResult {
   /// Projections with x[k+1] in the box that increased V(x[k+1] - xhat[k+1]) by more
   /// than 1e-9 relative (the property the certificate needs; expected 0).
   int projection_expansions = 0;
+  /// Switched certificates (docs/verification.md, "Switched certificates"): steps at which
+  /// each class gave the bound's update, and over covered steps the sums of
+  /// max_i sqrt(B[k] (P^-1)_ii) (the per-cell bound) and of max_i |e_i[k]| [veh/m].
+  std::vector<int64_t> class_steps;
+  double cell_bound_sum = 0.0, cell_bound_max = 0.0, cell_error_sum = 0.0;
 };
 
 struct VerifySummary {
@@ -152,6 +161,9 @@ struct VerifySummary {
   int64_t uncovered_violations = 0;
   int64_t projected_steps = 0, projection_expansions = 0;
   double seconds = 0.0;
+  /// Switched certificates: totals of RunResult's class_steps and cell sums.
+  std::vector<int64_t> class_steps;
+  double cell_bound_sum = 0.0, cell_bound_max = 0.0, cell_error_sum = 0.0;
   std::vector<RunResult> runs;
   std::vector<RunTrace> traces;      ///< one per options.trace_runs entry, same order
   std::string message = "RunVerification was not called.";

@@ -1,0 +1,413 @@
+// The switched certificate (include/rampart/design/switched.h, docs/lmi-derivations.md,
+// "switched: one P, one L, a rate per regime class").
+#include "rampart/design/switched.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
+
+#include "rampart/design/lmi.h"
+#include "rampart/design/sdp_backend.h"
+#include "rampart/design/theorem_one.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/scenario.h"
+
+namespace rampart::design {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+/// The homogeneous strictness margin m tr(P)/n I (>= m lambda_min(P) I).
+AffineExpr Margin(const Variable& P, int size, double m) {
+  return AffineExpr::TraceTimes(P, (m / P.rows) * MatrixXd::Identity(P.rows, P.rows), MatrixXd::Identity(size, size));
+}
+
+double MaxEigenvalue(const MatrixXd& m) {
+  if (m.size() == 0) return -std::numeric_limits<double>::infinity();
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().maxCoeff();
+}
+
+double MinEigenvalue(const MatrixXd& m) {
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().minCoeff();
+}
+
+ObserverProblem ClassProblem(const ObserverProblem& base, const MultiplierStructure& s) {
+  ObserverProblem d;
+  d.A = MatrixXd::Identity(base.n(), base.n());  // unused by the multiplier LMI
+  d.C = base.C;
+  d.Bw = base.Bw;
+  d.Dw = base.Dw;
+  d.Z = base.Z;
+  d.gamma = 0.0;
+  d.structure = s;
+  return d;
+}
+
+MultiplierStructure StoredStructure(const RegimeClass& c) {
+  MultiplierStructure s;
+  s.a_eff = c.a_eff;
+  s.d_free = c.d_free;
+  s.branch_a = c.branch_a;
+  s.branch_b = c.branch_b;
+  s.names = c.multiplier_names;
+  return s;
+}
+
+bool SameMatrix(const MatrixXd& a, const MatrixXd& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  if (a.size() == 0) return true;
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  return (a - b).cwiseAbs().maxCoeff() <= 1e-12 * std::max(scale, 1e-300);
+}
+
+}  // namespace
+
+std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& g) {
+  // The geometry depends on the network, the split ratios and xi only (the inputs u move
+  // branch constants, never increments), so the file's scenario is read with its input
+  // section replaced (a CSV profile need not travel with the gain file).
+  nlohmann::json j = nlohmann::json::parse(g.scenario_json, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object())
+    throw InputError("gain file", "scenario", "the scenario JSON the certificate was designed for", "none");
+  j["inputs"] = {{"generator", nlohmann::json::object()}};
+  const model::Scenario scenario = model::ParseScenario(j.dump(), "gain file scenario");
+  const model::ActmModel model(scenario.network);
+  model::StepInputs inputs;
+  inputs.u = Eigen::VectorXd::Zero(model.num_inputs());
+  inputs.beta = scenario.split_ratio;
+  inputs.xi = scenario.xi;
+  std::vector<MultiplierStructure> out;
+  for (const RegimeClass& c : g.classes) out.push_back(BuildMultiplierStructure(model, inputs, c.region));
+  return out;
+}
+
+DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                            const DesignOptions& options, const SwitchedOptions& switched, GainFile* gains,
+                            CompiledLmiProgram* exported) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("design options", "", error);
+  if (classes.empty()) throw InputError("switched design", "classes", "at least one regime class", "none");
+  if (!(switched.growth_weight > 0.0) || !std::isfinite(switched.growth_weight))
+    throw InputError("switched design", "growth_weight", "a positive number", fmt::format("{}", switched.growth_weight));
+  for (size_t c = 0; c < classes.size(); ++c)
+    if (!(classes[c].alpha < 1.0) || !std::isfinite(classes[c].alpha))
+      throw InputError("switched design", fmt::format("class {} alpha", c + 1), "a number below 1",
+                       fmt::format("{}", classes[c].alpha));
+  const auto start = std::chrono::steady_clock::now();
+  const int n = base.n(), q = base.q();
+  const double m = options.solve_margin_factor;
+
+  struct ClassVars {
+    std::vector<Variable> tau;
+    Variable beta, gamma;
+    bool growth = false;
+  };
+  std::vector<ObserverProblem> problems;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    problems.push_back(ClassProblem(base, classes[c].structure));
+    problems.back().Validate(Formulation::kMultiplier);
+  }
+  // Pass 0: the growth slack is -gamma_c I and the normalisation P' >= Z'Z, so the rate
+  // is alpha_c - gamma_c / lambda_min(P). Pass r >= 1 (docs/lmi-derivations.md,
+  // "switched", refinement): with P_ref the P' of the previous pass, the slack is
+  // -gamma_c P_ref and P' >= P_ref, so -gamma_c P_ref >= -gamma_c P' and the rate is
+  // alpha_c - gamma_c; the previous solution is feasible (P' = P_ref, gamma_c scaled by
+  // 1 / lambda_min), so no pass is worse than the one before.
+  bool any_growth = false;
+  for (const SwitchedClassInput& k : classes) any_growth = any_growth || k.allow_growth;
+  const int passes = 1 + (any_growth ? std::max(0, switched.refinements) : 0);
+  DesignSummary summary;
+  CompiledLmiProgram compiled;
+  sdp::Solution sol;
+  MatrixXd p_ref;
+  std::vector<double> rates(classes.size());
+  Variable P, Y;
+  std::vector<ClassVars> vars;
+  for (int pass = 0; pass < passes; ++pass) {
+    LmiProgram prog;
+    P = prog.AddSymmetric("P", n);
+    Y = prog.AddFull("Y", n, base.p());
+    vars.assign(classes.size(), ClassVars());
+    for (size_t c = 0; c < classes.size(); ++c) {
+      ClassVars& v = vars[c];
+      for (int k = 0; k < classes[c].structure.num_free(); ++k)
+        v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
+      v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+      v.growth = classes[c].allow_growth;
+      if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
+    }
+    const MatrixXd slack_shape = pass == 0 ? MatrixXd(MatrixXd::Identity(n, n)) : p_ref;
+    for (size_t c = 0; c < classes.size(); ++c) {
+      const ClassVars& v = vars[c];
+      const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
+      BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau,
+                                           -(v.beta * MatrixXd::Identity(q, q)), extra);
+      lmi.AddToWhole(Margin(P, lmi.size(), m));
+      prog.AddLmi(std::move(lmi));
+    }
+    BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {n});
+    const MatrixXd floor = pass == 0 ? MatrixXd(base.Z.transpose() * base.Z) : p_ref;
+    output.Set(0, 0, AffineExpr::Constant(floor) - AffineExpr(P) + Margin(P, n, m));
+    prog.AddLmi(std::move(output));
+    for (const ClassVars& v : vars) {
+      for (const Variable& t : v.tau) prog.AddNonnegative(t);
+      prog.AddNonnegative(v.beta);
+      prog.AddObjective(v.beta, 1.0);
+      if (v.growth) {
+        prog.AddNonnegative(v.gamma);
+        prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
+      }
+    }
+    DesignSummary attempt;
+    CompiledLmiProgram attempt_compiled = prog.Compile();
+    attempt.lmi_size = 0;
+    for (size_t c = 0; c < classes.size(); ++c) attempt.lmi_size += attempt_compiled.problem.blocks[c].size;
+    attempt.num_variables = attempt_compiled.problem.num_variables();
+    auto backend = SdpBackend::Create(options.backend);
+    sdp::Solution attempt_sol;
+    attempt.solver = backend->Solve(attempt_compiled.problem, &attempt_sol);
+    const bool solved = attempt.solver.status == sdp::SolverStatus::kSolved ||
+                        attempt.solver.status == sdp::SolverStatus::kAlmostSolved;
+    if (pass > 0 && !solved) break;  // keep the previous pass (its solution is certified below)
+    if (attempt.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
+      attempt.status = DesignStatus::kInfeasible;
+      attempt.ray = CheckInfeasibilityRay(attempt_compiled.problem, attempt_sol.Y);
+      attempt.message = fmt::format(
+          "the LMIs of the switched certificate ({} classes) are infeasible: the solver ({}) returned a dual ray, "
+          "checked on its own: {}",
+          classes.size(), backend->name(), attempt.ray.Report());
+    } else if (!solved) {
+      attempt.status = DesignStatus::kSolverFailed;
+      attempt.message = "the SDP solver reached no conclusion: " + attempt.solver.message;
+    }
+    summary = attempt;
+    compiled = std::move(attempt_compiled);
+    sol = std::move(attempt_sol);
+    if (summary.status != DesignStatus::kNotRun) break;
+    const MatrixXd Pn = compiled.Value(P, sol.x);
+    const double p_min = MinEigenvalue(Pn);
+    for (size_t c = 0; c < classes.size(); ++c) {
+      const double gamma = vars[c].growth ? std::max(0.0, compiled.Value(vars[c].gamma, sol.x)(0, 0)) : 0.0;
+      // -gamma I >= -(gamma / lambda_min(P)) P, and -gamma P_ref >= -gamma P when P >= P_ref.
+      const double loss = gamma <= 0.0 ? 0.0 : pass == 0 ? (p_min > 0.0 ? gamma / p_min : INFINITY) : gamma;
+      rates[c] = classes[c].alpha - loss;
+    }
+    p_ref = 0.5 * (Pn + Pn.transpose());
+    if (switched.progress)
+      switched.progress(fmt::format("switched design: pass {} of {}: {}, rates {}, {:.1f} s", pass + 1, passes,
+                                    sdp::ToString(summary.solver.status),
+                                    fmt::join(rates, ", "),
+                                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (summary.status == DesignStatus::kNotRun) {
+    // User scaling: P = P'/mu1, Y = Y'/mu1, tau, beta likewise (docs/lmi-derivations.md, "Scale").
+    const double s = 1.0 / options.mu1;
+    GainFile g;
+    g.formulation = "switched";
+    g.P = p_ref * s;
+    g.L = g.P.ldlt().solve(compiled.Value(Y, sol.x) * s);
+    g.Y = g.P * g.L;
+    g.A = MatrixXd::Identity(n, n);
+    g.C = base.C;
+    g.Bw = base.Bw;
+    g.Dw = base.Dw;
+    g.Z = base.Z;
+    g.mu1 = options.mu1;
+    g.mu2 = 0.0;
+    for (size_t c = 0; c < classes.size(); ++c) {
+      const ClassVars& v = vars[c];
+      RegimeClass rc;
+      rc.spec = classes[c].spec;
+      rc.region = classes[c].region;
+      rc.beta = std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)) * s;
+      rc.alpha = rates[c];
+      rc.multipliers.resize(v.tau.size());
+      for (size_t k = 0; k < v.tau.size(); ++k)
+        rc.multipliers(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0)) * s;
+      const MultiplierStructure& st = classes[c].structure;
+      rc.a_eff = st.a_eff;
+      rc.d_free = st.d_free;
+      rc.branch_a = st.branch_a;
+      rc.branch_b = st.branch_b;
+      rc.multiplier_names = st.names;
+      g.classes.push_back(std::move(rc));
+    }
+    const RegimeClass& first = g.classes.front();
+    g.region = first.region;
+    g.alpha = first.alpha;
+    g.mu0 = first.alpha > 0.0 ? first.beta / first.alpha : 0.0;
+    g.mu = std::sqrt(g.mu0 * g.mu1 + g.mu2);
+    g.mu0_normalised = g.mu0 * g.mu1;
+    g.certificate.margin_factor = options.margin_factor;
+    {
+      std::vector<MultiplierStructure> structures;
+      for (const SwitchedClassInput& k : classes) structures.push_back(k.structure);
+      g.certificate = RecheckSwitchedCertificate(g, structures);
+    }
+    g.solver_summary_json = SolverSummaryJson(summary.solver, options.backend.name);
+    g.design_seconds = summary.seconds;
+    summary.certificate = g.certificate;
+    summary.mu = g.mu;
+    if (g.certificate.holds) {
+      summary.status = DesignStatus::kCertified;
+      std::string rates_words;
+      for (size_t c = 0; c < g.classes.size(); ++c)
+        rates_words += fmt::format("{}'{}' alpha = {:.6g}", c ? ", " : "", g.classes[c].region.name, g.classes[c].alpha);
+      summary.message = fmt::format("switched certificate ({} classes: {}) certified by the independent recheck",
+                                    g.classes.size(), rates_words);
+      if (gains) *gains = std::move(g);
+    } else {
+      summary.status = DesignStatus::kRecheckFailed;
+      summary.message = fmt::format(
+          "the solver ({}) reports '{}', but the class LMIs evaluated at its P and L = P^-1 Y do not hold with the "
+          "required margin",
+          options.backend.name, sdp::ToString(summary.solver.status));
+    }
+  }
+  if (exported) *exported = std::move(compiled);
+  return summary;
+}
+
+Certificate RecheckSwitchedCertificate(const GainFile& g) {
+  // The branch geometry of each class is derived from the file's scenario and the class's
+  // region, and must equal the stored one: a geometry that does not belong to the region
+  // (a decay claimed on a larger region with a smaller region's geometry) fails here.
+  std::vector<MultiplierStructure> derived;
+  auto fail = [&](const std::string& why) {
+    Certificate cert;
+    cert.margin_factor = g.certificate.margin_factor;
+    cert.blocks.push_back({"invalid: " + why, INFINITY});
+    return cert;
+  };
+  try {
+    derived = DeriveClassStructures(g);
+  } catch (const std::exception& e) {
+    return fail(std::string("the branch geometry cannot be derived from the file's scenario: ") + e.what());
+  }
+  for (size_t c = 0; c < g.classes.size(); ++c) {
+    const MultiplierStructure stored = StoredStructure(g.classes[c]);
+    const MultiplierStructure& d = derived[c];
+    if (!SameMatrix(stored.a_eff, d.a_eff) || !SameMatrix(stored.d_free, d.d_free) ||
+        !SameMatrix(stored.branch_a, d.branch_a) || !SameMatrix(stored.branch_b, d.branch_b))
+      return fail(fmt::format(
+          "class {} '{}': the stored branch geometry differs from the one derived from the scenario and the "
+          "class's region",
+          c + 1, g.classes[c].region.name));
+  }
+  return RecheckSwitchedCertificate(g, derived);
+}
+
+Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<MultiplierStructure>& structures) {
+  Certificate cert;
+  cert.margin_factor = g.certificate.margin_factor;
+  auto fail = [&](const std::string& why) {
+    cert.blocks.push_back({"invalid: " + why, INFINITY});
+    cert.holds = false;
+    return cert;
+  };
+  if (g.formulation != "switched") return fail("formulation '" + g.formulation + "' is not 'switched'");
+  const int n = static_cast<int>(g.P.rows());
+  if (const std::string why = StoredGainProblem(g); !why.empty()) return fail(why);
+  if (g.classes.empty()) return fail("no regime class");
+  if (structures.size() != g.classes.size()) return fail("one branch geometry per class expected");
+  if (!(g.mu1 > 0.0 && std::isfinite(g.mu1) && g.mu2 >= 0.0 && g.mu0 >= 0.0)) return fail("mu1 > 0, mu0, mu2 >= 0 expected");
+  if (std::abs(g.mu - std::sqrt(g.mu0 * g.mu1 + g.mu2)) > 1e-9 * std::max(1.0, g.mu))
+    return fail("mu differs from sqrt(mu0 mu1 + mu2)");
+  const RegimeClass& first = g.classes.front();
+  // Class 0 carries the top-level claim (alpha, mu0, region) of an ordinary gain file.
+  if (!(g.alpha > 0.0 && g.alpha < 1.0)) return fail("alpha outside (0, 1)");
+  if (first.alpha != g.alpha) return fail("class 1's alpha differs from the top-level alpha");
+  if (!(first.beta <= g.alpha * g.mu0 * (1.0 + 1e-12))) return fail("class 1's beta exceeds alpha mu0");
+  if (first.region.lower.size() != g.region.lower.size() || first.region.upper.size() != g.region.upper.size() ||
+      first.region.lower != g.region.lower || first.region.upper != g.region.upper || first.region.allowed != g.region.allowed)
+    return fail("class 1's region differs from the top-level region");
+  const MatrixXd P = 0.5 * (g.P + g.P.transpose());
+  const MatrixXd Yv = P * g.L;  // Y := P L from the stored L and P
+  cert.p_min_eigenvalue = MinEigenvalue(P);
+  cert.required_margin = cert.margin_factor * cert.p_min_eigenvalue;
+  cert.holds = cert.p_min_eigenvalue > 0.0;
+  ObserverProblem base;
+  base.A = MatrixXd::Identity(n, n);
+  base.C = g.C;
+  base.Bw = g.Bw;
+  base.Dw = g.Dw;
+  base.Z = g.Z;
+  if (base.Bw.rows() != n || base.Dw.rows() != g.C.rows() || base.Dw.cols() != base.Bw.cols() || base.Z.cols() != n)
+    return fail("inconsistent sizes of Bw, Dw, Z");
+  for (size_t c = 0; c < g.classes.size(); ++c) {
+    const RegimeClass& rc = g.classes[c];
+    const std::string label = fmt::format("class {} '{}'", c + 1, rc.region.name);
+    if (!(rc.alpha < 1.0) || !std::isfinite(rc.alpha)) return fail(label + ": alpha must be a number below 1");
+    if (!(rc.beta >= 0.0) || !std::isfinite(rc.beta)) return fail(label + ": beta must be a finite number >= 0");
+    if (rc.region.lower.size() != n || rc.region.upper.size() != n) return fail(label + ": region box of size n expected");
+    const ObserverProblem d = ClassProblem(base, structures[c]);
+    try {
+      d.Validate(Formulation::kMultiplier);
+    } catch (const std::exception& e) {
+      return fail(label + ": " + e.what());
+    }
+    if (rc.multipliers.size() != structures[c].num_free()) return fail(label + ": one multiplier per free min node expected");
+    if (rc.multipliers.size() > 0 && !(rc.multipliers.minCoeff() >= 0.0)) return fail(label + ": a negative multiplier");
+    LmiProgram prog;
+    const Variable Pv = prog.AddSymmetric("P", n);
+    const Variable Yvar = prog.AddFull("Y", n, static_cast<int>(g.C.rows()));
+    std::vector<Variable> tau;
+    for (int k = 0; k < structures[c].num_free(); ++k) tau.push_back(prog.AddScalar(fmt::format("tau_{}", k + 1)));
+    prog.AddLmi(MultiplierDecreaseLmi(d, rc.alpha, Pv, Yvar, tau,
+                                      AffineExpr::Identity(static_cast<int>(g.Bw.cols()), -rc.beta), AffineExpr()));
+    const CompiledLmiProgram compiled = prog.Compile();
+    VectorXd x = VectorXd::Zero(compiled.problem.num_variables());
+    compiled.SetValue(Pv, P, x);
+    compiled.SetValue(Yvar, Yv, x);
+    for (size_t k = 0; k < tau.size(); ++k) compiled.SetValue(tau[k], MatrixXd::Constant(1, 1, rc.multipliers(k)), x);
+    cert.blocks.push_back({fmt::format("decrease ({}, alpha = {:.6g}, beta = {:.6g})", label, rc.alpha, rc.beta),
+                           MaxEigenvalue(compiled.LmiValue(0, x))});
+  }
+  cert.blocks.push_back({"output (LMI 2, Schur form Z'Z/mu1 - P)", MaxEigenvalue(g.Z.transpose() * g.Z / g.mu1 - P)});
+  for (const Certificate::Block& b : cert.blocks)
+    if (!(b.max_eigenvalue <= -cert.required_margin)) cert.holds = false;
+  return cert;
+}
+
+SwitchedBound SwitchedBound::FromGains(const GainFile& g) {
+  SwitchedBound b;
+  for (const RegimeClass& c : g.classes) {
+    b.alpha.push_back(c.alpha);
+    b.beta.push_back(c.beta);
+  }
+  b.mu1 = g.mu1;
+  b.mu2 = g.mu2;
+  const MatrixXd Pi = g.P.ldlt().solve(MatrixXd::Identity(g.P.rows(), g.P.cols()));
+  b.p_inverse_diagonal = Pi.diagonal();
+  return b;
+}
+
+double SwitchedBound::Step(double b, double w2, const std::vector<char>& applicable, int* chosen) const {
+  double best = -1.0;
+  int which = -1;
+  for (int c = 0; c < num_classes(); ++c) {
+    if (!applicable[c]) continue;
+    const double next = (1.0 - alpha[c]) * b + beta[c] * w2;
+    if (which < 0 || next < best) {
+      best = next;
+      which = c;
+    }
+  }
+  if (chosen) *chosen = which;
+  return best;
+}
+
+double SwitchedBound::CellBound(double b, int i) const { return std::sqrt(std::max(0.0, b) * p_inverse_diagonal(i)); }
+
+}  // namespace rampart::design

@@ -1,0 +1,88 @@
+// The switched certificate: one P and one gain L, a rate per regime class
+// (docs/lmi-derivations.md, "switched: one P, one L, a rate per regime class").
+//
+// Classes c = 0..K-1 are regions R_c (a box and allowed branches). For every pair of
+// states x, xhat both in R_c the LMI of class c proves
+//   V(e[k+1]) <= (1 - alpha_c) V(e[k]) + beta_c |w[k]|^2,   V = e' P e,
+// with alpha_c < 1 (alpha_c <= 0 allows a growth of V by 1 - alpha_c per step). Along a
+// run, B[0] = V(e[0]) and B[k+1] = min over the classes containing both x[k] and xhat[k]
+// of (1 - alpha_c) B[k] + beta_c |w[k]|^2 bound V(e[k]) <= B[k], and |z[k]|^2 <= mu1 B[k].
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rampart/design/design.h"
+#include "rampart/design/gain_file.h"
+
+namespace rampart::design {
+
+/// One class as the design is given it.
+struct SwitchedClassInput {
+  std::string spec;               ///< "full", "uncongested" or a region file
+  model::Region region;
+  MultiplierStructure structure;  ///< BuildMultiplierStructure on `region`
+  double alpha = 0.0;             ///< the rate asked for (class 0: the decay alpha > 0)
+  bool allow_growth = true;       ///< a growth slack gamma_c >= 0 in the (e, e) block
+};
+
+struct SwitchedOptions {
+  /// Objective: sum_c beta_c' + growth_weight * sum_c gamma_c' (normalised units, P' >= Z'Z).
+  double growth_weight = 1e3;
+  /// No growth slack: every class at exactly its asked rate (a refutation is then a proof
+  /// that no P, L, multipliers of this form reach those rates).
+  bool fixed_rates = false;
+  /// Refinement passes after the first solve (docs/lmi-derivations.md, "switched"): the
+  /// growth slack shaped by the previous P, so the rate loss is gamma_c itself.
+  int refinements = 1;
+  /// Objective weight of the growth slacks in the refinement passes (gamma_c is a rate there).
+  double refined_growth_weight = 1e3;
+  /// Progress lines (one per pass); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+/// Solves one SDP (normalised, mu1 = 1, then rescaled to options.mu1): common P', Y',
+/// per class tau_c', beta_c', gamma_c' (if allowed),
+///   LMI_c(P', Y', tau_c', -beta_c' I, -gamma_c' I) + m tr(P')/n I <= 0,
+///   Z'Z - P' + m tr(P')/n I <= 0,
+/// and writes the certified rate alpha_c - gamma_c / lambda_min(P) of each class into the
+/// gain file (formulation "switched"), rechecked from the stored numbers. `base` gives C,
+/// Bw, Dw, Z (its structure is ignored). `gains` is filled only when certified.
+DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                            const DesignOptions& options, const SwitchedOptions& switched, GainFile* gains,
+                            CompiledLmiProgram* exported = nullptr);
+
+/// The recheck of a switched gain file from its stored numbers (Y := P L), with each
+/// class's branch geometry derived from the file's scenario and region (it must equal the
+/// stored one; DeriveClassStructures): P > 0, every
+/// class LMI at its stored alpha_c, beta_c, multipliers and branch geometry with
+/// lambda_max <= -margin_factor lambda_min(P), the output LMI Z'Z/mu1 - P, and class 0
+/// consistent with the top-level alpha, mu0 (beta_0 <= alpha mu0) and region.
+Certificate RecheckSwitchedCertificate(const GainFile& gains);
+/// The same with the branch geometry of each class given (for example rebuilt from the
+/// scenario and the class's region instead of read from the file): one per class.
+Certificate RecheckSwitchedCertificate(const GainFile& gains, const std::vector<MultiplierStructure>& structures);
+
+/// The branch geometry of every class rebuilt from the file's scenario (network, split
+/// ratios, xi) and the class's stored region. Throws rampart::InputError without a scenario.
+std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& gains);
+
+/// The bound along a run: the recursion of the file comment.
+struct SwitchedBound {
+  std::vector<double> alpha, beta;
+  double mu1 = 0.0, mu2 = 0.0;
+  Eigen::MatrixXd p_inverse_diagonal;  ///< n x 1: (P^-1)_ii, for the per-cell bound
+  static SwitchedBound FromGains(const GainFile& gains);
+  int num_classes() const { return static_cast<int>(alpha.size()); }
+  /// B[k+1] from B[k] and |w[k]|^2 over the classes with applicable[c] != 0; returns a
+  /// negative number when no class applies (the certificate makes no claim from then on).
+  /// `chosen` (optional) receives the class used.
+  double Step(double b, double w2, const std::vector<char>& applicable, int* chosen = nullptr) const;
+  /// |e_i| <= sqrt(B (P^-1)_ii): the largest |e_i| on the ellipsoid e'Pe <= B [veh/m].
+  double CellBound(double b, int i) const;
+};
+
+}  // namespace rampart::design

@@ -1,0 +1,169 @@
+// The switched certificate (docs/lmi-derivations.md, "switched"): a design on the N = 3
+// network with the uncongested region at a decay and the full box with a growth slack,
+// its recheck, the gain file round trip, and tampered files that must not recheck: a rate
+// or disturbance gain claimed too small a bound, a tampered P, and a class claimed on a
+// region whose branch geometry is not the stored one.
+#include <filesystem>
+
+#include <boost/test/unit_test.hpp>
+#include <Eigen/Dense>
+
+#include "rampart/design/certify.h"
+#include "rampart/design/gain_file.h"
+#include "rampart/design/switched.h"
+#include "rampart/model/scenario.h"
+#include "design/three_cells_scenario.h"
+
+namespace rd = rampart::design;
+namespace rm = rampart::model;
+namespace fs = std::filesystem;
+
+namespace {
+
+
+rd::DesignContext Context() {
+  return rd::MakeDesignContext(rm::ParseScenario(rampart::testing::ThreeCellsScenarioJson(), "switched_test"));
+}
+
+rd::DesignRequest Request() {
+  rd::DesignRequest r;
+  r.region = "uncongested";
+  r.design.formulation = rd::Formulation::kMultiplier;
+  r.switched = true;
+  r.classes = {"full"};
+  r.find_witnesses = false;
+  return r;
+}
+
+const rd::DesignOutcome& Certified() {
+  static const rd::DesignOutcome out = rd::RunDesign(Context(), Request());
+  return out;
+}
+
+bool Holds(const rd::GainFile& g) { return rd::RecheckCertificate(g).holds; }
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(switched_test)
+
+BOOST_AUTO_TEST_CASE(certified_with_decay_and_growth) {
+  const rd::DesignOutcome& out = Certified();
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  const rd::GainFile& g = out.gains;
+  BOOST_CHECK_EQUAL(g.formulation, "switched");
+  BOOST_REQUIRE_EQUAL(g.classes.size(), 2u);
+  BOOST_CHECK_EQUAL(g.classes[0].alpha, 0.05);
+  BOOST_CHECK_EQUAL(g.alpha, 0.05);
+  // Sections 1 and 2 are unmeasured and decouple somewhere on the full box (a queue tail):
+  // no class containing such a regime can have alpha >= 0 (docs/lmi-derivations.md).
+  BOOST_CHECK_LT(g.classes[1].alpha, 0.0);
+  BOOST_CHECK_GT(g.classes[1].alpha, -1.0);
+  BOOST_CHECK(g.certificate.holds);
+  BOOST_CHECK(Holds(g));
+  // The recheck's blocks: one decrease block per class and the output block.
+  BOOST_CHECK_EQUAL(rd::RecheckCertificate(g).blocks.size(), 3u);
+}
+
+BOOST_AUTO_TEST_CASE(json_round_trip) {
+  const rd::GainFile& g = Certified().gains;
+  const fs::path path = fs::temp_directory_path() / ("rampart-switched-" + std::to_string(::getpid()) + ".json");
+  rd::WriteGainFile(g, path.string());
+  const rd::GainFile r = rd::ReadGainFile(path.string());
+  fs::remove(path);
+  BOOST_REQUIRE_EQUAL(r.classes.size(), g.classes.size());
+  for (size_t c = 0; c < g.classes.size(); ++c) {
+    BOOST_CHECK_EQUAL(r.classes[c].alpha, g.classes[c].alpha);
+    BOOST_CHECK_EQUAL(r.classes[c].beta, g.classes[c].beta);
+    BOOST_CHECK(r.classes[c].branch_a == g.classes[c].branch_a);
+    BOOST_CHECK(r.classes[c].region.allowed == g.classes[c].region.allowed);
+  }
+  BOOST_CHECK(r.P == g.P);
+  BOOST_CHECK(Holds(r));
+}
+
+BOOST_AUTO_TEST_CASE(too_small_a_bound_is_refused) {
+  const rd::GainFile& g = Certified().gains;
+  // Non-expansion on the full box: impossible with the strict margin (a decoupled error
+  // e = t e_j is a fixed point), so the recheck must fail.
+  rd::GainFile a = g;
+  a.classes[1].alpha = 0.0;
+  BOOST_CHECK(!Holds(a));
+  // No disturbance gain in the decay class: the w block would be 0 with Phi != 0.
+  rd::GainFile b = g;
+  b.classes[0].beta = 0.0;
+  BOOST_CHECK(!Holds(b));
+  // The full box's growth claimed as the uncongested decay.
+  rd::GainFile c = g;
+  c.classes[1].alpha = g.classes[0].alpha;
+  c.classes[1].beta = g.classes[0].beta;
+  BOOST_CHECK(!Holds(c));
+  // The top-level claim (alpha, mu0) stronger than class 1's.
+  rd::GainFile d = g;
+  d.mu0 = 0.5 * g.mu0;
+  d.mu = std::sqrt(d.mu0 * d.mu1 + d.mu2);
+  BOOST_CHECK(!Holds(d));
+}
+
+BOOST_AUTO_TEST_CASE(tampered_p_is_refused) {
+  const rd::GainFile& g = Certified().gains;
+  rd::GainFile a = g;
+  a.P(0, 0) = -a.P(0, 0);  // not positive definite
+  BOOST_CHECK(!Holds(a));
+  rd::GainFile b = g;
+  b.P *= 0.5;  // P >= Z'Z / mu1 no longer holds, or LMI 1 at the stored multipliers
+  BOOST_CHECK(!Holds(b));
+  rd::GainFile c = g;
+  const double big = g.P.diagonal().maxCoeff();
+  c.P(0, 1) += 0.5 * big;  // still symmetric, a large change of the Lyapunov function
+  c.P(1, 0) += 0.5 * big;
+  BOOST_CHECK(!Holds(c));
+}
+
+BOOST_AUTO_TEST_CASE(wrong_region_for_the_geometry_is_refused) {
+  const rd::GainFile& g = Certified().gains;
+  // The decay class claimed on the full box with the uncongested geometry: the geometry
+  // derived from the scenario and the full box differs, so the recheck fails.
+  rd::GainFile a = g;
+  a.classes[0].region = g.classes[1].region;
+  a.region = g.classes[1].region;
+  BOOST_CHECK(!Holds(a));
+  const rd::Certificate ca = rd::RecheckCertificate(a);
+  BOOST_REQUIRE(!ca.blocks.empty());
+  BOOST_CHECK(ca.blocks.front().name.find("branch geometry") != std::string::npos);
+  // Without a scenario the geometry cannot be derived: no certificate.
+  rd::GainFile b = g;
+  b.scenario_json.clear();
+  BOOST_CHECK(!Holds(b));
+  // The geometry of the full box with the decay class's numbers: the LMI fails.
+  rd::GainFile c = g;
+  c.classes[0].region = g.classes[1].region;
+  c.region = g.classes[1].region;
+  c.classes[0].a_eff = g.classes[1].a_eff;
+  c.classes[0].d_free = g.classes[1].d_free;
+  c.classes[0].branch_a = g.classes[1].branch_a;
+  c.classes[0].branch_b = g.classes[1].branch_b;
+  c.classes[0].multipliers = g.classes[1].multipliers;
+  BOOST_CHECK(!Holds(c));
+}
+
+BOOST_AUTO_TEST_CASE(bound_recursion_takes_the_best_applicable_class) {
+  const rd::GainFile& g = Certified().gains;
+  const rd::SwitchedBound b = rd::SwitchedBound::FromGains(g);
+  BOOST_REQUIRE_EQUAL(b.num_classes(), 2);
+  int chosen = -1;
+  const double both = b.Step(1.0, 0.0, {1, 1}, &chosen);
+  BOOST_CHECK_EQUAL(chosen, 0);
+  BOOST_CHECK_CLOSE(both, 1.0 - g.classes[0].alpha, 1e-12);
+  const double growth = b.Step(1.0, 0.0, {0, 1}, &chosen);
+  BOOST_CHECK_EQUAL(chosen, 1);
+  BOOST_CHECK_GT(growth, 1.0);
+  BOOST_CHECK_LT(b.Step(1.0, 0.0, {0, 0}, &chosen), 0.0);
+  BOOST_CHECK_EQUAL(chosen, -1);
+  // |e_i| <= sqrt(B (P^-1)_ii) is attained on the ellipsoid e'P e = B.
+  const Eigen::MatrixXd Pi = g.P.inverse();
+  const Eigen::VectorXd e = Pi.col(0) / std::sqrt(Pi(0, 0));  // e'P e = 1, e_0 = sqrt((P^-1)_00)
+  BOOST_CHECK_CLOSE(e.dot(g.P * e), 1.0, 1e-8);
+  BOOST_CHECK_CLOSE(b.CellBound(1.0, 0), std::abs(e(0)), 1e-8);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
