@@ -36,6 +36,7 @@ find_package(Threads REQUIRED)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
 
+add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(design)
 add_subdirectory(verify)

@@ -5,14 +5,13 @@
 #include <memory>
 #include <string>
 
-#include <fstream>
-#include <sstream>
-
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
+#include "rampart/io/json.h"
 #include "rampart/model/calibration.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -32,6 +31,7 @@ struct CalibrateOptions {
 };
 
 void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
+  const std::filesystem::path out_dir = io::CheckOutputDirectory(o.out, "--out");
   const model::FlowDensitySamples samples = model::ReadFlowDensityCsv(o.data, o.lanes);
   model::TriangularDiagramFit::Options options;
   options.max_density = o.max_density;
@@ -41,11 +41,11 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
   // With --scenario: the same scenario with the fitted diagram (validated by parsing it).
   std::string calibrated;
   if (!o.scenario.empty() && summary.is_success()) {
-    std::ifstream in(o.scenario, std::ios::binary);
-    if (!in) throw InputError(o.scenario, "", "a readable scenario file", "cannot open it");
-    std::ostringstream text;
-    text << in.rdbuf();
-    nlohmann::ordered_json j = nlohmann::ordered_json::parse(text.str(), nullptr, false);
+    // The JSON is checked (limits, duplicate keys), then edited in its own key order; the
+    // calibrated scenario is validated below.
+    const std::string text = io::ReadFile(o.scenario, io::kDefaultMaxFileBytes, "a readable scenario file");
+    io::ParseJson(text, o.scenario);
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(text, nullptr, false);
     if (j.is_discarded() || !j.contains("network"))
       throw InputError(o.scenario, "network", "a scenario JSON object with a network", "something else");
     const model::FundamentalDiagram& fd = summary.diagram;
@@ -63,9 +63,16 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
     model::ParseScenario(calibrated, o.scenario + " (calibrated)",
                          std::filesystem::absolute(o.scenario).parent_path());
   }
+  if (!summary.is_success()) {
+    // Data that cannot be fitted: exit 1 and nothing written (no partial outputs).
+    std::cerr << "rampart: no fit: " << summary.message << "; nothing written to " << o.out << "\n";
+    if (!o.quiet) std::cout << summary.FullReport();
+    result.exit_code = kExitFailure;
+    return;
+  }
   std::string plot_message;
   bool plotted = false;
-  model::WriteDirectoryAtomically(o.out, [&](const std::filesystem::path& dir) {
+  model::WriteDirectoryAtomically(out_dir, [&](const std::filesystem::path& dir) {
     if (!calibrated.empty()) model::WriteFileAtomically(dir / "scenario.json", calibrated);
     plotted = model::WriteCalibrationFiles(dir.string(), samples.density, samples.flow, summary,
                                            "Flow-density samples of " +
@@ -78,7 +85,7 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
     std::cout << "wrote " << o.out << "/{fit.json, samples.dat, fit.gp" << (plotted ? ", fit.png" : "")
               << "}\n";
   }
-  result.exit_code = summary.is_success() ? kExitSuccess : kExitFailure;
+  result.exit_code = kExitSuccess;
 }
 
 }  // namespace
@@ -96,7 +103,7 @@ void RegisterCalibrate(CLI::App& app, CommandResult& result) {
                   "CSV with density_veh_per_m|density_veh_per_km and flow_veh_per_s|flow_veh_per_h "
                   "columns (docs/file-formats.md)")
       ->required();
-  sub->add_option("--out", options->out, "output directory (created or replaced atomically)")
+  sub->add_option("--out", options->out, "output directory (created, or replaced atomically if rampart wrote it)")
       ->required();
   sub->add_option("--scenario", options->scenario,
                   "also write DIR/scenario.json: this scenario with the fitted diagram (relative input "

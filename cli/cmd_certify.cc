@@ -20,6 +20,7 @@ void RegisterCertify(CLI::App& app, CommandResult& result) {
   cmd->add_option("--greedy", *greedy,
                   "when refuted, up to this many greedy rounds: add the sensors of every decoupled state found (or the first unmeasured state) and certify again");
   cmd->callback([options, greedy, &result]() {
+    CheckDesignOutputs(*options);
     const design::DesignContext context = LoadContext(options->scenario);
     design::DesignRequest request = MakeRequest(*options);
     design::DesignOutcome outcome = design::RunDesign(context, request);

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -29,6 +30,7 @@ struct CompareCliOptions {
 };
 
 void RunCompare(const CompareCliOptions& o, CommandResult& result) {
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
   const design::GainFile gains = design::ReadGainFile(o.gains);
   model::Scenario scenario = o.scenario.empty() ? ScenarioOfGains(gains, o.gains) : model::LoadScenario(o.scenario);
   for (const auto& w : scenario.warnings) std::cerr << "rampart: warning: " << w << "\n";

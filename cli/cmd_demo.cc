@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "demo_study.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
@@ -126,6 +127,7 @@ struct DemoOptions {
 };
 
 void RunDemo(const DemoOptions& o, CommandResult& result) {
+  if (!o.out.empty()) io::CheckOutputDirectory(o.out, "--out");
   DemoContext context;
   context.scenario = model::DefaultScenario();
   const std::vector<DemoStep> steps = DemoSteps();
@@ -155,7 +157,7 @@ void RegisterDemo(CLI::App& app, CommandResult& result) {
       "demo",
       "Run the paper case study end to end on the embedded default scenario and print what "
       "each step did. With --out DIR, every step also writes its files under DIR.");
-  sub->add_option("--out", options->out, "output directory (created or replaced atomically)");
+  sub->add_option("--out", options->out, "output directory (created, or replaced atomically if rampart wrote it)");
   sub->callback([options, &result]() { RunDemo(*options, result); });
 }
 

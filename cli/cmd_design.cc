@@ -16,6 +16,7 @@ void RegisterDesign(CLI::App& app, CommandResult& result) {
       "infeasible or refuted, 2 on bad input.");
   AddDesignOptions(cmd, options.get());
   cmd->callback([options, &result]() {
+    CheckDesignOutputs(*options);
     const design::DesignContext context = LoadContext(options->scenario);
     const design::DesignOutcome outcome = design::RunDesign(context, MakeRequest(*options));
     result.exit_code = ReportOutcome(outcome, *options, context, std::cout);

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -46,6 +47,7 @@ std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
 }
 
 void RunEstimate(const EstimateOptions& o, CommandResult& result) {
+  io::CheckOutputDirectory(o.out, "--out");
   const bool want_observer = o.filter == "observer" || o.filter == "both";
   const bool want_ukf = o.filter == "ukf" || o.filter == "both";
   design::GainFile gains;
@@ -158,7 +160,7 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
   sub->add_option("--ukf-process-noise", o->ukf_process_noise, "UKF Q = q I (default 1e-3, the paper's)")->check(CLI::PositiveNumber);
   sub->add_option("--ukf-measurement-noise", o->ukf_measurement_noise, "UKF R = r I (default 1e-3)")->check(CLI::PositiveNumber);
   sub->add_option("--ukf-initial-covariance", o->ukf_initial_covariance, "UKF P0 = s I (default 1e-4)")->check(CLI::PositiveNumber);
-  sub->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  sub->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
   sub->callback([o, &result]() { RunEstimate(*o, result); });
 }

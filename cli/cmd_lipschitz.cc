@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
@@ -34,6 +35,7 @@ struct LipschitzCliOptions {
 };
 
 void RunLipschitz(const LipschitzCliOptions& o, CommandResult& result) {
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
   design::GainFile gains;
   const bool with_gains = !o.gains.empty();
   if (with_gains) gains = design::ReadGainFile(o.gains);

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
@@ -26,13 +27,15 @@ struct SimulateOptions {
 
 void RunSimulate(const SimulateOptions& o, CommandResult& result) {
   // Everything that can fail on bad input happens before the output directory is
-  // created, and the directory is written atomically (model/output.h).
+  // created, and the directory is written atomically (io/file.h).
+  io::CheckOutputDirectory(o.out, "--out");
   model::Scenario scenario =
       o.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(o.scenario);
   for (const std::string& w : scenario.warnings) std::cerr << "rampart: warning: " << w << "\n";
   if (o.steps >= 0) {
     if (o.steps < 1)
       throw InputError("--steps", "", "a number of steps >= 1", std::to_string(o.steps));
+    model::CheckSteps(o.steps, scenario.network, scenario.sensors.NumSensors(), "--steps", "");
     scenario.steps = o.steps;
   }
   if (o.seed >= 0) scenario.seed = static_cast<std::uint64_t>(o.seed);
@@ -64,7 +67,7 @@ void RegisterSimulate(CLI::App& app, CommandResult& result) {
   sub->add_option("--seed", options->seed,
                   "seed of the input generator and the measurement noise (default: the scenario's)")
       ->check(CLI::Range(0LL, 9223372036854775807LL));
-  sub->add_option("--out", options->out, "output directory (created or replaced atomically)")
+  sub->add_option("--out", options->out, "output directory (created, or replaced atomically if rampart wrote it)")
       ->required();
   sub->add_flag("--quiet", options->quiet, "print nothing on success");
   sub->callback([options, &result]() { RunSimulate(*options, result); });

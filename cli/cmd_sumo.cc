@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
@@ -34,7 +35,10 @@ struct SumoCliOptions {
 
 model::Scenario LoadFor(const SumoCliOptions& o) {
   model::Scenario s = o.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(o.scenario);
-  if (o.steps > 0) s.steps = o.steps;
+  if (o.steps > 0) {
+    model::CheckSteps(o.steps, s.network, s.sensors.NumSensors(), "--steps", "");
+    s.steps = o.steps;
+  }
   return s;
 }
 
@@ -95,9 +99,10 @@ void RegisterSumo(CLI::App& app, CommandResult& result) {
       "Write a SUMO network (netconvert --ramps.guess true), demand following the scenario's inputs, "
       "E1 loops at the sensors and edgeData output requests into DIR. Exit 0, 1 when netconvert fails, 2 on bad input.");
   AddCommon(ex, o);
-  ex->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  ex->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();
   ex->add_flag("--quiet", o->quiet, "print nothing on success");
   ex->callback([o, &result]() {
+    io::CheckOutputDirectory(o->out, "--out");
     const model::Scenario s = LoadFor(*o);
     model::SumoExportSummary summary;
     model::WriteDirectoryAtomically(o->out, [&](const fs::path& dir) { summary = model::ExportSumo(s, dir, ExportOptions(*o)); });
@@ -113,10 +118,11 @@ void RegisterSumo(CLI::App& app, CommandResult& result) {
       "states.csv (ground truth), measurements.csv, detectors.csv, inputs.csv, flows.csv, fd_samples.csv, "
       "scenario.json, summary.json. Exit 0, 2 on bad or missing SUMO output.");
   cv->add_option("--sumo-dir", o->sumo_dir, "directory of the SUMO run")->required()->check(CLI::ExistingDirectory);
-  cv->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  cv->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();
   AddConvert(cv, o);
   cv->add_flag("--quiet", o->quiet, "print nothing on success");
   cv->callback([o, &result]() {
+    io::CheckOutputDirectory(o->out, "--out");
     model::SumoConvertSummary summary;
     model::WriteDirectoryAtomically(o->out, [&](const fs::path& dir) {
       summary = model::ConvertSumoOutputs(o->sumo_dir, dir, o->convert_options);
@@ -133,9 +139,10 @@ void RegisterSumo(CLI::App& app, CommandResult& result) {
   AddCommon(run, o);
   AddConvert(run, o);
   run->add_option("--sumo", o->sumo, "the sumo program (default sumo)");
-  run->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  run->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();
   run->add_flag("--quiet", o->quiet, "print nothing on success");
   run->callback([o, &result]() {
+    io::CheckOutputDirectory(o->out, "--out");
     const model::Scenario s = LoadFor(*o);
     model::SumoExportSummary ex_summary;
     model::SumoConvertSummary cv_summary;

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
@@ -32,6 +33,7 @@ struct VerifyCliOptions {
 };
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
   const design::GainFile gains = design::ReadGainFile(o.gains);
   const model::Scenario scenario = ScenarioOfGains(gains, o.gains);
   const design::DesignContext context = design::MakeDesignContext(scenario);

@@ -10,6 +10,7 @@
 #include "rampart/cli/exit_codes.h"
 #include "rampart/design/certify.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/io/file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
@@ -94,7 +95,23 @@ inline design::DesignContext LoadContext(const std::string& path) {
   return design::MakeDesignContext(path.empty() ? model::DefaultScenario() : model::LoadScenario(path));
 }
 
-/// Prints the outcome, writes the requested files, returns the exit code.
+/// Checks every output path before the design starts (docs/file-formats.md "Limits and
+/// output paths"): a bad path is refused before a minute of solving, not after.
+inline void CheckDesignOutputs(const DesignCliOptions& o) {
+  std::vector<std::filesystem::path> paths;
+  std::vector<std::string> options;
+  const std::pair<const std::string*, const char*> outputs[] = {
+      {&o.out, "--out"}, {&o.mat, "--mat"}, {&o.search_csv, "--search-csv"}, {&o.export_sdpa, "--export-sdpa"}};
+  for (const auto& [path, option] : outputs) {
+    if (path->empty()) continue;
+    paths.push_back(io::CheckOutputFile(*path, option));
+    options.push_back(option);
+  }
+  io::CheckDistinctOutputs(paths, options);
+}
+
+/// Prints the outcome, writes the requested files (one transaction: all or none),
+/// returns the exit code.
 inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions& o, const design::DesignContext& c,
                          std::ostream& out) {
   const model::Network& net = c.scenario.network;
@@ -111,28 +128,31 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
     out << fmt::format("multipliers: {} free 2-branch min nodes on the region\n", r.program.variables.empty() ? 0 :
                        static_cast<int>(r.program.variables.size()) - 4);
   for (const std::string& w : r.warnings) out << "warning: " << w << "\n";
+  io::OutputTransaction outputs;
   if (r.search) {
     out << r.search->Table() << r.search->BriefReport() << "\n" << r.search->nlopt_result << "\n";
-    if (!o.search_csv.empty()) model::WriteFileAtomically(o.search_csv, r.search->Csv());
+    if (!o.search_csv.empty()) outputs.StageFile(o.search_csv, "--search-csv", r.search->Csv());
   }
   out << r.summary.FullReport();
   if (!o.export_sdpa.empty() && !r.program.problem.blocks.empty()) {
-    sdp::WriteSdpa(r.program.problem, o.export_sdpa);
+    sdp::WriteSdpa(r.program.problem, outputs.StageFile(o.export_sdpa, "--export-sdpa").string());
     out << "exported the SDP to " << o.export_sdpa << "\n";
   }
   if (r.summary.is_certified()) {
     out << fmt::format("CERTIFIED: mu = {:.6f}: |z[k]|^2 <= mu1 (1 - alpha)^k V[0] + mu^2 |w|_inf^2 on region '{}'\n",
                        r.gains.mu, r.region.name);
     if (!o.out.empty()) {
-      design::WriteGainFile(r.gains, o.out);
+      design::WriteGainFile(r.gains, outputs.StageFile(o.out, "--out").string());
       out << "wrote " << o.out << "\n";
     }
     if (!o.mat.empty()) {
-      design::WriteGainMat(r.gains, o.mat);
+      design::WriteGainMat(r.gains, outputs.StageFile(o.mat, "--mat").string());
       out << "wrote " << o.mat << "\n";
     }
+    outputs.Commit();
     return kExitSuccess;
   }
+  outputs.Commit();
   out << r.refutation;
   if (!o.out.empty()) out << "no gain file written (" << o.out << ")\n";
   return r.summary.status == design::DesignStatus::kSolverFailed ? kExitFailure : kExitRefuted;

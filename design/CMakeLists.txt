@@ -1,12 +1,12 @@
 # rampart::sdp - our primal-dual interior-point SDP solver (design/sdp/).
-# Depends on: Eigen, CHOLMOD, fmt.
+# Depends on: rampart::io, Eigen, CHOLMOD, fmt.
 file(GLOB RAMPART_SDP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sdp/*.cc)
 add_library(rampart_sdp ${RAMPART_SDP_SOURCES})
 add_library(rampart::sdp ALIAS rampart_sdp)
 set_target_properties(rampart_sdp PROPERTIES EXPORT_NAME sdp OUTPUT_NAME rampart_sdp)
 target_include_directories(rampart_sdp PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(rampart_sdp PUBLIC Eigen3::Eigen fmt::fmt PRIVATE CHOLMOD::CHOLMOD)
+target_link_libraries(rampart_sdp PUBLIC rampart_io Eigen3::Eigen fmt::fmt PRIVATE CHOLMOD::CHOLMOD)
 target_compile_options(rampart_sdp PRIVATE ${RAMPART_ARCH_FLAGS})
 
 # rampart::design - LMI layer, Theorem 1 formulations, NLopt search, gain files (design/src/).

@@ -22,6 +22,7 @@ function(rampart_add_test_folder folder)
   endforeach()
 endfunction()
 
+rampart_add_test_folder(io rampart_io)
 rampart_add_test_folder(model rampart_model)
 rampart_add_test_folder(sdp rampart_sdp rampart_model)
 rampart_add_test_folder(cli rampart_model)

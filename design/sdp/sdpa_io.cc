@@ -16,6 +16,9 @@
 
 #include <fmt/format.h>
 
+#include "rampart/io/file.h"
+#include "rampart/io/input_error.h"
+
 namespace rampart::sdp {
 namespace {
 
@@ -200,11 +203,15 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
 }
 
 Problem ReadSdpa(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SdpaFormatError(fmt::format("{}:0: expected a readable file", path));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return ParseSdpa(buffer.str(), path);
+  // io::ReadFile: a missing file, a directory and a file over the size limit (or an
+  // endless device such as /dev/zero) are refused before parsing.
+  std::string text;
+  try {
+    text = io::ReadFile(path, io::kDefaultMaxFileBytes, "a readable file");
+  } catch (const io::InputError& e) {
+    throw SdpaFormatError(fmt::format("{}:0: {}", path, e.detail()));
+  }
+  return ParseSdpa(text, path);
 }
 
 std::string FormatSdpa(const Problem& problem) {
@@ -236,24 +243,7 @@ std::string FormatSdpa(const Problem& problem) {
 
 void WriteSdpa(const Problem& problem, const std::string& path) {
   const std::string text = FormatSdpa(problem);
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error(fmt::format("{}: write failed", tmp));
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename from {}: {}", path, tmp,
-                                         std::strerror(err)));
-  }
+  io::WriteFileAtomically(path, text);
 }
 
 }  // namespace rampart::sdp

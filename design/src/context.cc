@@ -2,6 +2,8 @@
 #include "rampart/design/context.h"
 
 #include <algorithm>
+#include <charconv>
+#include <limits>
 #include <cctype>
 
 #include <fmt/format.h>
@@ -27,24 +29,26 @@ model::SensorLayout ParseSensorList(const std::string& list, const model::Networ
     size_t k = 0;
     while (k < token.size() && std::isalpha(static_cast<unsigned char>(token[k]))) prefix += token[k++];
     const std::string digits = token.substr(k);
-    int number = 0;
+    long long number = 0;
     const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(), [](char c) {
       return std::isdigit(static_cast<unsigned char>(c));
     });
-    if (numeric) number = std::stoi(digits);
+    // A number too large for 64 bits is out of every range below (never an exception).
+    if (numeric && std::from_chars(digits.data(), digits.data() + digits.size(), number).ec != std::errc())
+      number = std::numeric_limits<long long>::max();
     auto bad = [&](const std::string& expected) {
       throw InputError("--sensors", fmt::format("token {} '{}'", index, token), expected);
     };
     if (!numeric || number < 1) bad("s<section>, on<on-ramp> or off<off-ramp> with a 1-based number");
     if (prefix == "s") {
       if (number > network.num_sections) bad(fmt::format("a section in 1..{}", network.num_sections));
-      layout.sections.push_back(number - 1);
+      layout.sections.push_back(static_cast<int>(number - 1));
     } else if (prefix == "on") {
       if (number > network.NumOnRamps()) bad(fmt::format("an on-ramp in 1..{}", network.NumOnRamps()));
-      layout.on_ramps.push_back(number - 1);
+      layout.on_ramps.push_back(static_cast<int>(number - 1));
     } else if (prefix == "off") {
       if (number > network.NumOffRamps()) bad(fmt::format("an off-ramp in 1..{}", network.NumOffRamps()));
-      layout.off_ramps.push_back(number - 1);
+      layout.off_ramps.push_back(static_cast<int>(number - 1));
     } else {
       bad("a prefix s, on or off");
     }

@@ -16,6 +16,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/io/file.h"
+#include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::design {
@@ -93,20 +95,11 @@ MatrixXd SensorMatrix(int n, const std::vector<int>& measured) {
 }
 
 MatrixXd ReadMatrixFile(const std::string& path, int n) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "a readable matrix file", "cannot open it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = io::ReadFile(path, io::kDefaultMaxFileBytes, "a readable matrix file");
   std::vector<double> values;
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '[') {
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error& e) {
-      throw InputError(path, "", std::string("a JSON array of rows: ") + e.what());
-    }
+    const json j = io::ParseJson(text, path);
     if (!j.is_array() || static_cast<int>(j.size()) != n)
       throw InputError(path, "", fmt::format("{} rows", n), j.is_array() ? std::to_string(j.size()) : "no array");
     for (const json& row : j) {
@@ -143,46 +136,51 @@ MatrixXd ReadMatrixFile(const std::string& path, int n) {
 
 model::Region ReadRegionFile(const std::string& path, const model::ActmModel& model,
                              const model::StepInputs& inputs) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "a readable region file (JSON)", "cannot open it");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "", std::string("valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw InputError(path, "", "a JSON object", j.type_name());
+  const json j = io::ReadJsonFile(path, "a readable region file (JSON)");
+  const io::JsonObject top(j, "", path, {"name", "base", "lower", "upper", "allowed_kinds", "nodes"});
   const int n = model.num_states();
-  const std::string base = j.value("base", std::string("full"));
+  const std::string base = top.StringOr("base", "full");
   if (base != "full" && base != "uncongested")
     throw InputError(path, "base", "\"full\" or \"uncongested\"", base);
   // "uncongested": box [0, rho_c] and every node on its free-flow branch, then widened.
   model::Region r = base == "full" ? model.FullRegion() : model.UncongestedRegion(inputs);
-  r.name = j.value("name", path);
+  r.name = top.StringOr("name", path);
+  // Every bound lies in [0, rho_m] of its state: densities outside it do not occur.
+  const VectorXd jam = model.network().JamDensities();
+  auto check = [&](const std::string& field, int state, double value) {
+    if (!(value >= 0.0 && value <= jam(state)))
+      throw InputError(path, field,
+                       fmt::format("a density in [0, rho_m] = [0, {}] veh/m ({})", jam(state),
+                                   model.network().StateName(state)),
+                       fmt::format("{}", value));
+    return value;
+  };
   auto bound = [&](const char* field, VectorXd* v) {
-    if (!j.contains(field)) return;
+    if (!top.Has(field)) return;
     const json& b = j[field];
     if (b.is_number()) {
-      v->setConstant(n, b.get<double>());
+      const double x = io::JsonNumber(b, path, field);
+      for (int k = 0; k < n; ++k) (*v)(k) = check(field, k, x);
     } else if (b.is_array() && static_cast<int>(b.size()) == n) {
       for (int k = 0; k < n; ++k) {
-        if (!b[k].is_number()) throw InputError(path, fmt::format("{}[{}]", field, k + 1), "a number", b[k].dump());
-        (*v)(k) = b[k].get<double>();
+        const std::string f = io::IndexField(field, k);
+        (*v)(k) = check(f, k, io::JsonNumber(b[k], path, f));
       }
     } else if (b.is_object()) {
       // {"sections": x, "on_ramps": x, "off_ramps": x}, each a number.
+      const io::JsonObject o(b, field, path, {"sections", "on_ramps", "off_ramps"});
       const model::Network& net = model.network();
       auto set = [&](const char* key, int from, int count) {
-        if (!b.contains(key)) return;
-        if (!b[key].is_number()) throw InputError(path, std::string(field) + "." + key, "a number", b[key].dump());
-        v->segment(from, count).setConstant(b[key].get<double>());
+        if (!o.Has(key)) return;
+        const double x = o.Number(key);
+        for (int k = from; k < from + count; ++k) (*v)(k) = check(o.Field(key), k, x);
       };
       set("sections", 0, net.num_sections);
       set("on_ramps", net.num_sections, net.NumOnRamps());
       set("off_ramps", net.num_sections + net.NumOnRamps(), net.NumOffRamps());
     } else {
       throw InputError(path, field, fmt::format("a number, an array of {} numbers or an object", n),
-                       b.dump().substr(0, 40));
+                       io::DescribeJson(b));
     }
   };
   bound("lower", &r.lower);

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "rampart/design/theorem_one.h"
+#include "rampart/io/file.h"
+#include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 
@@ -268,15 +269,9 @@ void WriteGainFile(const GainFile& gains, const std::string& path) {
   model::WriteFileAtomically(path, ToJson(copy).dump(1) + "\n");
 }
 
-GainFile ReadGainFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "a readable gain file", "cannot open it");
-  json root;
-  try {
-    root = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "", std::string("valid JSON: ") + e.what());
-  }
+namespace {
+
+GainFile ParseGainJson(const std::string& path, const json& root) {
   if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
   const Reader r{path, root};
   GainFile g;
@@ -308,7 +303,8 @@ GainFile ReadGainFile(const std::string& path) {
   g.epsilon = r.Number("epsilon");
   if (root.contains("mu0_normalised")) g.mu0_normalised = r.Number("mu0_normalised");
   if (root.contains("gamma_lower_bound")) g.gamma_lower_bound = r.Number("gamma_lower_bound");
-  if (root.contains("gamma_certified")) g.gamma_certified = root["gamma_certified"].get<bool>();
+  if (root.contains("gamma_certified"))
+    g.gamma_certified = io::JsonBool(root["gamma_certified"], path, "gamma_certified");
   if (root.contains("A_source")) g.a_source = r.String("A_source");
   g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
   if (f == Formulation::kMultiplier) {
@@ -350,6 +346,19 @@ GainFile ReadGainFile(const std::string& path) {
     for (const json& b : cert["blocks"])
       g.certificate.blocks.push_back({b.value("name", ""), b.value("max_eigenvalue", 0.0)});
   return g;
+}
+
+}  // namespace
+
+GainFile ReadGainFile(const std::string& path) {
+  // io::ReadJsonFile: size and depth limits, duplicate keys, overflow (1e999) with its field.
+  const json root = io::ReadJsonFile(path, "a readable gain file");
+  try {
+    return ParseGainJson(path, root);
+  } catch (const json::exception& e) {
+    // A value of the wrong type where no field reader checks it.
+    throw InputError(path, "", "a gain file with the documented field types (docs/file-formats.md)", e.what());
+  }
 }
 
 namespace {
@@ -401,9 +410,10 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 void WriteGainMat(const GainFile& gains, const std::string& path) {
   const Certificate cert = RecheckCertificate(gains);
   if (!cert.holds) throw std::runtime_error("refusing to write " + path + ": the certificate recheck fails");
-  namespace fs = std::filesystem;
-  const std::string tmp = path + fmt::format(".tmp.{}", ::getpid());
-  try {
+  // Staged beside `path` and moved into place only when complete (io::OutputTransaction).
+  io::OutputTransaction output;
+  const std::string tmp = output.StageFile(path, "--mat").string();
+  {
     MatWriter w(tmp);
     w.String("format", gains.format);
     w.Scalar("version", gains.version);
@@ -450,12 +460,8 @@ void WriteGainMat(const GainFile& gains, const std::string& path) {
     w.Scalar("certificate_required_margin", cert.required_margin);
     w.Scalar("certificate_holds", cert.holds ? 1.0 : 0.0);
     w.Close();
-    fs::rename(tmp, path);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
   }
+  output.Commit();
 }
 
 }  // namespace rampart::design

@@ -1,7 +1,6 @@
 // SDP backends (include/rampart/design/sdp_backend.h).
 #include "rampart/design/sdp_backend.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "rampart/io/process.h"
 #include "rampart/sdp/sdpa_io.h"
 
 namespace rampart::design {
@@ -31,19 +31,6 @@ class RampartBackend final : public SdpBackend {
  private:
   sdp::SolverOptions options_;
 };
-
-/// Runs `command` through /bin/sh, returns its exit status and stdout.
-int RunCommand(const std::string& command, std::string* output) {
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run: " + command);
-  char buffer[4096];
-  output->clear();
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) output->append(buffer, n);
-  const int status = pclose(pipe);
-  if (status == -1) throw std::runtime_error("cannot wait for: " + command);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
 
 double FindNumberAfter(const std::string& text, const std::string& key, double fallback) {
   const size_t pos = text.find(key);
@@ -71,8 +58,13 @@ class CsdpBackend final : public SdpBackend {
     std::string log;
     const auto start = std::chrono::steady_clock::now();
     // CSDP reads param.csdp from the working directory: run in the fresh folder.
-    const int code = RunCommand(
-        fmt::format("cd '{}' && '{}' problem.dat-s problem.sol 2>&1", dir.string(), path_), &log);
+    io::RunOptions run;
+    run.working_directory = dir;
+    run.output = io::Stream::kCapture;
+    run.errors = io::Stream::kSameAsOutput;
+    const io::RunResult ran = io::RunProgram({path_, "problem.dat-s", "problem.sol"}, run);
+    log = ran.output;
+    const int code = !ran.started ? 127 : ran.exit_code >= 0 ? ran.exit_code : 128;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     sdp::SolverSummary summary;
@@ -233,7 +225,7 @@ std::unique_ptr<SdpBackend> SdpBackend::Create(const BackendOptions& options) {
 }
 
 bool CsdpAvailable(const std::string& csdp_path) {
-  return ::access(csdp_path.c_str(), X_OK) == 0;
+  return io::FindOnPath(csdp_path).has_value();
 }
 
 sdp::SolverStatus StatusFromCsdpCode(int code) {

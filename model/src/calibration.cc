@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/io/process.h"
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -261,9 +262,17 @@ FlowDensitySamples ReadFlowDensityCsv(const std::string& path, double lanes) {
   const int K = static_cast<int>(t.rows.size());
   s.density.resize(K);
   s.flow.resize(K);
+  if (K == 0) throw InputError(path, "rows", "at least one sample row", "a header only");
+  auto sample = [&](int k, int col, double factor, double limit, const char* unit) {
+    const double v = t.Number(k, col) * factor / lanes;
+    if (std::isfinite(v) && !(v >= 0.0 && v <= limit))
+      throw InputError(path, fmt::format("line {}, column '{}'", t.line_numbers[k], t.header[col]),
+                       fmt::format("a per-lane value in [0, {}] {} (the sample limit)", limit, unit), t.rows[k][col]);
+    return v;
+  };
   for (int k = 0; k < K; ++k) {
-    s.density[k] = t.Number(k, dcol) * dfac / lanes;
-    s.flow[k] = t.Number(k, fcol) * ffac / lanes;
+    s.density[k] = sample(k, dcol, dfac, kMaxSampleDensityVehPerM, "veh/m");
+    s.flow[k] = sample(k, fcol, ffac, kMaxSampleFlowVehPerS, "veh/s");
   }
   return s;
 }
@@ -328,12 +337,15 @@ bool WriteCalibrationFiles(const std::string& dir, const Eigen::Ref<const Eigen:
     gp += "plot 'samples.dat' using ($1*1000):($2*3600) with points pt 7 ps 0.4 title 'samples (no fit)'\n";
   }
   WriteFileAtomically(d / "fit.gp", gp);
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+  if (!io::FindOnPath("gnuplot")) {
     if (gnuplot_message) *gnuplot_message = "gnuplot not found: fit.png not rendered (run gnuplot fit.gp)";
     return false;
   }
-  const std::string cmd = fmt::format("cd '{}' && gnuplot fit.gp 2> gnuplot.log", d.string());
-  if (std::system(cmd.c_str()) != 0) {
+  io::RunOptions run;
+  run.working_directory = d;
+  run.errors = io::Stream::kFile;
+  run.error_file = "gnuplot.log";
+  if (!io::RunProgram({"gnuplot", "fit.gp"}, run).succeeded()) {
     if (gnuplot_message) *gnuplot_message = "gnuplot failed: see gnuplot.log";
     return false;
   }

@@ -4,12 +4,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <map>
-#include <sstream>
 
+#include "rampart/io/csv.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
 
@@ -40,9 +37,10 @@ void InputProfile::Validate(const Network& network, const std::string& source) c
   const double wc = network.fd.congestion_wave_speed;
   for (int k = 0; k < steps; ++k) {
     for (int r = 0; r < u.rows(); ++r)
-      if (!std::isfinite(u(r, k)) || u(r, k) < 0.0)
+      if (!std::isfinite(u(r, k)) || u(r, k) < 0.0 || u(r, k) > kMaxFlowVehPerSecond)
         throw InputError(source, fmt::format("{} (step {})", names[2 + r], k + 1),
-                         "a finite flow >= 0 [veh/s]", fmt::format("{}", u(r, k)));
+                         fmt::format("a finite flow >= 0 and <= {} veh/s (the flow limit)", kMaxFlowVehPerSecond),
+                         fmt::format("{}", u(r, k)));
     for (int r = 0; r < beta.rows(); ++r)
       if (!(beta(r, k) >= 0.0 && beta(r, k) <= 1.0))
         throw InputError(source, fmt::format("beta_{} (step {})", r + 1, k + 1),
@@ -157,89 +155,65 @@ std::string InputProfileToCsv(const Network& network, const InputProfile& profil
   return out;
 }
 
-namespace {
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) {
-    // Trim spaces and a trailing carriage return.
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
-}
-
-}  // namespace
-
 InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
-  std::ifstream in(path);
-  if (!in)
-    throw InputError(path, "", "a readable input-profile CSV file", "a file that cannot be opened");
-  std::string line;
-  if (!std::getline(in, line))
-    throw InputError(path, "", "a header row naming the columns", "an empty file");
-  const std::vector<std::string> header = SplitCsvLine(line);
+  const io::CsvTable t = io::ReadCsvTable(path, "a readable input-profile CSV file");
   const std::vector<std::string> known = InputProfileColumns(network);
-  std::map<std::string, int> column;
-  for (size_t c = 0; c < header.size(); ++c) {
-    if (std::find(known.begin(), known.end(), header[c]) == known.end()) {
+  for (size_t c = 0; c < t.header.size(); ++c) {
+    if (std::find(known.begin(), known.end(), t.header[c]) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
       throw InputError(path, "header", "columns among " + list,
-                       fmt::format("unknown column '{}' (column {})", header[c], c + 1));
+                       fmt::format("unknown column '{}' (column {})", t.header[c], c + 1));
     }
-    if (!column.emplace(header[c], static_cast<int>(c)).second)
-      throw InputError(path, "header", "each column once", fmt::format("'{}' repeated", header[c]));
   }
-  for (size_t c = 2; c < 4 + network.NumOnRamps() + network.NumOffRamps(); ++c)
-    if (!column.count(known[c]))
+  for (size_t c = 2; c < static_cast<size_t>(4 + network.NumOnRamps() + network.NumOffRamps()); ++c)
+    if (t.Column(known[c]) < 0)
       throw InputError(path, "header", fmt::format("a column '{}'", known[c]), "no such column");
+  if (static_cast<int>(t.rows.size()) < steps)
+    throw InputError(path, "rows", fmt::format("at least {} data rows (one per step)", steps),
+                     std::to_string(t.rows.size()));
+  // The time columns of every time series (io::RowSteps): row r is step r.
+  io::TimeColumnRules rules;
+  rules.period_s = network.time_step;
+  rules.consecutive = true;
+  io::RowSteps(t, rules);
+  // Flows in veh/s (default) or veh/h, from a "# units:" line.
+  auto flow_factor = [&](const std::string& name) {
+    const auto u = t.units.find(name);
+    if (u == t.units.end() || u->second == "veh/s") return 1.0;
+    if (u->second == "veh/h") return 1.0 / 3600.0;
+    throw InputError(path, fmt::format("units of '{}'", name), "veh/s or veh/h", "'" + u->second + "'");
+  };
+  auto number = [&](int row, int column) {
+    const double v = t.Number(row, column);
+    if (!std::isfinite(v))
+      throw InputError(path, fmt::format("{} (line {})", t.header[column], t.line_numbers[row]),
+                       fmt::format("a finite number for {} (step {})", t.header[column], row + 1),
+                       "'" + t.rows[row][column] + "'");
+    return v;
+  };
   InputProfile p;
-  const int m = network.NumInputs(), ni = network.NumOnRamps(), no = network.NumOffRamps();
-  p.u.resize(m, steps);
+  const int ni = network.NumOnRamps(), no = network.NumOffRamps();
+  p.u.resize(network.NumInputs(), steps);
   p.beta = beta.replicate(1, steps);
   p.xi = xi.replicate(1, steps);
-  int row = 0;
-  int line_number = 1;
-  while (row < steps && std::getline(in, line)) {
-    ++line_number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = SplitCsvLine(line);
-    if (cells.size() != header.size())
-      throw InputError(path, fmt::format("line {}", line_number),
-                       fmt::format("{} comma-separated values", header.size()),
-                       std::to_string(cells.size()));
-    auto number = [&](const std::string& name) {
-      const std::string& text = cells[column.at(name)];
-      double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v))
-        throw InputError(path, fmt::format("{} (line {})", name, line_number), "a finite number",
-                         "'" + text + "'");
-      return v;
-    };
-    for (const auto& name : {"step", "time_s"})
-      if (column.count(name)) number(name);
-    p.u(0, row) = number("f_in");
-    p.u(1, row) = number("f_out");
-    for (int j = 0; j < ni; ++j) p.u(2 + j, row) = number(fmt::format("fhat_{}", j + 1));
-    for (int l = 0; l < no; ++l) p.u(2 + ni + l, row) = number(fmt::format("fcheck_{}", l + 1));
-    for (int l = 0; l < no; ++l)
-      if (column.count(fmt::format("beta_{}", l + 1)))
-        p.beta(l, row) = number(fmt::format("beta_{}", l + 1));
-    for (int j = 0; j < ni; ++j)
-      if (column.count(fmt::format("xi_{}", j + 1)))
-        p.xi(j, row) = number(fmt::format("xi_{}", j + 1));
-    ++row;
+  for (int r = 0; r < p.u.rows(); ++r) {
+    const std::string& name = known[2 + r];
+    const int c = t.Column(name);
+    const double factor = flow_factor(name);
+    for (int k = 0; k < steps; ++k) p.u(r, k) = number(k, c) * factor;
   }
-  if (row < steps)
-    throw InputError(path, "rows", fmt::format("at least {} data rows (one per step)", steps),
-                     std::to_string(row));
+  for (int l = 0; l < no; ++l) {
+    const int c = t.Column(fmt::format("beta_{}", l + 1));
+    if (c >= 0)
+      for (int k = 0; k < steps; ++k) p.beta(l, k) = number(k, c);
+  }
+  for (int j = 0; j < ni; ++j) {
+    const int c = t.Column(fmt::format("xi_{}", j + 1));
+    if (c >= 0)
+      for (int k = 0; k < steps; ++k) p.xi(j, k) = number(k, c);
+  }
   p.Validate(network, path);
   return p;
 }

@@ -6,12 +6,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
+#include "rampart/io/file.h"
+#include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
 
@@ -24,180 +24,54 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string Describe(const json& j) {
-  if (j.is_string()) return fmt::format("the string \"{}\"", j.get<std::string>());
-  if (j.is_null()) return "null";
-  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
-  if (j.is_number()) return j.dump();
-  if (j.is_array()) return fmt::format("an array of {} entries", j.size());
-  return "an object";
+using io::DescribeJson;
+using Obj = io::JsonObject;
+
+// A list of 1-based numbers in 1..count, returned 0-based.
+std::vector<int> IndexList(const Obj& o, const std::string& key, int count, const char* what, bool required) {
+  if (!o.Has(key)) {
+    if (required)
+      throw InputError(o.file(), o.Field(key), fmt::format("a required array of {} numbers", what),
+                       "nothing (missing)");
+    return {};
+  }
+  const json& v = o.raw().at(key);
+  if (!v.is_array())
+    throw InputError(o.file(), o.Field(key), fmt::format("an array of {} numbers", what), DescribeJson(v));
+  std::vector<int> out;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const std::string field = io::IndexField(o.Field(key), k);
+    const std::int64_t i = io::JsonInteger(v[k], o.file(), field);
+    if (i < 1 || i > count)
+      throw InputError(o.file(), field,
+                       count == 0 ? fmt::format("no {} (there is none)", what)
+                                  : fmt::format("a {} number in 1..{}", what, count),
+                       std::to_string(i));
+    out.push_back(static_cast<int>(i - 1));
+  }
+  return out;
 }
 
-// A JSON object read with field paths for messages and a list of known keys.
-class Obj {
- public:
-  Obj(const json& j, std::string path, const std::string& file,
-      const std::vector<std::string>& known)
-      : j_(j), path_(std::move(path)), file_(file) {
-    if (!j_.is_object()) throw InputError(file_, path_, "an object {...}", Describe(j_));
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
-        std::string list;
-        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        throw InputError(file_, Field(it.key()), "one of the known fields (" + list + ")",
-                         "an unknown field");
-      }
-    }
+// A number (the same for every element) or an array of `size` numbers.
+Eigen::VectorXd Values(const Obj& o, const std::string& key, int size, const char* per, double fallback,
+                       bool required) {
+  if (!o.Has(key)) {
+    if (required && size > 0)
+      throw InputError(o.file(), o.Field(key),
+                       fmt::format("a required number or array of {} numbers (one per {})", size, per),
+                       "nothing (missing)");
+    return Eigen::VectorXd::Constant(size, fallback);
   }
-
-  std::string Field(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-  bool Has(const std::string& key) const { return j_.contains(key); }
-  const json& Get(const std::string& key, const char* what) const {
-    if (!j_.contains(key))
-      throw InputError(file_, Field(key), fmt::format("a required {}", what), "nothing (missing)");
-    return j_.at(key);
-  }
-  double NumberOf(const json& v, const std::string& field) const {
-    if (v.is_string()) {
-      const std::string s = v.get<std::string>();
-      if (s == "NaN" || s == "nan" || s == "Infinity" || s == "inf" || s == "-Infinity")
-        throw InputError(file_, field, "a finite number", "\"" + s + "\"");
-    }
-    if (!v.is_number()) throw InputError(file_, field, "a number", Describe(v));
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) throw InputError(file_, field, "a finite number", v.dump());
-    return d;
-  }
-  double Number(const std::string& key) const { return NumberOf(Get(key, "number"), Field(key)); }
-  double NumberOr(const std::string& key, double fallback) const {
-    return Has(key) ? Number(key) : fallback;
-  }
-  double Positive(const std::string& key) const {
-    const double v = Number(key);
-    if (v <= 0.0) throw InputError(file_, Field(key), "a positive number", fmt::format("{}", v));
-    return v;
-  }
-  double NonNegativeOr(const std::string& key, double fallback) const {
-    if (!Has(key)) return fallback;
-    const double v = Number(key);
-    if (v < 0.0) throw InputError(file_, Field(key), "a number >= 0", fmt::format("{}", v));
-    return v;
-  }
-  std::int64_t IntegerOf(const json& v, const std::string& field) const {
-    if (!v.is_number_integer() &&
-        !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
-      throw InputError(file_, field, "an integer", Describe(v));
-    return v.get<std::int64_t>();
-  }
-  std::int64_t Integer(const std::string& key) const {
-    return IntegerOf(Get(key, "integer"), Field(key));
-  }
-  std::string StringOr(const std::string& key, const std::string& fallback) const {
-    if (!Has(key)) return fallback;
-    const json& v = j_.at(key);
-    if (!v.is_string()) throw InputError(file_, Field(key), "a string", Describe(v));
-    return v.get<std::string>();
-  }
-  // A list of 1-based numbers in 1..count, returned 0-based.
-  std::vector<int> IndexList(const std::string& key, int count, const char* what,
-                             bool required) const {
-    if (!Has(key)) {
-      if (required)
-        throw InputError(file_, Field(key), fmt::format("a required array of {} numbers", what),
-                         "nothing (missing)");
-      return {};
-    }
-    const json& v = j_.at(key);
-    if (!v.is_array())
-      throw InputError(file_, Field(key), fmt::format("an array of {} numbers", what), Describe(v));
-    std::vector<int> out;
-    for (size_t k = 0; k < v.size(); ++k) {
-      const std::string field = fmt::format("{}[{}]", Field(key), k + 1);
-      const std::int64_t i = IntegerOf(v[k], field);
-      if (i < 1 || i > count)
-        throw InputError(file_, field,
-                         count == 0 ? fmt::format("no {} (there is none)", what)
-                                    : fmt::format("a {} number in 1..{}", what, count),
-                         std::to_string(i));
-      out.push_back(static_cast<int>(i - 1));
-    }
+  const json& v = o.raw().at(key);
+  if (v.is_array()) {
+    if (static_cast<int>(v.size()) != size)
+      throw InputError(o.file(), o.Field(key), fmt::format("an array of {} numbers (one per {})", size, per),
+                       fmt::format("{} entries", v.size()));
+    Eigen::VectorXd out(size);
+    for (int k = 0; k < size; ++k) out[k] = io::JsonNumber(v[k], o.file(), io::IndexField(o.Field(key), k));
     return out;
   }
-  // A number (the same for every element) or an array of `size` numbers.
-  Eigen::VectorXd Values(const std::string& key, int size, const char* per, double fallback,
-                         bool required) const {
-    if (!Has(key)) {
-      if (required && size > 0)
-        throw InputError(
-            file_, Field(key),
-            fmt::format("a required number or array of {} numbers (one per {})", size, per),
-            "nothing (missing)");
-      return Eigen::VectorXd::Constant(size, fallback);
-    }
-    const json& v = j_.at(key);
-    if (v.is_array()) {
-      if (static_cast<int>(v.size()) != size)
-        throw InputError(file_, Field(key),
-                         fmt::format("an array of {} numbers (one per {})", size, per),
-                         fmt::format("{} entries", v.size()));
-      Eigen::VectorXd out(size);
-      for (int k = 0; k < size; ++k)
-        out[k] = NumberOf(v[k], fmt::format("{}[{}]", Field(key), k + 1));
-      return out;
-    }
-    return Eigen::VectorXd::Constant(size, NumberOf(v, Field(key)));
-  }
-  Obj Child(const std::string& key, const std::vector<std::string>& known) const {
-    return Obj(Get(key, "object"), Field(key), file_, known);
-  }
-  const json& raw() const { return j_; }
-  const std::string& file() const { return file_; }
-
- private:
-  const json& j_;
-  std::string path_;
-  const std::string& file_;
-};
-
-// Turns a parse error into a message with line, column and, where it can be found,
-// the field whose value failed (a bare NaN or Infinity, which JSON does not allow).
-[[noreturn]] void ThrowParseError(const std::string& text, const std::string& file,
-                                  const json::parse_error& e) {
-  const size_t byte = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-  int line = 1, column = 1;
-  for (size_t k = 0; k < byte; ++k) {
-    if (text[k] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  // The nearest "key": before the error position.
-  std::string field;
-  const size_t colon = text.rfind(':', byte);
-  if (colon != std::string::npos) {
-    const size_t close = text.rfind('"', colon);
-    if (close != std::string::npos && close > 0) {
-      const size_t open = text.rfind('"', close - 1);
-      if (open != std::string::npos) field = text.substr(open + 1, close - open - 1);
-    }
-  }
-  size_t token_end = byte;
-  size_t token_begin = byte;
-  while (token_begin > 0 && std::isalpha(static_cast<unsigned char>(text[token_begin - 1])))
-    --token_begin;
-  while (token_end < text.size() && std::isalpha(static_cast<unsigned char>(text[token_end])))
-    ++token_end;
-  const std::string token = text.substr(token_begin, token_end - token_begin);
-  if (token == "NaN" || token == "nan" || token == "Infinity" || token == "inf")
-    throw InputError(file, field, "a finite number (JSON has no NaN or Infinity)",
-                     fmt::format("{} at line {}, column {}", token, line, column));
-  throw InputError(file, field.empty() ? "" : field,
-                   fmt::format("valid JSON, got a syntax error at line {}, column {}: {}", line,
-                               column, e.what()));
+  return Eigen::VectorXd::Constant(size, io::JsonNumber(v, o.file(), o.Field(key)));
 }
 
 // Network::Validate names fields without the "network." prefix; add it.
@@ -222,6 +96,23 @@ std::string FormatWarningContinuity(const Network& net) {
 
 }  // namespace
 
+std::int64_t MaxSteps(const Network& network, int num_sensors) {
+  const std::int64_t per_step = std::int64_t{network.NumStates()} + network.NumInputs() + network.NumOffRamps() +
+                                network.NumOnRamps() + std::max(0, num_sensors);
+  return std::min<std::int64_t>(100'000'000, kMaxHorizonValues / std::max<std::int64_t>(1, per_step));
+}
+
+void CheckSteps(std::int64_t steps, const Network& network, int num_sensors, const std::string& source,
+                const std::string& field) {
+  const std::int64_t limit = MaxSteps(network, num_sensors);
+  if (steps < 1 || steps > limit)
+    throw InputError(source, field,
+                     fmt::format("an integer in 1..{} (the horizon limit for {} states: steps x values per step "
+                                 "<= {})",
+                                 limit, network.NumStates(), kMaxHorizonValues),
+                     std::to_string(steps));
+}
+
 std::string ToString(InputSource source) {
   return source == InputSource::kGenerator ? "generator" : "csv";
 }
@@ -240,12 +131,7 @@ MeasurementModel Scenario::BuildMeasurementModel() const {
 
 Scenario ParseScenario(const std::string& json_text, const std::string& source_name,
                        const std::filesystem::path& base_dir) {
-  json root;
-  try {
-    root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    ThrowParseError(json_text, source_name, e);
-  }
+  const json root = io::ParseJson(json_text, source_name);
   const std::string& file = source_name;
   const Obj top(root, "", file,
                 {"format_version", "name", "description", "network", "split_ratio",
@@ -277,10 +163,10 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   n.fd.congestion_wave_speed = net.Number("congestion_wave_speed_m_per_s");
   n.fd.critical_density = net.Number("critical_density_veh_per_m");
   n.fd.jam_density = net.Number("jam_density_veh_per_m");
-  n.on_ramp_sections = net.IndexList("on_ramp_sections", n.num_sections, "section", false);
-  n.off_ramp_sections = net.IndexList("off_ramp_sections", n.num_sections, "section", false);
+  n.on_ramp_sections = IndexList(net, "on_ramp_sections", n.num_sections, "section", false);
+  n.off_ramp_sections = IndexList(net, "off_ramp_sections", n.num_sections, "section", false);
   if (net.Has("lanes")) {
-    const Eigen::VectorXd lanes = net.Values("lanes", n.num_sections, "section", 1.0, true);
+    const Eigen::VectorXd lanes = Values(net, "lanes", n.num_sections, "section", 1.0, true);
     for (int i = 0; i < lanes.size(); ++i) {
       if (lanes[i] != std::floor(lanes[i]) || lanes[i] < 1 || lanes[i] > 100)
         throw InputError(file, fmt::format("network.lanes[{}]", i + 1), "an integer in 1..100",
@@ -293,7 +179,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   const int ni = n.NumOnRamps(), no = n.NumOffRamps();
 
   // beta and xi
-  s.split_ratio = top.Values("split_ratio", no, "off-ramp", 0.0, true);
+  s.split_ratio = Values(top, "split_ratio", no, "off-ramp", 0.0, true);
   for (int l = 0; l < no; ++l)
     if (!(s.split_ratio[l] >= 0.0 && s.split_ratio[l] <= 1.0))
       throw InputError(file,
@@ -301,7 +187,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
                            ? fmt::format("split_ratio[{}]", l + 1)
                            : std::string("split_ratio"),
                        "a split ratio in [0, 1]", fmt::format("{}", s.split_ratio[l]));
-  s.xi = top.Values("on_ramp_xi_m_per_s", ni, "on-ramp", DefaultXi(n), false);
+  s.xi = Values(top, "on_ramp_xi_m_per_s", ni, "on-ramp", DefaultXi(n), false);
   for (int j = 0; j < ni; ++j)
     if (!(s.xi[j] >= 0.0 && s.xi[j] <= n.fd.congestion_wave_speed))
       throw InputError(file, "on_ramp_xi_m_per_s",
@@ -310,9 +196,9 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
 
   // sensors
   const Obj sens = top.Child("sensors", {"sections", "on_ramps", "off_ramps", "noise_variance"});
-  s.sensors.sections = sens.IndexList("sections", n.num_sections, "section", false);
-  s.sensors.on_ramps = sens.IndexList("on_ramps", ni, "on-ramp", false);
-  s.sensors.off_ramps = sens.IndexList("off_ramps", no, "off-ramp", false);
+  s.sensors.sections = IndexList(sens, "sections", n.num_sections, "section", false);
+  s.sensors.on_ramps = IndexList(sens, "on_ramps", ni, "on-ramp", false);
+  s.sensors.off_ramps = IndexList(sens, "off_ramps", no, "off-ramp", false);
   s.sensors.Validate(n, file);
   s.noise_variance = sens.Number("noise_variance");
   if (s.noise_variance < 0.0)
@@ -321,8 +207,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
 
   // steps, seed
   const std::int64_t steps = top.Integer("steps");
-  if (steps < 1 || steps > 100000000)
-    throw InputError(file, "steps", "an integer in 1..100000000", std::to_string(steps));
+  CheckSteps(steps, n, s.sensors.NumSensors(), file, "steps");
   s.steps = static_cast<int>(steps);
   if (top.Has("seed")) {
     const std::int64_t seed = top.Integer("seed");
@@ -336,10 +221,10 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     const Obj init = top.Child("initial_state",
                                {"sections_veh_per_m", "on_ramps_veh_per_m", "off_ramps_veh_per_m"});
     s.initial_state.head(n.num_sections) =
-        init.Values("sections_veh_per_m", n.num_sections, "section", 0.0, false);
+        Values(init, "sections_veh_per_m", n.num_sections, "section", 0.0, false);
     s.initial_state.segment(n.num_sections, ni) =
-        init.Values("on_ramps_veh_per_m", ni, "on-ramp", 0.0, false);
-    s.initial_state.tail(no) = init.Values("off_ramps_veh_per_m", no, "off-ramp", 0.0, false);
+        Values(init, "on_ramps_veh_per_m", ni, "on-ramp", 0.0, false);
+    s.initial_state.tail(no) = Values(init, "off_ramps_veh_per_m", no, "off-ramp", 0.0, false);
     for (int j = 0; j < n.NumStates(); ++j) {
       const double v = s.initial_state[j];
       if (!(v >= 0.0 && v <= n.JamDensity(j))) {
@@ -362,7 +247,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   if (inputs.Has("csv")) {
     s.input_source = InputSource::kCsv;
     const json& v = inputs.raw()["csv"];
-    if (!v.is_string()) throw InputError(file, "inputs.csv", "a file path (string)", Describe(v));
+    if (!v.is_string()) throw InputError(file, "inputs.csv", "a file path (string)", DescribeJson(v));
     std::filesystem::path p = v.get<std::string>();
     if (p.is_relative() && !base_dir.empty()) p = base_dir / p;
     s.input_csv = p;
@@ -391,7 +276,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
       if (!gen.Has(key)) return out;
       const json& arr = gen.raw()[key];
       if (!arr.is_array())
-        throw InputError(file, gen.Field(key), "an array of episodes", Describe(arr));
+        throw InputError(file, gen.Field(key), "an array of episodes", DescribeJson(arr));
       for (size_t k = 0; k < arr.size(); ++k) {
         const Obj e(arr[k], fmt::format("{}[{}]", gen.Field(key), k + 1), file,
                     {"start_s", "end_s", value_key});
@@ -417,13 +302,9 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
 }
 
 Scenario LoadScenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path))
-    throw InputError(path, "", "a readable scenario file (JSON)", "a file that cannot be opened");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = io::ReadFile(path, io::kDefaultMaxFileBytes, "a readable scenario file (JSON)");
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
-  return ParseScenario(text.str(), path, base);
+  return ParseScenario(text, path, base);
 }
 
 std::string DefaultScenarioJson() { return kDefaultScenarioJson; }

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/io/process.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/sumo.h"
@@ -106,11 +107,15 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
   edg += "</edges>\n";
   WriteFileAtomically(dir / "net.nod.xml", nod);
   WriteFileAtomically(dir / "net.edg.xml", edg);
-  const std::string cmd = fmt::format(
-      "cd '{}' && '{}' --node-files net.nod.xml --edge-files net.edg.xml --ramps.guess true "
-      "--no-turnarounds true -o net.net.xml > netconvert.log 2>&1",
-      dir.string(), options.netconvert);
-  if (std::system(cmd.c_str()) != 0)
+  io::RunOptions run;
+  run.working_directory = dir;
+  run.output = io::Stream::kFile;
+  run.output_file = "netconvert.log";
+  run.errors = io::Stream::kSameAsOutput;
+  if (!io::RunProgram({options.netconvert, "--node-files", "net.nod.xml", "--edge-files", "net.edg.xml",
+                       "--ramps.guess", "true", "--no-turnarounds", "true", "-o", "net.net.xml"},
+                      run)
+           .succeeded())
     throw std::runtime_error(fmt::format("netconvert failed (see {})", (dir / "netconvert.log").string()));
 
   // --- Cells from the converted network: section pieces, ramp edges, junction internals.
@@ -348,12 +353,16 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
 }
 
 bool RunSumo(const fs::path& dir, const std::string& sumo_program, std::string* message) {
-  if (std::system(fmt::format("command -v '{}' > /dev/null 2>&1", sumo_program).c_str()) != 0) {
+  if (!io::FindOnPath(sumo_program)) {
     if (message) *message = sumo_program + " not found";
     return false;
   }
-  const std::string cmd = fmt::format("cd '{}' && '{}' -c sim.sumocfg > sumo.log 2>&1", dir.string(), sumo_program);
-  if (std::system(cmd.c_str()) != 0) {
+  io::RunOptions run;
+  run.working_directory = dir;
+  run.output = io::Stream::kFile;
+  run.output_file = "sumo.log";
+  run.errors = io::Stream::kSameAsOutput;
+  if (!io::RunProgram({sumo_program, "-c", "sim.sumocfg"}, run).succeeded()) {
     if (message) *message = fmt::format("sumo failed (see {})", (dir / "sumo.log").string());
     return false;
   }

@@ -3,21 +3,16 @@
 
 #include <cerrno>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
+#include "rampart/io/file.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::model::sumo_xml {
 
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "a readable file", "cannot open it");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return io::ReadFile(path, io::kDefaultMaxFileBytes, "a readable file");
 }
 
 std::vector<Tag> Scan(const std::string& text, const std::string& source) {

@@ -1,20 +1,19 @@
 // Figures: CSV data, plain gnuplot scripts, PNGs (docs/verification.md, "Figures").
 #include "rampart/verify/figures.h"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include "rampart/io/process.h"
 #include "rampart/model/output.h"
 #include "rampart/verify/linf_check.h"
 
@@ -78,16 +77,8 @@ BoundTrace TraceBound(const model::ActmModel& model, const model::Simulation& si
 }
 
 std::string FindOnPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return {};
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) continue;
-    const std::filesystem::path candidate = std::filesystem::path(dir) / program;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
-  return {};
+  const std::optional<std::filesystem::path> found = io::FindOnPath(program);
+  return found ? found->string() : std::string();
 }
 
 namespace {
@@ -105,16 +96,9 @@ std::string Num(double v) {
 
 /// Runs `gnuplot script` with `dir` as working directory; true on exit status 0.
 bool RunGnuplot(const std::string& gnuplot, const std::filesystem::path& dir, const std::string& script) {
-  const pid_t pid = ::fork();
-  if (pid < 0) return false;
-  if (pid == 0) {
-    if (::chdir(dir.c_str()) != 0) ::_exit(127);
-    ::execl(gnuplot.c_str(), gnuplot.c_str(), script.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  int status = 0;
-  if (::waitpid(pid, &status, 0) < 0) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  io::RunOptions run;
+  run.working_directory = dir;
+  return io::RunProgram({gnuplot, script}, run).succeeded();
 }
 
 }  // namespace

@@ -12,7 +12,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rampart/io/csv.h"
 #include "rampart/model/csv_table.h"
+#include "rampart/model/scenario.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/metrics.h"
@@ -113,13 +115,17 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   const std::vector<std::string> cells = CellNames(net, layout);
   const double T = net.time_step;
 
-  // Time column.
+  // Time columns (io::RowSteps, the rules of every time series), within the horizon a run
+  // of this network may have (model::MaxSteps), checked before anything is allocated.
+  io::TimeColumnRules rules;
+  rules.period_s = T;
+  rules.required = true;
+  rules.max_step = model::MaxSteps(net, p);
+  rules.horizon_name = "the horizon limit";
   const int time_col = t.Column("time_s");
   const int step_col = t.Column("step");
   if (time_col < 0 && step_col < 0)
     throw InputError(path, "header", "a 'time_s' or 'step' column", "neither");
-  if (time_col >= 0 && t.units.count("time_s") && t.units.at("time_s") != "s")
-    throw InputError(path, "units of 'time_s'", "s", "'" + t.units.at("time_s") + "'");
 
   // Sensor columns: every column other than time/step/flags must be a sensor.
   MeasurementSeries m;
@@ -180,38 +186,8 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
 
   // Rows: steps on the grid, strictly increasing.
   if (t.rows.empty()) throw InputError(path, "rows", "at least one measurement row", "none");
-  std::vector<int> row_step(t.rows.size());
-  int previous = -1;
-  for (size_t r = 0; r < t.rows.size(); ++r) {
-    int step = -1;
-    if (time_col >= 0) {
-      const double time = t.Number(static_cast<int>(r), time_col);
-      const double k = time / T;
-      const double kr = std::round(k);
-      if (!std::isfinite(time) || time < 0.0 || std::fabs(k - kr) > 1e-6 * std::max(1.0, std::fabs(kr)))
-        throw InputError(path, fmt::format("line {}, column 'time_s'", t.line_numbers[r]),
-                         fmt::format("a time on the scenario's step grid k T (T = {} s)", T), t.rows[r][time_col]);
-      step = static_cast<int>(kr);
-      if (step_col >= 0) {
-        const double s = t.Number(static_cast<int>(r), step_col);
-        if (s != step)
-          throw InputError(path, fmt::format("line {}, column 'step'", t.line_numbers[r]),
-                           fmt::format("step {} (time_s / T)", step), t.rows[r][step_col]);
-      }
-    } else {
-      const double s = t.Number(static_cast<int>(r), step_col);
-      if (!(s >= 0.0) || s != std::floor(s))
-        throw InputError(path, fmt::format("line {}, column 'step'", t.line_numbers[r]), "an integer step >= 0",
-                         t.rows[r][step_col]);
-      step = static_cast<int>(s);
-    }
-    if (step <= previous)
-      throw InputError(path, fmt::format("line {}", t.line_numbers[r]),
-                       fmt::format("a time after the previous row's {} s (rows in increasing time)", previous * T),
-                       fmt::format("{} s", step * T));
-    previous = step;
-    row_step[r] = step;
-  }
+  const std::vector<std::int64_t> row_step = io::RowSteps(t, rules);
+  const int previous = static_cast<int>(row_step.back());
   const int K = previous;
   m.last_step = K;
   m.y = Eigen::MatrixXd::Constant(p, K + 1, kNaN);
@@ -250,52 +226,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
 
 model::InputProfile ReadInputCsvWithUnits(const std::string& path, const model::Network& net, int steps,
                                           const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
-  const model::CsvTable t = model::ReadCsvTable(path);
-  const int NI = net.NumOnRamps(), NO = net.NumOffRamps();
-  if (static_cast<int>(t.rows.size()) < steps)
-    throw InputError(path, "rows", fmt::format("at least {} rows (one per step)", steps), std::to_string(t.rows.size()));
-  model::InputProfile prof;
-  prof.u.resize(net.NumInputs(), steps);
-  prof.beta.resize(NO, steps);
-  prof.xi.resize(NI, steps);
-  auto column = [&](const std::string& name, bool required) {
-    const int c = t.Column(name);
-    if (c < 0 && required) throw InputError(path, "header", fmt::format("a column '{}'", name), "none");
-    return c;
-  };
-  auto flow_factor = [&](const std::string& name) {
-    const auto u = t.units.find(name);
-    if (u == t.units.end() || u->second == "veh/s") return 1.0;
-    if (u->second == "veh/h") return 1.0 / 3600.0;
-    throw InputError(path, fmt::format("units of '{}'", name), "veh/s or veh/h", "'" + u->second + "'");
-  };
-  std::vector<std::string> flows = {"f_in", "f_out"};
-  for (int j = 0; j < NI; ++j) flows.push_back(fmt::format("fhat_{}", j + 1));
-  for (int l = 0; l < NO; ++l) flows.push_back(fmt::format("fcheck_{}", l + 1));
-  const int time_col = t.Column("time_s");
-  for (int k = 0; k < steps; ++k) {
-    if (time_col >= 0) {
-      const double time = t.Number(k, time_col);
-      if (!(std::fabs(time - k * net.time_step) <= 1e-6 * std::max(1.0, k * net.time_step)))
-        throw InputError(path, fmt::format("line {}, column 'time_s'", t.line_numbers[k]),
-                         fmt::format("{} s (row {} is step {})", k * net.time_step, k + 1, k), t.rows[k][time_col]);
-    }
-  }
-  for (size_t r = 0; r < flows.size(); ++r) {
-    const int c = column(flows[r], true);
-    const double f = flow_factor(flows[r]);
-    for (int k = 0; k < steps; ++k) prof.u(static_cast<int>(r), k) = t.Number(k, c) * f;
-  }
-  for (int l = 0; l < NO; ++l) {
-    const int c = column(fmt::format("beta_{}", l + 1), false);
-    for (int k = 0; k < steps; ++k) prof.beta(l, k) = c >= 0 ? t.Number(k, c) : beta[l];
-  }
-  for (int j = 0; j < NI; ++j) {
-    const int c = column(fmt::format("xi_{}", j + 1), false);
-    for (int k = 0; k < steps; ++k) prof.xi(j, k) = c >= 0 ? t.Number(k, c) : xi[j];
-  }
-  prof.Validate(net, path);
-  return prof;
+  return model::ReadInputProfileCsv(path, net, steps, beta, xi);
 }
 
 ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const Eigen::MatrixXd>& L,
@@ -416,6 +347,11 @@ ErrorReport CompareWithTruth(const Eigen::Ref<const Eigen::MatrixXd>& estimates,
 
 Eigen::MatrixXd ReadStatesCsv(const std::string& path, const model::Network& net) {
   const model::CsvTable t = model::ReadCsvTable(path);
+  // A truth has a row for every step from 0 (io::RowSteps: row r is step r).
+  io::TimeColumnRules rules;
+  rules.period_s = net.time_step;
+  rules.consecutive = true;
+  io::RowSteps(t, rules);
   const std::vector<std::string> names = model::StateColumnNames(net);
   const int n = net.NumStates();
   Eigen::MatrixXd x(n, static_cast<int>(t.rows.size()));
