@@ -13,6 +13,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::cli {
 namespace {

@@ -14,6 +14,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/sumo.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::cli {
 namespace {

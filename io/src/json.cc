@@ -48,6 +48,14 @@ class ParseTracker {
     return true;
   }
 
+  // The key of the innermost object being parsed (what a syntax error is reported at, as
+  // a reader finds it in the text).
+  std::string InnermostKey() const {
+    for (auto it = frames_.rbegin(); it != frames_.rend(); ++it)
+      if (it->object && !it->key.empty()) return it->key;
+    return {};
+  }
+
   // The field path of the value being parsed.
   std::string Path() const {
     std::string path;
@@ -113,7 +121,7 @@ Json ParseJson(const std::string& text, const std::string& source, int max_depth
   try {
     return Json::parse(text, callback);
   } catch (const Json::parse_error& e) {
-    ThrowSyntaxError(text, source, tracker.Path(), e);
+    ThrowSyntaxError(text, source, tracker.InnermostKey(), e);
   } catch (const Json::out_of_range&) {
     // 406: a number literal outside the range of a double.
     throw InputError(source, tracker.Path(), "a number within the range of a double (|x| < 1.8e308)",

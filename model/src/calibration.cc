@@ -17,6 +17,7 @@
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::model {
 namespace {

@@ -9,6 +9,7 @@
 #include "rampart/io/csv.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::model {
 

@@ -14,6 +14,7 @@
 #include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::model {
 

@@ -54,7 +54,8 @@ BOOST_AUTO_TEST_CASE(out_never_deletes_user_files) {
   ExpectRefused(box, "simulate --steps 20 --out .", {"--out", "the working directory"});
   ExpectRefused(box, "simulate --steps 20 --out ..", {"a directory holding the working directory"});
   ExpectRefused(box, "simulate --steps 20 --out /", {"the root directory"});
-  ExpectRefused(box, "simulate --steps 20 --out \"$HOME\"", {"home directory"});
+  if (const char* home = std::getenv("HOME"); home != nullptr && fs::path(home) != "/" && fs::is_directory(home))
+    ExpectRefused(box, "simulate --steps 20 --out \"$HOME\"", {"home directory"});
   ExpectRefused(box, "simulate --steps 20 --out ''", {"--out", "an empty path"});
   BOOST_TEST(ReadText(box.dir / "precious") == "mine");
   // A user's folder (it was replaced silently).

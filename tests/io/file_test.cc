@@ -53,7 +53,7 @@ BOOST_AUTO_TEST_CASE(output_directory_refuses_what_rampart_did_not_write) {
     BOOST_TEST(!InputErrorOf([&] { io::CheckOutputDirectory(p, "--out"); }).empty(), p);
   BOOST_TEST(Has(InputErrorOf([] { io::CheckOutputDirectory(".", "--out"); }), "got the working directory"));
   BOOST_TEST(Has(InputErrorOf([] { io::CheckOutputDirectory("/", "--out"); }), "got the root directory"));
-  if (const char* home = std::getenv("HOME"); home != nullptr && fs::is_directory(home))
+  if (const char* home = std::getenv("HOME"); home != nullptr && fs::path(home) != "/" && fs::is_directory(home))
     BOOST_TEST(Has(InputErrorOf([&] { io::CheckOutputDirectory(home, "--out"); }), "home directory"));
   // A user's folder with a file of its own.
   fs::create_directories("user");

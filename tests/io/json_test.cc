@@ -18,7 +18,7 @@ BOOST_AUTO_TEST_CASE(parse_errors_name_file_and_field) {
   m = InputErrorOf([] { io::ParseJson("{\"a\":\n NaN}", "f.json"); });
   BOOST_TEST(Has(m, "f.json: field 'a': expected a finite number (JSON has no NaN or Infinity), got NaN at line 2"), m);
   m = InputErrorOf([] { io::ParseJson("{\"a\": [1, }", "f.json"); });
-  BOOST_TEST(Has(m, "f.json: field 'a[2]': expected valid JSON, got a syntax error at line 1"), m);
+  BOOST_TEST(Has(m, "f.json: field 'a': expected valid JSON, got a syntax error at line 1"), m);
 }
 
 BOOST_AUTO_TEST_CASE(depth_limit_stops_early) {

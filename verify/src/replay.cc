@@ -18,6 +18,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/metrics.h"
+#include "rampart/model/limits.h"
 
 namespace rampart::verify {
 namespace {

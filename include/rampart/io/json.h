@@ -19,10 +19,10 @@ using Json = nlohmann::json;
 /// The deepest nesting of arrays and objects accepted by default.
 inline constexpr int kDefaultMaxJsonDepth = 64;
 
-/// Parses JSON text. Throws InputError naming `source`, and the field path where it
-/// is known, for: a syntax error (with line and column; a bare NaN or Infinity is
-/// named as such), nesting deeper than `max_depth`, a key repeated in one object, a
-/// number outside the range of a double (1e999).
+/// Parses JSON text. Throws InputError naming `source` and the field for: a syntax
+/// error (line and column, and the key of the innermost object; a bare NaN or Infinity
+/// is named as such), nesting deeper than `max_depth`, a key repeated in one object, a
+/// number outside the range of a double (1e999) (these three with the full field path).
 Json ParseJson(const std::string& text, const std::string& source, int max_depth = kDefaultMaxJsonDepth);
 
 /// ReadFile (size limit) followed by ParseJson. `what` describes the file in messages.

@@ -85,10 +85,7 @@ double TriangularFlow(const FundamentalDiagram& fd, double density);
 ///   density_veh_per_m, density_veh_per_km; flow_veh_per_s, flow_veh_per_h.
 /// Values are converted to veh/m and veh/s and divided by `lanes` (per-lane samples).
 /// Empty or "nan" cells give NaN (dropped by the fit). Throws rampart::InputError naming
-/// the file, the row and the column, also for a file with no sample row and for a value
-/// outside the limits below (negative, or absurd such as 1e300).
-inline constexpr double kMaxSampleDensityVehPerM = 1.0;   ///< per lane: 1000 veh/km
-inline constexpr double kMaxSampleFlowVehPerS = 10.0;     ///< per lane: 36,000 veh/h
+/// the file, the row and the column.
 struct FlowDensitySamples {
   Eigen::VectorXd density;  ///< [veh/m per lane]
   Eigen::VectorXd flow;     ///< [veh/s per lane]

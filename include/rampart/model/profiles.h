@@ -12,10 +12,6 @@
 
 namespace rampart::model {
 
-/// The largest flow an input profile may hold [veh/s]: far above any road's capacity
-/// (about 0.6 veh/s per lane), so only absurd values (1e308) are refused.
-inline constexpr double kMaxFlowVehPerSecond = 1000.0;
-
 /// Inputs of K steps. Column k is step k (time k T).
 struct InputProfile {
   Eigen::MatrixXd u;     ///< m x K: f_in, f_out, fhat_j, fcheck_l [veh/s]
@@ -27,8 +23,7 @@ struct InputProfile {
   void Get(int k, StepInputs* out) const;
   StepInputs At(int k) const;
   /// Throws rampart::InputError naming `source` and the column/step of the first
-  /// bad value (sizes, NaN, flow outside [0, kMaxFlowVehPerSecond], beta outside [0, 1],
-  /// xi outside [0, w_c]).
+  /// bad value (sizes, NaN, negative flow, beta outside [0, 1], xi outside [0, w_c]).
   void Validate(const Network& network, const std::string& source) const;
 };
 
@@ -77,12 +72,10 @@ InputProfile GenerateInputProfile(const Network& network, const ProfileGenerator
 std::vector<std::string> InputProfileColumns(const Network& network);
 /// The profile as CSV with a header row (the format ReadInputProfileCsv reads).
 std::string InputProfileToCsv(const Network& network, const InputProfile& profile);
-/// Reads the first `steps` rows of a profile CSV (io::CsvTable): the one reader of input
-/// profiles, for a scenario's `inputs.csv` and `estimate --inputs`. Required columns:
-/// f_in, f_out, fhat_j, fcheck_l; optional beta_l and xi_j (missing ones take `beta` /
-/// `xi`); optional step and time_s (io::RowSteps: row r is step r); a `# units:` line
-/// may give flows in veh/s or veh/h. Throws rampart::InputError naming the file, the
-/// line and the column.
+/// Reads the first `steps` rows of a profile CSV. Required columns: f_in, f_out,
+/// fhat_j, fcheck_l; optional beta_l and xi_j (missing ones take `beta` / `xi`);
+/// optional step and time_s (ignored). Throws rampart::InputError naming the file,
+/// the row and the column.
 InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi);
 

@@ -50,19 +50,6 @@ struct Scenario {
 /// xi default when a scenario gives none: w_c / 2 (docs/model.md, "xi").
 double DefaultXi(const Network& network);
 
-/// The memory limit on a run's horizon: steps x (states + inputs + split ratios + xi +
-/// sensors) values, about 800 MB of doubles for one run's states, inputs and measurements.
-inline constexpr std::int64_t kMaxHorizonValues = 100'000'000;
-
-/// The largest number of steps a run of `network` with `num_sensors` sensors may have:
-/// kMaxHorizonValues / (values per step), and at most 100,000,000.
-std::int64_t MaxSteps(const Network& network, int num_sensors);
-
-/// Throws rampart::InputError(source, field, ...) unless 1 <= steps <= MaxSteps(...), stating
-/// the limit. Called before anything of `steps` columns is allocated.
-void CheckSteps(std::int64_t steps, const Network& network, int num_sensors, const std::string& source,
-                const std::string& field);
-
 /// Parses scenario JSON. `source_name` names the text in messages; relative CSV paths
 /// are resolved against `base_dir`. Throws rampart::InputError naming the source and
 /// the field (missing field, wrong type, wrong length, unknown sensor index, NaN,

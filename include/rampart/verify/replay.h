@@ -75,10 +75,10 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
                                      const model::SensorLayout& layout,
                                      const MeasurementReadOptions& options);
 
-/// Reads inputs for steps 0..steps-1: model::ReadInputProfileCsv, the one reader of input
-/// profiles (columns f_in, f_out, fhat_j, fcheck_l, optional beta_l, xi_j, step, time_s;
-/// an optional "# units:" comment giving flows in veh/s (default) or veh/h). Missing
-/// beta_l and xi_j take `beta` / `xi`. Throws rampart::InputError naming the file, line, column.
+/// Reads inputs for steps 0..steps-1 from a CSV with the columns of an input profile
+/// (f_in, f_out, fhat_j, fcheck_l, optional beta_l, xi_j; see model/profiles.h) and an
+/// optional "# units:" comment giving flows in veh/s (default) or veh/h. Missing beta_l
+/// and xi_j take `beta` / `xi`. Throws rampart::InputError naming the file, line, column.
 model::InputProfile ReadInputCsvWithUnits(const std::string& path, const model::Network& network,
                                           int steps, const Eigen::VectorXd& beta,
                                           const Eigen::VectorXd& xi);
