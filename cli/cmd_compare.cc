@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -62,6 +63,7 @@ void RunStudy(const CompareCliOptions& o, model::Scenario scenario, const design
 }
 
 void RunCompare(const CompareCliOptions& o, CommandResult& result) {
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
   const design::LoadedGains loaded = LoadGainsForRun(o.gains, o.scenario, o.allow_uncertified);
   const design::GainFile& gains = loaded.gains;
   model::Scenario scenario = loaded.scenario();

@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
 #include "verify_cli.h"
 #include "rampart/model/input_error.h"
@@ -57,6 +58,7 @@ std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
 }
 
 void RunEstimate(const EstimateOptions& o, CommandResult& result) {
+  io::CheckOutputDirectory(o.out, "--out");
   const bool want_observer = o.filter == "observer" || o.filter == "both";
   const bool want_ukf = o.filter == "ukf" || o.filter == "both";
   design::GainFile gains;
@@ -222,7 +224,7 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
   sub->add_option("--enkf-ensemble-size", o->enkf.ensemble_size, "EnKF members (default 50, at least 2)");
   sub->add_option("--enkf-inflation", o->enkf.inflation, "EnKF multiplicative inflation (default 1.02)");
   sub->add_option("--enkf-seed", o->enkf.seed, "EnKF seed (default 1)");
-  sub->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
+  sub->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
   AddAllowUncertified(sub, &o->allow_uncertified);
   sub->callback([o, &result]() { RunEstimate(*o, result); });

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "rampart/cli/exit_codes.h"
+#include "rampart/io/file.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
@@ -36,6 +37,7 @@ struct LipschitzCliOptions {
 };
 
 void RunLipschitz(const LipschitzCliOptions& o, CommandResult& result) {
+  if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
   const bool with_gains = !o.gains.empty();
   std::optional<design::LoadedGains> loaded;
   if (with_gains) loaded = LoadGainsForRun(o.gains, "", o.allow_uncertified);

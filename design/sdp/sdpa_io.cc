@@ -19,6 +19,9 @@
 
 #include <fmt/format.h>
 
+#include "rampart/io/file.h"
+#include "rampart/io/input_error.h"
+
 namespace rampart::sdp {
 namespace {
 
@@ -228,22 +231,14 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
 }
 
 Problem ReadSdpa(const std::string& path) {
-  // Only regular files, read up to their stat size: /dev/zero or a FIFO would never end.
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) throw SdpaFormatError(fmt::format("{}:0: expected a readable file", path));
-  if (!S_ISREG(st.st_mode)) {
-    throw SdpaFormatError(fmt::format("{}:0: expected a regular file, found a {}", path,
-                                      S_ISDIR(st.st_mode) ? "directory" : "device, FIFO or socket"));
+  // io::ReadFile: a missing file, a directory and a file over the size limit (or an
+  // endless device such as /dev/zero) are refused before parsing.
+  std::string text;
+  try {
+    text = io::ReadFile(path, io::kDefaultMaxFileBytes, "a readable file");
+  } catch (const io::InputError& e) {
+    throw SdpaFormatError(fmt::format("{}:0: {}", path, e.detail()));
   }
-  if (st.st_size > kMaxSdpaFileBytes) {
-    throw SdpaFormatError(
-        fmt::format("{}:0: expected a file of at most {} bytes, found {} bytes", path, kMaxSdpaFileBytes, st.st_size));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SdpaFormatError(fmt::format("{}:0: expected a readable file", path));
-  std::string text(static_cast<size_t>(st.st_size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<size_t>(in.gcount()));
   return ParseSdpa(text, path);
 }
 
@@ -276,24 +271,7 @@ std::string FormatSdpa(const Problem& problem) {
 
 void WriteSdpa(const Problem& problem, const std::string& path) {
   const std::string text = FormatSdpa(problem);
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error(fmt::format("{}: write failed", tmp));
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename from {}: {}", path, tmp,
-                                         std::strerror(err)));
-  }
+  io::WriteFileAtomically(path, text);
 }
 
 }  // namespace rampart::sdp

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +17,8 @@
 
 #include "rampart/design/switched.h"
 #include "rampart/design/theorem_one.h"
+#include "rampart/io/file.h"
+#include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/mat5.h"
 #include "rampart/model/output.h"
@@ -356,15 +357,9 @@ void WriteGainFile(const GainFile& gains, const std::string& path) {
   model::WriteFileAtomically(path, ToJson(copy).dump(1) + "\n");
 }
 
-GainFile ReadGainFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "a readable gain file", "cannot open it");
-  json root;
-  try {
-    root = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "", std::string("valid JSON: ") + e.what());
-  }
+namespace {
+
+GainFile ParseGainJson(const std::string& path, const json& root) {
   if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
   const Reader r{path, root};
   GainFile g;
@@ -405,7 +400,8 @@ GainFile ReadGainFile(const std::string& path) {
     if (!(r.Number(field) >= 0.0)) throw InputError(path, field, "a number >= 0", r.Get(field).dump());
   if (root.contains("mu0_normalised")) g.mu0_normalised = r.Number("mu0_normalised");
   if (root.contains("gamma_lower_bound")) g.gamma_lower_bound = r.Number("gamma_lower_bound");
-  if (root.contains("gamma_certified")) g.gamma_certified = root["gamma_certified"].get<bool>();
+  if (root.contains("gamma_certified"))
+    g.gamma_certified = io::JsonBool(root["gamma_certified"], path, "gamma_certified");
   if (root.contains("A_source")) g.a_source = r.String("A_source");
   g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
   auto read_structure = [&](const json& s, const std::string& prefix, int F, Eigen::MatrixXd* a_eff,
@@ -492,6 +488,19 @@ GainFile ReadGainFile(const std::string& path) {
     for (const json& b : cert["blocks"])
       g.certificate.blocks.push_back({b.value("name", ""), b.value("max_eigenvalue", 0.0)});
   return g;
+}
+
+}  // namespace
+
+GainFile ReadGainFile(const std::string& path) {
+  // io::ReadJsonFile: size and depth limits, duplicate keys, overflow (1e999) with its field.
+  const json root = io::ReadJsonFile(path, "a readable gain file");
+  try {
+    return ParseGainJson(path, root);
+  } catch (const json::exception& e) {
+    // A value of the wrong type where no field reader checks it.
+    throw InputError(path, "", "a gain file with the documented field types (docs/file-formats.md)", e.what());
+  }
 }
 
 namespace {

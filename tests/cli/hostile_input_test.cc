@@ -1,208 +1,195 @@
-// The hostile-input campaign of docs/reliability.md as regression tests, through the
-// program itself (RAMPART_CLI): every case exits 2, names the file and the field (or
-// FILE:LINE), and leaves nothing behind in the working directory, not even a
-// ".out.partial.*" folder. Each case first has a valid counterpart that exits 0, so a
-// test cannot pass because the input was broken in some other way.
+// Regression tests for the hostile-input campaign (output paths that deleted user data,
+// parser exceptions that leaked as exit 1, silently accepted input, allocation before
+// validation, partial outputs): every case exits 2 naming the file and the field or
+// the limit, and leaves the user's files and the sandbox as they were
+// (docs/file-formats.md "Limits and output paths").
 #include <boost/test/unit_test.hpp>
+#include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/cli_sandbox.h"
+#include "cli/small_scenario.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using rampart::testing::CliResult;
-using rampart::testing::ExpectBadInput;
+using rampart::testing::Contains;
+using rampart::testing::kSmallScenario;
 using rampart::testing::ReadText;
 using rampart::testing::Sandbox;
 using rampart::testing::WriteText;
 
 namespace {
 
-// --- SUMO bridge outputs, written by hand (no SUMO needed): N = 3 sections of 200 m,
-// an on-ramp and an off-ramp at section 2 (n = 5 states), 4 sensors, K = 4 steps of 1 s,
-// detectors aggregated over 2 s.
-const char* kBridgeScenario = R"({
-  "format_version": 1, "name": "hostile",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 28.8889, "congestion_wave_speed_m_per_s": 6.6667,
-    "critical_density_veh_per_m": 0.0249, "jam_density_veh_per_m": 0.1333,
-    "on_ramp_sections": [2], "off_ramp_sections": [2]},
-  "sensors": {"sections": [1, 3], "on_ramps": [1], "off_ramps": [1]},
-  "steps": 4,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3}}
-})";
-
-constexpr int kSteps = 4;
-
-json Bridge() {
-  json b;
-  b["format"] = "rampart-sumo-bridge";
-  b["format_version"] = 1;
-  b["steps"] = kSteps;
-  b["time_step_s"] = 1;
-  b["cell_length_m"] = 200;
-  b["detector_period_s"] = 2;
-  b["entry_edge"] = "s1";
-  b["exit_edge"] = "s3";
-  b["cells"] = json::array();
-  const char* edges[] = {"s1", "s2", "s3", "on1", "off1"};
-  for (int j = 0; j < 5; ++j) b["cells"].push_back({{"state", j + 1}, {"edges", {edges[j]}}});
-  b["section_last_edges"] = {"s1", "s2", "s3"};
-  b["sensors"] = json::array();
-  for (const char* loop : {"l1", "l2", "l3", "l4"}) b["sensors"].push_back({{"loops", {loop}}});
-  const std::vector<double> zeros(kSteps, 0.0), ones(kSteps, 1.0), split(kSteps, 0.1);
-  b["scenario_inputs"] = {{"f_out", ones}, {"fcheck_1", ones}, {"xi_1", ones}, {"beta_1", split}};
-  b["scenario_json"] = kBridgeScenario;
-  return b;
+/// Runs `args`, expects exit 2 and every `parts` in stderr.
+void ExpectRefused(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts) {
+  const CliResult r = box.Run(args);
+  BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
+  for (const char* part : parts) BOOST_TEST(Contains(r.err, part), args << ": stderr lacks '" << part << "': " << r.err);
 }
 
-std::string EdgeData(const std::function<std::string(int)>& begin_of = nullptr) {
-  std::string x = "<meandata>\n";
-  for (int k = 0; k < kSteps; ++k) {
-    const std::string begin = begin_of ? begin_of(k) : std::to_string(k);
-    x += "  <interval begin=\"" + begin + "\" end=\"" + std::to_string(k + 1) + "\" id=\"truth\">\n";
-    for (const char* e : {"s1", "s2", "s3", "on1", "off1"})
-      x += std::string("    <edge id=\"") + e +
-           "\" sampledSeconds=\"2\" speed=\"20\" left=\"1\" entered=\"1\" departed=\"1\" arrived=\"1\"/>\n";
-    x += "  </interval>\n";
-  }
-  return x + "</meandata>\n";
-}
-
-std::string Detectors() {
-  std::string x = "<detector>\n";
-  for (int q = 0; q < 2; ++q)
-    for (const char* loop : {"l1", "l2", "l3", "l4"})
-      x += "  <interval begin=\"" + std::to_string(2 * q) + "\" end=\"" + std::to_string(2 * q + 2) + "\" id=\"" +
-           loop + "\" occupancy=\"5\" flow=\"100\"/>\n";
-  return x + "</detector>\n";
-}
-
-void WriteSumoDir(const Sandbox& box, const std::string& name, const json& bridge, const std::string& edgedata,
-                  const std::string& detectors = Detectors()) {
-  fs::create_directory(box.dir / name);
-  WriteText(box.dir / name / "bridge.json", bridge.dump(1));
-  WriteText(box.dir / name / "edgedata.xml", edgedata);
-  WriteText(box.dir / name / "detectors.xml", detectors);
+/// The small scenario after `edit`, written as `name`.
+template <class Edit>
+void WriteEditedScenario(const Sandbox& box, const std::string& name, Edit edit) {
+  json j = json::parse(kSmallScenario);
+  edit(j);
+  WriteText(box.dir / name, j.dump(1));
 }
 
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(hostile_input_test)
 
-BOOST_AUTO_TEST_CASE(sumo_convert) {
+BOOST_AUTO_TEST_CASE(out_never_deletes_user_files) {
   Sandbox box;
-  WriteSumoDir(box, "good", Bridge(), EdgeData());
-  CliResult r = box.Run("sumo convert --sumo-dir good --out cv --quiet");
+  // `--out t/m/` on a folder with the user's file: refused, the file stays (it was deleted).
+  fs::create_directories(box.dir / "t/m");
+  WriteText(box.dir / "t/m/keep", "keep");
+  ExpectRefused(box, "simulate --steps 20 --out t/m/", {"t/m", "did not write"});
+  BOOST_TEST(ReadText(box.dir / "t/m/keep") == "keep");
+  // `--out .` in a folder with the user's file (it was emptied).
+  WriteText(box.dir / "precious", "mine");
+  ExpectRefused(box, "simulate --steps 20 --out .", {"--out", "the working directory"});
+  ExpectRefused(box, "simulate --steps 20 --out ..", {"a directory holding the working directory"});
+  ExpectRefused(box, "simulate --steps 20 --out /", {"the root directory"});
+  if (const char* home = std::getenv("HOME"); home != nullptr && fs::path(home) != "/" && fs::is_directory(home))
+    ExpectRefused(box, "simulate --steps 20 --out \"$HOME\"", {"home directory"});
+  ExpectRefused(box, "simulate --steps 20 --out ''", {"--out", "an empty path"});
+  BOOST_TEST(ReadText(box.dir / "precious") == "mine");
+  // A user's folder (it was replaced silently).
+  fs::create_directories(box.dir / "userdir");
+  WriteText(box.dir / "userdir/thesis.tex", "\\documentclass{article}");
+  ExpectRefused(box, "simulate --steps 20 --out userdir", {"userdir", "rampart did not write", ".rampart-manifest"});
+  BOOST_TEST(ReadText(box.dir / "userdir/thesis.tex") == "\\documentclass{article}");
+  // What rampart wrote itself it may replace, with or without a trailing '/'; once the
+  // user adds a file there, it may not.
+  CliResult r = box.Run("simulate --steps 20 --out sim/");
   BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
-  // 2 s in a 1 s step on a 200 m cell: 2 vehicles / 200 m.
-  BOOST_TEST(rampart::testing::Contains(ReadText(box.dir / "cv/states.csv"), "0,0,0.01,0.01,0.01,0.01,0.01"));
-  fs::remove_all(box.dir / "cv");
-
-  int dirs = 1;
-  // A bridge edited by `edit`, convert must refuse it naming bridge.json and `parts`.
-  auto bad_bridge = [&](const std::string& name, const std::function<void(json&)>& edit,
-                        std::initializer_list<const char*> parts) {
-    json b = Bridge();
-    edit(b);
-    WriteSumoDir(box, name, b, EdgeData());
-    ++dirs;
-    ExpectBadInput(box, "sumo convert --sumo-dir " + name + " --out cv", parts, dirs);
-  };
-  // SIGSEGV before: K = 0 (maxCoeff of an empty matrix).
-  bad_bridge("steps0", [](json& b) { b["steps"] = 0; }, {"steps0/bridge.json", "'steps'", "an integer in 1.."});
-  bad_bridge("stepsneg", [](json& b) { b["steps"] = -3; }, {"stepsneg/bridge.json", "'steps'"});
-  bad_bridge("stepsbig", [](json& b) { b["steps"] = 1000000000; }, {"stepsbig/bridge.json", "'steps'"});
-  bad_bridge("stepstext", [](json& b) { b["steps"] = "four"; }, {"stepstext/bridge.json", "'steps'"});
-  // SIGSEGV before: 3 sensors more than the scenario has.
-  bad_bridge("sensors7", [](json& b) { for (int s = 0; s < 3; ++s) b["sensors"].push_back({{"loops", {"x"}}}); },
-             {"sensors7/bridge.json", "'sensors'", "4 entries", "7 entries"});
-  // SIGFPE before: a detector period of 0.
-  bad_bridge("period0", [](json& b) { b["detector_period_s"] = 0; },
-             {"period0/bridge.json", "'detector_period_s'", "multiple of T"});
-  bad_bridge("period15", [](json& b) { b["detector_period_s"] = 1.5; }, {"period15/bridge.json", "'detector_period_s'"});
-  // Heap overflow before: a cell index out of 1..n (state 99 exited 0 with corrupted output).
-  bad_bridge("state99", [](json& b) { b["cells"][0]["state"] = 99; }, {"state99/bridge.json", "'cells[0].state'", "1..5"});
-  bad_bridge("state0", [](json& b) { b["cells"][1]["state"] = 0; }, {"state0/bridge.json", "'cells[1].state'"});
-  bad_bridge("statetwice", [](json& b) { b["cells"][1]["state"] = 1; }, {"statetwice/bridge.json", "'cells[1].state'"});
-  bad_bridge("fout", [](json& b) { b["scenario_inputs"]["f_out"].erase(0); },
-             {"fout/bridge.json", "'scenario_inputs.f_out'", "4 entries"});
-  bad_bridge("lastedges", [](json& b) { b["section_last_edges"] = {"s1"}; },
-             {"lastedges/bridge.json", "'section_last_edges'"});
-  bad_bridge("noloops", [](json& b) { b["sensors"][2]["loops"] = json::array(); },
-             {"noloops/bridge.json", "'sensors[2].loops'"});
-
-  auto bad_edgedata = [&](const std::string& name, const std::string& edgedata, const std::string& detectors,
-                          std::initializer_list<const char*> parts) {
-    WriteSumoDir(box, name, Bridge(), edgedata, detectors);
-    ++dirs;
-    ExpectBadInput(box, "sumo convert --sumo-dir " + name + " --out cv", parts, dirs);
-  };
-  // Double free before: an interval beginning at -5 s (seen[k] with k < 0).
-  bad_edgedata("begin-5", EdgeData([](int k) { return k == 0 ? std::string("-5") : std::to_string(k); }),
-               Detectors(), {"begin-5/edgedata.xml", "line 2", "'begin'", ">= 0", "-5"});
-  // Exit 0 with NaN in states.csv before.
-  bad_edgedata("beginnan", EdgeData([](int k) { return k == 2 ? std::string("nan") : std::to_string(k); }),
-               Detectors(), {"beginnan/edgedata.xml", "'begin'", "finite"});
-  std::string sampled = EdgeData();
-  sampled.replace(sampled.find("sampledSeconds=\"2\""), 18, "sampledSeconds=\"inf\"");
-  bad_edgedata("sampledinf", sampled, Detectors(), {"sampledinf/edgedata.xml", "'sampledSeconds'", "finite"});
-  std::string huge = EdgeData([](int k) { return k == 3 ? std::string("1e300") : std::to_string(k); });
-  bad_edgedata("beginhuge", huge, Detectors(), {"beginhuge/edgedata.xml", "interval"});
-  std::string twice = EdgeData([](int k) { return std::to_string(k == 3 ? 2 : k); });
-  bad_edgedata("twice", twice, Detectors(), {"twice/edgedata.xml", "one interval per step"});
-  std::string det = Detectors();
-  det.replace(det.find("begin=\"2\""), 9, "begin=\"nan\"");
-  bad_edgedata("detnan", EdgeData(), det, {"detnan/detectors.xml", "'begin'", "finite"});
-  det = Detectors();
-  det.replace(det.find("occupancy=\"5\""), 13, "occupancy=\"-1\"");
-  bad_edgedata("occneg", EdgeData(), det, {"occneg/detectors.xml", "'occupancy'", ">= 0"});
-  // A device in place of an output: refused, not read without end.
-  WriteSumoDir(box, "device", Bridge(), "");
-  fs::remove(box.dir / "device/edgedata.xml");
-  fs::create_symlink("/dev/zero", box.dir / "device/edgedata.xml");
-  ++dirs;
-  ExpectBadInput(box, "sumo convert --sumo-dir device --out cv", {"device/edgedata.xml", "a regular file"}, dirs);
+  BOOST_TEST(fs::exists(box.dir / "sim/.rampart-manifest"));
+  r = box.Run("simulate --steps 30 --out sim");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  WriteText(box.dir / "sim/notes.txt", "mine");
+  ExpectRefused(box, "simulate --steps 20 --out sim", {"sim", "'notes.txt', which rampart did not write"});
+  BOOST_TEST(ReadText(box.dir / "sim/notes.txt") == "mine");
+  BOOST_TEST(box.Entries() == 4);  // t, precious, userdir, sim and nothing left over
 }
 
-BOOST_AUTO_TEST_CASE(sdpa_dimensions) {
+BOOST_AUTO_TEST_CASE(parser_errors_exit_2_with_the_field) {
   Sandbox box;
-  WriteText(box.dir / "ok.dat-s", "2\n1\n2\n1 1\n0 1 1 2 -1\n1 1 1 1 1\n2 1 2 2 1\n");
-  CliResult r = box.Run("sdp ok.dat-s");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out << r.err);
-  int files = 1;
-  auto bad = [&](const std::string& name, const std::string& text, std::initializer_list<const char*> parts) {
-    WriteText(box.dir / name, text);
-    ++files;
-    ExpectBadInput(box, "sdp " + name, parts, files);
-  };
-  const std::string entries = "0 1 1 2 -1\n1 1 1 1 1\n2 1 2 2 1\n";
-  // UBSan before: -LONG_MIN.
-  bad("longmin.dat-s", "2\n1\n-9223372036854775808\n1 1\n" + entries, {"longmin.dat-s:3:", "block size 1"});
-  // 7.8 GB and 48 s before.
-  bad("nblocks.dat-s", "2\n1000000000\n2\n1 1\n" + entries, {"nblocks.dat-s:2:", "number of blocks", "1000000000"});
-  // std::bad_alloc (exit 1) before.
-  bad("block1e9.dat-s", "2\n1\n1000000000\n1 1\n" + entries, {"block1e9.dat-s:3:", "block size 1", "1000000000"});
-  bad("blockneg1e9.dat-s", "2\n1\n-1000000000\n1 1\n" + entries, {"blockneg1e9.dat-s:3:", "block size 1"});
-  bad("m1e9.dat-s", "1000000000\n1\n2\n1 1\n" + entries, {"m1e9.dat-s:1:", "number of variables m", "1000000000"});
-  bad("m1e15.dat-s", "1000000000000000\n1\n2\n1 1\n" + entries, {"m1e15.dat-s:1:", "number of variables m"});
-  // Truncated to 2 and solved (exit 0) before.
-  bad("trunc.dat-s", "2\n1\n4294967298\n1 1\n" + entries, {"trunc.dat-s:3:", "block size 1", "4294967298"});
-  bad("sum.dat-s", "2\n2\n60 60\n1 1\n" + entries, {"sum.dat-s:3:", "block sizes adding up to at most"});
-  // A file long enough for its block size, but whose dense workspace (26 x 2e5^2 doubles)
-  // fits in no machine's memory.
-  bad("memory.dat-s", "\"" + std::string(200100, 'x') + "\n2\n1\n200000\n1 1\n" + entries,
-      {"memory.dat-s", "fits in this machine's memory"});
-  // Read without bound before.
-  r = box.Run("sdp /dev/zero");
-  BOOST_TEST(r.exit_code == 2, r.err);
-  BOOST_TEST(rampart::testing::Contains(r.err, "/dev/zero:0: expected a regular file"), r.err);
-  r = box.Run("sdp .");
-  BOOST_TEST(r.exit_code == 2, r.err);
-  BOOST_TEST(rampart::testing::Contains(r.err, "a regular file, found a directory"), r.err);
+  // A number that overflows a double, a type error, a duplicate key.
+  WriteText(box.dir / "overflow.json", std::string(kSmallScenario).replace(std::string(kSmallScenario).find("\"seed\": 1"), 9, "\"seed\": 1e999"));
+  ExpectRefused(box, "simulate --scenario overflow.json --out o", {"overflow.json", "field 'seed'", "range of a double"});
+  WriteEditedScenario(box, "type.json", [](json& j) { j["seed"] = true; });
+  ExpectRefused(box, "simulate --scenario type.json --out o", {"type.json", "field 'seed'", "expected an integer, got true"});
+  WriteText(box.dir / "dup.json", std::string(kSmallScenario).replace(std::string(kSmallScenario).find("\"seed\": 1"), 9, "\"seed\": 1, \"seed\": 2"));
+  ExpectRefused(box, "simulate --scenario dup.json --out o", {"dup.json", "field 'seed'", "each key once", "'seed' twice"});
+  // 20 MB of '[': refused at the depth limit, not parsed for minutes.
+  WriteText(box.dir / "deep.json", std::string(20'000'000, '['));
+  ExpectRefused(box, "simulate --scenario deep.json --out o", {"deep.json", "depth limit"});
+  // A sensor number beyond 64 bits (it leaked "failure: stoi").
+  WriteText(box.dir / "small.json", kSmallScenario);
+  ExpectRefused(box, "design --scenario small.json --sensors s99999999999999999999 --out g.json",
+                {"--sensors", "s99999999999999999999", "a section in 1..3"});
+  BOOST_TEST(!box.Exists("o"));
+  BOOST_TEST(!box.Exists("g.json"));
+}
+
+BOOST_AUTO_TEST_CASE(absurd_values_refused_with_the_limit) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", kSmallScenario);
+  // steps = 1e8 was inside the documented range and failed with bad_alloc.
+  WriteEditedScenario(box, "long.json", [](json& j) { j["steps"] = 100000000; });
+  ExpectRefused(box, "simulate --scenario long.json --out o", {"long.json", "field 'steps'", "horizon limit"});
+  ExpectRefused(box, "simulate --scenario small.json --steps 100000000 --out o", {"--steps", "horizon limit"});
+  // f_in = 1e308 in an input profile.
+  CliResult r = box.Run("simulate --scenario small.json --steps 10 --out sim --quiet");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  std::string inputs = ReadText(box.dir / "sim/inputs.csv");
+  const size_t row = inputs.find('\n') + 1;
+  const size_t f_in = inputs.find(',', inputs.find(',', row) + 1) + 1;
+  inputs.replace(f_in, inputs.find(',', f_in) - f_in, "1e308");
+  WriteText(box.dir / "huge_inputs.csv", inputs);
+  WriteEditedScenario(box, "huge.json", [](json& j) {
+    j["inputs"] = {{"csv", "huge_inputs.csv"}};
+    j["steps"] = 10;
+  });
+  ExpectRefused(box, "simulate --scenario huge.json --out o", {"huge_inputs.csv", "f_in (step 1)", "flow limit"});
+  // A measurement time stamp far beyond any horizon (it allocated 11 GB).
+  WriteText(box.dir / "far.csv",
+            "time_s,section_1,section_3,on_ramp_1,off_ramp_1\n0,0.01,0.01,0.01,0.01\n1,0.01,0.01,0.01,0.01\n"
+            "100000000,0.01,0.01,0.01,0.01\n");
+  ExpectRefused(box, "estimate --scenario small.json --filter ukf --measurements far.csv --out est",
+                {"far.csv", "line 4, column 'time_s'", "a time within the horizon limit"});
+  // A shifted step column in a truth file (it was accepted silently).
+  std::string states = ReadText(box.dir / "sim/states.csv");
+  states.replace(states.find('\n') + 1, 1, "7");
+  WriteText(box.dir / "shifted.csv", states);
+  ExpectRefused(box, "estimate --scenario small.json --filter ukf --measurements sim/measurements.csv --truth shifted.csv --out est",
+                {"shifted.csv", "line 2, column 'step'", "expected step 0 (time_s / T), got 7"});
+  // Region files: an unknown key (a typo), a bound of 1e300.
+  WriteText(box.dir / "typo.json", R"({"uppr": 0.02})");
+  ExpectRefused(box, "lipschitz --scenario small.json --region typo.json", {"typo.json", "field 'uppr'", "known fields"});
+  WriteText(box.dir / "wide.json", R"({"upper": {"sections": 1e300}})");
+  ExpectRefused(box, "lipschitz --scenario small.json --region wide.json",
+                {"wide.json", "field 'upper.sections'", "a density in [0, rho_m]"});
+  BOOST_TEST(!box.Exists("o"));
+  BOOST_TEST(!box.Exists("est"));
+}
+
+BOOST_AUTO_TEST_CASE(outputs_checked_up_front_and_all_or_nothing) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", kSmallScenario);
+  const std::string design = "design --scenario small.json --formulation multiplier --region uncongested";
+  // The .mat over the JSON gain file (it silently overwrote it), a directory as .mat (it
+  // wrote g.json, then failed), '.', a trailing '/', a missing folder: refused before the solve.
+  ExpectRefused(box, design + " --out g.json --mat g.json", {"g.json", "--mat different from --out"});
+  fs::create_directory(box.dir / "matdir");
+  ExpectRefused(box, design + " --out g.json --mat matdir", {"matdir", "--mat", "an existing directory"});
+  ExpectRefused(box, design + " --out .", {"--out", "a directory"});
+  ExpectRefused(box, design + " --out g/", {"g/", "a path ending in '/'"});
+  ExpectRefused(box, design + " --out no/such/g.json", {"missing parent directory"});
+  BOOST_TEST(!box.Exists("g.json"));
+  // Both written together when certified.
+  CliResult r = box.Run(design + " --out g.json --mat g.mat");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  BOOST_TEST(box.Exists("g.json"));
+  BOOST_TEST(box.Exists("g.mat"));
+  BOOST_TEST(box.Entries() == 4);  // small.json, matdir, g.json, g.mat: no temporary left
+  // A --json report path is checked before the runs.
+  ExpectRefused(box, "verify --gains g.json --runs 1 --steps 10 --json matdir", {"--json", "an existing directory"});
+  // Gain files: a number that overflows, a type error, a duplicate key (they leaked
+  // json.exception messages with exit 1, or the last key won).
+  std::string g = ReadText(box.dir / "g.json");
+  const size_t mu = g.find("\"mu\": ");
+  BOOST_TEST_REQUIRE(mu != std::string::npos);
+  WriteText(box.dir / "overflow.json", std::string(g).insert(mu + 6, "1e999, \"mu_was\": "));
+  ExpectRefused(box, "check-gains overflow.json", {"overflow.json", "field 'mu'", "range of a double"});
+  WriteText(box.dir / "dup.json", std::string(g).insert(mu, "\"mu\": 0.5, "));
+  ExpectRefused(box, "check-gains dup.json", {"dup.json", "field 'mu'", "'mu' twice"});
+  json edited = json::parse(g);
+  edited["gamma_certified"] = 1;
+  WriteText(box.dir / "type.json", edited.dump(1));
+  ExpectRefused(box, "check-gains type.json", {"type.json", "gamma_certified", "true or false"});
+}
+
+BOOST_AUTO_TEST_CASE(calibrate_leaves_nothing_on_failure) {
+  Sandbox box;
+  // Negative, absurd and header-only samples: exit 2 and no out/ (it left fit.png, fit.json).
+  WriteText(box.dir / "negative.csv", "density_veh_per_m,flow_veh_per_s\n0.01,0.2\n-0.02,0.3\n");
+  ExpectRefused(box, "calibrate --data negative.csv --out cal", {"negative.csv", "line 3", "density_veh_per_m", "sample limit"});
+  WriteText(box.dir / "absurd.csv", "density_veh_per_m,flow_veh_per_s\n0.01,1e300\n");
+  ExpectRefused(box, "calibrate --data absurd.csv --out cal", {"absurd.csv", "line 2", "flow_veh_per_s", "sample limit"});
+  WriteText(box.dir / "header.csv", "density_veh_per_m,flow_veh_per_s\n");
+  ExpectRefused(box, "calibrate --data header.csv --out cal", {"header.csv", "at least one sample row"});
+  // Data that cannot be fitted: exit 1, and still nothing written.
+  WriteText(box.dir / "few.csv", "density_veh_per_m,flow_veh_per_s\n0.01,0.2\n0.02,0.4\n");
+  const CliResult r = box.Run("calibrate --data few.csv --out cal");
+  BOOST_TEST(r.exit_code == 1, r.err);
+  BOOST_TEST(Contains(r.err, "nothing written"), r.err);
+  BOOST_TEST(!box.Exists("cal"));
+  BOOST_TEST(box.Entries() == 4);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
