@@ -661,6 +661,10 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   if (K == 0)
     for (const auto& [id, rs] : readings)
       for (const Reading& r : rs) K = std::max(K, static_cast<int>(std::lround(r.end / T)));
+  if (K == 0 && o.edgedata_path.empty() && o.detectors_path.empty()) {
+    K = 2;  // the network alone: a scenario of one step, for design and certify
+    summary.guessed.push_back("no edge data or detectors: the scenario has 1 step and no measured inputs");
+  }
   if (K < 2)
     throw InputError(o.edgedata_path.empty() ? o.detectors_path.empty() ? o.net_path : o.detectors_path
                                              : o.edgedata_path,
