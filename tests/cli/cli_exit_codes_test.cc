@@ -16,8 +16,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using rampart::testing::CliResult;
 using rampart::testing::Contains;
-using rampart::testing::ExpectBadInput;
-using rampart::testing::HasProgram;
 using rampart::testing::ReadText;
 using rampart::testing::Sandbox;
 using rampart::testing::WriteText;
@@ -69,6 +67,15 @@ void WriteEditedGains(const Sandbox& box, const std::string& name, Edit edit) {
   WriteText(box.dir / name, g.dump(1));
 }
 
+/// Runs `args`, expects exit 2, every `parts` in stderr, and `entries` sandbox entries.
+void ExpectBadInput(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts,
+                    int entries) {
+  const CliResult r = box.Run(args);
+  BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
+  for (const char* part : parts) BOOST_TEST(Contains(r.err, part), args << ": stderr lacks '" << part << "': " << r.err);
+  BOOST_TEST(box.Entries() == entries, args << ": " << box.Entries() << " entries, expected " << entries);
+}
+
 /// Offset where 1-based line `line` of `text` starts.
 size_t LineStart(const std::string& text, int line) {
   size_t p = 0;
@@ -84,6 +91,9 @@ std::string ReplaceCell(const std::string& text, int line, int column, const std
   return text.substr(0, begin) + value + text.substr(end);
 }
 
+bool HasProgram(const std::string& name) {
+  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
+}
 
 }  // namespace
 
