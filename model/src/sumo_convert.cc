@@ -23,7 +23,7 @@ using json = nlohmann::json;
 
 bool IsMultipleOf(double period, double step) {
   const double r = period / step;
-  // The upper bound keeps lround(r) and the per-step loops within int (docs/reliability.md).
+  // The upper bound keeps lround(r) and the per-step loops within int.
   return r >= 1.0 - 1e-9 && r <= 1e9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
 }
 
