@@ -30,12 +30,12 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CHOLMOD REQUIRED)
-find_package(Matio REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
 
+add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(design)
 add_subdirectory(verify)
@@ -62,5 +62,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rampartConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/rampartConfigVersion.cmake
-              cmake/FindCHOLMOD.cmake cmake/FindMatio.cmake
+              cmake/FindCHOLMOD.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rampart)

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   CommandResult result;
   // One line per subcommand (cli/commands.h).
   RegisterSimulate(app, result);
+  RegisterScenario(app, result);
   RegisterDemo(app, result);
   RegisterSdp(app, result);
   RegisterCalibrate(app, result);
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   RegisterLipschitz(app, result);
   RegisterVerify(app, result);
   RegisterCompare(app, result);
+  RegisterSweep(app, result);
+  RegisterLayout(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
