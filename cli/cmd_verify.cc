@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -16,7 +17,9 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/multirate.h"
 #include "rampart/verify/linf_check.h"
+#include "rampart/verify/multirate_check.h"
 #include "rampart/verify/sweep.h"
 #include "parallel_session.h"
 #include "sweep_cli.h"
@@ -33,11 +36,34 @@ struct VerifyCliOptions {
   int shard_runs = 0;
   std::string results;
   SweepRunOptions run;
+  std::vector<double> sensor_periods_s;  ///< --sensor-periods: the multi-rate check instead
+  double reading_noise_std = 1e-3;
 };
 
 // From this many runs on, verify keeps totals only (per-run records would take
 // ~100 bytes each) and runs through the sweep runner.
 constexpr int kShardedFromRuns = 100000;
+
+// --sensor-periods: the certificate's claim for multi-rate corrections
+// (docs/lmi-derivations.md, "Multi-rate corrections").
+void RunMultirate(const VerifyCliOptions& o, const design::GainFile& gains, CommandResult& result) {
+  const model::Scenario scenario = ScenarioOfGains(gains, o.campaign.gains);
+  const int p = static_cast<int>(gains.C.rows());
+  std::vector<double> periods = o.sensor_periods_s;
+  if (periods.size() == 1) periods.assign(p, periods[0]);
+  model::SensorSchedule schedule;
+  schedule.period_steps = model::PeriodsInSteps(periods, scenario.network.time_step, "--sensor-periods", "--sensor-periods");
+  schedule.Validate(p, "--sensor-periods", "--sensor-periods");
+  verify::MultirateCheckOptions mo;
+  mo.runs = std::min(o.campaign.options.runs, 50);
+  mo.steps = std::max(1, std::min(o.campaign.options.steps, 3000));
+  mo.seed = o.campaign.options.seed;
+  mo.noise_std_veh_per_m = o.reading_noise_std;
+  const verify::MultirateCheck c = verify::CheckMultirate(scenario, gains, schedule, mo);
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, scenario.name) << c.FullReport();
+  if (!o.json.empty()) model::WriteFileAtomically(o.json, c.ToJson());
+  result.exit_code = !c.certified_for_schedule ? kExitRefuted : c.has_violation() ? kExitViolation : kExitSuccess;
+}
 
 void PrintReport(const verify::VerifySummary& s, const design::GainFile& gains, const std::string& path,
                  const std::string& json, CommandResult& result) {
@@ -87,6 +113,7 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
     const model::Scenario scenario = ScenarioOfGains(gains, o.campaign.gains);
     CheckGainsFit(gains, model::ActmModel(scenario.network), o.campaign.gains);
   }
+  if (!o.sensor_periods_s.empty()) return RunMultirate(o, gains, result);
   if (!o.results.empty()) CheckResultsPath(o.results, "--results");
   ParallelSession session;
   if (session.size() > 1 || o.shard_runs > 0 || !o.results.empty() || o.campaign.options.runs >= kShardedFromRuns) {
@@ -151,6 +178,15 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                   "uniform inputs: exit capacities in [this * capacity, capacity] (default 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--json", o->json, "write the verify report (docs/file-formats.md)");
+  sub->add_option("--sensor-periods", o->sensor_periods_s,
+                  "multi-rate corrections: sensor periods [s] (one for all or one per sensor). Checks the LMIs "
+                  "with L restricted to each arrival pattern (docs/lmi-derivations.md, \"Multi-rate corrections\") "
+                  "and, when all hold, the bound on runs of the multi-rate observer (at most 50 runs x 3000 "
+                  "steps). Exit 3 when a pattern fails, 4 on a violation")
+      ->delimiter(',');
+  sub->add_option("--reading-noise", o->reading_noise_std,
+                  "with --sensor-periods: standard deviation of one reading [veh/m] (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--shard-runs", o->shard_runs,
                   "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
                   "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")
