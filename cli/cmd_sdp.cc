@@ -1,11 +1,14 @@
 // `rampart sdp FILE.dat-s`: solve an SDP in SDPA sparse format with rampart's own
 // interior-point solver (docs/sdp-solver.md). Exit 0 solved, 3 primal or dual
 // infeasible, 2 bad input (file, option), 1 otherwise (not solved to tolerance).
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -21,6 +24,7 @@ struct SdpCommandOptions {
   bool json = false;
   std::string direction = "hkm";
   std::string factorization = "auto";
+  std::string chordal = "auto";
   double tolerance = -1.0;  // < 0: the solver's default
   int max_iterations = -1;
   double max_time_seconds = -1.0;
@@ -57,6 +61,11 @@ nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s)
     j["certificate_residual"] = s.certificate_residual;
   }
   j["certificate_margin"] = s.certificate_margin;
+  j["chordal_used"] = s.chordal_used;
+  j["num_cliques"] = s.num_cliques;
+  j["largest_clique"] = s.largest_clique;
+  j["overlap_variables"] = s.overlap_variables;
+  j["sparse_path"] = s.sparse_path;
   return j;
 }
 
@@ -75,6 +84,9 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
     throw std::invalid_argument("--schur: expected auto, dense or cholmod, found \"" +
                                 o.factorization + "\"");
   }
+  if (!sdp::FromString(o.chordal, &options.chordal)) {
+    throw std::invalid_argument("--chordal: expected auto, on or off, found \"" + o.chordal + "\"");
+  }
   if (o.tolerance >= 0.0) {
     options.relative_gap_tolerance = o.tolerance;
     options.primal_infeasibility_tolerance = o.tolerance;
@@ -91,6 +103,15 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
   if (!options.IsValid(&error)) throw std::invalid_argument("invalid solver options: " + error);
 
   const sdp::Problem problem = sdp::ReadSdpa(o.file);  // SdpaFormatError -> exit 2
+  // A problem whose dense workspace cannot fit is bad input, refused before allocating.
+  const double needed = sdp::EstimateWorkspaceBytes(problem);
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0.0 && needed > memory) {
+    throw sdp::SdpaFormatError(fmt::format(
+        "{}: expected block sizes and m whose solver workspace fits in this machine's memory ({:.3g} GB), "
+        "found about {:.3g} GB (m = {}, {} blocks)",
+        o.file, memory / 1e9, needed / 1e9, problem.num_variables(), problem.blocks.size()));
+  }
   sdp::Solution solution;
   const sdp::SolverSummary summary = sdp::Solve(problem, options, &solution);
   if (o.json) {
@@ -125,6 +146,9 @@ void RegisterSdp(CLI::App& app, CommandResult& result) {
   sub->add_option("--direction", o->direction, "search direction: hkm (default) or nt");
   sub->add_option("--schur", o->factorization,
                   "Schur complement factorization: auto (default), dense or cholmod");
+  sub->add_option("--chordal", o->chordal,
+                  "chordal conversion of large sparse blocks: auto (default), on, off "
+                  "(docs/sdp-solver.md, \"Sparse path\")");
   sub->add_option("--tolerance", o->tolerance,
                   "relative gap and relative infeasibility tolerance (default 1e-8)")
       ->check(CLI::PositiveNumber);

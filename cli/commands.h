@@ -18,6 +18,7 @@ void RegisterCalibrate(CLI::App& app, CommandResult& result);
 void RegisterSumo(CLI::App& app, CommandResult& result);
 void RegisterImport(CLI::App& app, CommandResult& result);
 void RegisterEstimate(CLI::App& app, CommandResult& result);
+void RegisterScenario(CLI::App& app, CommandResult& result);
 
 void RegisterDesign(CLI::App& app, CommandResult& result);
 void RegisterCertify(CLI::App& app, CommandResult& result);
@@ -25,5 +26,7 @@ void RegisterCheckGains(CLI::App& app, CommandResult& result);
 void RegisterLipschitz(CLI::App& app, CommandResult& result);
 void RegisterVerify(CLI::App& app, CommandResult& result);
 void RegisterCompare(CLI::App& app, CommandResult& result);
+void RegisterSweep(CLI::App& app, CommandResult& result);
+void RegisterLayout(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli
