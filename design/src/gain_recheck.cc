@@ -1,5 +1,5 @@
 // The deriving recheck of a gain file (include/rampart/design/gain_recheck.h,
-// docs/reliability.md "What is rechecked on load"). Everything is rebuilt with the
+// docs/verification.md "What is rechecked on load"). Everything is rebuilt with the
 // design's own functions (MakeObserverProblem, MakeRegionForProfile), so a valid file
 // compares equal to rounding and a tampered one names its first changed field.
 #include "rampart/design/gain_recheck.h"

@@ -1,4 +1,4 @@
-// The recheck that derives, never trusts (docs/reliability.md, "What is rechecked on
+// The recheck that derives, never trusts (docs/verification.md, "What is rechecked on
 // load"), through the program (RAMPART_CLI): every tampering of a certified gain file
 // that the hostile-input campaign found accepted is refused by `check-gains` (exit 3,
 // the first mismatch named; exit 2 for an impossible value or an unknown version), and

@@ -1,7 +1,7 @@
 // One way to open a gain file for a run (verify, lipschitz, compare, estimate, check-gains):
 // read it, parse its embedded scenario (relative paths against the gain file's folder),
 // recheck it against that scenario (gain_recheck.h), and check that it fits the scenario
-// the run uses. docs/file-formats.md, "gain file"; docs/reliability.md.
+// the run uses. docs/file-formats.md, "gain file"; docs/verification.md.
 #pragma once
 
 #include <optional>

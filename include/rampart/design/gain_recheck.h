@@ -1,4 +1,4 @@
-// The recheck that derives, never trusts (docs/reliability.md, "What is rechecked on
+// The recheck that derives, never trusts (docs/verification.md, "What is rechecked on
 // load"): every number of a gain file that the design computes from the scenario, the
 // sensor layout, the region and the formulation is computed again from those and
 // compared with the stored one; only then are the LMIs evaluated at the stored P, L
