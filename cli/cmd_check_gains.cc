@@ -1,7 +1,7 @@
 // `rampart check-gains FILE`: rebuilds what the gain file derives from its embedded
 // scenario, sensor names, region and formulation, compares it with the stored numbers,
 // then recomputes the certificate (Y := P L); exit 0 certified, 3 refused or failing,
-// 2 bad file (docs/cli.md, docs/verification.md "What is rechecked on load").
+// 2 bad file (README.md, docs/verification.md "What is rechecked on load").
 #include <filesystem>
 #include <iostream>
 #include <memory>

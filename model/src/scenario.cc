@@ -237,14 +237,14 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     }
   }
   if (per_section_lengths) {
-    const Eigen::VectorXd v = net.Values("cell_length_m", n.num_sections, "section", 0.0, true);
+    const Eigen::VectorXd v = Values(net, "cell_length_m", n.num_sections, "section", 0.0, true);
     n.cell_lengths.assign(v.data(), v.data() + v.size());
     n.cell_length = n.cell_lengths.front();
   }
   auto ramp_lengths = [&](const char* key, int count, const char* per) {
     std::vector<double> out;
     if (!net.Has(key)) return out;
-    const Eigen::VectorXd v = net.Values(key, count, per, 0.0, true);
+    const Eigen::VectorXd v = Values(net, key, count, per, 0.0, true);
     out.assign(v.data(), v.data() + v.size());
     return out;
   };
@@ -253,7 +253,7 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
   if (net.Has("upstream_queue")) {
     const json& q = net.raw()["upstream_queue"];
     if (!q.is_boolean())
-      throw InputError(file, "network.upstream_queue", "true or false", Describe(q));
+      throw InputError(file, "network.upstream_queue", "true or false", DescribeJson(q));
     n.upstream_queue = q.get<bool>();
   }
   ValidateNetwork(n, file);
