@@ -51,7 +51,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       throw InputError("--class-alpha", "", fmt::format("one rate per --class ({})", request.classes.size()),
                        std::to_string(request.class_alphas.size()));
     SwitchedClassInput first;
-    first.spec = request.region;
+    first.spec = out.region.name;
     first.region = out.region;
     first.structure = d.structure;
     first.alpha = design.alpha;
