@@ -27,7 +27,8 @@ rd::DesignContext Context() {
 
 rd::DesignRequest Request() {
   rd::DesignRequest r;
-  r.region = "uncongested";
+  const rd::DesignContext c = Context();
+  r.region = rd::MakeRegionForProfile("uncongested", rampart::model::ActmModel(c.scenario.network), c);
   r.design.formulation = rd::Formulation::kMultiplier;
   r.switched = true;
   r.classes = {"full"};

@@ -40,8 +40,9 @@ void RunDesignItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
   const design::DesignContext context =
       design::MakeDesignContext(item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario));
   design::DesignRequest request;
-  request.sensors = item.layout;
-  request.region = item.region;
+  const model::Network& net = context.scenario.network;
+  if (!item.layout.empty()) request.sensors = design::ParseSensorList(item.layout, net);
+  request.region = design::MakeRegionForProfile(item.region, model::ActmModel(net), context);
   request.problem.z_scale = spec.design.z_scale;
   if (!design::FromString(item.formulation, &request.design.formulation))
     throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
