@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   rd::DesignRequest plain;
-  plain.region = "uncongested";
+  plain.region = rd::MakeRegionForProfile("uncongested", rampart::model::ActmModel(context.scenario.network), context);
   plain.design.formulation = rd::Formulation::kMultiplier;
   plain.find_witnesses = false;
   rd::DesignRequest switched = plain;

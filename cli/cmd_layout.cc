@@ -486,8 +486,8 @@ void Planner::WriteOutputs(const std::string& report) {
   scenario["sensors"]["off_ramps"] = one_based(layout.off_ramps);
   model::WriteFileAtomically(dir / "winner_scenario.json", scenario.dump(2) + "\n");
   design::DesignRequest request;
-  request.sensors = Tokens(winner->layout);
-  request.region = winner->region;
+  request.sensors = layout;
+  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), context_);
   (void)design::FromString(o_.formulation, &request.design.formulation);
   request.design.alpha = o_.alpha;
   request.find_witnesses = false;
