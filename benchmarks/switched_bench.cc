@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include "rampart/design/certify.h"
+#include "rampart/design/context.h"
+#include "rampart/model/actm.h"
 #include "rampart/model/scenario.h"
 
 namespace rd = rampart::design;
