@@ -299,6 +299,9 @@ StationImportSummary ImportStations(const Scenario& scenario, const StationImpor
   sens["on_ramps"] = one_based(layout.on_ramps);
   sens["off_ramps"] = one_based(layout.off_ramps);
   sc["sensors"] = sens;
+  // The sensor layout changed: per-sensor periods of an estimation protocol no longer fit.
+  if (sc.contains("estimation") && sc["estimation"].contains("sensor_periods_s"))
+    sc["estimation"].erase("sensor_periods_s");
   if (scenario.input_source == InputSource::kCsv)
     sc["inputs"] = {{"csv", std::filesystem::absolute(scenario.input_csv).string()}};
   nlohmann::ordered_json rep;
