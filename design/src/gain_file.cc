@@ -116,6 +116,19 @@ json RegionToJson(const model::Region& r) {
   return j;
 }
 
+// The stored multiplier structure of the whole file or of one switched class (both carry
+// the same five fields).
+template <class WithStructure>
+json StructureToJson(const WithStructure& x) {
+  json s;
+  s["names"] = x.multiplier_names;
+  s["a_eff"] = MatrixToJson(x.a_eff);
+  s["d_free"] = MatrixToJson(x.d_free);
+  s["branch_a"] = MatrixToJson(x.branch_a);
+  s["branch_b"] = MatrixToJson(x.branch_b);
+  return s;
+}
+
 json ToJson(const GainFile& g) {
   json j;
   j["format"] = g.format;
@@ -147,13 +160,7 @@ json ToJson(const GainFile& g) {
   j["epsilon"] = g.epsilon;
   j["multipliers"] = VectorToJson(g.multipliers);
   if (g.formulation == "multiplier") {
-    json s;
-    s["names"] = g.multiplier_names;
-    s["a_eff"] = MatrixToJson(g.a_eff);
-    s["d_free"] = MatrixToJson(g.d_free);
-    s["branch_a"] = MatrixToJson(g.branch_a);
-    s["branch_b"] = MatrixToJson(g.branch_b);
-    j["multiplier_structure"] = s;
+    j["multiplier_structure"] = StructureToJson(g);
   }
   if (g.formulation == "switched") {
     // docs/file-formats.md, "gain file", switched formulation: one entry per regime class.
@@ -165,13 +172,7 @@ json ToJson(const GainFile& g) {
       jc["alpha"] = c.alpha;
       jc["beta"] = c.beta;
       jc["multipliers"] = VectorToJson(c.multipliers);
-      json s;
-      s["names"] = c.multiplier_names;
-      s["a_eff"] = MatrixToJson(c.a_eff);
-      s["d_free"] = MatrixToJson(c.d_free);
-      s["branch_a"] = MatrixToJson(c.branch_a);
-      s["branch_b"] = MatrixToJson(c.branch_b);
-      jc["multiplier_structure"] = s;
+      jc["multiplier_structure"] = StructureToJson(c);
       classes.push_back(std::move(jc));
     }
     j["classes"] = classes;

@@ -57,10 +57,11 @@ struct Sandbox {
     return c;
   }
   /// Runs `rampart ARGS` with the sandbox as working directory.
-  CliResult Run(const std::string& args) const {
+  CliResult Run(const std::string& args) const { return RunShell("'" + Cli() + "' " + args); }
+  /// Runs a shell command (not prefixed with the CLI) with the sandbox as working directory.
+  CliResult RunShell(const std::string& command) const {
     const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = "cd '" + dir.string() + "' && '" + Cli() + "' " + args + " >'" + out.string() +
-                            "' 2>'" + err.string() + "'";
+    const std::string cmd = "cd '" + dir.string() + "' && " + command + " >'" + out.string() + "' 2>'" + err.string() + "'";
     const int status = std::system(cmd.c_str());
     CliResult r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -65,18 +65,7 @@ inline nlohmann::json Totals(const std::string& report) {
 }
 
 /// Runs a shell command (not prefixed with the CLI) in the sandbox.
-inline CliResult RunCommand(const Sandbox& box, const std::string& command) {
-  const std::filesystem::path out = box.dir / "stdout.txt", err = box.dir / "stderr.txt";
-  const std::string cmd = "cd '" + box.dir.string() + "' && " + command + " >'" + out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadText(out);
-  r.err = ReadText(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
+inline CliResult RunCommand(const Sandbox& box, const std::string& command) { return box.RunShell(command); }
 
 /// Starts `command` in the sandbox, waits until `results` has at least `lines` lines
 /// (or 120 s), sends `signal`, waits for the end. Returns the lines then in `results`.
