@@ -39,6 +39,7 @@ add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(design)
 add_subdirectory(verify)
+add_subdirectory(sweep)
 add_subdirectory(cli)
 
 if(RAMPART_BUILD_TESTS)

@@ -35,7 +35,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/figures.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 #include "sweep_cli.h"
 
 namespace rampart::cli {
@@ -191,13 +191,13 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
   for (const Layout& l : layouts)
     if (!seen_.count(l) && std::find(fresh.begin(), fresh.end(), l) == fresh.end()) fresh.push_back(l);
   if (!fresh.empty()) {
-    verify::SweepSpec spec;
+    sweep::SweepSpec spec;
     spec.source = "layout";
-    spec.task = verify::SweepTask::kCertify;
+    spec.task = sweep::SweepTask::kCertify;
     spec.design.find_witnesses = false;
     for (const Layout& l : fresh)
       for (const std::string& r : region_specs_) {
-        verify::SweepItem item;
+        sweep::SweepItem item;
         item.index = static_cast<int>(spec.items.size());
         item.scenario = o_.scenario;
         item.layout = Tokens(l);

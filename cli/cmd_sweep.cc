@@ -12,7 +12,7 @@
 #include "parallel_session.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/model/input_error.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 #include "sweep_cli.h"
 
 namespace rampart::cli {
@@ -26,7 +26,7 @@ struct SweepCliOptions {
 
 int RunSweepCommand(const SweepCliOptions& o) {
   // The spec is checked on every rank before MPI starts: a bad spec ends every rank with 2.
-  const verify::SweepSpec spec = verify::LoadSweepSpec(o.spec);
+  const sweep::SweepSpec spec = sweep::LoadSweepSpec(o.spec);
   const std::string output = o.out.empty() ? spec.output : o.out;
   CheckResultsPath(output, spec.source);
   ParallelSession session;

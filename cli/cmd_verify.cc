@@ -20,7 +20,7 @@
 #include "rampart/io/file.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/multirate_check.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 #include "parallel_session.h"
 #include "sweep_cli.h"
 #include "verify_cli.h"
@@ -29,7 +29,7 @@ namespace rampart::cli {
 namespace {
 
 struct VerifyCliOptions {
-  verify::VerifyCampaign campaign;
+  sweep::VerifyCampaign campaign;
   std::string json;
   /// Sharded through the sweep runner (docs/sweeps.md): given, or under MPI, or runs >=
   /// kShardedFromRuns. 0: not given.
@@ -57,7 +57,9 @@ void RunMultirate(const VerifyCliOptions& o, const design::GainFile& gains, cons
   mo.steps = std::max(1, std::min(o.campaign.options.steps, 3000));
   mo.seed = o.campaign.options.seed;
   mo.noise_std_veh_per_m = o.reading_noise_std;
-  const verify::MultirateCheck c = verify::CheckMultirate(scenario, gains, schedule, mo);
+  const verify::MultirateCheck c = verify::CheckMultirate(scenario, gains, schedule, mo, [](const model::GainFile& masked) {
+    return design::RecheckCertificate(masked);
+  });
   std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, scenario.name) << c.FullReport();
   if (!o.json.empty()) model::WriteFileAtomically(o.json, c.ToJson());
   result.exit_code = !c.certified_for_schedule ? kExitRefuted : c.has_violation() ? kExitViolation : kExitSuccess;
@@ -95,9 +97,9 @@ void PrintReport(const verify::VerifySummary& s, const design::LoadedGains& load
 /// with --results; the report has the totals (no per-run records).
 int RunShardedVerify(const VerifyCliOptions& o, const design::LoadedGains& loaded, ParallelSession& session,
                      CommandResult& result) {
-  verify::VerifyCampaign campaign = o.campaign;
+  sweep::VerifyCampaign campaign = o.campaign;
   campaign.shard_runs = o.shard_runs > 0 ? o.shard_runs : std::max(1, std::min(1000, campaign.options.runs / 64));
-  const verify::SweepSpec spec = verify::MakeVerifySweep(campaign);
+  const sweep::SweepSpec spec = sweep::MakeVerifySweep(campaign);
   const SweepOutcome outcome = RunSweepOnSession(session, spec, o.results, o.run);
   if (!session.is_root()) return kExitSuccess;
   std::cerr << outcome.Report();
@@ -105,7 +107,7 @@ int RunShardedVerify(const VerifyCliOptions& o, const design::LoadedGains& loade
     if (row["status"] == "error") throw InputError(campaign.gains, "", row["message"].get<std::string>());
   if (!outcome.complete()) return kExitFailure;
   // The header fields (formulation, region, mu, projection) from a one-run summary.
-  verify::VerifySummary s = verify::RunVerifyShard(campaign, 0, 1, 1);
+  verify::VerifySummary s = sweep::RunVerifyShard(campaign, 0, 1, 1);
   s.options.runs = 0;
   s.worst_ratio = 0.0;
   s.worst_run = s.worst_step = -1;
@@ -114,7 +116,7 @@ int RunShardedVerify(const VerifyCliOptions& o, const design::LoadedGains& loade
   s.runs_with_violation = s.runs_left_region = s.runs_true_state_left = 0;
   s.uncovered_worst_ratio = 0.0;
   s.runs.clear();
-  for (const auto& row : outcome.rows) s.AddShardTotals(verify::VerifyTotalsFromRow(row));
+  for (const auto& row : outcome.rows) s.AddShardTotals(sweep::VerifyTotalsFromRow(row));
   s.SetVerdictMessage();
   s.seconds = outcome.seconds;
   s.threads_used = session.size() > 1 ? session.size() : 0;
@@ -142,9 +144,9 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
     result.exit_code = session.AgreeExitCode(code);
     return;
   }
-  verify::VerifyCampaign campaign = o.campaign;
+  sweep::VerifyCampaign campaign = o.campaign;
   if (o.trace_run > 0) campaign.options.trace_runs = {o.trace_run - 1};
-  const verify::VerifySummary s = verify::RunVerifyShard(campaign, 0, campaign.options.runs, campaign.options.threads);
+  const verify::VerifySummary s = sweep::RunVerifyShard(campaign, 0, campaign.options.runs, campaign.options.threads);
   PrintReport(s, loaded, o, result);
 }
 

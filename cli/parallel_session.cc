@@ -11,44 +11,26 @@
 
 #include <fmt/format.h>
 
-#ifdef RAMPART_HAVE_MPI
-#include <mpi.h>
-#endif
+#include "rampart/sweep/mpi_transport.h"
 
 namespace rampart::cli {
 namespace {
 
-#ifdef RAMPART_HAVE_MPI
 constexpr int kTagRequest = 1;  // worker -> rank 0: the previous item's row ("" at first)
 constexpr int kTagAssign = 2;   // rank 0 -> worker: the next item, -1 to stop
-
-/// Launched by mpirun (Open MPI) or srun (PMIx / PMI): the environment says so.
-bool LaunchedByMpiStarter() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
-    if (std::getenv(v) != nullptr) return true;
-  return false;
-}
-#endif
 
 }  // namespace
 
 ParallelSession::ParallelSession() {
-#ifdef RAMPART_HAVE_MPI
-  if (!LaunchedByMpiStarter()) return;
-  int provided = 0;
-  // Only the main thread calls MPI (rank 0's item thread does not).
-  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
-  initialised_ = true;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-  MPI_Comm_size(MPI_COMM_WORLD, &size_);
-#endif
+  // MPI's libraries are loaded only here, under an MPI starter (sweep/mpi_transport.h).
+  if (!sweep::LaunchedByMpiStarter()) return;
+  mpi_ = sweep::LoadMpiTransport();
+  if (!mpi_) return;
+  rank_ = mpi_->rank();
+  size_ = mpi_->size();
 }
 
-ParallelSession::~ParallelSession() {
-#ifdef RAMPART_HAVE_MPI
-  if (initialised_) MPI_Finalize();
-#endif
-}
+ParallelSession::~ParallelSession() = default;
 
 std::string ParallelSession::Describe(int threads) const {
   if (size_ > 1) return fmt::format("MPI, {} ranks", size_);
@@ -56,35 +38,22 @@ std::string ParallelSession::Describe(int threads) const {
 }
 
 int ParallelSession::AgreeExitCode(int code) const {
-#ifdef RAMPART_HAVE_MPI
-  if (size_ > 1) MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
-#endif
+  if (size_ > 1) mpi_->BroadcastInt(&code);
   return code;
 }
 
 void ParallelSession::Broadcast(std::string* text) const {
-#ifdef RAMPART_HAVE_MPI
-  if (size_ <= 1) return;
-  long size = static_cast<long>(text->size());
-  MPI_Bcast(&size, 1, MPI_LONG, 0, MPI_COMM_WORLD);
-  text->resize(static_cast<size_t>(size));
-  MPI_Bcast(text->data(), static_cast<int>(size), MPI_CHAR, 0, MPI_COMM_WORLD);
-#endif
-  (void)text;
+  if (size_ > 1) mpi_->BroadcastText(text);
 }
 
 void ParallelSession::Abort(int code) const {
-#ifdef RAMPART_HAVE_MPI
-  if (size_ > 1) MPI_Abort(MPI_COMM_WORLD, code);
-#endif
-  (void)code;
+  if (size_ > 1) mpi_->Abort(code);
 }
 
-verify::EngineReport ParallelSession::Run(const std::vector<int>& pending, const verify::ItemRunner& run,
-                                          const verify::RowSink& sink, const verify::EngineOptions& options) {
-  if (size_ <= 1) return verify::RunItemsOnThreads(pending, run, sink, options);
-#ifdef RAMPART_HAVE_MPI
-  verify::EngineReport report;
+sweep::EngineReport ParallelSession::Run(const std::vector<int>& pending, const sweep::ItemRunner& run,
+                                          const sweep::RowSink& sink, const sweep::EngineOptions& options) {
+  if (size_ <= 1) return sweep::RunItemsOnThreads(pending, run, sink, options);
+  sweep::EngineReport report;
   report.workers = size_;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -92,9 +61,8 @@ verify::EngineReport ParallelSession::Run(const std::vector<int>& pending, const
     // Worker: ask, run, send the row back with the next request.
     std::string row_text;
     for (;;) {
-      MPI_Send(row_text.data(), static_cast<int>(row_text.size()), MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
-      int index = -1;
-      MPI_Recv(&index, 1, MPI_INT, 0, kTagAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      mpi_->SendText(0, kTagRequest, row_text);
+      const int index = mpi_->ReceiveInt(0, kTagAssign);
       if (index < 0) break;
       row_text = run(index).dump();
       ++report.completed;
@@ -127,7 +95,7 @@ verify::EngineReport ParallelSession::Run(const std::vector<int>& pending, const
     }
     ++report.completed;
     if (options.progress)
-      std::cerr << verify::ProgressLine(report.completed, static_cast<int>(pending.size()), row) << "\n";
+      std::cerr << sweep::ProgressLine(report.completed, static_cast<int>(pending.size()), row) << "\n";
   };
   std::thread local([&] {
     for (int index; (index = take()) >= 0;) deliver(index, run(index));
@@ -135,24 +103,18 @@ verify::EngineReport ParallelSession::Run(const std::vector<int>& pending, const
   int active = size_ - 1;
   std::string buffer;
   while (active > 0) {
-    int flag = 0;
-    MPI_Status status;
-    MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &flag, &status);
-    if (!flag) {
+    int source = -1;
+    if (!mpi_->TryReceiveText(kTagRequest, &source, &buffer)) {
       // Polling with a short sleep: a blocking receive would spin a core Open MPI's way.
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       continue;
     }
-    int count = 0;
-    MPI_Get_count(&status, MPI_CHAR, &count);
-    buffer.resize(count);
-    MPI_Recv(buffer.data(), count, MPI_CHAR, status.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (count > 0) {
+    if (!buffer.empty()) {
       const nlohmann::ordered_json row = nlohmann::ordered_json::parse(buffer);
       deliver(row.at("item").get<int>(), row);
     }
-    int index = take();
-    MPI_Send(&index, 1, MPI_INT, status.MPI_SOURCE, kTagAssign, MPI_COMM_WORLD);
+    const int index = take();
+    mpi_->SendInt(source, kTagAssign, index);
     if (index < 0) --active;
   }
   local.join();
@@ -160,9 +122,6 @@ verify::EngineReport ParallelSession::Run(const std::vector<int>& pending, const
   report.time_limit_reached = out_of_time && report.completed < static_cast<int>(pending.size());
   report.seconds = elapsed();
   return report;
-#else
-  return verify::RunItemsOnThreads(pending, run, sink, options);
-#endif
 }
 
 }  // namespace rampart::cli

@@ -1,12 +1,15 @@
 // The engine of the sweep runner for the CLI (docs/sweeps.md): threads in one process,
 // or, when rampart was built with MPI and started by mpirun or srun, items handed out
-// dynamically over the ranks, rank 0 writing the results.
+// dynamically over the ranks, rank 0 writing the results. MPI is loaded only then
+// (rampart/sweep/mpi_transport.h).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/mpi_transport.h"
+#include "rampart/sweep/sweep.h"
 
 namespace rampart::cli {
 
@@ -27,8 +30,8 @@ class ParallelSession {
   /// with one rank, else over the ranks (one item at a time per rank; rank 0 serves the
   /// others from its main thread and runs items on a second thread). `sink` is called
   /// on rank 0 only, one row at a time. The report is rank 0's.
-  verify::EngineReport Run(const std::vector<int>& pending, const verify::ItemRunner& run,
-                           const verify::RowSink& sink, const verify::EngineOptions& options);
+  sweep::EngineReport Run(const std::vector<int>& pending, const sweep::ItemRunner& run,
+                           const sweep::RowSink& sink, const sweep::EngineOptions& options);
   /// Rank 0's `text` on every rank (no-op with one rank).
   void Broadcast(std::string* text) const;
   /// Rank 0's exit code, on every rank.
@@ -40,8 +43,8 @@ class ParallelSession {
   std::string Describe(int threads) const;
 
  private:
+  std::unique_ptr<sweep::MpiTransport> mpi_;  ///< set under an MPI starter
   int rank_ = 0, size_ = 1;
-  bool initialised_ = false;
 };
 
 }  // namespace rampart::cli

@@ -42,29 +42,29 @@ std::string SweepOutcome::Report() const {
 
 int SweepOutcome::ExitCode() const { return complete() && errors == 0 ? kExitSuccess : kExitFailure; }
 
-SweepOutcome RunSweepOnSession(ParallelSession& session, const verify::SweepSpec& spec, const std::string& output,
+SweepOutcome RunSweepOnSession(ParallelSession& session, const sweep::SweepSpec& spec, const std::string& output,
                                const SweepRunOptions& options) {
   SweepOutcome outcome;
   outcome.items = static_cast<int>(spec.items.size());
   outcome.output = output;
-  std::unique_ptr<verify::SweepResults> results;
+  std::unique_ptr<sweep::SweepResults> results;
   std::map<int, nlohmann::ordered_json> memory;
   std::mutex memory_mutex;
   std::vector<int> pending;
   if (session.is_root()) {
-    if (!output.empty()) results = std::make_unique<verify::SweepResults>(output, spec);
-    for (const verify::SweepItem& item : spec.items)
+    if (!output.empty()) results = std::make_unique<sweep::SweepResults>(output, spec);
+    for (const sweep::SweepItem& item : spec.items)
       if (!results || !results->done().count(item.index)) pending.push_back(item.index);
     outcome.already_done = outcome.items - static_cast<int>(pending.size());
   }
-  verify::EngineOptions eo;
+  sweep::EngineOptions eo;
   eo.threads = session.size() > 1 ? 1 : options.threads;
   eo.max_time_seconds = options.max_time_seconds;
   eo.progress = !options.quiet;
   const int threads = eo.threads > 0 ? eo.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   outcome.engine = session.Describe(threads);
-  const verify::EngineReport report = session.Run(
-      pending, [&](int index) { return verify::RunSweepItem(spec, spec.items[index]); },
+  const sweep::EngineReport report = session.Run(
+      pending, [&](int index) { return sweep::RunSweepItem(spec, spec.items[index]); },
       [&](int index, const nlohmann::ordered_json& row) {
         if (results) {
           results->Append(row);

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "parallel_session.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 
 namespace rampart::cli {
 
@@ -41,7 +41,7 @@ struct SweepOutcome {
 
 /// Runs the spec's unfinished items on the session; `output` empty keeps the rows in
 /// memory only. Rows and counts are filled on rank 0.
-SweepOutcome RunSweepOnSession(ParallelSession& session, const verify::SweepSpec& spec, const std::string& output,
+SweepOutcome RunSweepOnSession(ParallelSession& session, const sweep::SweepSpec& spec, const std::string& output,
                                const SweepRunOptions& options);
 
 }  // namespace rampart::cli

@@ -1,5 +1,6 @@
 # rampart::verify - Lipschitz checks, randomized L-infinity runs, UKF baseline.
-# Depends on: rampart::model, rampart::design (gain files), NLopt, Threads.
+# Depends on: rampart::model (gain files included: model/gain_file.h), NLopt, Threads.
+# Not on rampart::design: a certificate recheck is passed in (multirate_check.h).
 file(GLOB RAMPART_VERIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 
 # The gnuplot script templates (verify/gnuplot/*.gp) are embedded into the library,
@@ -28,7 +29,7 @@ if(RAMPART_VERIFY_SOURCES)
   set_target_properties(rampart_verify PROPERTIES EXPORT_NAME verify OUTPUT_NAME rampart_verify)
   target_include_directories(rampart_verify PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(rampart_verify PUBLIC rampart_model ${RAMPART_DESIGN_TARGET} NLopt::nlopt_cxx Threads::Threads)
+  target_link_libraries(rampart_verify PUBLIC rampart_model NLopt::nlopt_cxx Threads::Threads)
   target_compile_options(rampart_verify PRIVATE ${RAMPART_ARCH_FLAGS})
   install(TARGETS rampart_verify EXPORT rampartTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

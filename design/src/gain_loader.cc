@@ -32,45 +32,6 @@ std::optional<model::SensorLayout> LayoutOfOutputMatrix(const Eigen::MatrixXd& C
 
 }  // namespace
 
-model::Scenario EmbeddedScenario(const GainFile& gains, const std::string& path) {
-  if (gains.scenario_json.empty()) return model::DefaultScenario();
-  return model::ParseScenario(gains.scenario_json, path + ": scenario", std::filesystem::path(path).parent_path());
-}
-
-void CheckFits(const GainFile& g, const model::Network& net, const std::string& path) {
-  const long n = net.NumStates(), p = g.C.rows();
-  const std::string of = fmt::format("(the network's {} states)", n);
-  auto fit = [&](const Eigen::MatrixXd& m, long rows, long cols, const char* field, const std::string& why) {
-    if ((rows >= 0 && m.rows() != rows) || (cols >= 0 && m.cols() != cols))
-      throw InputError(path, field, fmt::format("{} x {} {}", rows >= 0 ? std::to_string(rows) : "any",
-                                                cols >= 0 ? std::to_string(cols) : "any", why),
-                       fmt::format("{} x {}", m.rows(), m.cols()));
-  };
-  fit(g.C, -1, n, "C", of);
-  fit(g.L, n, p, "L", of);
-  fit(g.P, n, n, "P", of);
-  fit(g.A, n, n, "A", of);
-  fit(g.Bw, n, -1, "Bw", of);
-  fit(g.Dw, p, g.Bw.cols(), "Dw", "(p x q)");
-  fit(g.Z, -1, n, "Z", of);
-  if (g.region.lower.size() != n || g.region.upper.size() != n)
-    throw InputError(path, "region", fmt::format("boxes of {} entries {}", n, of),
-                     fmt::format("{} and {}", g.region.lower.size(), g.region.upper.size()));
-}
-
-void CheckFits(const GainFile& g, const model::Scenario& scenario, const std::string& path, bool same_sensors) {
-  const model::Network& net = scenario.network;
-  const long p = g.C.rows();
-  CheckFits(g, net, path);
-  if (same_sensors) {
-    if (p != scenario.sensors.NumSensors())
-      throw InputError(path, "C", fmt::format("{} sensors (scenario '{}')", scenario.sensors.NumSensors(), scenario.name),
-                       std::to_string(p));
-    if (!(g.C - scenario.sensors.OutputMatrix(net)).isZero(0.0))
-      throw InputError(path, "C", fmt::format("the sensor layout of scenario '{}'", scenario.name), "a different C");
-  }
-}
-
 LoadedGains LoadGains(const std::string& path, const GainOverrides& overrides) {
   LoadedGains out;
   out.path = path;

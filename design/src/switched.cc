@@ -380,34 +380,4 @@ Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<Mult
   return cert;
 }
 
-SwitchedBound SwitchedBound::FromGains(const GainFile& g) {
-  SwitchedBound b;
-  for (const RegimeClass& c : g.classes) {
-    b.alpha.push_back(c.alpha);
-    b.beta.push_back(c.beta);
-  }
-  b.mu1 = g.mu1;
-  b.mu2 = g.mu2;
-  const MatrixXd Pi = g.P.ldlt().solve(MatrixXd::Identity(g.P.rows(), g.P.cols()));
-  b.p_inverse_diagonal = Pi.diagonal();
-  return b;
-}
-
-double SwitchedBound::Step(double b, double w2, const std::vector<char>& applicable, int* chosen) const {
-  double best = -1.0;
-  int which = -1;
-  for (int c = 0; c < num_classes(); ++c) {
-    if (!applicable[c]) continue;
-    const double next = (1.0 - alpha[c]) * b + beta[c] * w2;
-    if (which < 0 || next < best) {
-      best = next;
-      which = c;
-    }
-  }
-  if (chosen) *chosen = which;
-  return best;
-}
-
-double SwitchedBound::CellBound(double b, int i) const { return std::sqrt(std::max(0.0, b) * p_inverse_diagonal(i)); }
-
 }  // namespace rampart::design

@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "rampart/design/gain_loader.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/verify/metrics.h"
 
 namespace rampart::verify {
@@ -73,12 +73,12 @@ Eigen::MatrixXd RunObserver(const model::ActmModel& model, const model::Simulati
 }
 
 CompareSummary RunComparison(const model::Scenario& scenario, const model::Simulation& sim,
-                             const design::GainFile& gains, const CompareOptions& options) {
+                             const model::GainFile& gains, const CompareOptions& options) {
   const model::ActmModel model(scenario.network);
   const int n = model.num_states(), K = sim.NumSteps();
   std::string error;
   if (!options.IsValid(n, &error)) throw std::invalid_argument("compare options: " + error);
-  design::CheckFits(gains, scenario.network, "gain file");
+  model::CheckFits(gains, scenario.network, "gain file");
   if (gains.C.rows() != sim.measurements.rows())
     throw std::invalid_argument(fmt::format("gain file has p = {} sensors, the scenario has p = {}",
                                             gains.C.rows(), sim.measurements.rows()));

@@ -153,7 +153,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
                                            const model::InputProfile& inputs,
                                            const Eigen::Ref<const Eigen::MatrixXd>& y,
                                            const Eigen::Ref<const Eigen::MatrixXd>& truth,
-                                           const design::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                           const model::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
                                            const EstimationStudyOptions& o, const TuningRecord* tuning,
                                            std::ostream* progress) {
   const model::Network& net = model.network();
@@ -266,7 +266,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
   return out;
 }
 
-EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const design::GainFile* gains,
+EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const model::GainFile* gains,
                                    const EstimationStudyOptions& o, std::ostream* progress) {
   const model::Network& net = scenario.network;
   const model::ActmModel model(net);

@@ -28,7 +28,7 @@ const std::vector<std::pair<std::string, std::string>>& GnuplotTemplates() {
 }
 
 BoundTrace TraceBound(const model::ActmModel& model, const model::Simulation& sim,
-                      const design::GainFile& gains, const Eigen::Ref<const Eigen::MatrixXd>& estimates) {
+                      const model::GainFile& gains, const Eigen::Ref<const Eigen::MatrixXd>& estimates) {
   const int n = model.num_states(), K = sim.NumSteps();
   const int p = static_cast<int>(sim.noise.rows());
   if (estimates.rows() != n || estimates.cols() != K + 1)

@@ -14,15 +14,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "rampart/design/gain_loader.h"
-#include "rampart/design/switched.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
 
 namespace rampart::verify {
 
-LinfBound LinfBound::FromGains(const design::GainFile& gains) {
+LinfBound LinfBound::FromGains(const model::GainFile& gains) {
   LinfBound b;
   b.alpha = gains.alpha;
   b.mu1 = gains.mu1;
@@ -264,7 +263,7 @@ namespace {
 /// Shared, read-only data of all runs.
 struct Shared {
   const model::ActmModel* model;
-  const design::GainFile* gains;
+  const model::GainFile* gains;
   const model::StepInputs* nominal;
   const VerifyOptions* options;
   LinfBound bound;
@@ -275,7 +274,7 @@ struct Shared {
   Eigen::VectorXd jam;     // upper corner of the invariant box
   Eigen::VectorXd projection_lower, projection_upper;  // the observer's box (if projected)
   bool switched = false;   // formulation "switched": the bound is the class recursion
-  design::SwitchedBound switched_bound;
+  model::SwitchedBound switched_bound;
 };
 
 /// Workspaces of one thread.
@@ -349,7 +348,7 @@ void RedrawInput(const Shared& sh, Worker& wk, model::Random& rng, int index) {
 
 void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* trace) {
   const VerifyOptions& o = *sh.options;
-  const design::GainFile& g = *sh.gains;
+  const model::GainFile& g = *sh.gains;
   const model::ActmModel& model = *sh.model;
   const int n = model.num_states();
   const int q = static_cast<int>(g.Bw.cols());
@@ -393,7 +392,7 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     trace->cell_error = Eigen::VectorXd::Zero(K + 1);
     trace->regime_class.assign(K + 1, -1);
   }
-  const design::SwitchedBound& sb = sh.switched_bound;
+  const model::SwitchedBound& sb = sh.switched_bound;
   const int num_classes = sh.switched ? sb.num_classes() : 0;
   wk.applicable.assign(num_classes, 0);
   if (sh.switched) result->class_steps.assign(num_classes, 0);
@@ -560,13 +559,13 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
 
 }  // namespace
 
-VerifySummary RunVerification(const model::ActmModel& model, const design::GainFile& gains,
+VerifySummary RunVerification(const model::ActmModel& model, const model::GainFile& gains,
                               const model::StepInputs& nominal, const VerifyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("verify options: " + error);
   const int n = model.num_states();
-  design::CheckFits(gains, model.network(), "gain file");
+  model::CheckFits(gains, model.network(), "gain file");
   const long p = gains.C.rows();
   const long q = gains.Bw.cols();
   if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
@@ -588,8 +587,8 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
   if (gains.formulation == "switched") {
     if (gains.classes.empty()) throw std::invalid_argument("gain file: a switched certificate without classes");
     sh.switched = true;
-    sh.switched_bound = design::SwitchedBound::FromGains(gains);
-    for (const design::RegimeClass& c : gains.classes) {
+    sh.switched_bound = model::SwitchedBound::FromGains(gains);
+    for (const model::RegimeClass& c : gains.classes) {
       if (c.region.lower.size() != n || c.region.upper.size() != n)
         throw std::invalid_argument("gain file: every class region box must have size n");
       sh.needs_graph = sh.needs_graph || !c.region.allowed.empty();
@@ -617,7 +616,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const design::GainF
     // x[k+1] is then in the box) and P is positive definite (checked by the projector).
     // Switched: every class (a covered x[k+1] is in one of them).
     std::vector<const model::Region*> regions{&gains.region};
-    for (const design::RegimeClass& c : gains.classes) regions.push_back(&c.region);
+    for (const model::RegimeClass& c : gains.classes) regions.push_back(&c.region);
     for (const model::Region* r : regions)
       for (int i = 0; i < n; ++i)
         if (r->lower[i] < sh.projection_lower[i] || r->upper[i] > sh.projection_upper[i])

@@ -26,8 +26,9 @@ bool MultirateCheckOptions::IsValid(std::string* error) const {
   return true;
 }
 
-MultirateCheck CheckMultirate(const model::Scenario& scenario, const design::GainFile& gains,
-                              const model::SensorSchedule& schedule, const MultirateCheckOptions& o) {
+MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::GainFile& gains,
+                              const model::SensorSchedule& schedule, const MultirateCheckOptions& o,
+                              const CertificateRecheck& recheck) {
   const model::Network& net = scenario.network;
   const int n = net.NumStates(), p = static_cast<int>(gains.C.rows());
   schedule.Validate(p, "--sensor-periods", "--sensor-periods");
@@ -36,10 +37,10 @@ MultirateCheck CheckMultirate(const model::Scenario& scenario, const design::Gai
   MultirateCheck out;
   out.certified_for_schedule = true;
   for (const std::vector<bool>& arrivals : schedule.ArrivalPatterns()) {
-    design::GainFile masked = gains;
+    model::GainFile masked = gains;
     for (int i = 0; i < p; ++i)
       if (!arrivals[i]) masked.L.col(i).setZero();
-    const design::Certificate c = design::RecheckCertificate(masked);
+    const model::Certificate c = recheck(masked);
     PatternCheck pc;
     pc.arrivals = arrivals;
     pc.holds = c.holds;

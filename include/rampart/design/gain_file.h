@@ -1,6 +1,6 @@
 // Observer gain files: versioned JSON (schema in docs/file-formats.md) and the same
 // content as a MATLAB v5 .mat file. A gain file carries its own certificate, which
-// `rampart check-gains` recomputes from the stored numbers alone.
+// RecheckCertificate (and `rampart check-gains`) recomputes from the stored numbers alone.
 #pragma once
 
 #include <string>
@@ -8,95 +8,22 @@
 
 #include <Eigen/Core>
 
-#include "rampart/model/actm.h"
+#include "rampart/model/gain_file.h"
 
 namespace rampart::design {
 
-/// The certificate recomputed from stored numbers, independent of the solver.
-/// Every LMI block B must satisfy lambda_max(B) <= -required_margin, where
-/// required_margin = margin_factor * lambda_min(P) (relative to the scale of P).
-struct Certificate {
-  struct Block {
-    std::string name;            ///< e.g. "decrease (LMI 1)", "output (LMI 2)"
-    double max_eigenvalue = 0.0; ///< recomputed with Y = P L from the stored L and P
-  };
-  std::vector<Block> blocks;
-  double p_min_eigenvalue = 0.0;
-  double margin_factor = 0.0;
-  double required_margin = 0.0;
-  bool holds = false;
-  /// "dense eigenvalues", or "sparse Cholesky (CHOLMOD)": then each max_eigenvalue is an
-  /// upper bound on lambda_max (B + t I is proved negative definite by a factorization) and
-  /// p_min_eigenvalue an upper bound on lambda_min(P), so the rule is checked no less strictly.
-  std::string method;
-};
+// The format (the structs, the reader and the encoders) is rampart::model's
+// (model/gain_file.h); design rechecks a certificate and writes certified files.
+using model::Certificate;
+using model::GainFile;
+using model::ReadGainFile;
+using model::RegimeClass;
 
-/// One regime class of the switched formulation (docs/lmi-derivations.md, "switched"):
-/// for every pair of states x, xhat both in `region`,
-///   V(e[k+1]) <= (1 - alpha) V(e[k]) + beta |w[k]|^2,
-/// with alpha < 1 (alpha <= 0: the class allows a growth of V by the factor 1 - alpha).
-/// The branch geometry is the multiplier formulation's on `region`.
-struct RegimeClass {
-  std::string spec;                 ///< how the region was given ("full", "uncongested" or a file name)
-  model::Region region;
-  double alpha = 0.0;               ///< certified rate (negative: growth)
-  double beta = 0.0;                ///< disturbance gain >= 0
-  Eigen::VectorXd multipliers;      ///< one per free min node, >= 0
-  Eigen::MatrixXd a_eff, d_free, branch_a, branch_b;  ///< theorem_one.h, MultiplierStructure
-  std::vector<std::string> multiplier_names;
-};
-
-/// Everything needed to run and to re-certify the observer
-///   xhat[k+1] = A xhat[k] + f(xhat[k], u[k]) - (A - I)... see docs/lmi-derivations.md
-/// and its L-infinity bound
-///   |z[k]| <= sqrt( mu1 (1 - alpha)^k e[0]' P e[0] + (mu0 mu1 + mu2) |w|_inf^2 ).
-struct GainFile {
-  std::string format = "rampart-gains";
-  int version = 1;
-  std::string formulation;          ///< "printed", "derived" or "multiplier"
-  model::Region region;             ///< where the certificate holds
-  Eigen::MatrixXd L;                ///< n x p observer gain
-  Eigen::MatrixXd P;                ///< n x n Lyapunov matrix (scale as certified)
-  Eigen::MatrixXd Y;                ///< n x p, Y = P L
-  Eigen::MatrixXd A;                ///< n x n linear part used in the design
-  Eigen::MatrixXd C;                ///< p x n
-  Eigen::MatrixXd Bw;               ///< n x q
-  Eigen::MatrixXd Dw;               ///< p x q
-  Eigen::MatrixXd Z;                ///< nz x n performance output z = Z e
-  double alpha = 0.0, mu0 = 0.0, mu1 = 0.0, mu2 = 0.0, mu = 0.0;
-  double gamma = 0.0;               ///< Lipschitz constant (Lipschitz formulations)
-  double epsilon = 0.0;             ///< S-procedure multiplier (Lipschitz formulations)
-  Eigen::VectorXd multipliers;      ///< one per min node (multiplier formulation)
-  std::string scenario_json;        ///< the scenario it was designed for, verbatim
-  std::vector<std::string> sensor_names;  ///< 1-based names, row order of C
-  std::string solver_summary_json;  ///< the SDP solver's summary
-  double design_seconds = 0.0;      ///< wall time to compute the gain
-  Certificate certificate;
-
-  // Added by the design module (docs/file-formats.md, "gain file"):
-  /// Multiplier formulation: the branch geometry the certificate is checked against
-  /// (rampart/design/theorem_one.h, MultiplierStructure). Empty otherwise.
-  Eigen::MatrixXd a_eff;            ///< n x n
-  Eigen::MatrixXd d_free;           ///< n x F
-  Eigen::MatrixXd branch_a;         ///< F x (n + F)
-  Eigen::MatrixXd branch_b;         ///< F x (n + F)
-  std::vector<std::string> multiplier_names;  ///< F names of the free 2-branch min nodes
-  std::string a_source;             ///< "identity", "regime:uncongested", or the matrix file
-  bool gamma_certified = false;     ///< gamma is a certified upper bound on the region
-  double gamma_lower_bound = 0.0;   ///< sampled lower bound on the Lipschitz constant (0: not sampled)
-  std::vector<std::string> warnings;  ///< e.g. "unsound assumption: gamma below the sampled lower bound"
-  double mu0_normalised = 0.0;      ///< mu0' = mu0 mu1 of the normalised problem (mu^2 = mu0' + mu2)
-  /// Switched formulation only (formulation "switched"): the regime classes, class 0
-  /// being `region` with rate `alpha`. Empty otherwise.
-  std::vector<RegimeClass> classes;
-};
-
-/// Reads and validates a gain file; throws rampart::InputError naming the file and field.
-GainFile ReadGainFile(const std::string& path);
 /// Writes atomically (temp file + rename). Refuses (throws std::runtime_error) when
-/// RecheckCertificate(gains) does not hold.
+/// RecheckCertificate(gains) does not hold; the file carries the recomputed certificate.
 void WriteGainFile(const GainFile& gains, const std::string& path);
-/// Writes the same content as a MATLAB v5 .mat file (libmatio), atomically.
+/// Writes the same content as a MATLAB level-5 .mat file (model/mat5.h), atomically, with
+/// the same refusal.
 void WriteGainMat(const GainFile& gains, const std::string& path);
 /// How the certificate's LMIs are evaluated (docs/lmi-derivations.md, "Structured formulations").
 enum class RecheckMethod {

@@ -45,17 +45,9 @@ struct LoadedGains {
   const model::StepInputs& nominal_inputs() const { return context.inputs; }
 };
 
-/// The scenario embedded in a gain file (the paper's case study when it has none);
-/// relative paths in it resolve against the gain file's folder. Throws rampart::InputError.
-model::Scenario EmbeddedScenario(const GainFile& gains, const std::string& path);
-
-/// The one size check of a gain file against a network: n states (C, L, P, A, Bw, Z,
-/// region), p sensors (C, L, Dw), q disturbances (Bw, Dw). Throws rampart::InputError
-/// naming `path` and the field.
-void CheckFits(const GainFile& gains, const model::Network& network, const std::string& path);
-/// The same against a scenario and, when `same_sensors`, C is the scenario's sensor layout.
-void CheckFits(const GainFile& gains, const model::Scenario& scenario, const std::string& path,
-               bool same_sensors);
+/// EmbeddedScenario and CheckFits are the gain-file format's (model/gain_file.h).
+using model::CheckFits;
+using model::EmbeddedScenario;
 
 /// Reads, rechecks and fits a gain file. Throws GainFileRefused naming the file and the
 /// recheck's verdict when it is not certified and `overrides.allow_uncertified` is false,

@@ -70,19 +70,8 @@ Certificate RecheckSwitchedCertificate(const GainFile& gains, const std::vector<
 /// ratios, xi) and the class's stored region. Throws rampart::InputError without a scenario.
 std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& gains);
 
-/// The bound along a run: the recursion of the file comment.
-struct SwitchedBound {
-  std::vector<double> alpha, beta;
-  double mu1 = 0.0, mu2 = 0.0;
-  Eigen::MatrixXd p_inverse_diagonal;  ///< n x 1: (P^-1)_ii, for the per-cell bound
-  static SwitchedBound FromGains(const GainFile& gains);
-  int num_classes() const { return static_cast<int>(alpha.size()); }
-  /// B[k+1] from B[k] and |w[k]|^2 over the classes with applicable[c] != 0; returns a
-  /// negative number when no class applies (the certificate makes no claim from then on).
-  /// `chosen` (optional) receives the class used.
-  double Step(double b, double w2, const std::vector<char>& applicable, int* chosen = nullptr) const;
-  /// |e_i| <= sqrt(B (P^-1)_ii): the largest |e_i| on the ellipsoid e'Pe <= B [veh/m].
-  double CellBound(double b, int i) const;
-};
+/// The bound along a run (the recursion of the file comment) is part of the gain-file
+/// format, model/gain_file.h.
+using model::SwitchedBound;
 
 }  // namespace rampart::design

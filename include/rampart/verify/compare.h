@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/ukf.h"
@@ -77,7 +77,7 @@ struct CompareSummary {
 /// Runs the observer of `gains` and the UKF on `simulation` (states, inputs and
 /// measurements of `scenario`). Throws std::invalid_argument on mismatched sizes.
 CompareSummary RunComparison(const model::Scenario& scenario, const model::Simulation& simulation,
-                             const design::GainFile& gains, const CompareOptions& options);
+                             const model::GainFile& gains, const CompareOptions& options);
 
 /// The observer alone: xhat[k+1] = F(xhat[k], u[k]) + L (y[k] - C xhat[k]), from
 /// xhat0 over the simulation's K steps; returns n x (K+1) estimates.

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
 #include "rampart/verify/baselines.h"
@@ -105,7 +105,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
                                            const model::InputProfile& inputs,
                                            const Eigen::Ref<const Eigen::MatrixXd>& readings,
                                            const Eigen::Ref<const Eigen::MatrixXd>& truth,
-                                           const design::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                           const model::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
                                            const EstimationStudyOptions& options, const TuningRecord* tuning,
                                            std::ostream* progress);
 
@@ -121,7 +121,7 @@ SensorGeometry GeometryOf(const model::Scenario& scenario, const model::SensorSc
 /// Training run (tuning) with the protocol's training seed, test run with the
 /// scenario's seed, every estimator on the test run. Throws rampart::InputError when
 /// the two seeds are equal or the gain file does not fit the scenario.
-EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const design::GainFile* gains,
+EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const model::GainFile* gains,
                                    const EstimationStudyOptions& options, std::ostream* progress = nullptr);
 
 /// The study's figures: per estimator the error time-space diagram of the sections

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/actm.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
@@ -36,7 +36,7 @@ struct BoundTrace {
 /// `estimates` n x (K+1) from RunObserver; `nominal` gives beta, xi when the run's
 /// own inputs are used for the region test (they are: inputs of step k).
 BoundTrace TraceBound(const model::ActmModel& model, const model::Simulation& simulation,
-                      const design::GainFile& gains, const Eigen::Ref<const Eigen::MatrixXd>& estimates);
+                      const model::GainFile& gains, const Eigen::Ref<const Eigen::MatrixXd>& estimates);
 
 struct FigureReport {
   bool gnuplot_found = false;

@@ -22,7 +22,7 @@
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/actm.h"
 #include "rampart/model/profiles.h"
 
@@ -36,7 +36,7 @@ struct LinfBound {
   Eigen::MatrixXd P;        ///< n x n
   Eigen::MatrixXd Z;        ///< nz x n
 
-  static LinfBound FromGains(const design::GainFile& gains);
+  static LinfBound FromGains(const model::GainFile& gains);
   /// zeta[k] for V(e[0]) = e[0]' P e[0] = v0 and W[k] = w_sup.
   double Evaluate(int k, double v0, double w_sup) const;
 };
@@ -195,7 +195,7 @@ uint64_t RunSeed(uint64_t seed, int run);
 /// `nominal`, its u ignored). Initial states and estimates are drawn uniformly in
 /// the gain file's region (rejection sampling with InRegion). Throws
 /// std::invalid_argument when options or dimensions are wrong.
-VerifySummary RunVerification(const model::ActmModel& model, const design::GainFile& gains,
+VerifySummary RunVerification(const model::ActmModel& model, const model::GainFile& gains,
                               const model::StepInputs& nominal, const VerifyOptions& options);
 
 }  // namespace rampart::verify

@@ -15,12 +15,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/multirate.h"
 #include "rampart/model/scenario.h"
 
@@ -28,7 +29,7 @@ namespace rampart::verify {
 
 struct PatternCheck {
   std::vector<bool> arrivals;  ///< p flags: sensors whose reading arrives
-  bool holds = false;          ///< LMI 1 and LMI 2 with L M hold (RecheckCertificate)
+  bool holds = false;          ///< LMI 1 and LMI 2 with L M hold (the recheck)
   double worst_max_eigenvalue = 0.0;  ///< largest lambda_max over the blocks
   double required_margin = 0.0;
 };
@@ -56,10 +57,15 @@ struct MultirateCheck {
   std::string ToJson() const;
 };
 
-/// Checks every arrival pattern of `schedule` (LMI recheck with L M) and, when the
-/// schedule is certified, runs `options.runs` simulations checking the bound with the
+/// The certificate recheck of a gain file from its stored numbers: the caller passes
+/// rampart::design's RecheckCertificate (verify does not link the design module).
+using CertificateRecheck = std::function<model::Certificate(const model::GainFile&)>;
+
+/// Checks every arrival pattern of `schedule` (`recheck` of the gains with L M) and, when
+/// the schedule is certified, runs `options.runs` simulations checking the bound with the
 /// measured w~. Throws rampart::InputError for a schedule of another size or bad options.
-MultirateCheck CheckMultirate(const model::Scenario& scenario, const design::GainFile& gains,
-                              const model::SensorSchedule& schedule, const MultirateCheckOptions& options);
+MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::GainFile& gains,
+                              const model::SensorSchedule& schedule, const MultirateCheckOptions& options,
+                              const CertificateRecheck& recheck);
 
 }  // namespace rampart::verify

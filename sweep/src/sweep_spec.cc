@@ -10,9 +10,12 @@
 #include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 
-namespace rampart::verify {
+namespace rampart::sweep {
+
+using verify::RunSeed;
+using verify::VerifyOptions;
 namespace {
 
 using Json = nlohmann::json;
@@ -316,4 +319,4 @@ SweepSpec MakeVerifySweep(const VerifyCampaign& campaign) {
   return spec;
 }
 
-}  // namespace rampart::verify
+}  // namespace rampart::sweep

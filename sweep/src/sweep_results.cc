@@ -17,9 +17,9 @@
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 
-namespace rampart::verify {
+namespace rampart::sweep {
 namespace {
 
 // Columns whose values are text (a CSV cell of these is never read as a number).
@@ -247,4 +247,4 @@ EngineReport RunItemsOnThreads(const std::vector<int>& pending, const ItemRunner
   return report;
 }
 
-}  // namespace rampart::verify
+}  // namespace rampart::sweep

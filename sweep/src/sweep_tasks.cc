@@ -9,9 +9,15 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/scenario.h"
-#include "rampart/verify/sweep.h"
+#include "rampart/sweep/sweep.h"
 
-namespace rampart::verify {
+namespace rampart::sweep {
+
+using verify::InputMode;
+using verify::ObserverProjection;
+using verify::RunVerification;
+using verify::VerifyOptions;
+using verify::VerifySummary;
 namespace {
 
 using Row = nlohmann::ordered_json;
@@ -178,4 +184,4 @@ nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item
   return row;
 }
 
-}  // namespace rampart::verify
+}  // namespace rampart::sweep

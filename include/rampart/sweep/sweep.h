@@ -29,7 +29,7 @@
 
 #include "rampart/verify/linf_check.h"
 
-namespace rampart::verify {
+namespace rampart::sweep {
 
 enum class SweepTask { kCertify, kDesign, kVerify };
 std::string ToString(SweepTask task);
@@ -56,7 +56,7 @@ struct SweepItem {
 /// The verify campaign a spec's "verify" block (or `rampart verify`) describes.
 struct VerifyCampaign {
   std::string gains;                  ///< gain file
-  VerifyOptions options;              ///< runs, steps, seed, disturbance bound, ...
+  verify::VerifyOptions options;             ///< runs, steps, seed, disturbance bound, ...
   std::string inputs = "generator";   ///< generator | uniform
   bool no_episodes = false;
   bool no_projection = false;
@@ -102,9 +102,9 @@ nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item
 
 /// Runs verify runs [first_run, first_run + runs) of a campaign on `threads` threads.
 /// Throws InputError / std::invalid_argument for a bad gain file or options.
-VerifySummary RunVerifyShard(const VerifyCampaign& campaign, int first_run, int runs, int threads);
+verify::VerifySummary RunVerifyShard(const VerifyCampaign& campaign, int first_run, int runs, int threads);
 /// The totals of a verify row back as a summary (for VerifySummary::AddShardTotals).
-VerifySummary VerifyTotalsFromRow(const nlohmann::ordered_json& row);
+verify::VerifySummary VerifyTotalsFromRow(const nlohmann::ordered_json& row);
 
 /// The results file. Rows are JSON objects with the spec's columns; the file is CSV
 /// (header + rows) when the path ends in .csv, else JSON lines.
@@ -154,4 +154,4 @@ EngineReport RunItemsOnThreads(const std::vector<int>& pending, const ItemRunner
 /// The progress line of one finished item.
 std::string ProgressLine(int done, int total, const nlohmann::ordered_json& row);
 
-}  // namespace rampart::verify
+}  // namespace rampart::sweep

@@ -1,0 +1,475 @@
+// The gain-file format: JSON and .mat encodings, the reader, the size checks and the
+// switched bound (include/rampart/model/gain_file.h, docs/file-formats.md "gain file").
+#include "rampart/model/gain_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <Eigen/Cholesky>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "rampart/io/json.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/mat5.h"
+
+namespace rampart::model {
+namespace {
+
+using nlohmann::json;
+
+json MatrixToJson(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json VectorToJson(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+struct Reader {
+  const std::string& path;
+  const json& root;
+
+  const json& Get(const std::string& field) const {
+    if (!root.contains(field)) throw InputError(path, field, "a value", "nothing (field missing)");
+    return root.at(field);
+  }
+  double Number(const std::string& field) const {
+    const json& v = Get(field);
+    if (!v.is_number()) throw InputError(path, field, "a number", v.dump());
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) throw InputError(path, field, "a finite number", v.dump());
+    return x;
+  }
+  std::string String(const std::string& field) const {
+    const json& v = Get(field);
+    if (!v.is_string()) throw InputError(path, field, "a string", v.dump());
+    return v.get<std::string>();
+  }
+  Eigen::MatrixXd Matrix(const std::string& field, int rows = -1, int cols = -1) const {
+    return ParseMatrix(Get(field), field, rows, cols);
+  }
+  Eigen::MatrixXd OptionalMatrix(const std::string& field) const {
+    if (!root.contains(field)) return Eigen::MatrixXd();
+    return ParseMatrix(root.at(field), field, -1, -1);
+  }
+  Eigen::MatrixXd ParseMatrix(const json& v, const std::string& field, int rows, int cols) const {
+    if (!v.is_array()) throw InputError(path, field, "an array of rows", v.dump().substr(0, 40));
+    const int r = static_cast<int>(v.size());
+    const int c = r > 0 && v[0].is_array() ? static_cast<int>(v[0].size()) : 0;
+    Eigen::MatrixXd m(r, c);
+    for (int i = 0; i < r; ++i) {
+      if (!v[i].is_array() || static_cast<int>(v[i].size()) != c)
+        throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", c),
+                         v[i].dump().substr(0, 40));
+      for (int j = 0; j < c; ++j) {
+        if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
+          throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number",
+                           v[i][j].dump());
+        m(i, j) = v[i][j].get<double>();
+      }
+    }
+    if ((rows >= 0 && r != rows) || (cols >= 0 && c != cols))
+      throw InputError(path, field, fmt::format("a {} x {} matrix", rows, cols), fmt::format("{} x {}", r, c));
+    return m;
+  }
+  Eigen::VectorXd Vector(const json& v, const std::string& field) const {
+    if (!v.is_array()) throw InputError(path, field, "an array of numbers", v.dump().substr(0, 40));
+    Eigen::VectorXd x(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number()) throw InputError(path, fmt::format("{}[{}]", field, i + 1), "a number", v[i].dump());
+      x(i) = v[i].get<double>();
+    }
+    return x;
+  }
+};
+
+json RegionToJson(const Region& r) {
+  json j;
+  j["name"] = r.name;
+  j["lower"] = VectorToJson(r.lower);
+  j["upper"] = VectorToJson(r.upper);
+  json allowed = json::array();
+  for (const auto& node : r.allowed) allowed.push_back(node);
+  j["allowed"] = allowed;
+  return j;
+}
+
+// The stored multiplier structure of the whole file or of one switched class (both carry
+// the same five fields).
+template <class WithStructure>
+json StructureToJson(const WithStructure& x) {
+  json s;
+  s["names"] = x.multiplier_names;
+  s["a_eff"] = MatrixToJson(x.a_eff);
+  s["d_free"] = MatrixToJson(x.d_free);
+  s["branch_a"] = MatrixToJson(x.branch_a);
+  s["branch_b"] = MatrixToJson(x.branch_b);
+  return s;
+}
+
+json GainToJson(const GainFile& g) {
+  json j;
+  j["format"] = g.format;
+  j["version"] = g.version;
+  j["formulation"] = g.formulation;
+  j["region"] = RegionToJson(g.region);
+  j["sensor_names"] = g.sensor_names;
+  j["n"] = g.C.cols();
+  j["p"] = g.C.rows();
+  j["q"] = g.Bw.cols();
+  j["L"] = MatrixToJson(g.L);
+  j["P"] = MatrixToJson(g.P);
+  j["Y"] = MatrixToJson(g.Y);
+  j["A"] = MatrixToJson(g.A);
+  j["A_source"] = g.a_source;
+  j["C"] = MatrixToJson(g.C);
+  j["Bw"] = MatrixToJson(g.Bw);
+  j["Dw"] = MatrixToJson(g.Dw);
+  j["Z"] = MatrixToJson(g.Z);
+  j["alpha"] = g.alpha;
+  j["mu0"] = g.mu0;
+  j["mu1"] = g.mu1;
+  j["mu2"] = g.mu2;
+  j["mu"] = g.mu;
+  j["mu0_normalised"] = g.mu0_normalised;
+  j["gamma"] = g.gamma;
+  j["gamma_certified"] = g.gamma_certified;
+  j["gamma_lower_bound"] = g.gamma_lower_bound;
+  j["epsilon"] = g.epsilon;
+  j["multipliers"] = VectorToJson(g.multipliers);
+  if (g.formulation == "multiplier") {
+    j["multiplier_structure"] = StructureToJson(g);
+  }
+  if (g.formulation == "switched") {
+    // docs/file-formats.md, "gain file", switched formulation: one entry per regime class.
+    json classes = json::array();
+    for (const RegimeClass& c : g.classes) {
+      json jc;
+      jc["spec"] = c.spec;
+      jc["region"] = RegionToJson(c.region);
+      jc["alpha"] = c.alpha;
+      jc["beta"] = c.beta;
+      jc["multipliers"] = VectorToJson(c.multipliers);
+      jc["multiplier_structure"] = StructureToJson(c);
+      classes.push_back(std::move(jc));
+    }
+    j["classes"] = classes;
+  }
+  json scenario = json::parse(g.scenario_json, nullptr, /*allow_exceptions=*/false);
+  j["scenario"] = scenario.is_discarded() ? json(g.scenario_json) : scenario;
+  json summary = json::parse(g.solver_summary_json, nullptr, false);
+  j["solver_summary"] = summary.is_discarded() ? json(g.solver_summary_json) : summary;
+  j["design_seconds"] = g.design_seconds;
+  j["warnings"] = g.warnings;
+  json cert;
+  json blocks = json::array();
+  for (const Certificate::Block& b : g.certificate.blocks)
+    blocks.push_back({{"name", b.name}, {"max_eigenvalue", b.max_eigenvalue}});
+  cert["blocks"] = blocks;
+  cert["p_min_eigenvalue"] = g.certificate.p_min_eigenvalue;
+  cert["margin_factor"] = g.certificate.margin_factor;
+  cert["required_margin"] = g.certificate.required_margin;
+  cert["holds"] = g.certificate.holds;
+  cert["rule"] = "every block B: lambda_max(B) <= -margin_factor * lambda_min(P), Y = P L";
+  j["certificate"] = cert;
+  return j;
+}
+
+GainFile ParseGainJson(const std::string& path, const json& root) {
+  if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
+  const Reader r{path, root};
+  GainFile g;
+  g.format = r.String("format");
+  if (g.format != "rampart-gains") throw InputError(path, "format", "\"rampart-gains\"", g.format);
+  // Exactly 1: a version this reader does not know (1.7, 2) is refused, never truncated.
+  if (r.Number("version") != 1.0)
+    throw InputError(path, "version", "1 (the only gain-file format version this rampart reads)",
+                     r.Get("version").dump());
+  g.version = 1;
+  g.formulation = r.String("formulation");
+  const bool switched = g.formulation == "switched";
+  if (!switched && g.formulation != "printed" && g.formulation != "derived" && g.formulation != "multiplier")
+    throw InputError(path, "formulation", "printed, derived, multiplier or switched", g.formulation);
+  g.C = r.Matrix("C");
+  const int n = static_cast<int>(g.C.cols()), p = static_cast<int>(g.C.rows());
+  if (n == 0 || p == 0) throw InputError(path, "C", "a nonempty p x n matrix", "an empty one");
+  g.L = r.Matrix("L", n, p);
+  g.P = r.Matrix("P", n, n);
+  g.Y = r.Matrix("Y", n, p);
+  g.A = r.Matrix("A", n, n);
+  g.Bw = r.Matrix("Bw", n, -1);
+  const int q = static_cast<int>(g.Bw.cols());
+  g.Dw = r.Matrix("Dw", p, q);
+  g.Z = r.Matrix("Z", -1, n);
+  g.alpha = r.Number("alpha");
+  g.mu0 = r.Number("mu0");
+  g.mu1 = r.Number("mu1");
+  g.mu2 = r.Number("mu2");
+  g.mu = r.Number("mu");
+  g.gamma = r.Number("gamma");
+  g.epsilon = r.Number("epsilon");
+  // Impossible constants are bad input (exit 2), not a failed certificate.
+  if (!(g.alpha > 0.0 && g.alpha < 1.0)) throw InputError(path, "alpha", "a number in (0, 1)", r.Get("alpha").dump());
+  if (!(g.mu1 > 0.0)) throw InputError(path, "mu1", "a number > 0", r.Get("mu1").dump());
+  for (const char* field : {"mu0", "mu2", "mu", "gamma", "epsilon"})
+    if (!(r.Number(field) >= 0.0)) throw InputError(path, field, "a number >= 0", r.Get(field).dump());
+  if (root.contains("mu0_normalised")) g.mu0_normalised = r.Number("mu0_normalised");
+  if (root.contains("gamma_lower_bound")) g.gamma_lower_bound = r.Number("gamma_lower_bound");
+  if (root.contains("gamma_certified"))
+    g.gamma_certified = io::JsonBool(root["gamma_certified"], path, "gamma_certified");
+  if (root.contains("A_source")) g.a_source = r.String("A_source");
+  g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
+  auto read_structure = [&](const json& s, const std::string& prefix, int F, Eigen::MatrixXd* a_eff,
+                            Eigen::MatrixXd* d_free, Eigen::MatrixXd* branch_a, Eigen::MatrixXd* branch_b,
+                            std::vector<std::string>* names) {
+    const Reader rs{path, s};
+    *a_eff = rs.Matrix("a_eff", n, n);
+    *d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
+    *branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+    *branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+    if (s.contains("names")) {
+      if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
+      *names = s["names"].get<std::vector<std::string>>();
+    }
+  };
+  auto read_region = [&](const json& region, const std::string& prefix, Region* out) {
+    const Reader rr{path, region};
+    out->name = rr.String("name");
+    out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
+    out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
+    if (out->lower.size() != n || out->upper.size() != n)
+      throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
+                       fmt::format("{} and {}", out->lower.size(), out->upper.size()));
+    if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+  };
+  if (switched) {
+    const json& classes = r.Get("classes");
+    if (!classes.is_array() || classes.empty())
+      throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
+    for (size_t c = 0; c < classes.size(); ++c) {
+      const std::string prefix = fmt::format("classes[{}].", c + 1);
+      if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
+      const Reader rc{path, classes[c]};
+      RegimeClass k;
+      k.spec = classes[c].value("spec", std::string());
+      k.alpha = rc.Number("alpha");
+      k.beta = rc.Number("beta");
+      if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
+      if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
+      k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
+      read_structure(rc.Get("multiplier_structure"), prefix + "multiplier_structure.",
+                     static_cast<int>(k.multipliers.size()), &k.a_eff, &k.d_free, &k.branch_a, &k.branch_b,
+                     &k.multiplier_names);
+      read_region(rc.Get("region"), prefix + "region.", &k.region);
+      g.classes.push_back(std::move(k));
+    }
+  }
+  if (g.formulation == "multiplier") {
+    const json& s = r.Get("multiplier_structure");
+    const Reader rs{path, s};
+    g.a_eff = rs.Matrix("a_eff", n, n);
+    g.d_free = rs.Matrix("d_free", n, -1);
+    const int F = static_cast<int>(g.multipliers.size());
+    if (F > 0 && g.d_free.cols() != F)
+      throw InputError(path, "multiplier_structure.d_free", fmt::format("{} columns", F),
+                       std::to_string(g.d_free.cols()));
+    if (F == 0) g.d_free.resize(n, 0);
+    g.branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+    g.branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+    if (s.contains("names")) g.multiplier_names = s["names"].get<std::vector<std::string>>();
+  }
+  const json& region = r.Get("region");
+  const Reader rr{path, region};
+  g.region.name = rr.String("name");
+  g.region.lower = rr.Vector(rr.Get("lower"), "region.lower");
+  g.region.upper = rr.Vector(rr.Get("upper"), "region.upper");
+  if (region.contains("allowed"))
+    g.region.allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+  if (root.contains("sensor_names")) g.sensor_names = root["sensor_names"].get<std::vector<std::string>>();
+  if (root.contains("scenario"))
+    g.scenario_json = root["scenario"].is_string() ? root["scenario"].get<std::string>() : root["scenario"].dump();
+  if (root.contains("solver_summary"))
+    g.solver_summary_json = root["solver_summary"].is_string() ? root["solver_summary"].get<std::string>()
+                                                                : root["solver_summary"].dump();
+  if (root.contains("design_seconds")) g.design_seconds = r.Number("design_seconds");
+  if (root.contains("warnings")) g.warnings = root["warnings"].get<std::vector<std::string>>();
+  const json& cert = r.Get("certificate");
+  const Reader rc{path, cert};
+  g.certificate.margin_factor = rc.Number("margin_factor");
+  g.certificate.p_min_eigenvalue = rc.Number("p_min_eigenvalue");
+  g.certificate.required_margin = rc.Number("required_margin");
+  g.certificate.holds = cert.contains("holds") && cert["holds"].is_boolean() && cert["holds"].get<bool>();
+  if (cert.contains("blocks"))
+    for (const json& b : cert["blocks"])
+      g.certificate.blocks.push_back({b.value("name", ""), b.value("max_eigenvalue", 0.0)});
+  return g;
+}
+
+}  // namespace
+
+GainFile ReadGainFile(const std::string& path) {
+  // io::ReadJsonFile: size and depth limits, duplicate keys, overflow (1e999) with its field.
+  const json root = io::ReadJsonFile(path, "a readable gain file");
+  try {
+    return ParseGainJson(path, root);
+  } catch (const json::exception& e) {
+    // A value of the wrong type where no field reader checks it.
+    throw InputError(path, "", "a gain file with the documented field types (docs/file-formats.md)", e.what());
+  }
+}
+
+std::string EncodeGainJson(const GainFile& gains) { return GainToJson(gains).dump(1) + "\n"; }
+
+namespace {
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+std::string EncodeGainMat(const GainFile& gains) {
+  const Certificate& cert = gains.certificate;
+  Mat5Writer w;
+  w.AddString("format", gains.format);
+  w.AddScalar("version", gains.version);
+  w.AddString("formulation", gains.formulation);
+  w.AddString("region_name", gains.region.name);
+  w.AddMatrix("region_lower", gains.region.lower);
+  w.AddMatrix("region_upper", gains.region.upper);
+  w.AddMatrix("L", gains.L);
+  w.AddMatrix("P", gains.P);
+  w.AddMatrix("Y", gains.Y);
+  w.AddMatrix("A", gains.A);
+  w.AddMatrix("C", gains.C);
+  w.AddMatrix("Bw", gains.Bw);
+  w.AddMatrix("Dw", gains.Dw);
+  w.AddMatrix("Z", gains.Z);
+  w.AddScalar("alpha", gains.alpha);
+  w.AddScalar("mu0", gains.mu0);
+  w.AddScalar("mu1", gains.mu1);
+  w.AddScalar("mu2", gains.mu2);
+  w.AddScalar("mu", gains.mu);
+  w.AddScalar("gamma", gains.gamma);
+  w.AddScalar("epsilon", gains.epsilon);
+  w.AddMatrix("multipliers", gains.multipliers);
+  if (gains.formulation == "multiplier") {
+    w.AddMatrix("a_eff", gains.a_eff);
+    w.AddMatrix("d_free", gains.d_free);
+    w.AddMatrix("branch_a", gains.branch_a);
+    w.AddMatrix("branch_b", gains.branch_b);
+  }
+  if (gains.formulation == "switched") {
+    Eigen::VectorXd alpha(gains.classes.size()), beta(gains.classes.size());
+    std::vector<std::string> class_names;
+    for (size_t k = 0; k < gains.classes.size(); ++k) {
+      alpha(k) = gains.classes[k].alpha;
+      beta(k) = gains.classes[k].beta;
+      class_names.push_back(gains.classes[k].region.name);
+    }
+    w.AddMatrix("class_alpha", alpha);
+    w.AddMatrix("class_beta", beta);
+    w.AddString("class_names", Join(class_names, ";"));
+  }
+  w.AddString("sensor_names", Join(gains.sensor_names, ","));
+  w.AddString("scenario_json", gains.scenario_json);
+  w.AddString("solver_summary_json", gains.solver_summary_json);
+  w.AddScalar("design_seconds", gains.design_seconds);
+  Eigen::VectorXd eig(cert.blocks.size());
+  std::vector<std::string> names;
+  for (size_t i = 0; i < cert.blocks.size(); ++i) {
+    eig(i) = cert.blocks[i].max_eigenvalue;
+    names.push_back(cert.blocks[i].name);
+  }
+  w.AddMatrix("certificate_max_eigenvalues", eig);
+  w.AddString("certificate_block_names", Join(names, ";"));
+  w.AddScalar("certificate_p_min_eigenvalue", cert.p_min_eigenvalue);
+  w.AddScalar("certificate_margin_factor", cert.margin_factor);
+  w.AddScalar("certificate_required_margin", cert.required_margin);
+  w.AddScalar("certificate_holds", cert.holds ? 1.0 : 0.0);
+  return w.Encode();
+}
+
+
+Scenario EmbeddedScenario(const GainFile& gains, const std::string& path) {
+  if (gains.scenario_json.empty()) return DefaultScenario();
+  return ParseScenario(gains.scenario_json, path + ": scenario", std::filesystem::path(path).parent_path());
+}
+
+void CheckFits(const GainFile& g, const Network& net, const std::string& path) {
+  const long n = net.NumStates(), p = g.C.rows();
+  const std::string of = fmt::format("(the network's {} states)", n);
+  auto fit = [&](const Eigen::MatrixXd& m, long rows, long cols, const char* field, const std::string& why) {
+    if ((rows >= 0 && m.rows() != rows) || (cols >= 0 && m.cols() != cols))
+      throw InputError(path, field, fmt::format("{} x {} {}", rows >= 0 ? std::to_string(rows) : "any",
+                                                cols >= 0 ? std::to_string(cols) : "any", why),
+                       fmt::format("{} x {}", m.rows(), m.cols()));
+  };
+  fit(g.C, -1, n, "C", of);
+  fit(g.L, n, p, "L", of);
+  fit(g.P, n, n, "P", of);
+  fit(g.A, n, n, "A", of);
+  fit(g.Bw, n, -1, "Bw", of);
+  fit(g.Dw, p, g.Bw.cols(), "Dw", "(p x q)");
+  fit(g.Z, -1, n, "Z", of);
+  if (g.region.lower.size() != n || g.region.upper.size() != n)
+    throw InputError(path, "region", fmt::format("boxes of {} entries {}", n, of),
+                     fmt::format("{} and {}", g.region.lower.size(), g.region.upper.size()));
+}
+
+void CheckFits(const GainFile& g, const Scenario& scenario, const std::string& path, bool same_sensors) {
+  const Network& net = scenario.network;
+  const long p = g.C.rows();
+  CheckFits(g, net, path);
+  if (same_sensors) {
+    if (p != scenario.sensors.NumSensors())
+      throw InputError(path, "C", fmt::format("{} sensors (scenario '{}')", scenario.sensors.NumSensors(), scenario.name),
+                       std::to_string(p));
+    if (!(g.C - scenario.sensors.OutputMatrix(net)).isZero(0.0))
+      throw InputError(path, "C", fmt::format("the sensor layout of scenario '{}'", scenario.name), "a different C");
+  }
+}
+
+SwitchedBound SwitchedBound::FromGains(const GainFile& g) {
+  SwitchedBound b;
+  for (const RegimeClass& c : g.classes) {
+    b.alpha.push_back(c.alpha);
+    b.beta.push_back(c.beta);
+  }
+  b.mu1 = g.mu1;
+  b.mu2 = g.mu2;
+  const Eigen::MatrixXd Pi = g.P.ldlt().solve(Eigen::MatrixXd::Identity(g.P.rows(), g.P.cols()));
+  b.p_inverse_diagonal = Pi.diagonal();
+  return b;
+}
+
+double SwitchedBound::Step(double b, double w2, const std::vector<char>& applicable, int* chosen) const {
+  double best = -1.0;
+  int which = -1;
+  for (int c = 0; c < num_classes(); ++c) {
+    if (!applicable[c]) continue;
+    const double next = (1.0 - alpha[c]) * b + beta[c] * w2;
+    if (which < 0 || next < best) {
+      best = next;
+      which = c;
+    }
+  }
+  if (chosen) *chosen = which;
+  return best;
+}
+
+double SwitchedBound::CellBound(double b, int i) const { return std::sqrt(std::max(0.0, b) * p_inverse_diagonal(i)); }
+
+}  // namespace rampart::model
