@@ -91,29 +91,14 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     return out;
   }
 
-  // Not certified: say why, in the layout's terms.
-  const std::string layout_words = fmt::format("{} sensors ({}) for {} states", out.layout.NumSensors(),
-                                               FormatSensorList(out.layout), net.NumStates());
-  std::string& r = out.refutation;
-  if (out.summary.status == DesignStatus::kInfeasible) {
-    r = fmt::format(
-        "Refuted: no observer gain has a certificate of Theorem 1 ({} formulation, alpha = {}) for {} on region "
-        "'{}'. The SDP solver reports the LMIs infeasible; its infeasibility certificate (a dual ray Y >= 0 with "
-        "tr(F_i Y) = 0 and tr(F_0 Y) > 0), checked on its own: {}.\n",
-        request.switched ? std::string("switched") : ToString(design.formulation), design.alpha, layout_words, out.region.name, out.summary.ray.Report());
-  } else if (out.summary.status == DesignStatus::kRecheckFailed) {
-    r = fmt::format(
-        "Not certified: {}. The numbers violate LMI 1 or 2 (see the certificate blocks); rampart writes no gain "
-        "file.\n",
-        out.summary.message);
-  } else {
-    r = "No conclusion: " + out.summary.message + "\n";
-  }
+  // Not certified: what the refutation names (FormatRefutation writes the words).
+  out.network = net;
+  out.formulation_name = request.switched ? std::string("switched") : ToString(design.formulation);
+  out.alpha = design.alpha;
   if (request.find_witnesses) {
-    if (design.formulation != Formulation::kMultiplier) {
+    out.witnesses_searched = true;
+    if (design.formulation != Formulation::kMultiplier)
       out.undetectable = FindUndetectableMode(d.A, C, design.alpha, net);
-      if (out.undetectable.found) r += "\nWhy (A and the layout): " + out.undetectable.explanation + "\n";
-    }
     const std::vector<int> unmeasured = out.layout.UnmeasuredStates(net);
     WitnessSearchOptions witness_options = request.witness_options;
     if (!witness_options.progress) witness_options.progress = request.progress;
@@ -122,35 +107,18 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       witness_options.time_limit_seconds =
           witness_options.time_limit_seconds > 0.0 ? std::min(witness_options.time_limit_seconds, left) : left;
     }
+    out.witness_samples = request.witness_options.samples;
+    out.witness_exhaustive = request.witness_options.exhaustive;
+    out.witness_time_limit_seconds =
+        request.time_limit_seconds > 0.0 ? request.time_limit_seconds : witness_options.time_limit_seconds;
     // Switched with fixed rates: a witness refutes any class asked for alpha_c >= 0; the
     // search runs on the last such class (class 1 otherwise), usually the widest.
     const model::Region& witness_region = request.switched ? *witness_class : out.region;
+    out.witness_region = witness_region.name;
     say(fmt::format("certify: witness search over {} unmeasured state(s) in region '{}'", unmeasured.size(),
                     witness_region.name));
     out.witnesses = FindDecouplingWitnesses(model, context.inputs, witness_region, unmeasured, witness_options,
                                             &out.witness_search);
-    // What the search established (docs/lmi-derivations.md, "Witnesses: what the search guarantees").
-    int proved_none = 0, no_regime = 0, sampled = 0;
-    std::string none_tokens, sampled_tokens, undecided_tokens;
-    for (const StateWitnessSearch& s : out.witness_search) {
-      if (s.outcome == WitnessOutcome::kNotDecided)
-        undecided_tokens += (undecided_tokens.empty() ? "" : ",") + StateToken(net, s.state);
-      if (s.outcome == WitnessOutcome::kNoDecouplingPattern || s.outcome == WitnessOutcome::kNoRealizablePattern) {
-        none_tokens += (none_tokens.empty() ? "" : ",") + StateToken(net, s.state);
-        (s.outcome == WitnessOutcome::kNoDecouplingPattern ? proved_none : no_regime)++;
-      } else if (s.outcome == WitnessOutcome::kNotExhaustive) {
-        sampled_tokens += (sampled_tokens.empty() ? "" : ",") + StateToken(net, s.state);
-        ++sampled;
-      }
-    }
-    std::string search_words = fmt::format(
-        "every branch pattern of the nodes that read each unmeasured state enumerated, each decoupling one "
-        "checked for an interior point of the region by an LP, each witness verified on the model");
-    if (sampled > 0)
-      search_words += fmt::format("; {} state(s) ({}) had too many patterns and were sampled ({} samples)", sampled,
-                                  sampled_tokens, request.witness_options.samples);
-    if (!request.witness_options.exhaustive)
-      search_words = fmt::format("sampled, {} samples", request.witness_options.samples);
     // Queue tails and ramp queues first (the patterns of docs/paper-notes.md section 3), then by state.
     auto rank = [](const DecouplingWitness& w) {
       if (w.kind == "queue tail") return 0;
@@ -160,36 +128,8 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     std::stable_sort(out.witnesses.begin(), out.witnesses.end(), [&](const DecouplingWitness& a, const DecouplingWitness& b) {
       return rank(a) != rank(b) ? rank(a) < rank(b) : a.state < b.state;
     });
-    if (!out.witnesses.empty()) {
-      r += fmt::format(
-          "\nWhy (the region's regimes): {} unmeasured state(s) decouple in some regime of region '{}' ({}): ",
-          out.witnesses.size(), witness_region.name, search_words);
-      std::vector<std::string> tokens;
-      for (const DecouplingWitness& w : out.witnesses) tokens.push_back(StateToken(net, w.state) + " (" + w.kind + ")");
-      for (size_t k = 0; k < tokens.size(); ++k) r += (k ? ", " : "") + tokens[k];
-      r += ".\n";
-      const DecouplingWitness& w = out.witnesses.front();
-      r += "  Example: " + w.explanation + "\n  x = [";
-      for (int k = 0; k < w.x.size(); ++k) r += fmt::format("{}{:.5f}", k ? " " : "", w.x(k));
-      r += "]\n";
-      std::string add;
-      for (size_t k = 0; k < out.witnesses.size(); ++k) add += (k ? "," : "") + StateToken(net, out.witnesses[k].state);
-      r += "  Sensors that would remove these witnesses: " + add +
-           " (necessary, not sufficient: rerun certify with them).\n";
-    } else if (out.summary.status == DesignStatus::kInfeasible) {
-      r += fmt::format("\nNo decoupled state in region '{}' ({}).\n", witness_region.name, search_words);
-    }
-    if (!undecided_tokens.empty())
-      r += fmt::format(
-          "  The time limit ({:g} s) ended the witness search: not decided (no claim either way): {}.\n",
-          request.time_limit_seconds > 0.0 ? request.time_limit_seconds : witness_options.time_limit_seconds,
-          undecided_tokens);
-    if (request.witness_options.exhaustive && !none_tokens.empty())
-      r += fmt::format(
-          "  No decoupling witness exists for {} ({} proved by the pattern enumeration alone, {} by the LPs): "
-          "these states do not decouple anywhere in the region.\n",
-          none_tokens, proved_none, no_regime);
   }
+  out.refutation = FormatRefutation(out);
   return out;
 }
 

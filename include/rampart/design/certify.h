@@ -55,9 +55,25 @@ struct DesignOutcome {
   std::vector<DecouplingWitness> witnesses;
   std::vector<StateWitnessSearch> witness_search;  ///< one per unmeasured state
   std::vector<std::string> warnings;
-  /// Plain-words reason when not certified (the first paragraph is the headline).
+  /// Plain-words reason when not certified (the first paragraph is the headline):
+  /// FormatRefutation(*this), set by RunDesign.
   std::string refutation;
+
+  // What the refutation names, set by RunDesign when not certified:
+  model::Network network;                   ///< the scenario's (state names)
+  std::string formulation_name;             ///< "printed", "derived", "multiplier" or "switched"
+  double alpha = 0.0;                       ///< the rate asked for
+  bool witnesses_searched = false;          ///< request.find_witnesses
+  std::string witness_region;               ///< the region the witness search ran on
+  int witness_samples = 0;                  ///< request.witness_options.samples
+  bool witness_exhaustive = true;           ///< request.witness_options.exhaustive
+  double witness_time_limit_seconds = 0.0;  ///< the limit named when it ended the search
 };
+
+/// The refutation and witness text of an outcome that is not certified (empty when it
+/// is): the headline (the solver's infeasibility certificate, a failed recheck or no
+/// conclusion), then what the witness search established.
+std::string FormatRefutation(const DesignOutcome& outcome);
 
 /// Runs the request. Throws rampart::InputError for bad input; numerical outcomes are
 /// in the summary.
