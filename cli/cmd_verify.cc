@@ -18,6 +18,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/multirate.h"
 #include "rampart/io/file.h"
+#include "rampart/verify/coverage_check.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/multirate_check.h"
 #include "rampart/verify/sweep.h"
@@ -41,7 +42,41 @@ struct VerifyCliOptions {
   double reading_noise_std = 1e-3;
   int trace_run = 0;        ///< 1-based, 0: none
   std::string trace_csv;
+  /// --protocol: coverage under the scenario's estimation protocol (verify/coverage_check.h).
+  bool protocol = false;
+  bool paper_setting = false;
+  double claim_level = verify::CoverageOptions().claim_level_veh_per_km;
 };
+
+// --protocol: the certificate's claims along runs of the estimation protocol.
+void RunCoverage(const VerifyCliOptions& o, const design::LoadedGains& loaded, CommandResult& result) {
+  verify::CoverageOptions co;
+  const verify::VerifyOptions& vo = o.campaign.options;
+  co.runs = vo.runs;
+  co.steps = std::max(1, vo.steps);
+  co.seed = vo.seed;
+  co.threads = vo.threads;
+  co.claim_level_veh_per_km = o.claim_level;
+  co.projection = o.campaign.observer != "plain";
+  co.paper_setting = o.paper_setting;
+  if (o.trace_run > 0) {
+    if (o.trace_run > co.runs) throw InputError("--trace-run", "", fmt::format("a run in [1, {}]", co.runs), std::to_string(o.trace_run));
+    co.trace_runs = {o.trace_run - 1};
+  }
+  const verify::CoverageSummary s = verify::RunCoverageCheck(loaded.scenario(), loaded.gains, co);
+  std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, loaded.scenario().name) << s.FullReport();
+  if (!o.trace_csv.empty() && !s.traces.empty()) {
+    const verify::CoverageTrace& t = s.traces.front();
+    std::string csv = "step,cell_bound_veh_per_km,cell_error_veh_per_km,box_bound_veh_per_km,w_norm_veh_per_m,congested_sections,class,reset\n";
+    for (int k = 0; k < t.cell_bound.size(); ++k)
+      csv += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{}\n", k, t.cell_bound[k], t.cell_error[k], t.box_bound[k],
+                         t.w_norm[k], t.congested[k], t.regime_class[k], int(t.reset[k]));
+    model::WriteFileAtomically(o.trace_csv, csv);
+    std::cout << fmt::format("wrote the trace of run {} to {}\n", o.trace_run, o.trace_csv);
+  }
+  if (!o.json.empty()) model::WriteFileAtomically(o.json, s.ToJson() + "\n");
+  result.exit_code = s.has_violation() ? kExitViolation : kExitSuccess;
+}
 
 // --sensor-periods: the certificate's claim for multi-rate corrections.
 void RunMultirate(const VerifyCliOptions& o, const design::GainFile& gains, const model::Scenario& scenario,
@@ -128,6 +163,7 @@ void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   const design::LoadedGains loaded = LoadGainsForRun(o.campaign.gains, "", o.allow_uncertified);
   const design::GainFile& gains = loaded.gains;
   if (!o.sensor_periods_s.empty()) return RunMultirate(o, gains, loaded.scenario(), result);
+  if (o.protocol) return RunCoverage(o, loaded, result);
   if (!o.results.empty()) CheckResultsPath(o.results, "--results");
   ParallelSession session;
   if (session.size() > 1 || o.shard_runs > 0 || !o.results.empty() || o.campaign.options.runs >= kShardedFromRuns) {
@@ -207,6 +243,15 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
   sub->add_option("--reading-noise", o->reading_noise_std,
                   "with --sensor-periods: standard deviation of one reading [veh/m] (default 1e-3)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--protocol", o->protocol,
+                 "coverage under the scenario's estimation protocol (docs/verification.md, \"Coverage under the "
+                 "estimation protocol\"): the share of steps at which the certificate's per-cell bound, reset to the "
+                 "physical box when smaller, is at most --claim-level, and V(e) <= bound at every step (exit 4 if not)");
+  sub->add_flag("--paper-setting", o->paper_setting,
+                "with --protocol: the seed paper's setting (true inputs, every sensor every step) instead");
+  sub->add_option("--claim-level", o->claim_level,
+                  "with --protocol: per-cell bound [veh/km] at or below which the certificate makes a claim (default 20)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--shard-runs", o->shard_runs,
                   "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
                   "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")

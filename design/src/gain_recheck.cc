@@ -266,8 +266,13 @@ GainRecheck RecheckGains(const GainFile& g, const model::Scenario& scenario, con
   GainRecheck r;
   Comparison cmp(&r);
   Formulation f;
-  if (!FromString(g.formulation, &f)) {
-    cmp.Fail("formulation", "printed, derived or multiplier", g.formulation);
+  // A switched file (docs/lmi-derivations.md, "switched") is built like a multiplier one; its
+  // classes' branch geometry is derived again, class by class, by RecheckSwitchedCertificate.
+  const bool switched = g.formulation == "switched";
+  if (switched) {
+    f = Formulation::kMultiplier;
+  } else if (!FromString(g.formulation, &f)) {
+    cmp.Fail("formulation", "printed, derived, multiplier or switched", g.formulation);
     return r;
   }
   const model::Network& net = scenario.network;
@@ -317,7 +322,11 @@ GainRecheck RecheckGains(const GainFile& g, const model::Scenario& scenario, con
   cmp.Matrix("Z", d.Z, g.Z, fmt::format("{:g} I_n", z));
   if (cmp.failed()) return r;
   r.derived.push_back(fmt::format("A ({}), Bw = [I, 0], Dw = [0, I], Z = {:g} I", g.a_source, z));
-  CompareFormulationData(f, d, info, g, &r, &cmp);
+  if (switched)
+    r.derived.push_back(fmt::format("the branch geometry of each of the {} classes from the scenario and the class's region",
+                                    g.classes.size()));
+  else
+    CompareFormulationData(f, d, info, g, &r, &cmp);
   if (cmp.failed()) return r;
   // Y is stored for readers; the recheck uses Y := P L.
   cmp.Matrix("Y", g.P * g.L, g.Y, "P L");

@@ -1,0 +1,171 @@
+// Verification of switched certificates (docs/verification.md, "Switched certificates" and
+// "Coverage under the estimation protocol"): a designed certificate (uncongested decay,
+// full-box growth) on the N = 3 network passes the file recheck that derives everything
+// (RecheckGains), has no violation in randomized runs and covers every step with the
+// projected observer; files that claim too small a bound (a decay on the full box, a rate
+// or disturbance gain too small), a wrong regime sequence (the decay class's rate used where
+// the queue class applies) or a tampered P are refused by the recheck, and the runs refute
+// them (the checks can fail). The coverage check (claims along runs of the scenario's
+// protocol, the bound reset to the physical box) holds for the certificate and refutes a
+// file that claims too fast a decay.
+#include <boost/test/unit_test.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "rampart/design/certify.h"
+#include "rampart/design/gain_recheck.h"
+#include "rampart/model/scenario.h"
+#include "design/three_cells_scenario.h"
+#include "rampart/verify/coverage_check.h"
+#include "rampart/verify/linf_check.h"
+
+namespace {
+
+namespace design = rampart::design;
+namespace model = rampart::model;
+namespace verify = rampart::verify;
+
+/// The N = 3 scenario with a downstream bottleneck (a queue that reaches the unmeasured
+/// sections 1 and 2) in its generator, and nearly exact readings (so that the bound is not
+/// dominated by the noise and a wrong rate shows).
+model::Scenario QueueScenario() {
+  nlohmann::json j = nlohmann::json::parse(rampart::testing::ThreeCellsScenarioJson());
+  j["sensors"]["noise_variance"] = 1e-12;
+  j["inputs"] = {{"generator",
+                  {{"bottlenecks", {{{"start_s", 40}, {"end_s", 160}, {"downstream_capacity_veh_per_s", 0.05}}}}}}};
+  return model::ParseScenario(j.dump(), "switched_verify_test");
+}
+
+struct Fixture {
+  design::DesignContext context = design::MakeDesignContext(QueueScenario());
+  design::DesignOutcome outcome;
+  Fixture() {
+    design::DesignRequest r;
+    r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(context.scenario.network), context);
+    r.design.formulation = design::Formulation::kMultiplier;
+    r.switched = true;
+    r.classes = {"full"};
+    r.find_witnesses = false;
+    outcome = design::RunDesign(context, r);
+  }
+};
+
+const Fixture& Designed() {
+  static const Fixture f;
+  return f;
+}
+
+verify::VerifyOptions Options() {
+  verify::VerifyOptions o;
+  o.runs = 24;
+  o.steps = 600;
+  o.seed = 5;
+  o.threads = 2;
+  o.input_mode = verify::InputMode::kUniform;  // exit capacities down to 0: queues
+  o.observer_projection = verify::ObserverProjection::kPhysicalBox;
+  return o;
+}
+
+verify::CoverageOptions Coverage() {
+  verify::CoverageOptions o;
+  o.runs = 8;
+  o.steps = 200;
+  o.seed = 3;
+  o.threads = 2;
+  o.claim_level_veh_per_km = 60.0;
+  return o;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(switched_verify_test)
+
+BOOST_AUTO_TEST_CASE(switched_file_passes_the_recheck_that_derives_everything) {
+  const Fixture& f = Designed();
+  BOOST_REQUIRE_MESSAGE(f.outcome.summary.is_certified(), f.outcome.summary.FullReport());
+  const design::GainRecheck r = design::RecheckGains(f.outcome.gains, f.context.scenario, ".");
+  BOOST_CHECK_MESSAGE(r.is_certified(), r.Verdict());
+  // A tampered P: refused (the stored certificate or the LMIs no longer match).
+  design::GainFile g = f.outcome.gains;
+  g.P(0, 1) += 0.25 * g.P(0, 0);
+  g.P(1, 0) = g.P(0, 1);
+  BOOST_CHECK(!design::RecheckGains(g, f.context.scenario, ".").is_certified());
+  // A class rate claimed larger (a smaller bound) than certified: refused.
+  design::GainFile h = f.outcome.gains;
+  h.classes[1].alpha = 0.5 * (h.classes[1].alpha + 0.0);
+  BOOST_CHECK(!design::RecheckGains(h, f.context.scenario, ".").is_certified());
+}
+
+BOOST_AUTO_TEST_CASE(certified_switched_gain_has_no_violation_and_full_coverage) {
+  const Fixture& f = Designed();
+  BOOST_REQUIRE(f.outcome.summary.is_certified());
+  const model::ActmModel m(f.context.scenario.network);
+  const verify::VerifySummary s = verify::RunVerification(m, f.outcome.gains, f.context.inputs, Options());
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_CHECK_EQUAL(s.violations, 0);
+  // The full box contains both states at every step (true state clamped, estimate projected).
+  BOOST_CHECK_EQUAL(s.uncovered_steps, 0);
+  BOOST_CHECK_EQUAL(s.covered_steps, int64_t{24} * 601);
+  BOOST_REQUIRE_EQUAL(s.class_steps.size(), 2u);
+  BOOST_CHECK_GT(s.class_steps[0], 0);  // free flow: the decay class
+  BOOST_CHECK_GT(s.class_steps[1], 0);  // queues: the growth class
+  BOOST_CHECK_GT(s.cell_bound_sum, s.cell_error_sum);
+  BOOST_CHECK_LE(s.worst_ratio, 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(decay_claimed_in_queues_is_refuted) {
+  const Fixture& f = Designed();
+  BOOST_REQUIRE(f.outcome.summary.is_certified());
+  design::GainFile g = f.outcome.gains;
+  g.classes[1].alpha = g.classes[0].alpha;  // the regime sequence's queues claimed to decay
+  g.classes[1].beta = g.classes[0].beta;
+  BOOST_CHECK(!design::RecheckCertificate(g).holds);
+  const model::ActmModel m(f.context.scenario.network);
+  verify::VerifyOptions o = Options();
+  o.bang_bang_share = 1.0;
+  const verify::VerifySummary s = verify::RunVerification(m, g, f.context.inputs, o);
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  BOOST_CHECK_GT(s.violations, 0);
+  BOOST_CHECK_GT(s.worst_ratio, 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(coverage_check_holds_for_the_certificate_and_refutes_too_fast_a_decay) {
+  const Fixture& f = Designed();
+  BOOST_REQUIRE(f.outcome.summary.is_certified());
+  const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, f.outcome.gains, Coverage());
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_CHECK_EQUAL(s.violations, 0);
+  BOOST_CHECK_EQUAL(s.claim_violations, 0);
+  BOOST_CHECK_EQUAL(s.steps, int64_t{8} * 201);
+  BOOST_CHECK_LE(s.worst_ratio, 1.0);
+  BOOST_CHECK_GT(s.congested_steps, 0);  // the bottleneck's queue is in the runs
+  BOOST_REQUIRE_EQUAL(s.class_steps.size(), 2u);
+  BOOST_CHECK_GT(s.class_steps[1], 0);
+  BOOST_CHECK_EQUAL(s.no_class_steps, 0);  // the full box always applies
+  // The starting bound is the physical box: a reset at step 0 of every run.
+  BOOST_CHECK_GE(s.reset_steps, 8);
+  // Too small a bound: every class claimed to shrink V by 90 % per step. The bound starts
+  // at the physical box and then falls to the disturbance floor at once, below the actual
+  // error (the check can fail).
+  design::GainFile g = f.outcome.gains;
+  for (design::RegimeClass& c : g.classes) c.alpha = 0.9;
+  g.alpha = 0.9;
+  BOOST_CHECK(!design::RecheckCertificate(g).holds);
+  const verify::CoverageSummary bad = verify::RunCoverageCheck(f.context.scenario, g, Coverage());
+  BOOST_TEST_MESSAGE(bad.FullReport());
+  BOOST_CHECK_GT(bad.violations, 0);
+  BOOST_CHECK_GT(bad.worst_ratio, 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
+  verify::CoverageOptions o;
+  std::string why;
+  o.claim_level_veh_per_km = 0.0;
+  BOOST_CHECK(!o.IsValid(&why));
+  BOOST_CHECK(why.find("claim level") != std::string::npos);
+  o = verify::CoverageOptions();
+  o.trace_runs = {o.runs};
+  BOOST_CHECK(!o.IsValid(&why));
+}
+
+BOOST_AUTO_TEST_SUITE_END()
