@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "rampart/design/gain_loader.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/actm.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/protocol_run.h"
@@ -34,10 +34,10 @@ struct Classes {
   std::vector<std::string> names;
 };
 
-Classes ClassesOf(const design::GainFile& g) {
+Classes ClassesOf(const model::GainFile& g) {
   Classes c;
   if (g.formulation == "switched") {
-    for (const design::RegimeClass& k : g.classes) {
+    for (const model::RegimeClass& k : g.classes) {
       c.regions.push_back(&k.region);
       c.alpha.push_back(k.alpha);
       c.beta.push_back(k.beta);
@@ -83,7 +83,7 @@ bool CoverageOptions::IsValid(std::string* error) const {
   return true;
 }
 
-CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const design::GainFile& g,
+CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model::GainFile& g,
                                  const CoverageOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   std::string error;
@@ -91,7 +91,7 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const desig
   model::Scenario scenario = scenario_in;
   scenario.steps = o.steps;
   const model::Network& net = scenario.network;
-  design::CheckFits(g, net, "gain file");
+  model::CheckFits(g, net, "gain file");
   const model::ActmModel model(net);
   const int n = model.num_states(), p = static_cast<int>(g.C.rows());
   // The disturbance layout the recursion reads |w| in: Bw = [I 0], Dw = [0 I].

@@ -27,7 +27,7 @@
 
 #include <Eigen/Core>
 
-#include "rampart/design/gain_file.h"
+#include "rampart/model/gain_file.h"
 #include "rampart/model/scenario.h"
 
 namespace rampart::verify {
@@ -100,7 +100,7 @@ struct CoverageSummary {
 
 /// Runs the coverage check of `gains` on `scenario` (its network must be the gain file's).
 /// Throws rampart::InputError or std::invalid_argument on bad options or sizes.
-CoverageSummary RunCoverageCheck(const model::Scenario& scenario, const design::GainFile& gains,
+CoverageSummary RunCoverageCheck(const model::Scenario& scenario, const model::GainFile& gains,
                                  const CoverageOptions& options);
 
 }  // namespace rampart::verify
