@@ -31,44 +31,6 @@ struct SdpCommandOptions {
   bool verbose = false;
 };
 
-nlohmann::json SummaryJson(const std::string& file, const sdp::SolverSummary& s) {
-  nlohmann::json j;
-  j["file"] = file;
-  j["status"] = sdp::ToString(s.status);
-  j["message"] = s.message;
-  j["primal_objective"] = s.primal_objective;
-  j["dual_objective"] = s.dual_objective;
-  j["relative_gap"] = s.relative_gap;
-  j["primal_infeasibility"] = s.primal_infeasibility;
-  j["dual_infeasibility"] = s.dual_infeasibility;
-  j["iterations"] = s.iterations;
-  j["solve_seconds"] = s.total_seconds;
-  j["schur_seconds"] = s.schur_seconds;
-  j["factorization_seconds"] = s.factorization_seconds;
-  j["step_seconds"] = s.step_seconds;
-  j["dimacs_errors"] = std::vector<double>(s.dimacs_errors, s.dimacs_errors + 6);
-  j["direction"] = sdp::ToString(s.direction);
-  j["schur_factorization"] = sdp::ToString(s.schur_factorization_used);
-  j["schur_density"] = s.schur_density;
-  j["factorization_retries"] = s.factorization_retries;
-  j["num_variables"] = s.num_variables;
-  j["total_dimension"] = s.total_dimension;
-  j["phase_one_ran"] = s.phase_one_ran;
-  j["phase_one_status"] = sdp::ToString(s.phase_one_status);
-  j["phase_one_iterations"] = s.phase_one_iterations;
-  if (s.status == sdp::SolverStatus::kPrimalInfeasible ||
-      s.status == sdp::SolverStatus::kDualInfeasible) {
-    j["certificate_residual"] = s.certificate_residual;
-  }
-  j["certificate_margin"] = s.certificate_margin;
-  j["chordal_used"] = s.chordal_used;
-  j["num_cliques"] = s.num_cliques;
-  j["largest_clique"] = s.largest_clique;
-  j["overlap_variables"] = s.overlap_variables;
-  j["sparse_path"] = s.sparse_path;
-  return j;
-}
-
 void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
   sdp::SolverOptions options;
   if (!sdp::FromString(o.direction, &options.direction)) {
@@ -115,21 +77,16 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
   sdp::Solution solution;
   const sdp::SolverSummary summary = sdp::Solve(problem, options, &solution);
   if (o.json) {
-    std::cout << SummaryJson(o.file, summary).dump(2) << "\n";
+    nlohmann::json j = summary.ToJson();
+    j["file"] = o.file;
+    std::cout << j.dump(2) << "\n";
   } else {
     std::cout << (o.verbose ? summary.FullReport() : summary.BriefReport() + "\n");
   }
-  switch (summary.status) {
-    case sdp::SolverStatus::kSolved:
-      result.exit_code = kExitSuccess;
-      break;
-    case sdp::SolverStatus::kPrimalInfeasible:
-    case sdp::SolverStatus::kDualInfeasible:
-      result.exit_code = kExitRefuted;
-      break;
-    default:
-      result.exit_code = kExitFailure;
-  }
+  // AlmostSolved is a usable solution but not one to the asked tolerance: exit 1.
+  result.exit_code = summary.IsSolved()                 ? kExitSuccess
+                     : sdp::IsInfeasible(summary.status) ? kExitRefuted
+                                                         : kExitFailure;
 }
 
 }  // namespace

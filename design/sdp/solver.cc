@@ -9,7 +9,6 @@
 #include "rampart/sdp/solver.h"
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,68 +20,13 @@
 #include <fmt/format.h>
 
 #include "chordal.h"
+#include "reporting.h"
 #include "schur.h"
 
 namespace rampart::sdp {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-std::string ToString(SolverStatus status) {
-  switch (status) {
-    case SolverStatus::kNotRun: return "NotRun";
-    case SolverStatus::kSolved: return "Solved";
-    case SolverStatus::kAlmostSolved: return "AlmostSolved";
-    case SolverStatus::kPrimalInfeasible: return "PrimalInfeasible";
-    case SolverStatus::kDualInfeasible: return "DualInfeasible";
-    case SolverStatus::kMaxIterations: return "MaxIterations";
-    case SolverStatus::kMaxTime: return "MaxTime";
-    case SolverStatus::kNumericalError: return "NumericalError";
-    case SolverStatus::kInsufficientProgress: return "InsufficientProgress";
-  }
-  return "Unknown";
-}
-
-bool FromString(const std::string& name, SolverStatus* status) {
-  for (SolverStatus s :
-       {SolverStatus::kNotRun, SolverStatus::kSolved, SolverStatus::kAlmostSolved,
-        SolverStatus::kPrimalInfeasible, SolverStatus::kDualInfeasible,
-        SolverStatus::kMaxIterations, SolverStatus::kMaxTime, SolverStatus::kNumericalError,
-        SolverStatus::kInsufficientProgress}) {
-    if (ToString(s) == name) {
-      *status = s;
-      return true;
-    }
-  }
-  return false;
-}
-
-std::string ToString(SchurFactorization f) {
-  switch (f) {
-    case SchurFactorization::kAutomatic: return "automatic";
-    case SchurFactorization::kDenseCholesky: return "dense Cholesky (Eigen)";
-    case SchurFactorization::kSparseCholmod: return "sparse Cholesky (CHOLMOD)";
-  }
-  return "unknown";
-}
-
-std::string ToString(SearchDirection d) {
-  return d == SearchDirection::kHkm ? "HKM" : "NT";
-}
-
-bool FromString(const std::string& name, SearchDirection* direction) {
-  std::string lower;
-  for (char ch : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (lower == "hkm") {
-    *direction = SearchDirection::kHkm;
-    return true;
-  }
-  if (lower == "nt") {
-    *direction = SearchDirection::kNt;
-    return true;
-  }
-  return false;
-}
 
 bool SolverOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& m) {
@@ -158,17 +102,6 @@ double Norm(const BlockMatrix& a) {
   for (const MatrixXd& blk : a.blocks) s += blk.squaredNorm();
   return std::sqrt(s);
 }
-
-std::string FormatLogRow(const IterationLog& r) {
-  return fmt::format("{:4d} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>6.3f} "
-                     "{:>6.3f} {:>6.3f} {:>8.3f}",
-                     r.iteration, r.primal_objective, r.dual_objective, r.relative_gap,
-                     r.primal_infeasibility, r.dual_infeasibility, r.mu, r.primal_step,
-                     r.dual_step, r.sigma, r.seconds);
-}
-const char* kLogHeader =
-    "iter      primal obj       dual obj   rel gap    p infeas  d infeas        mu  "
-    "alphaP alphaD  sigma  seconds";
 
 /// The interior-point iteration. Every workspace is allocated in the constructor.
 class InteriorPoint {
@@ -874,7 +807,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   SolverStatus status = SolverStatus::kNotRun;
   std::string message;
   double pobj = 0.0, dobj = 0.0, rel_gap = 0.0, rel_p = 0.0, rel_d = 0.0;
-  if (options_.verbosity > 0) fmt::print(stderr, "{}\n", kLogHeader);
+  if (options_.verbosity > 0) fmt::print(stderr, "{}\n", internal::LogHeader());
 
   for (int iter = 0;; ++iter) {
     // Residuals: P = A(x) - F_0 - X (primal), d = c - A*(Y) (dual).
@@ -932,7 +865,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     row.sigma = sigma;
     row.seconds = Seconds(start, Clock::now());
     summary.log.push_back(row);
-    if (options_.verbosity > 0) fmt::print(stderr, "{}\n", FormatLogRow(row));
+    if (options_.verbosity > 0) fmt::print(stderr, "{}\n", internal::FormatLogRow(row));
     summary.iterations = iter;
 
     if (!std::isfinite(pobj) || !std::isfinite(dobj) || !std::isfinite(mu)) {
@@ -1170,8 +1103,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   }
 
   // Outcome: an undecided run returns the best iterate seen.
-  if (status != SolverStatus::kSolved && status != SolverStatus::kPrimalInfeasible &&
-      status != SolverStatus::kDualInfeasible && std::isfinite(best_scaled)) {
+  const bool verdict = status == SolverStatus::kSolved || IsInfeasible(status);
+  if (!verdict && std::isfinite(best_scaled)) {
     const double scaled_now = std::max({rel_gap / options_.relative_gap_tolerance,
                                         rel_p / options_.primal_infeasibility_tolerance,
                                         rel_d / options_.dual_infeasibility_tolerance});
@@ -1198,8 +1131,7 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
   summary.relative_gap = rel_gap;
   summary.primal_infeasibility = rel_p;
   summary.dual_infeasibility = rel_d;
-  if (status != SolverStatus::kSolved && status != SolverStatus::kPrimalInfeasible &&
-      status != SolverStatus::kDualInfeasible && !rounding_level &&
+  if (!verdict && !rounding_level &&
       rel_gap <= options_.reduced_relative_gap_tolerance &&
       rel_p <= options_.reduced_infeasibility_tolerance &&
       rel_d <= options_.reduced_infeasibility_tolerance) {
@@ -1249,81 +1181,6 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
 
 }  // namespace
 
-std::string ToString(ChordalMode mode) {
-  switch (mode) {
-    case ChordalMode::kAutomatic: return "auto";
-    case ChordalMode::kOff: return "off";
-    case ChordalMode::kOn: return "on";
-  }
-  return "unknown";
-}
-
-bool FromString(const std::string& name, ChordalMode* mode) {
-  for (ChordalMode m : {ChordalMode::kAutomatic, ChordalMode::kOff, ChordalMode::kOn})
-    if (name == ToString(m)) {
-      *mode = m;
-      return true;
-    }
-  return false;
-}
-
-std::string SolverSummary::BriefReport() const {
-  return fmt::format(
-      "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
-      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}",
-      ToString(status), iterations, primal_objective, dual_objective, relative_gap,
-      primal_infeasibility, dual_infeasibility, total_seconds,
-      phase_one_ran ? fmt::format(" (phase 1: {} iterations, {})", phase_one_iterations,
-                                  ToString(phase_one_status))
-                    : std::string(),
-      chordal_used ? fmt::format(" [{} cliques, largest {}]", num_cliques, largest_clique)
-                   : std::string());
-}
-
-std::string SolverSummary::FullReport() const {
-  std::string out;
-  out += "rampart::sdp primal-dual interior-point solver (SDPA form)\n";
-  out += fmt::format("  variables m            {}\n", num_variables);
-  out += fmt::format("  total block order      {}\n", total_dimension);
-  out += fmt::format("  direction              {}\n", ToString(direction));
-  out += fmt::format("  Schur factorization    {} (density {:.3f})\n",
-                     ToString(schur_factorization_used), schur_density);
-  out += fmt::format("  factorization retries  {}\n", factorization_retries);
-  out += fmt::format("  sparse path            {}\n", sparse_path);
-  out += "\n" + std::string(kLogHeader) + "\n";
-  for (const IterationLog& r : log) out += FormatLogRow(r) + "\n";
-  out += "\n";
-  out += fmt::format("  status                 {}\n", ToString(status));
-  out += fmt::format("  message                {}\n", message);
-  out += fmt::format("  iterations             {}\n", iterations);
-  if (phase_one_ran) {
-    out += fmt::format("  phase 1                ran: {} of the iterations, ended {}\n",
-                       phase_one_iterations, ToString(phase_one_status));
-  } else {
-    out += "  phase 1                not run\n";
-  }
-  out += fmt::format("  primal objective c'x   {:.15g}\n", primal_objective);
-  out += fmt::format("  dual objective F0.Y    {:.15g}\n", dual_objective);
-  out += fmt::format("  relative gap           {:.3e}\n", relative_gap);
-  out += fmt::format("  rel. primal infeas.    {:.3e}\n", primal_infeasibility);
-  out += fmt::format("  rel. dual infeas.      {:.3e}\n", dual_infeasibility);
-  if (status == SolverStatus::kPrimalInfeasible || status == SolverStatus::kDualInfeasible) {
-    out += fmt::format("  certificate residual   {:.3e}\n", certificate_residual);
-  }
-  if (certificate_margin > 0.0) {
-    out += fmt::format("  certificate margin     {:.3e}{}\n", certificate_margin,
-                       status == SolverStatus::kPrimalInfeasible ||
-                               status == SolverStatus::kDualInfeasible
-                           ? std::string()
-                           : std::string(" (refused: rounding level)"));
-  }
-  out += fmt::format("  DIMACS errors          {:.2e} {:.2e} {:.2e} {:.2e} {:.2e} {:.2e}\n",
-                     dimacs_errors[0], dimacs_errors[1], dimacs_errors[2], dimacs_errors[3],
-                     dimacs_errors[4], dimacs_errors[5]);
-  out += fmt::format("  time: total {:.4f} s, schur {:.4f} s, factorization {:.4f} s, step {:.4f} s\n",
-                     total_seconds, schur_seconds, factorization_seconds, step_seconds);
-  return out;
-}
 
 namespace {
 
@@ -1398,7 +1255,7 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     // problem's data.
     const bool ray = s1.status == SolverStatus::kPrimalInfeasible;
     const double t = ray ? 1.0 : s1.dual_objective;
-    if (ray || ((s1.status == SolverStatus::kSolved || s1.status == SolverStatus::kAlmostSolved) &&
+    if (ray || (IsSolutionUsable(s1.status) &&
                 t > 0.0 && s1.primal_objective > 0.0)) {
       // Certificate Yhat = Y / t.
       const double r = ipm.RayResidual(aux_solution.Y, t);

@@ -508,15 +508,8 @@ std::string DesignSummary::FullReport() const {
 }
 
 std::string SolverSummaryJson(const sdp::SolverSummary& s, const std::string& backend) {
-  json j;
+  json j = s.ToJson();
   j["backend"] = backend;
-  j["status"] = sdp::ToString(s.status);
-  j["message"] = s.message;
-  j["primal_objective"] = s.primal_objective;
-  j["dual_objective"] = s.dual_objective;
-  j["iterations"] = s.iterations;
-  j["total_seconds"] = s.total_seconds;
-  j["dimacs_errors"] = std::vector<double>(std::begin(s.dimacs_errors), std::end(s.dimacs_errors));
   return j.dump();
 }
 
@@ -603,8 +596,7 @@ DesignSummary Run(const ObserverProblem& d, const DesignOptions& options, const 
         "the LMIs of Theorem 1 ({}) are infeasible: the solver ({}) returned a dual ray, checked on its "
         "own: {}",
         ToString(t.formulation), backend->name(), summary.ray.Report());
-  } else if (summary.solver.status != sdp::SolverStatus::kSolved &&
-             summary.solver.status != sdp::SolverStatus::kAlmostSolved) {
+  } else if (!sdp::IsSolutionUsable(summary.solver.status)) {
     summary.status = DesignStatus::kSolverFailed;
     summary.message = "the SDP solver reached no conclusion: " + summary.solver.message;
   }

@@ -176,8 +176,7 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     auto backend = SdpBackend::Create(options.backend);
     sdp::Solution attempt_sol;
     attempt.solver = backend->Solve(attempt_compiled.problem, &attempt_sol);
-    const bool solved = attempt.solver.status == sdp::SolverStatus::kSolved ||
-                        attempt.solver.status == sdp::SolverStatus::kAlmostSolved;
+    const bool solved = sdp::IsSolutionUsable(attempt.solver.status);
     if (pass > 0 && !solved) break;  // keep the previous pass (its solution is certified below)
     if (attempt.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
       attempt.status = DesignStatus::kInfeasible;

@@ -260,7 +260,7 @@ double MaxSlack(const model::RegimeAffine& ra, const std::vector<char>& keep_nod
   p.constraint_matrices = std::move(F);
   sdp::Solution sol;
   const sdp::SolverSummary s = lp->Solve(p, &sol);
-  if (s.status != sdp::SolverStatus::kSolved && s.status != sdp::SolverStatus::kAlmostSolved) return -INFINITY;
+  if (!sdp::IsSolutionUsable(s.status)) return -INFINITY;
   x_out->resize(n);
   for (int k = 0; k < n; ++k)
     (*x_out)(k) = var_of[k] < 0 ? region.lower(k)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
 
 #include "rampart/sdp/problem.h"
 #include "rampart/sdp/solver.h"
@@ -209,6 +210,48 @@ BOOST_AUTO_TEST_CASE(options_and_status_names) {
   Add(&p, 1, 0, 0, 2, 1.0);
   BOOST_TEST(!p.IsValid(&error));
   BOOST_CHECK_THROW(sdp::Solve(p, sdp::SolverOptions{}, nullptr), std::invalid_argument);
+}
+
+// The predicates callers use instead of comparing status values (solver.h).
+BOOST_AUTO_TEST_CASE(status_predicates) {
+  using S = sdp::SolverStatus;
+  for (S s : {S::kNotRun, S::kSolved, S::kAlmostSolved, S::kPrimalInfeasible, S::kDualInfeasible,
+              S::kMaxIterations, S::kMaxTime, S::kNumericalError, S::kInsufficientProgress}) {
+    BOOST_TEST(sdp::IsSolutionUsable(s) == (s == S::kSolved || s == S::kAlmostSolved), ToString(s));
+    BOOST_TEST(sdp::IsInfeasible(s) == (s == S::kPrimalInfeasible || s == S::kDualInfeasible),
+               ToString(s));
+  }
+}
+
+// One JSON form of the summary: the keys of `rampart sdp --json` (docs/sdp-solver.md),
+// certificate_residual only with a certificate.
+BOOST_AUTO_TEST_CASE(summary_json_keys) {
+  sdp::Problem p = MakeProblem({Sym(2)}, {1.0, 1.0});
+  Add(&p, 0, 0, 0, 1, -1.0);
+  Add(&p, 1, 0, 0, 0, 1.0);
+  Add(&p, 2, 0, 1, 1, 1.0);
+  const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, nullptr);
+  BOOST_TEST_REQUIRE(s.status == sdp::SolverStatus::kSolved);
+  const nlohmann::json j = s.ToJson();
+  for (const char* key :
+       {"status", "message", "primal_objective", "dual_objective", "relative_gap",
+        "primal_infeasibility", "dual_infeasibility", "iterations", "solve_seconds",
+        "schur_seconds", "factorization_seconds", "step_seconds", "dimacs_errors", "direction",
+        "schur_factorization", "schur_density", "factorization_retries", "num_variables",
+        "total_dimension", "phase_one_ran", "phase_one_status", "phase_one_iterations",
+        "certificate_margin", "chordal_used", "num_cliques", "largest_clique",
+        "overlap_variables", "sparse_path"}) {
+    BOOST_TEST(j.contains(key), key);
+  }
+  BOOST_TEST(j.size() == 28u);
+  BOOST_TEST(!j.contains("certificate_residual"));
+  BOOST_TEST(j.at("status").get<std::string>() == "Solved");
+  BOOST_TEST(j.at("iterations").get<int>() == s.iterations);
+  BOOST_TEST(j.at("primal_objective").get<double>() == s.primal_objective);
+  sdp::SolverSummary infeasible = s;
+  infeasible.status = sdp::SolverStatus::kDualInfeasible;
+  infeasible.certificate_residual = 0.25;
+  BOOST_TEST(infeasible.ToJson().at("certificate_residual").get<double>() == 0.25);
 }
 
 BOOST_AUTO_TEST_CASE(max_iterations_is_reported) {

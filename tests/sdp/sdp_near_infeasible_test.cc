@@ -61,7 +61,7 @@ Check CheckVerdict(const sdp::Problem& p, int n, const MatrixXd& yr,
   const MatrixXd f0 = Dense(p, 0, n);
   double max_fi = f0.norm();
   for (int i = 1; i <= m; ++i) max_fi = std::max(max_fi, Dense(p, i, n).norm());
-  if (s.status == sdp::SolverStatus::kSolved || s.status == sdp::SolverStatus::kAlmostSolved) {
+  if (sdp::IsSolutionUsable(s.status)) {
     const double tol = s.status == sdp::SolverStatus::kSolved
                            ? o.primal_infeasibility_tolerance
                            : o.reduced_infeasibility_tolerance;

@@ -7,23 +7,56 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
 
 #include "rampart/sdp/problem.h"
 
 namespace rampart::sdp {
 
-/// Solver status; each value documents its exact test in docs/sdp-solver.md.
+/// How a solve ended. Each value states its exact test (docs/sdp-solver.md, "Status
+/// tests"); gap, pinf and dinf are SolverSummary's relative_gap, primal_infeasibility and
+/// dual_infeasibility. Callers ask IsSolutionUsable() and IsInfeasible() rather than
+/// comparing values by hand.
 enum class SolverStatus {
+  /// Solve was not called (the default of SolverSummary::status and phase_one_status).
   kNotRun,
-  kSolved,                ///< relative gap and relative infeasibilities below the tolerances
-  kAlmostSolved,          ///< the same below the reduced tolerances
-  kPrimalInfeasible,      ///< a dual improving ray certifies primal infeasibility
-  kDualInfeasible,        ///< a primal improving ray certifies dual infeasibility
+  /// gap <= relative_gap_tolerance, pinf <= primal_infeasibility_tolerance and
+  /// dinf <= dual_infeasibility_tolerance at the returned iterate.
+  kSolved,
+  /// The run stopped for another reason than a verdict (limits, no progress, numerical
+  /// trouble) and the returned iterate meets the reduced tolerances:
+  /// gap <= reduced_relative_gap_tolerance, pinf and dinf <= reduced_infeasibility_tolerance.
+  kAlmostSolved,
+  /// A dual improving ray certifies that no x has sum F_i x_i - F_0 >= 0: Solution::Y >= 0
+  /// with tr(F_0 Y) = 1 and ||(tr(F_i Y))_i||_2 = certificate_residual <=
+  /// infeasibility_certificate_tolerance, and certificate_margin above rounding.
+  kPrimalInfeasible,
+  /// A primal improving ray certifies that no Y >= 0 has tr(F_i Y) = c_i: Solution::x with
+  /// c'x = -1 and sum F_i x_i >= 0 to within certificate_residual, margin above rounding.
+  kDualInfeasible,
+  /// max_iterations iterations were done without a verdict.
   kMaxIterations,
+  /// More than max_time_seconds elapsed without a verdict.
   kMaxTime,
+  /// The Schur complement could not be factored even regularised, an iterate or a search
+  /// direction was not finite, or no step kept X and Y positive definite.
   kNumericalError,
+  /// max(gap, pinf, dinf) did not halve in 10 iterations, or the end game stalled for 5
+  /// iterations, or a certificate was refused because its margin is at rounding level.
   kInsufficientProgress,
 };
+
+/// Whether x, X and Y are an optimum to within the (reduced) tolerances: kSolved or
+/// kAlmostSolved.
+[[nodiscard]] constexpr bool IsSolutionUsable(SolverStatus status) {
+  return status == SolverStatus::kSolved || status == SolverStatus::kAlmostSolved;
+}
+/// Whether the run ended with an infeasibility certificate: kPrimalInfeasible (Solution::Y
+/// is the ray) or kDualInfeasible (Solution::x is the ray).
+[[nodiscard]] constexpr bool IsInfeasible(SolverStatus status) {
+  return status == SolverStatus::kPrimalInfeasible || status == SolverStatus::kDualInfeasible;
+}
+
 std::string ToString(SolverStatus status);
 /// Parses the names printed by ToString ("Solved", ...); returns false when unknown.
 bool FromString(const std::string& name, SolverStatus* status);
@@ -152,6 +185,10 @@ struct SolverSummary {
   bool IsSolved() const { return status == SolverStatus::kSolved; }
   std::string BriefReport() const;
   std::string FullReport() const;
+  /// Every field but the log, under the keys of `rampart sdp --json` (docs/sdp-solver.md,
+  /// "Command line"): total_seconds is "solve_seconds", the enums are their ToString
+  /// names, certificate_residual is present only when IsInfeasible(status).
+  nlohmann::json ToJson() const;
 };
 
 /// Solution of the primal (x, X) and dual (Y) problems. For kPrimalInfeasible Y is
