@@ -33,6 +33,27 @@ find_package(CHOLMOD REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Sanitizer and fuzzing builds (docs/reliability.md, "Sanitizer build"): a build folder of
+# their own with clang (tools/sanitize.sh, tools/fuzz.sh). RAMPART_SANITIZE builds everything
+# with ASan + UBSan, every report fatal; RAMPART_FUZZ adds the libFuzzer harnesses of
+# tests/fuzz and instruments the libraries for them (-fsanitize=fuzzer-no-link), so one
+# build serves the unit tests and the harnesses.
+option(RAMPART_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+option(RAMPART_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; implies RAMPART_SANITIZE)" OFF)
+if(RAMPART_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RAMPART_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(RAMPART_SANITIZE ON)
+endif()
+if(RAMPART_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  if(RAMPART_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+endif()
 set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
 
 add_subdirectory(io)

@@ -222,6 +222,25 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
     problem.constraint_matrices[matno].push_back(
         Entry{static_cast<int>(blkno - 1), static_cast<int>(i - 1), static_cast<int>(j - 1), value});
   }
+  // The rule the header bounds rest on, checked: every row of every block is in some
+  // entry line (X = sum F_i x_i - F_0 would otherwise have a zero row for every x, and a
+  // file could pass the bounds only by padding its comments; docs/file-formats.md).
+  {
+    std::vector<std::vector<char>> touched(problem.blocks.size());
+    for (size_t b = 0; b < problem.blocks.size(); ++b) touched[b].assign(problem.blocks[b].size, 0);
+    for (const std::vector<Entry>& matrix : problem.constraint_matrices) {
+      for (const Entry& e : matrix) touched[e.block][e.row] = touched[e.block][e.col] = 1;
+    }
+    for (size_t b = 0; b < touched.size(); ++b) {
+      const auto row = std::find(touched[b].begin(), touched[b].end(), 0);
+      if (row != touched[b].end()) {
+        throw SdpaFormatError(fmt::format(
+            "{}:{}: expected every row of a block in some entry (X would have a zero row), found "
+            "block {} row {} in none",
+            name, lines.line_number(), b + 1, row - touched[b].begin() + 1));
+      }
+    }
+  }
   std::string error;
   if (!problem.IsValid(&error)) {
     throw SdpaFormatError(fmt::format("{}:{}: expected a valid problem: {}", name,

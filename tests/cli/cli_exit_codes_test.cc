@@ -17,6 +17,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using rampart::testing::CliResult;
 using rampart::testing::Contains;
+using rampart::testing::ExpectBadInput;
 using rampart::testing::ReadText;
 using rampart::testing::Sandbox;
 using rampart::testing::WriteText;
@@ -26,16 +27,6 @@ using rampart::testing::WriteEditedGains;
 using rampart::testing::WriteSmallScenario;
 
 namespace {
-
-
-/// Runs `args`, expects exit 2, every `parts` in stderr, and `entries` sandbox entries.
-void ExpectBadInput(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts,
-                    int entries) {
-  const CliResult r = box.Run(args);
-  BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
-  for (const char* part : parts) BOOST_TEST(Contains(r.err, part), args << ": stderr lacks '" << part << "': " << r.err);
-  BOOST_TEST(box.Entries() == entries, args << ": " << box.Entries() << " entries, expected " << entries);
-}
 
 /// Offset where 1-based line `line` of `text` starts.
 size_t LineStart(const std::string& text, int line) {

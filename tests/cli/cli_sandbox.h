@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <string>
 
@@ -83,5 +84,14 @@ struct Sandbox {
   }
   bool Exists(const std::string& name) const { return std::filesystem::exists(dir / name); }
 };
+
+/// Runs `args`, expects exit 2, every `parts` in stderr, and `entries` sandbox entries.
+inline void ExpectBadInput(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts,
+                           int entries) {
+  const CliResult r = box.Run(args);
+  BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
+  for (const char* part : parts) BOOST_TEST(Contains(r.err, part), args << ": stderr lacks '" << part << "': " << r.err);
+  BOOST_TEST(box.Entries() == entries, args << ": " << box.Entries() << " entries, expected " << entries);
+}
 
 }  // namespace rampart::testing

@@ -92,6 +92,10 @@ BOOST_AUTO_TEST_CASE(parser_errors_exit_2_with_the_field) {
   WriteText(box.dir / "small.json", kSmallScenario);
   ExpectRefused(box, "design --scenario small.json --sensors s99999999999999999999 --out g.json",
                 {"--sensors", "s99999999999999999999", "a section in 1..3"});
+  // The same overflow in a region file (it leaked a json.exception with exit 1).
+  WriteText(box.dir / "region_overflow.json", R"({"upper": 1e999})");
+  ExpectRefused(box, "lipschitz --scenario small.json --region region_overflow.json",
+                {"region_overflow.json", "field 'upper'", "range of a double"});
   BOOST_TEST(!box.Exists("o"));
   BOOST_TEST(!box.Exists("g.json"));
 }

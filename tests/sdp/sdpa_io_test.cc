@@ -35,7 +35,9 @@ BOOST_AUTO_TEST_CASE(parses_sdplib_style_header) {
       "{1.0, -2.5}\n"
       "0 1 1 2 1.5\n"
       "1 1 2 1 -0.25\n"  // lower triangle is stored transposed
-      "2 2 3 3 4\n";
+      "2 2 3 3 4\n"
+      "0 2 1 1 1\n"
+      "0 2 2 2 1\n";  // every row of a block in some entry
   const sdp::Problem p = sdp::ParseSdpa(text);
   BOOST_TEST(p.num_variables() == 2);
   BOOST_TEST(p.blocks.size() == 2u);
@@ -59,6 +61,7 @@ BOOST_AUTO_TEST_CASE(round_trip_is_exact) {
   p.constraint_matrices[1].push_back({0, 1, 1, 3.141592653589793});
   p.constraint_matrices[1].push_back({1, 0, 0, -2.0 / 7.0});
   p.constraint_matrices[2].push_back({0, 0, 1, 6.02214076e23});
+  p.constraint_matrices[0].push_back({1, 1, 1, 0.5});
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / "rampart_sdpa_io_test.dat-s";
   sdp::WriteSdpa(p, path.string());
@@ -106,6 +109,21 @@ BOOST_AUTO_TEST_CASE(malformed_files_name_the_line) {
   BOOST_TEST(ErrorOf("1\n1\n-2\n1.0\n1 1 1 2 1.0\n").find("bad.dat-s:5: expected i == j") == 0);
   BOOST_TEST(ErrorOf("2\n1\n2\n1.0\n").find("bad.dat-s:4: expected 2 objective coefficients, found end of file") == 0);
   BOOST_CHECK_THROW(sdp::ReadSdpa("/nonexistent/file.dat-s"), std::invalid_argument);
+}
+
+// Fuzzing finding (tests/fuzz/sdpa_fuzz.cc): a block with rows in no entry passed the
+// header bounds only because comments made the file long, so the file FormatSdpa wrote
+// for the parsed problem was refused. Every row must now be in an entry, comments or not.
+BOOST_AUTO_TEST_CASE(every_block_row_needs_an_entry) {
+  const std::string padded = "\"" + std::string(200, 'x') + "\n1\n2\n32 2\n1.0\n1 2 1 2 1.0\n";
+  BOOST_TEST(ErrorOf(padded).find("bad.dat-s:6: expected every row of a block in some entry") == 0, ErrorOf(padded));
+  BOOST_TEST(ErrorOf(padded).find("found block 1 row 1 in none") != std::string::npos);
+  BOOST_TEST(ErrorOf("1\n1\n3\n1.0\n1 1 1 2 1.0\n").find("found block 1 row 3 in none") != std::string::npos);
+  BOOST_TEST(ErrorOf("1\n1\n-2\n1.0\n1 1 2 2 1.0\n").find("found block 1 row 1 in none") != std::string::npos);
+  // Rows covered by off-diagonal entries only, or spread over F_0..F_m, are fine, and the
+  // written file reads back the same.
+  const sdp::Problem p = sdp::ParseSdpa("1\n1\n3\n1.0\n0 1 1 2 1.0\n1 1 3 3 2.0\n", "ok");
+  BOOST_TEST(sdp::FormatSdpa(sdp::ParseSdpa(sdp::FormatSdpa(p), "again")) == sdp::FormatSdpa(p));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

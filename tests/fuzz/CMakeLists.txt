@@ -1,0 +1,46 @@
+# libFuzzer harnesses (docs/reliability.md, "Fuzzing"), built with RAMPART_FUZZ=ON (clang,
+# ASan + UBSan). Each harness X_fuzz.cc gives the program rampart_X_fuzz and the CTest entry
+# fuzz.X (label `fuzz`), which runs it for RAMPART_FUZZ_SECONDS (or RAMPART_FUZZ_RUNS
+# executions) from the seeds in corpus/X
+# (read only; new inputs go to the build folder). tools/fuzz.sh runs them longer.
+#
+# A finding stops the run with a non-zero exit: a crash, a sanitizer report, an exception
+# other than the reader's bad-input one (std::bad_alloc included), one input taking more
+# than 10 s, or more than 2 GiB (RSS, or one allocation).
+set(RAMPART_FUZZ_SECONDS 5 CACHE STRING "Seconds per harness in the fuzz.* CTest entries")
+set(RAMPART_FUZZ_RUNS -1 CACHE STRING "Most executions per harness in the fuzz.* CTest entries (-1: no limit)")
+math(EXPR rampart_fuzz_timeout "${RAMPART_FUZZ_SECONDS} + 300")
+set(RAMPART_FUZZ_FLAGS -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 -max_len=65536
+    -print_final_stats=1)
+
+# The libraries each harness reads through (only these are built for it).
+set(rampart_fuzz_libs_scenario rampart_model)
+set(rampart_fuzz_libs_region rampart_design)
+set(rampart_fuzz_libs_gain_file rampart_design)
+set(rampart_fuzz_libs_sdpa rampart_sdp)
+set(rampart_fuzz_libs_csv rampart_model)
+set(rampart_fuzz_libs_sumo rampart_model)
+set(rampart_fuzz_libs_measurement rampart_verify)
+
+file(GLOB harnesses CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
+foreach(src ${harnesses})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_fuzz$" "" name ${stem})
+  if(NOT DEFINED rampart_fuzz_libs_${name})
+    message(FATAL_ERROR "tests/fuzz: name the libraries of ${stem}.cc in rampart_fuzz_libs_${name}")
+  endif()
+  set(exe rampart_${stem})
+  add_executable(${exe} ${src})
+  target_link_libraries(${exe} PRIVATE ${rampart_fuzz_libs_${name}})
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${exe} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  file(MAKE_DIRECTORY ${work}/corpus)
+  add_test(NAME fuzz.${name}
+    COMMAND $<TARGET_FILE:${exe}> -max_total_time=${RAMPART_FUZZ_SECONDS} -runs=${RAMPART_FUZZ_RUNS}
+            ${RAMPART_FUZZ_FLAGS}
+            -artifact_prefix=${work}/ ${work}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${rampart_fuzz_timeout}
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
+endforeach()

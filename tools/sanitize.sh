@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The sanitizer stage of CI (docs/reliability.md, "Sanitizer build"), run by .ci/run after
+# tools/test.sh. One clang build in build-san/ (or $RAMPART_SAN_BUILD_DIR) with
+# -fsanitize=address,undefined -fno-sanitize-recover=all (every report aborts the test
+# that made it) and -fsanitize=fuzzer-no-link, so the same libraries serve the unit tests
+# and the libFuzzer harnesses (tools/fuzz.sh uses this build too). It builds only the
+# libraries, the unit tests of the folders in RAMPART_SAN_TESTS (the readers and the
+# numerical core; not the CLI and its end-to-end tests) and the harnesses in
+# RAMPART_SAN_FUZZ, then runs those unit tests and each harness for RAMPART_FUZZ_SECONDS
+# (5) seconds from its seed corpus.
+#   bash tools/sanitize.sh               build and run
+#   bash tools/sanitize.sh --configure   only configure build-san/ (for tools/fuzz.sh)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${RAMPART_SAN_BUILD_DIR:-$here/build-san}"
+jobs="${RAMPART_JOBS:-$(nproc)}"
+tests="${RAMPART_SAN_TESTS:-io model sdp}"
+fuzz="${RAMPART_SAN_FUZZ:-scenario region gain_file sdpa csv sumo}"
+start=$SECONDS
+cmake -S "$here" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DRAMPART_FUZZ=ON \
+  -DRAMPART_BUILD_BENCHMARKS=OFF -DRAMPART_WITH_MPI=OFF \
+  -DRAMPART_FUZZ_SECONDS="${RAMPART_FUZZ_SECONDS:-5}" -DRAMPART_FUZZ_RUNS="${RAMPART_FUZZ_RUNS:--1}" > /dev/null
+[ "${1:-}" = "--configure" ] && exit 0
+targets=()
+regex=""
+for t in $tests; do targets+=(--target "rampart_${t}_tests"); regex+="${regex:+|}^${t}\\."; done
+for f in $fuzz; do targets+=(--target "rampart_${f}_fuzz"); regex+="${regex:+|}^fuzz\\.${f}\$"; done
+cmake --build "$build" -j "$jobs" "${targets[@]}"
+built=$SECONDS
+cd "$build"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+ctest --output-on-failure -j "$jobs" --timeout 900 -R "$regex"
+echo "sanitize: build $((built - start)) s, tests $((SECONDS - built)) s"
