@@ -58,6 +58,7 @@ set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept p
 
 add_subdirectory(io)
 add_subdirectory(model)
+add_subdirectory(sumo)
 add_subdirectory(design)
 add_subdirectory(verify)
 add_subdirectory(sweep)

@@ -1,5 +1,5 @@
 // `rampart import sumo`: any SUMO corridor and its outputs into a scenario and data files
-// (include/rampart/model/sumo_import.h, docs/sumo.md "Importing a SUMO network").
+// (include/rampart/sumo/sumo_import.h, docs/sumo.md "Importing a SUMO network").
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -13,7 +13,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/pems_import.h"
 #include "rampart/model/scenario.h"
-#include "rampart/model/sumo_import.h"
+#include "rampart/sumo/sumo_import.h"
 
 namespace rampart::cli {
 namespace {

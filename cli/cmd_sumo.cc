@@ -1,4 +1,4 @@
-// `rampart sumo export|run|convert`: the SUMO bridge (include/rampart/model/sumo.h,
+// `rampart sumo export|run|convert`: the SUMO bridge (include/rampart/sumo/sumo.h,
 // docs/sumo.md).
 #include <filesystem>
 #include <iostream>
@@ -13,7 +13,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
-#include "rampart/model/sumo.h"
+#include "rampart/sumo/sumo.h"
 #include "rampart/model/limits.h"
 
 namespace rampart::cli {

@@ -24,6 +24,7 @@ endfunction()
 
 rampart_add_test_folder(io rampart_io)
 rampart_add_test_folder(model rampart_model)
+rampart_add_test_folder(sumo rampart_sumo)
 rampart_add_test_folder(sdp rampart_sdp rampart_model)
 rampart_add_test_folder(cli rampart_model)
 if(RAMPART_DESIGN_TARGET)

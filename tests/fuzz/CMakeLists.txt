@@ -19,7 +19,7 @@ set(rampart_fuzz_libs_region rampart_design)
 set(rampart_fuzz_libs_gain_file rampart_design)
 set(rampart_fuzz_libs_sdpa rampart_sdp)
 set(rampart_fuzz_libs_csv rampart_model)
-set(rampart_fuzz_libs_sumo rampart_model)
+set(rampart_fuzz_libs_sumo rampart_sumo)
 set(rampart_fuzz_libs_measurement rampart_verify)
 
 file(GLOB harnesses CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)

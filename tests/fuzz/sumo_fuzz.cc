@@ -7,7 +7,7 @@
 
 #include "fuzz_support.h"
 #include "rampart/model/input_error.h"
-#include "rampart/model/sumo.h"
+#include "rampart/sumo/sumo.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fs = std::filesystem;

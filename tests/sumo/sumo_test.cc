@@ -1,4 +1,4 @@
-// The SUMO bridge (include/rampart/model/sumo.h): a short SUMO run of a 3-cell network.
+// The SUMO bridge (include/rampart/sumo/sumo.h): a short SUMO run of a 3-cell network.
 // Skipped with a message when sumo or netconvert is not installed.
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@
 
 #include "rampart/model/csv_table.h"
 #include "rampart/model/scenario.h"
-#include "rampart/model/sumo.h"
+#include "rampart/sumo/sumo.h"
 
 namespace rm = rampart::model;
 namespace fs = std::filesystem;

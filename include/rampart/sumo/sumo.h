@@ -18,7 +18,7 @@
 // Junction-internal edges are left out of the truth: SUMO counts a vehicle on every
 // lane its body touches, so including the (nearly zero-length) internal edges counts
 // vehicles twice (measured: +8 % vehicles on a 3-cell run); without them the cells
-// conserve vehicles with no drift (tests/model/sumo_test.cc).
+// conserve vehicles with no drift (tests/sumo/sumo_test.cc).
 //
 // Convert (`rampart sumo convert`) reads SUMO's outputs and writes, per step k of T:
 //   states.csv        true densities x[k] [veh/m]: mean vehicles on the cell's edges

@@ -1,8 +1,8 @@
-// `rampart import sumo` (model/src/sumo_import.cc, docs/sumo.md "Importing a SUMO
+// `rampart import sumo` (sumo/src/sumo_import.cc, docs/sumo.md "Importing a SUMO
 // network") on three networks of different geometry built here with netconvert (a lane
 // drop with auxiliary ramp lanes, long edges cut into cells, a one-lane corridor run in
 // SUMO), and its refusals of bad input. Skipped with a message when SUMO is absent.
-#include "rampart/model/sumo_import.h"
+#include "rampart/sumo/sumo_import.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-// Scenario -> SUMO network, demand, detectors and outputs (include/rampart/model/sumo.h,
+// Scenario -> SUMO network, demand, detectors and outputs (include/rampart/sumo/sumo.h,
 // docs/sumo.md).
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include "rampart/io/process.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
-#include "rampart/model/sumo.h"
+#include "rampart/sumo/sumo.h"
 #include "sumo_xml.h"
 
 namespace rampart::model {

@@ -1,4 +1,4 @@
-// SUMO outputs -> rampart files (include/rampart/model/sumo.h, docs/sumo.md).
+// SUMO outputs -> rampart files (include/rampart/sumo/sumo.h, docs/sumo.md).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -12,7 +12,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/simulator.h"
-#include "rampart/model/sumo.h"
+#include "rampart/sumo/sumo.h"
 #include "sumo_xml.h"
 
 namespace rampart::model {
