@@ -50,6 +50,8 @@ rm::Scenario MakeScenario(int sections) {
     j["sensors"]["sections"] = sensed_sections;
     j["sensors"]["on_ramps"] = sensed_on;
     j["sensors"]["off_ramps"] = sensed_off;
+    // The estimation protocol gives one period per sensor of the paper's layout.
+    if (j.contains("estimation")) j["estimation"].erase("sensor_periods_s");
   }
   j["name"] = fmt::format("bench N = {}", sections);
   return rm::ParseScenario(j.dump(), "benchmark scenario");

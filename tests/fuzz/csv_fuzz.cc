@@ -1,7 +1,7 @@
 // Fuzzes the CSV readers of the model library (docs/file-formats.md) against the paper's
 // case study: the first byte picks the reader, the rest is the file. 0: the table reader
 // (rampart::io::ParseCsvTable, every cell as a number) and the time-column rules
-// (io::RowSteps, the rules picked by the second byte); 1: an input profile of 20 steps
+// (io::RowSteps, the rules picked by the second byte); 1: an input profile of 3 steps
 // (model::ReadInputProfileCsv); 2: flow-density samples (model::ReadFlowDensityCsv).
 // Accepted: the data, or rampart::InputError.
 #include "fuzz_support.h"
@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 1: {
         const std::string path = rampart::fuzz::WriteScratch("inputs.csv", text);
-        (void)rampart::model::ReadInputProfileCsv(path, scenario.network, 20, scenario.split_ratio, scenario.xi);
+        (void)rampart::model::ReadInputProfileCsv(path, scenario.network, 3, scenario.split_ratio, scenario.xi);
         break;
       }
       default: {

@@ -1,7 +1,7 @@
 // Fuzzes the time-series readers of `rampart estimate` and `rampart compare`
 // (docs/file-formats.md, "Measurement CSV") against the paper's case study: the first byte
 // picks the reader, the rest is the file. 0: measurements (verify::ReadMeasurementCsv,
-// with and without the range check); 1: inputs over 20 steps (ReadInputCsvWithUnits);
+// with and without the range check); 1: inputs over 3 steps (ReadInputCsvWithUnits);
 // 2: a truth (ReadStatesCsv). Accepted: the data, or rampart::InputError.
 #include "fuzz_support.h"
 #include "rampart/model/input_error.h"
@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 1: {
         const std::string path = rampart::fuzz::WriteScratch("inputs.csv", text);
-        (void)rampart::verify::ReadInputCsvWithUnits(path, net, 20, scenario.split_ratio, scenario.xi);
+        (void)rampart::verify::ReadInputCsvWithUnits(path, net, 3, scenario.split_ratio, scenario.xi);
         break;
       }
       default: {
