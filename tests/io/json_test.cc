@@ -34,7 +34,10 @@ BOOST_AUTO_TEST_CASE(depth_limit_stops_early) {
 BOOST_AUTO_TEST_CASE(object_reader_types_and_unknown_keys) {
   const io::Json j = io::ParseJson(
       R"({"n": 3, "x": 2.5, "flag": 1, "name": 7, "list": ["a", 2], "big": 1e300, "child": {"k": true}})", "g.json");
-  const io::JsonObject o(j, "", "g.json", {"n", "x", "flag", "name", "list", "big", "child"});
+  // The reader keeps a reference to the file name (json.h): a named string, not a temporary
+  // (ASan: stack-use-after-scope in the sanitizer stage).
+  const std::string g_json = "g.json", h_json = "h.json";
+  const io::JsonObject o(j, "", g_json, {"n", "x", "flag", "name", "list", "big", "child"});
   BOOST_TEST(o.Integer("n", 1, 10) == 3);
   BOOST_TEST(o.Number("x") == 2.5);
   BOOST_TEST(Has(InputErrorOf([&] { o.Integer("x"); }), "g.json: field 'x': expected an integer, got 2.5"));
@@ -48,10 +51,10 @@ BOOST_AUTO_TEST_CASE(object_reader_types_and_unknown_keys) {
   BOOST_TEST(o.Child("child", {"k"}).Bool("k"));
   BOOST_TEST(Has(InputErrorOf([&] { o.Child("child", {"upper"}); }),
                  "g.json: field 'child.k': expected one of the known fields (upper), got an unknown field"));
-  BOOST_TEST(Has(InputErrorOf([&] { io::JsonObject(j["x"], "x", "g.json", {}); }), "field 'x': expected an object"));
+  BOOST_TEST(Has(InputErrorOf([&] { io::JsonObject(j["x"], "x", g_json, {}); }), "field 'x': expected an object"));
   // Integers beyond 64 bits.
   const io::Json huge = io::ParseJson(R"({"i": 99999999999999999999, "u": 18446744073709551615})", "h.json");
-  const io::JsonObject h(huge, "", "h.json", {"i", "u"});
+  const io::JsonObject h(huge, "", h_json, {"i", "u"});
   BOOST_TEST(Has(InputErrorOf([&] { h.Integer("i"); }), "field 'i': expected an integer"));
   BOOST_TEST(Has(InputErrorOf([&] { h.Integer("u"); }), "field 'u': expected an integer"));
 }
