@@ -46,6 +46,7 @@ struct DesignCliOptions {
   double time_limit = 0.0;               ///< seconds, 0: none
   bool fixed_rates = false;              ///< switched: no growth slack
   int refinements = 1;                   ///< switched: refinement passes
+  bool two_stage = false;                ///< switched: class 1's gain, then each class's rate
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -96,6 +97,9 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--refinements", o->refinements,
                   "switched: solves after the first with the growth slack shaped by the previous P (each no worse)")
       ->check(CLI::Range(0, 10));
+  cmd->add_flag("--two-stage", o->two_stage,
+                "switched: design class 1 alone (the multiplier design), then the best rate of every class for "
+                "that P and L (one small SDP per class; the observer is class 1's)");
   cmd->add_option("--time-limit", o->time_limit,
                   "wall-clock limit in seconds for the solve and the witness search (0: none); states the "
                   "search did not decide are named")
@@ -122,6 +126,7 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
     r.switched_options.growth_weight = o.growth_weight;
     r.switched_options.fixed_rates = o.fixed_rates;
     r.switched_options.refinements = o.refinements;
+    r.switched_options.two_stage = o.two_stage;
   } else if (!design::FromString(o.formulation, &r.design.formulation)) {
     throw InputError("--formulation", "", "printed, derived, multiplier or switched", o.formulation);
   } else if (!o.classes.empty()) {

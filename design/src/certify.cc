@@ -70,7 +70,20 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       if (!k.allow_growth && k.alpha >= 0.0) witness_class = &k.region;
     SwitchedOptions switched_options = request.switched_options;
     if (!switched_options.progress) switched_options.progress = request.progress;
-    out.summary = SolveSwitched(d, classes, design, switched_options, &out.gains, &out.program);
+    if (switched_options.two_stage) {
+      // Class 1 alone (the ordinary multiplier design), then each class's rate for its P, L.
+      GainFile first_gain;
+      DesignOptions first_options = design;
+      first_options.formulation = Formulation::kMultiplier;
+      const DesignSummary first = SolveTheoremOne(d, first_options, &first_gain, &out.program);
+      say(fmt::format("certify: two stages: class 1 '{}' {} after {:.1f} s", out.region.name, ToString(first.status),
+                      elapsed()));
+      out.summary = first.is_certified() ? SolveSwitchedForGain(d, classes, first_gain, design, switched_options, &out.gains)
+                                         : first;
+      if (first.is_certified()) out.summary.seconds += first.seconds;
+    } else {
+      out.summary = SolveSwitched(d, classes, design, switched_options, &out.gains, &out.program);
+    }
   } else if (request.search) {
     out.search = SearchAlphaMu0(d, design, request.search_options);
     if (out.search->found) design.alpha = out.search->best_alpha;

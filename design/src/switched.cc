@@ -70,6 +70,81 @@ bool SameMatrix(const MatrixXd& a, const MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() <= 1e-12 * std::max(scale, 1e-300);
 }
 
+/// A switched solution in the normalised scale (mu1 = 1): P', Y' = P' L, and per class the
+/// certified rate, beta_c' and tau_c'.
+struct NormalisedSolution {
+  MatrixXd P, Y;
+  std::vector<double> rates, beta;
+  std::vector<VectorXd> tau;
+};
+
+/// User scaling P = P'/mu1 (docs/lmi-derivations.md, "Scale"), the gain file, its recheck
+/// from the stored numbers, and the summary's status and message.
+void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                    const NormalisedSolution& ns, const DesignOptions& options, DesignSummary* summary,
+                    GainFile* gains) {
+  const int n = base.n();
+  const double s = 1.0 / options.mu1;
+  GainFile g;
+  g.formulation = "switched";
+  g.P = 0.5 * (ns.P + ns.P.transpose()) * s;
+  g.L = g.P.ldlt().solve(ns.Y * s);
+  g.Y = g.P * g.L;
+  g.A = MatrixXd::Identity(n, n);
+  g.C = base.C;
+  g.Bw = base.Bw;
+  g.Dw = base.Dw;
+  g.Z = base.Z;
+  g.mu1 = options.mu1;
+  g.mu2 = 0.0;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    RegimeClass rc;
+    rc.spec = classes[c].spec;
+    rc.region = classes[c].region;
+    rc.beta = ns.beta[c] * s;
+    rc.alpha = ns.rates[c];
+    rc.multipliers = ns.tau[c] * s;
+    const MultiplierStructure& st = classes[c].structure;
+    rc.a_eff = st.a_eff;
+    rc.d_free = st.d_free;
+    rc.branch_a = st.branch_a;
+    rc.branch_b = st.branch_b;
+    rc.multiplier_names = st.names;
+    g.classes.push_back(std::move(rc));
+  }
+  const RegimeClass& first = g.classes.front();
+  g.region = first.region;
+  g.alpha = first.alpha;
+  g.mu0 = first.alpha > 0.0 ? first.beta / first.alpha : 0.0;
+  g.mu = std::sqrt(g.mu0 * g.mu1 + g.mu2);
+  g.mu0_normalised = g.mu0 * g.mu1;
+  g.certificate.margin_factor = options.margin_factor;
+  {
+    std::vector<MultiplierStructure> structures;
+    for (const SwitchedClassInput& k : classes) structures.push_back(k.structure);
+    g.certificate = RecheckSwitchedCertificate(g, structures);
+  }
+  g.solver_summary_json = SolverSummaryJson(summary->solver, options.backend.name);
+  g.design_seconds = summary->seconds;
+  summary->certificate = g.certificate;
+  summary->mu = g.mu;
+  if (g.certificate.holds) {
+    summary->status = DesignStatus::kCertified;
+    std::string rates_words;
+    for (size_t c = 0; c < g.classes.size(); ++c)
+      rates_words += fmt::format("{}'{}' alpha = {:.6g}", c ? ", " : "", g.classes[c].region.name, g.classes[c].alpha);
+    summary->message = fmt::format("switched certificate ({} classes: {}) certified by the independent recheck",
+                                   g.classes.size(), rates_words);
+    if (gains) *gains = std::move(g);
+  } else {
+    summary->status = DesignStatus::kRecheckFailed;
+    summary->message = fmt::format(
+        "the solver ({}) reports '{}', but the class LMIs evaluated at its P and L = P^-1 Y do not hold with the "
+        "required margin",
+        options.backend.name, sdp::ToString(summary->solver.status));
+  }
+}
+
 }  // namespace
 
 std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& g) {
@@ -211,71 +286,103 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (summary.status == DesignStatus::kNotRun) {
-    // User scaling: P = P'/mu1, Y = Y'/mu1, tau, beta likewise (docs/lmi-derivations.md, "Scale").
-    const double s = 1.0 / options.mu1;
-    GainFile g;
-    g.formulation = "switched";
-    g.P = p_ref * s;
-    g.L = g.P.ldlt().solve(compiled.Value(Y, sol.x) * s);
-    g.Y = g.P * g.L;
-    g.A = MatrixXd::Identity(n, n);
-    g.C = base.C;
-    g.Bw = base.Bw;
-    g.Dw = base.Dw;
-    g.Z = base.Z;
-    g.mu1 = options.mu1;
-    g.mu2 = 0.0;
+    NormalisedSolution ns;
+    ns.P = p_ref;
+    ns.Y = compiled.Value(Y, sol.x);
+    ns.rates = rates;
     for (size_t c = 0; c < classes.size(); ++c) {
       const ClassVars& v = vars[c];
-      RegimeClass rc;
-      rc.spec = classes[c].spec;
-      rc.region = classes[c].region;
-      rc.beta = std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)) * s;
-      rc.alpha = rates[c];
-      rc.multipliers.resize(v.tau.size());
-      for (size_t k = 0; k < v.tau.size(); ++k)
-        rc.multipliers(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0)) * s;
-      const MultiplierStructure& st = classes[c].structure;
-      rc.a_eff = st.a_eff;
-      rc.d_free = st.d_free;
-      rc.branch_a = st.branch_a;
-      rc.branch_b = st.branch_b;
-      rc.multiplier_names = st.names;
-      g.classes.push_back(std::move(rc));
+      ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
+      Eigen::VectorXd tau(v.tau.size());
+      for (size_t k = 0; k < v.tau.size(); ++k) tau(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0));
+      ns.tau.push_back(std::move(tau));
     }
-    const RegimeClass& first = g.classes.front();
-    g.region = first.region;
-    g.alpha = first.alpha;
-    g.mu0 = first.alpha > 0.0 ? first.beta / first.alpha : 0.0;
-    g.mu = std::sqrt(g.mu0 * g.mu1 + g.mu2);
-    g.mu0_normalised = g.mu0 * g.mu1;
-    g.certificate.margin_factor = options.margin_factor;
-    {
-      std::vector<MultiplierStructure> structures;
-      for (const SwitchedClassInput& k : classes) structures.push_back(k.structure);
-      g.certificate = RecheckSwitchedCertificate(g, structures);
-    }
-    g.solver_summary_json = SolverSummaryJson(summary.solver, options.backend.name);
-    g.design_seconds = summary.seconds;
-    summary.certificate = g.certificate;
-    summary.mu = g.mu;
-    if (g.certificate.holds) {
-      summary.status = DesignStatus::kCertified;
-      std::string rates_words;
-      for (size_t c = 0; c < g.classes.size(); ++c)
-        rates_words += fmt::format("{}'{}' alpha = {:.6g}", c ? ", " : "", g.classes[c].region.name, g.classes[c].alpha);
-      summary.message = fmt::format("switched certificate ({} classes: {}) certified by the independent recheck",
-                                    g.classes.size(), rates_words);
-      if (gains) *gains = std::move(g);
-    } else {
-      summary.status = DesignStatus::kRecheckFailed;
-      summary.message = fmt::format(
-          "the solver ({}) reports '{}', but the class LMIs evaluated at its P and L = P^-1 Y do not hold with the "
-          "required margin",
-          options.backend.name, sdp::ToString(summary.solver.status));
-    }
+    FinishSwitched(base, classes, ns, options, &summary, gains);
   }
   if (exported) *exported = std::move(compiled);
+  return summary;
+}
+
+DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                                   const GainFile& gain, const DesignOptions& options, const SwitchedOptions& switched,
+                                   GainFile* gains) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("design options", "", error);
+  if (classes.empty()) throw InputError("switched design", "classes", "at least one regime class", "none");
+  const int n = base.n(), q = base.q();
+  if (gain.P.rows() != n || gain.L.rows() != n || gain.L.cols() != base.p())
+    throw InputError("switched design", "gain", fmt::format("P n x n and L n x p (n = {}, p = {})", n, base.p()),
+                     fmt::format("P {} x {}, L {} x {}", gain.P.rows(), gain.P.cols(), gain.L.rows(), gain.L.cols()));
+  const auto start = std::chrono::steady_clock::now();
+  // The normalised scale of the given gain: P' = mu1 P, Y' = P' L (LMI 1 is homogeneous).
+  NormalisedSolution ns;
+  ns.P = 0.5 * (gain.P + gain.P.transpose()) * gain.mu1;
+  ns.Y = ns.P * gain.L;
+  const double m = options.solve_margin_factor;
+  const MatrixXd margin = (m * ns.P.trace() / n) * MatrixXd::Identity(1, 1);
+  DesignSummary summary;
+  summary.lmi_size = 0;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    const ObserverProblem d = ClassProblem(base, classes[c].structure);
+    d.Validate(Formulation::kMultiplier);
+    LmiProgram prog;
+    std::vector<Variable> tau;
+    for (int k = 0; k < classes[c].structure.num_free(); ++k)
+      tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
+    const Variable beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+    const bool growth = classes[c].allow_growth;
+    Variable gamma;
+    if (growth) gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));  // free: a decay is allowed too
+    const AffineExpr extra = growth ? -(gamma * ns.P) : AffineExpr();
+    BlockLmi lmi = MultiplierDecreaseLmi(d, classes[c].alpha, AffineExpr::Constant(ns.P), AffineExpr::Constant(ns.Y), tau,
+                                         -(beta * MatrixXd::Identity(q, q)), extra);
+    lmi.AddToWhole(AffineExpr::Constant(margin(0, 0) * MatrixXd::Identity(lmi.size(), lmi.size())));
+    summary.lmi_size += lmi.size();
+    prog.AddLmi(std::move(lmi));
+    for (const Variable& t : tau) prog.AddNonnegative(t);
+    prog.AddNonnegative(beta);
+    prog.AddObjective(beta, 1.0);
+    if (growth) prog.AddObjective(gamma, switched.refined_growth_weight);
+    const CompiledLmiProgram compiled = prog.Compile();
+    summary.num_variables += compiled.problem.num_variables();
+    auto backend = SdpBackend::Create(options.backend);
+    sdp::Solution sol;
+    summary.solver = backend->Solve(compiled.problem, &sol);
+    const bool solved = summary.solver.status == sdp::SolverStatus::kSolved ||
+                        summary.solver.status == sdp::SolverStatus::kAlmostSolved;
+    if (summary.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
+      summary.status = DesignStatus::kInfeasible;
+      summary.ray = CheckInfeasibilityRay(compiled.problem, sol.Y);
+      summary.message = fmt::format(
+          "class {} '{}': no multipliers make the given gain's P, L satisfy the class LMI at alpha = {}: the solver "
+          "({}) returned a dual ray, checked on its own: {}",
+          c + 1, classes[c].region.name, classes[c].alpha, backend->name(), summary.ray.Report());
+      break;
+    }
+    if (!solved) {
+      summary.status = DesignStatus::kSolverFailed;
+      summary.message = fmt::format("class {} '{}': the SDP solver reached no conclusion: {}", c + 1,
+                                    classes[c].region.name, summary.solver.message);
+      break;
+    }
+    const double g_value = growth ? compiled.Value(gamma, sol.x)(0, 0) : 0.0;
+    ns.rates.push_back(classes[c].alpha - g_value);
+    ns.beta.push_back(std::max(0.0, compiled.Value(beta, sol.x)(0, 0)));
+    VectorXd t(tau.size());
+    for (size_t k = 0; k < tau.size(); ++k) t(k) = std::max(0.0, compiled.Value(tau[k], sol.x)(0, 0));
+    ns.tau.push_back(std::move(t));
+    if (switched.progress)
+      switched.progress(fmt::format("switched design for the given gain: class {} of {} '{}': {}, rate {:.6g}, {:.1f} s",
+                                    c + 1, classes.size(), classes[c].region.name, sdp::ToString(summary.solver.status),
+                                    ns.rates.back(),
+                                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (summary.status == DesignStatus::kNotRun) {
+    DesignOptions scaled = options;
+    scaled.mu1 = gain.mu1;
+    FinishSwitched(base, classes, ns, scaled, &summary, gains);
+  }
   return summary;
 }
 

@@ -160,7 +160,7 @@ void AddSigns(TheoremOneProgram* t, Formulation f) {
 
 }  // namespace
 
-BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const Variable& P, const Variable& Y,
+BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const AffineExpr& P, const AffineExpr& Y,
                                const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
                                const AffineExpr& extra_ee) {
   // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:

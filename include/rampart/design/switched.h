@@ -40,6 +40,9 @@ struct SwitchedOptions {
   int refinements = 1;
   /// Objective weight of the growth slacks in the refinement passes (gamma_c is a rate there).
   double refined_growth_weight = 1e3;
+  /// Two stages: design class 1 alone (the ordinary multiplier design at its alpha), then
+  /// the rates of every class for that P and L (SolveSwitchedForGain).
+  bool two_stage = false;
   /// Progress lines (one per pass); may be empty.
   std::function<void(const std::string&)> progress;
 };
@@ -54,6 +57,18 @@ struct SwitchedOptions {
 DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
                             const DesignOptions& options, const SwitchedOptions& switched, GainFile* gains,
                             CompiledLmiProgram* exported = nullptr);
+
+/// Two stages (docs/lmi-derivations.md, "switched", "Two stages"): the P and L of `gain`
+/// (a certified gain file, in practice the multiplier design of class 1) are kept, and each
+/// class gets the best rate for them, from one small SDP per class over tau_c, beta_c' and a
+/// free gamma_c (no P, Y variables):
+///   min w gamma_c + beta_c'  s.t.  LMI_c(P', Y', tau_c, -beta_c' I, -gamma_c P') + m tr(P')/n I <= 0,
+/// P' = mu1 P, Y' = P' L; the rate is alpha_c - gamma_c (gamma_c = 0 for a class without
+/// growth slack). The gain file is rechecked like SolveSwitched's. The observer is the one
+/// of `gain`, unchanged.
+DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                                   const GainFile& gain, const DesignOptions& options, const SwitchedOptions& switched,
+                                   GainFile* gains);
 
 /// The recheck of a switched gain file from its stored numbers (Y := P L), with each
 /// class's branch geometry derived from the file's scenario and region (it must equal the

@@ -85,7 +85,8 @@ struct ObserverProblem {
 /// `minus_w_block` the (w, w) block (-alpha mu0 I_q, or -beta I_q for the switched form)
 /// and `extra_ee` (empty, or n x n) added to the (e, e) block (-gamma I for a growth slack).
 /// `alpha` may be <= 0 (growth allowed: the switched formulation, docs/lmi-derivations.md).
-BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const Variable& P, const Variable& Y,
+/// `P` and `Y` are variables, or constants (the rates of further classes for a given gain).
+BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const AffineExpr& P, const AffineExpr& Y,
                                const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
                                const AffineExpr& extra_ee);
 

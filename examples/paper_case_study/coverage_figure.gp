@@ -1,0 +1,26 @@
+# The certificates' per-cell bounds over time beside the actual error, one run of the case
+# study under its estimation protocol (docs/case-study.md, "What the certificates say in the
+# queue"). Made by examples/paper_case_study/coverage_figure.sh; inputs: the trace CSVs of
+# `rampart verify --protocol --trace-run 1 --trace-csv` for the uncongested (unc) and the
+# switched (sw) gain file, the claim level (level, veh/km) and the PNG to write (out).
+set terminal pngcairo size 1200,650 font ",11"
+set output out
+set datafile separator ","
+set key top right box opaque
+set xlabel "time [s]"
+set ylabel "veh/km per cell"
+set y2label "sections above critical density"
+set logscale y
+set yrange [0.5:300]
+set y2range [0:10]
+set ytics nomirror
+set y2tics 0, 1, 10
+set grid xtics ytics
+set title sprintf("Case study, one run of its estimation protocol: certified per-cell bound vs actual max |e_i| (claim level %g veh/km)", level)
+plot unc using 1:6 axes x1y2 with filledcurves x1 fillcolor rgb "#dddddd" title "sections above critical (right axis)", \
+     unc using 1:4 with lines lw 1 dt 3 lc rgb "black" title "physical box max_i a_i (no information)", \
+     unc using 1:2 with lines lw 2 lc rgb "#1f77b4" title "bound, uncongested certificate (reset to the box)", \
+     sw using 1:2 with lines lw 2 lc rgb "#d62728" title "bound, switched certificate (uncongested + full box)", \
+     unc using 1:3 with lines lw 1.5 lc rgb "#2ca02c" title "actual max_i |e_i| (uncongested gain)", \
+     sw using 1:3 with lines lw 1 lc rgb "#ff7f0e" title "actual max_i |e_i| (switched file's gain)", \
+     level with lines lw 1 dt 2 lc rgb "#555555" title "claim level"
