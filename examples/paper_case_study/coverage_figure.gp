@@ -3,11 +3,11 @@
 # queue"). Made by examples/paper_case_study/coverage_figure.sh; inputs: the trace CSVs of
 # `rampart verify --protocol --trace-run 1 --trace-csv` for the uncongested (unc) and the
 # switched (sw) gain file, the claim level (level, veh/km) and the PNG to write (out).
-set terminal pngcairo size 1200,650 font ",11"
+set terminal pngcairo size 1200,750 font ",11"
 set output out
 set datafile separator ","
-set key top right box opaque
-set xlabel "time [s]"
+set key outside bottom center horizontal maxrows 3 box
+set xlabel "time [s]" offset 0,0.8
 set ylabel "veh/km per cell"
 set y2label "sections above critical density"
 set logscale y

@@ -18,7 +18,7 @@ if [ ! -f "$unc" ]; then
   "$rampart" certify --formulation multiplier --region uncongested --alpha 0.05 --out "$unc"
 fi
 if [ ! -f "$sw" ]; then
-  "$rampart" certify --formulation switched --region uncongested --alpha 0.05 --class full --two-stage --out "$sw"
+  "$rampart" certify --formulation switched --region uncongested --alpha 0.05 --class full --out "$sw"
 fi
 for name in uncongested switched; do
   gains="$unc"; [ "$name" = switched ] && gains="$sw"

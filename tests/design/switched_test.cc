@@ -147,6 +147,36 @@ BOOST_AUTO_TEST_CASE(wrong_region_for_the_geometry_is_refused) {
   BOOST_CHECK(!Holds(c));
 }
 
+BOOST_AUTO_TEST_CASE(two_stage_keeps_the_first_class_gain_and_finds_each_class_rate) {
+  // docs/lmi-derivations.md, "switched", "Two stages": the observer is the multiplier design
+  // of class 1; the full box's rate is the best one for that P, L, so no better than the
+  // joint design's (whose P, L are chosen for all classes), and still a growth.
+  const rd::DesignContext c = Context();
+  rd::DesignRequest plain = Request();
+  plain.switched = false;
+  plain.classes.clear();
+  const rd::DesignOutcome first = rd::RunDesign(c, plain);
+  BOOST_REQUIRE_MESSAGE(first.summary.is_certified(), first.summary.FullReport());
+  rd::DesignRequest r = Request();
+  r.switched_options.two_stage = true;
+  const rd::DesignOutcome out = rd::RunDesign(c, r);
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  const rd::GainFile& g = out.gains;
+  BOOST_CHECK_EQUAL(g.formulation, "switched");
+  BOOST_REQUIRE_EQUAL(g.classes.size(), 2u);
+  BOOST_CHECK((g.L - first.gains.L).cwiseAbs().maxCoeff() <= 1e-9 * first.gains.L.cwiseAbs().maxCoeff());
+  BOOST_CHECK_EQUAL(g.classes[0].alpha, 0.05);
+  // Class 1 at its alpha for the same P: its disturbance gain is at most the design's alpha mu0.
+  BOOST_CHECK_LE(g.classes[0].beta, first.gains.alpha * first.gains.mu0 * (1.0 + 1e-6));
+  BOOST_CHECK_LT(g.classes[1].alpha, 0.0);
+  BOOST_CHECK_LE(g.classes[1].alpha, Certified().gains.classes[1].alpha + 1e-6);
+  BOOST_CHECK(Holds(g));
+  // The rate is the best for that P, L (up to the solve margin): a growth 20 % smaller is refused.
+  rd::GainFile t = g;
+  t.classes[1].alpha += 0.2 * std::abs(g.classes[1].alpha);
+  BOOST_CHECK(!Holds(t));
+}
+
 BOOST_AUTO_TEST_CASE(bound_recursion_takes_the_best_applicable_class) {
   const rd::GainFile& g = Certified().gains;
   const rd::SwitchedBound b = rd::SwitchedBound::FromGains(g);
