@@ -142,16 +142,29 @@ ChordalPlan PlanChordal(const Problem& problem, const SolverOptions& options) {
   return plan;
 }
 
-SolverSummary SolveChordal(const Problem& problem, const SolverOptions& options, const ChordalPlan& plan,
-                           Solution* solution) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+/// The converted problem (docs/sdp-solver.md, "Sparse path"): a converted block becomes
+/// one block per clique (first_block: the first new block of each original block), plus
+/// the overlap variables U_k, one per pair (a <= b) of each separator.
+struct Conversion {
+  Problem problem;
+  std::vector<int> tree_of, first_block;
+  int overlap_variables = 0;
+};
+
+Conversion ConvertProblem(const Problem& problem, const ChordalPlan& plan) {
   const int m = problem.num_variables();
   const int nb = static_cast<int>(problem.blocks.size());
+  Conversion out;
+  std::vector<int>& tree_of = out.tree_of;
+  std::vector<int>& first_block = out.first_block;
+  Problem& conv = out.problem;
+  int& extra = out.overlap_variables;
   // New block layout: a converted block becomes one block per clique.
-  std::vector<int> tree_of(nb, -1);
+  tree_of.assign(nb, -1);
   for (int t = 0; t < static_cast<int>(plan.trees.size()); ++t) tree_of[plan.trees[t].block] = t;
-  Problem conv;
-  std::vector<int> first_block(nb);
+  first_block.assign(nb, 0);
   for (int b = 0; b < nb; ++b) {
     first_block[b] = static_cast<int>(conv.blocks.size());
     if (tree_of[b] < 0) {
@@ -162,7 +175,7 @@ SolverSummary SolveChordal(const Problem& problem, const SolverOptions& options,
     }
   }
   // Overlap variables U_k: one per pair (a <= b) of each separator.
-  int extra = 0;
+  extra = 0;
   for (const CliqueTree& t : plan.trees)
     for (const auto& sep : t.separators) extra += static_cast<int>(sep.size() * (sep.size() + 1) / 2);
   conv.c = Eigen::VectorXd::Zero(m + extra);
@@ -200,11 +213,11 @@ SolverSummary SolveChordal(const Problem& problem, const SolverOptions& options,
         }
     }
   }
-  SolverOptions inner = options;
-  inner.chordal = ChordalMode::kOff;
-  Solution cs;
-  SolverSummary summary = Solve(conv, inner, &cs);
+  return out;
+}
 
+/// The summary's description of the sparse path.
+void DescribeConversion(const ChordalPlan& plan, int extra, SolverSummary* summary) {
   int cliques = 0, largest = 0;
   std::string blocks;
   for (const CliqueTree& t : plan.trees) {
@@ -213,88 +226,116 @@ SolverSummary SolveChordal(const Problem& problem, const SolverOptions& options,
     blocks += fmt::format("{}block {} (order {}) -> {} cliques (largest {})", blocks.empty() ? "" : ", ", t.block + 1,
                           t.order, t.cliques.size(), t.LargestClique());
   }
-  summary.chordal_used = true;
-  summary.num_cliques = cliques;
-  summary.largest_clique = largest;
-  summary.overlap_variables = extra;
-  summary.sparse_path = fmt::format("chordal: {}; +{} overlap variables; Schur {}", blocks, extra,
-                                    ToString(summary.schur_factorization_used));
+  summary->chordal_used = true;
+  summary->num_cliques = cliques;
+  summary->largest_clique = largest;
+  summary->overlap_variables = extra;
+  summary->sparse_path = fmt::format("chordal: {}; +{} overlap variables; Schur {}", blocks, extra,
+                                     ToString(summary->schur_factorization_used));
+}
 
-  if (solution != nullptr) {
-    solution->x = cs.x.size() >= m ? Eigen::VectorXd(cs.x.head(m)) : Eigen::VectorXd::Zero(m);
-    solution->X.blocks.assign(nb, {});
-    solution->Y.blocks.assign(nb, {});
-    for (int b = 0; b < nb; ++b) {
-      const int t = tree_of[b];
-      if (t < 0) {
-        if (first_block[b] < static_cast<int>(cs.X.blocks.size())) solution->X.blocks[b] = cs.X.blocks[first_block[b]];
-        if (first_block[b] < static_cast<int>(cs.Y.blocks.size())) solution->Y.blocks[b] = cs.Y.blocks[first_block[b]];
-        continue;
-      }
-      const CliqueTree& tree = plan.trees[t];
-      const int n = tree.order;
-      // X = sum F_i x_i - F_0 on the block (for a dual ray, x is the ray: X = sum F_i x_i).
-      Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, n);
-      const bool primal_ray = summary.status == SolverStatus::kDualInfeasible;
-      for (int i = primal_ray ? 1 : 0; i <= m; ++i) {
-        const double w = i == 0 ? -1.0 : solution->x(i - 1);
-        if (w == 0.0) continue;
-        for (const Entry& e : problem.constraint_matrices[i]) {
-          if (e.block != b) continue;
-          X(e.row, e.col) += w * e.value;
-          if (e.row != e.col) X(e.col, e.row) += w * e.value;
+/// The dual block of a converted block from its clique duals y.blocks[first + k], which
+/// agree on the separators: root first, each clique's entries, then for its new indices N
+/// Y(N, D \ S) = Y(N, S) Y(S, S)^+ Y(S, D \ S) (a positive semidefinite completion).
+Eigen::MatrixXd CompleteDual(const CliqueTree& tree, const BlockMatrix& y, int first) {
+  const int n = tree.order;
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n, n);
+  std::vector<char> done(n, 0);
+  std::vector<int> done_list;
+  const int K = static_cast<int>(tree.cliques.size());
+  if (static_cast<int>(y.blocks.size()) >= first + K) {
+    for (int k = K - 1; k >= 0; --k) {
+      const std::vector<int>& clique = tree.cliques[k];
+      const Eigen::MatrixXd& yk = y.blocks[first + k];
+      for (size_t a = 0; a < clique.size(); ++a)
+        for (size_t c = 0; c < clique.size(); ++c)
+          if (!(done[clique[a]] && done[clique[c]])) Y(clique[a], clique[c]) = yk(a, c);
+      const std::vector<int>& sep = tree.separators[k];
+      std::vector<int> fresh, others;
+      for (int v : clique)
+        if (!done[v]) fresh.push_back(v);
+      for (int v : done_list)
+        if (LocalIndex(sep, v) < 0) others.push_back(v);
+      if (!sep.empty() && !fresh.empty() && !others.empty()) {
+        const int s = static_cast<int>(sep.size());
+        Eigen::MatrixXd yss(s, s), yns(fresh.size(), s), yso(s, others.size());
+        for (int a = 0; a < s; ++a) {
+          for (int c = 0; c < s; ++c) yss(a, c) = Y(sep[a], sep[c]);
+          for (size_t c = 0; c < fresh.size(); ++c) yns(c, a) = Y(fresh[c], sep[a]);
+          for (size_t c = 0; c < others.size(); ++c) yso(a, c) = Y(sep[a], others[c]);
         }
-      }
-      solution->X.blocks[b] = std::move(X);
-      // Y: the clique duals agree on the separators (tr(F_u Y) = 0 for each overlap
-      // variable); complete them along the clique tree, root first, with
-      // Y(N, D \ S) = Y(N, S) Y(S, S)^+ Y(S, D \ S) (a positive semidefinite completion).
-      Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n, n);
-      std::vector<char> done(n, 0);
-      std::vector<int> done_list;
-      const int K = static_cast<int>(tree.cliques.size());
-      if (static_cast<int>(cs.Y.blocks.size()) >= first_block[b] + K) {
-        for (int k = K - 1; k >= 0; --k) {
-          const std::vector<int>& clique = tree.cliques[k];
-          const Eigen::MatrixXd& yk = cs.Y.blocks[first_block[b] + k];
-          for (size_t a = 0; a < clique.size(); ++a)
-            for (size_t c = 0; c < clique.size(); ++c)
-              if (!(done[clique[a]] && done[clique[c]])) Y(clique[a], clique[c]) = yk(a, c);
-          const std::vector<int>& sep = tree.separators[k];
-          std::vector<int> fresh, others;
-          for (int v : clique)
-            if (!done[v]) fresh.push_back(v);
-          for (int v : done_list)
-            if (LocalIndex(sep, v) < 0) others.push_back(v);
-          if (!sep.empty() && !fresh.empty() && !others.empty()) {
-            const int s = static_cast<int>(sep.size());
-            Eigen::MatrixXd yss(s, s), yns(fresh.size(), s), yso(s, others.size());
-            for (int a = 0; a < s; ++a) {
-              for (int c = 0; c < s; ++c) yss(a, c) = Y(sep[a], sep[c]);
-              for (size_t c = 0; c < fresh.size(); ++c) yns(c, a) = Y(fresh[c], sep[a]);
-              for (size_t c = 0; c < others.size(); ++c) yso(a, c) = Y(sep[a], others[c]);
-            }
-            Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(yss);
-            const double cutoff = 1e-14 * std::max(1e-300, es.eigenvalues().cwiseAbs().maxCoeff());
-            Eigen::VectorXd inv = es.eigenvalues();
-            for (int a = 0; a < s; ++a) inv(a) = inv(a) > cutoff ? 1.0 / inv(a) : 0.0;
-            const Eigen::MatrixXd fill =
-                yns * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose()) * yso;
-            for (size_t a = 0; a < fresh.size(); ++a)
-              for (size_t c = 0; c < others.size(); ++c) {
-                Y(fresh[a], others[c]) = fill(a, c);
-                Y(others[c], fresh[a]) = fill(a, c);
-              }
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(yss);
+        const double cutoff = 1e-14 * std::max(1e-300, es.eigenvalues().cwiseAbs().maxCoeff());
+        Eigen::VectorXd inv = es.eigenvalues();
+        for (int a = 0; a < s; ++a) inv(a) = inv(a) > cutoff ? 1.0 / inv(a) : 0.0;
+        const Eigen::MatrixXd fill =
+            yns * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose()) * yso;
+        for (size_t a = 0; a < fresh.size(); ++a)
+          for (size_t c = 0; c < others.size(); ++c) {
+            Y(fresh[a], others[c]) = fill(a, c);
+            Y(others[c], fresh[a]) = fill(a, c);
           }
-          for (int v : fresh) {
-            done[v] = 1;
-            done_list.push_back(v);
-          }
-        }
       }
-      solution->Y.blocks[b] = std::move(Y);
+      for (int v : fresh) {
+        done[v] = 1;
+        done_list.push_back(v);
+      }
     }
   }
+  return Y;
+}
+
+/// x, X (recomputed on the original blocks) and Y (completed) of the original problem from
+/// the converted problem's solution cs.
+void RecoverSolution(const Problem& problem, const ChordalPlan& plan, const Conversion& conversion,
+                     SolverStatus status, const Solution& cs, Solution* solution) {
+  const int m = problem.num_variables();
+  const int nb = static_cast<int>(problem.blocks.size());
+  const std::vector<int>& tree_of = conversion.tree_of;
+  const std::vector<int>& first_block = conversion.first_block;
+  solution->x = cs.x.size() >= m ? Eigen::VectorXd(cs.x.head(m)) : Eigen::VectorXd::Zero(m);
+  solution->X.blocks.assign(nb, {});
+  solution->Y.blocks.assign(nb, {});
+  for (int b = 0; b < nb; ++b) {
+    const int t = tree_of[b];
+    if (t < 0) {
+      if (first_block[b] < static_cast<int>(cs.X.blocks.size())) solution->X.blocks[b] = cs.X.blocks[first_block[b]];
+      if (first_block[b] < static_cast<int>(cs.Y.blocks.size())) solution->Y.blocks[b] = cs.Y.blocks[first_block[b]];
+      continue;
+    }
+    const CliqueTree& tree = plan.trees[t];
+    const int n = tree.order;
+    // X = sum F_i x_i - F_0 on the block (for a dual ray, x is the ray: X = sum F_i x_i).
+    Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, n);
+    const bool primal_ray = status == SolverStatus::kDualInfeasible;
+    for (int i = primal_ray ? 1 : 0; i <= m; ++i) {
+      const double w = i == 0 ? -1.0 : solution->x(i - 1);
+      if (w == 0.0) continue;
+      for (const Entry& e : problem.constraint_matrices[i]) {
+        if (e.block != b) continue;
+        X(e.row, e.col) += w * e.value;
+        if (e.row != e.col) X(e.col, e.row) += w * e.value;
+      }
+    }
+    solution->X.blocks[b] = std::move(X);
+    // Y: the clique duals agree on the separators (tr(F_u Y) = 0 for each overlap
+    // variable); complete them along the clique tree (CompleteDual).
+    solution->Y.blocks[b] = CompleteDual(tree, cs.Y, first_block[b]);
+  }
+}
+
+}  // namespace
+
+SolverSummary SolveChordal(const Problem& problem, const SolverOptions& options, const ChordalPlan& plan,
+                           Solution* solution) {
+  const auto start = std::chrono::steady_clock::now();
+  const Conversion conversion = ConvertProblem(problem, plan);
+  SolverOptions inner = options;
+  inner.chordal = ChordalMode::kOff;
+  Solution cs;
+  SolverSummary summary = Solve(conversion.problem, inner, &cs);
+  DescribeConversion(plan, conversion.overlap_variables, &summary);
+  if (solution != nullptr) RecoverSolution(problem, plan, conversion, summary.status, cs, solution);
   summary.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
