@@ -97,6 +97,125 @@ std::vector<std::string> Tokens(const std::string& line) {
   return out;
 }
 
+/// The block sizes (negative: a diagonal block) after the header; their orders add up to at
+/// most the file's length (docs/file-formats.md, "SDPA limits").
+void ReadBlockSizes(Lines* lines, std::string* line, long nblocks, long max_count, long bytes,
+                    Problem* problem_out) {
+  Problem& problem = *problem_out;
+  problem.blocks.resize(nblocks);
+  long read = 0, total = 0;
+  while (read < nblocks) {
+    if (!lines->Next(line)) lines->FailAtEnd(fmt::format("{} block sizes", nblocks));
+    for (const std::string& t : Tokens(StripPunctuation(*line))) {
+      if (read == nblocks) break;  // the rest of the line is a comment
+      long s;
+      if (!ParseInt(t, &s) || s == 0) {
+        lines->Fail(fmt::format("block size {} (a non-zero integer), found \"{}\"", read + 1, t));
+      }
+      if (s < -max_count || s > max_count) {
+        lines->Fail(fmt::format("block size {} in -{}..{} (the file has {} bytes), found {}", read + 1,
+                               max_count, max_count, bytes, t));
+      }
+      const long order = s < 0 ? -s : s;
+      total += order;
+      if (total > bytes) {
+        lines->Fail(fmt::format("block sizes adding up to at most {} (the file's length in bytes: every row "
+                               "needs an entry), found {} by block {}",
+                               bytes, total, read + 1));
+      }
+      problem.blocks[read].type = s < 0 ? BlockType::kDiagonal : BlockType::kSymmetric;
+      problem.blocks[read].size = static_cast<int>(order);
+      ++read;
+    }
+  }
+}
+
+/// The objective c (it may span lines; text after m numbers is a comment).
+void ReadObjective(Lines* lines, std::string* line, long m, Problem* problem_out) {
+  Problem& problem = *problem_out;
+  problem.c.resize(m);
+  long read = 0;
+  while (read < m) {
+    if (!lines->Next(line)) lines->FailAtEnd(fmt::format("{} objective coefficients", m));
+    for (const std::string& t : Tokens(StripPunctuation(*line))) {
+      if (read == m) break;
+      double v;
+      if (!ParseDouble(t, &v)) {
+        lines->Fail(fmt::format("objective coefficient c_{} (a finite number), found \"{}\"",
+                               read + 1, t));
+      }
+      problem.c[read++] = v;
+    }
+  }
+}
+
+/// The entry lines "matno blkno i j value" to the end of the file (1-based, below the
+/// diagonal transposed, one entry per position).
+void ReadEntries(Lines* lines, std::string* line, long m, long nblocks, Problem* problem_out) {
+  Problem& problem = *problem_out;
+  problem.constraint_matrices.assign(m + 1, {});
+  std::map<std::tuple<long, long, long, long>, int> first_line;
+  while (lines->Next(line)) {
+    const std::vector<std::string> t = Tokens(*line);
+    if (t.size() < 5) {
+      lines->Fail(fmt::format("an entry \"matno blkno i j value\" (5 fields), found {} fields",
+                             t.size()));
+    }
+    long matno, blkno, i, j;
+    double value;
+    if (!ParseInt(t[0], &matno) || matno < 0 || matno > m) {
+      lines->Fail(fmt::format("matrix number in 0..{}, found \"{}\"", m, t[0]));
+    }
+    if (!ParseInt(t[1], &blkno) || blkno < 1 || blkno > nblocks) {
+      lines->Fail(fmt::format("block number in 1..{}, found \"{}\"", nblocks, t[1]));
+    }
+    const BlockStructure& s = problem.blocks[blkno - 1];
+    if (!ParseInt(t[2], &i) || i < 1 || i > s.size) {
+      lines->Fail(fmt::format("row index in 1..{} for block {}, found \"{}\"", s.size, blkno, t[2]));
+    }
+    if (!ParseInt(t[3], &j) || j < 1 || j > s.size) {
+      lines->Fail(
+          fmt::format("column index in 1..{} for block {}, found \"{}\"", s.size, blkno, t[3]));
+    }
+    if (!ParseDouble(t[4], &value)) {
+      lines->Fail(fmt::format("a finite entry value, found \"{}\"", t[4]));
+    }
+    if (s.type == BlockType::kDiagonal && i != j) {
+      lines->Fail(fmt::format("i == j in diagonal block {}, found ({}, {})", blkno, i, j));
+    }
+    if (i > j) std::swap(i, j);
+    auto [it, inserted] =
+        first_line.emplace(std::make_tuple(matno, blkno, i, j), lines->line_number());
+    if (!inserted) {
+      lines->Fail(fmt::format("one entry per position, found F_{} block {} ({}, {}) already "
+                             "given at line {}",
+                             matno, blkno, i, j, it->second));
+    }
+    problem.constraint_matrices[matno].push_back(
+        Entry{static_cast<int>(blkno - 1), static_cast<int>(i - 1), static_cast<int>(j - 1), value});
+  }
+}
+
+// The rule the header bounds rest on, checked: every row of every block is in some
+// entry line (X = sum F_i x_i - F_0 would otherwise have a zero row for every x, and a
+// file could pass the bounds only by padding its comments; docs/file-formats.md).
+void CheckEveryRowTouched(const Problem& problem, const std::string& name, const Lines& lines) {
+  std::vector<std::vector<char>> touched(problem.blocks.size());
+  for (size_t b = 0; b < problem.blocks.size(); ++b) touched[b].assign(problem.blocks[b].size, 0);
+  for (const std::vector<Entry>& matrix : problem.constraint_matrices) {
+    for (const Entry& e : matrix) touched[e.block][e.row] = touched[e.block][e.col] = 1;
+  }
+  for (size_t b = 0; b < touched.size(); ++b) {
+    const auto row = std::find(touched[b].begin(), touched[b].end(), 0);
+    if (row != touched[b].end()) {
+      throw SdpaFormatError(fmt::format(
+          "{}:{}: expected every row of a block in some entry (X would have a zero row), found "
+          "block {} row {} in none",
+          name, lines.line_number(), b + 1, row - touched[b].begin() + 1));
+    }
+  }
+}
+
 }  // namespace
 
 Problem ParseSdpa(const std::string& text, const std::string& name) {
@@ -137,110 +256,10 @@ Problem ParseSdpa(const std::string& text, const std::string& name) {
   const long nblocks = bounded(leading_int("the number of blocks", 1), "the number of blocks");
 
   Problem problem;
-  problem.blocks.resize(nblocks);
-  {
-    long read = 0, total = 0;
-    while (read < nblocks) {
-      if (!lines.Next(&line)) lines.FailAtEnd(fmt::format("{} block sizes", nblocks));
-      for (const std::string& t : Tokens(StripPunctuation(line))) {
-        if (read == nblocks) break;  // the rest of the line is a comment
-        long s;
-        if (!ParseInt(t, &s) || s == 0) {
-          lines.Fail(fmt::format("block size {} (a non-zero integer), found \"{}\"", read + 1, t));
-        }
-        if (s < -max_count || s > max_count) {
-          lines.Fail(fmt::format("block size {} in -{}..{} (the file has {} bytes), found {}", read + 1,
-                                 max_count, max_count, bytes, t));
-        }
-        const long order = s < 0 ? -s : s;
-        total += order;
-        if (total > bytes) {
-          lines.Fail(fmt::format("block sizes adding up to at most {} (the file's length in bytes: every row "
-                                 "needs an entry), found {} by block {}",
-                                 bytes, total, read + 1));
-        }
-        problem.blocks[read].type = s < 0 ? BlockType::kDiagonal : BlockType::kSymmetric;
-        problem.blocks[read].size = static_cast<int>(order);
-        ++read;
-      }
-    }
-  }
-  problem.c.resize(m);
-  {
-    long read = 0;
-    while (read < m) {
-      if (!lines.Next(&line)) lines.FailAtEnd(fmt::format("{} objective coefficients", m));
-      for (const std::string& t : Tokens(StripPunctuation(line))) {
-        if (read == m) break;
-        double v;
-        if (!ParseDouble(t, &v)) {
-          lines.Fail(fmt::format("objective coefficient c_{} (a finite number), found \"{}\"",
-                                 read + 1, t));
-        }
-        problem.c[read++] = v;
-      }
-    }
-  }
-  problem.constraint_matrices.assign(m + 1, {});
-  std::map<std::tuple<long, long, long, long>, int> first_line;
-  while (lines.Next(&line)) {
-    const std::vector<std::string> t = Tokens(line);
-    if (t.size() < 5) {
-      lines.Fail(fmt::format("an entry \"matno blkno i j value\" (5 fields), found {} fields",
-                             t.size()));
-    }
-    long matno, blkno, i, j;
-    double value;
-    if (!ParseInt(t[0], &matno) || matno < 0 || matno > m) {
-      lines.Fail(fmt::format("matrix number in 0..{}, found \"{}\"", m, t[0]));
-    }
-    if (!ParseInt(t[1], &blkno) || blkno < 1 || blkno > nblocks) {
-      lines.Fail(fmt::format("block number in 1..{}, found \"{}\"", nblocks, t[1]));
-    }
-    const BlockStructure& s = problem.blocks[blkno - 1];
-    if (!ParseInt(t[2], &i) || i < 1 || i > s.size) {
-      lines.Fail(fmt::format("row index in 1..{} for block {}, found \"{}\"", s.size, blkno, t[2]));
-    }
-    if (!ParseInt(t[3], &j) || j < 1 || j > s.size) {
-      lines.Fail(
-          fmt::format("column index in 1..{} for block {}, found \"{}\"", s.size, blkno, t[3]));
-    }
-    if (!ParseDouble(t[4], &value)) {
-      lines.Fail(fmt::format("a finite entry value, found \"{}\"", t[4]));
-    }
-    if (s.type == BlockType::kDiagonal && i != j) {
-      lines.Fail(fmt::format("i == j in diagonal block {}, found ({}, {})", blkno, i, j));
-    }
-    if (i > j) std::swap(i, j);
-    auto [it, inserted] =
-        first_line.emplace(std::make_tuple(matno, blkno, i, j), lines.line_number());
-    if (!inserted) {
-      lines.Fail(fmt::format("one entry per position, found F_{} block {} ({}, {}) already "
-                             "given at line {}",
-                             matno, blkno, i, j, it->second));
-    }
-    problem.constraint_matrices[matno].push_back(
-        Entry{static_cast<int>(blkno - 1), static_cast<int>(i - 1), static_cast<int>(j - 1), value});
-  }
-  // The rule the header bounds rest on, checked: every row of every block is in some
-  // entry line (X = sum F_i x_i - F_0 would otherwise have a zero row for every x, and a
-  // file could pass the bounds only by padding its comments; docs/file-formats.md).
-  {
-    std::vector<std::vector<char>> touched(problem.blocks.size());
-    for (size_t b = 0; b < problem.blocks.size(); ++b) touched[b].assign(problem.blocks[b].size, 0);
-    for (const std::vector<Entry>& matrix : problem.constraint_matrices) {
-      for (const Entry& e : matrix) touched[e.block][e.row] = touched[e.block][e.col] = 1;
-    }
-    for (size_t b = 0; b < touched.size(); ++b) {
-      const auto row = std::find(touched[b].begin(), touched[b].end(), 0);
-      if (row != touched[b].end()) {
-        throw SdpaFormatError(fmt::format(
-            "{}:{}: expected every row of a block in some entry (X would have a zero row), found "
-            "block {} row {} in none",
-            name, lines.line_number(), b + 1, row - touched[b].begin() + 1));
-      }
-    }
-  }
+  ReadBlockSizes(&lines, &line, nblocks, max_count, bytes, &problem);
+  ReadObjective(&lines, &line, m, &problem);
+  ReadEntries(&lines, &line, m, nblocks, &problem);
+  CheckEveryRowTouched(problem, name, lines);
   std::string error;
   if (!problem.IsValid(&error)) {
     throw SdpaFormatError(fmt::format("{}:{}: expected a valid problem: {}", name,
