@@ -14,6 +14,7 @@
 #include "rampart/cli/exit_codes.h"
 #include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
+#include "sensor_periods.h"
 #include "verify_cli.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -83,15 +84,7 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   verify::MeasurementSeries m = verify::ReadMeasurementCsv(o.measurements, net, scenario.sensors, read);
   // Per-step values aggregated causally: each sensor's mean over its period, usable from
   // the step after the period ends (model/multirate.h).
-  model::SensorSchedule schedule;
-  schedule.period_steps.assign(p, 1);
-  if (!o.sensor_periods_s.empty()) {
-    std::vector<double> periods = o.sensor_periods_s;
-    if (periods.size() == 1) periods.assign(p, periods[0]);
-    schedule.period_steps = model::PeriodsInSteps(periods, net.time_step, "--sensor-periods", "--sensor-periods");
-    schedule.Validate(p, "--sensor-periods", "--sensor-periods");
-    m.y = model::AggregateCausal(m.y, schedule);
-  }
+  const model::SensorSchedule schedule = ApplySensorPeriods(o.sensor_periods_s, p, net.time_step, "--sensor-periods", &m);
   std::string enkf_error;
   if (o.baselines && !o.enkf.IsValid(&enkf_error)) throw InputError("--enkf-ensemble-size/--enkf-inflation", "", enkf_error);
   for (const std::string& w : m.warnings) std::cerr << "rampart: warning: " << w << "\n";

@@ -1,6 +1,7 @@
 // `rampart demo` steps of the paper's numerical study (cli/demo_study.h).
 #include "demo_study.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/design/gain_recheck.h"
 #include "rampart/model/output.h"
+#include "rampart/model/protocol_run.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
 
@@ -165,7 +167,45 @@ void StudyEstimation(StudyState& s, const model::Scenario& scenario, const Study
     return;
   }
   verify::EstimationStudyOptions o;
-  s.estimation = verify::RunEstimationStudy(scenario, &*s.gains, o);
+  // The design that uses the data (docs/lmi-derivations.md, "Weights from data"): Bw, Dw
+  // weighted by the protocol's training run, H = the longest sensor period. It is the
+  // table's observer when it certifies; the unweighted gain stays as a row.
+  std::optional<design::GainFile> weighted;
+  if (scenario.estimation.present) {
+    const design::DesignContext context = design::MakeDesignContext(scenario);
+    design::DesignRequest request;
+    request.region = design::MakeRegionForProfile("uncongested", model::ActmModel(scenario.network), context);
+    request.design.formulation = design::Formulation::kMultiplier;
+    design::NoiseWeightOptions wo;
+    const std::vector<int> periods = model::ScheduleOf(scenario).period_steps;
+    wo.horizon_steps = *std::max_element(periods.begin(), periods.end());
+    request.problem.weights = design::NoiseWeightsFromProtocol(scenario, wo);
+    design::DesignOutcome outcome = design::RunDesign(context, request);
+    if (outcome.summary.is_certified() && design::RecheckGains(outcome.gains, scenario).is_certified()) {
+      out << "  " << request.problem.weights.Report(scenario.network);
+      out << fmt::format("  weighted design (multiplier, uncongested, H = {}): certified, mu = {:.4f}\n",
+                         wo.horizon_steps, outcome.gains.mu);
+      if (!io.out_dir.empty()) {
+        design::WriteGainFile(outcome.gains, (io.out_dir / "gains_weighted.json").string());
+        out << "  wrote gains_weighted.json\n";
+      }
+      weighted = outcome.gains;
+    } else {
+      out << "  weighted design: " << outcome.summary.BriefReport() << " (the unweighted gain is used)\n";
+    }
+  }
+  s.estimation = verify::RunEstimationStudy(scenario, weighted ? &*weighted : &*s.gains, o);
+  if (weighted) {
+    for (verify::EstimatorResult& r : s.estimation->results)
+      if (r.key == "observer") r.name = "certified observer, weighted";
+    verify::EstimationStudyOptions plain = o;
+    plain.estimators = {"observer"};
+    const verify::EstimationStudy p = verify::RunEstimationStudy(scenario, &*s.gains, plain);
+    verify::EstimatorResult r = p.results.front();
+    r.key = "observer_unweighted";
+    r.name = "certified observer, Bw = [I, 0]";
+    s.estimation->results.insert(s.estimation->results.begin() + 1, r);
+  }
   out << Indent(s.estimation->FullReport());
   s.summary.push_back(s.estimation->BriefReport());
   if (!io.out_dir.empty()) {

@@ -1,6 +1,7 @@
 // Options and output shared by `rampart design` and `rampart certify` (docs/cli.md).
 #pragma once
 
+#include <algorithm>
 #include <iostream>
 #include <string>
 
@@ -13,8 +14,12 @@
 #include "rampart/io/file.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/multirate.h"
+#include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
 #include "rampart/sdp/sdpa_io.h"
+#include "rampart/verify/replay.h"
+#include "sensor_periods.h"
 
 namespace rampart::cli {
 
@@ -46,6 +51,10 @@ struct DesignCliOptions {
   double time_limit = 0.0;               ///< seconds, 0: none
   bool fixed_rates = false;              ///< switched: no growth slack
   int refinements = 1;                   ///< switched: refinement passes
+  std::string weights_from;              ///< "protocol" or a training directory (noise_weights.h)
+  int weights_horizon = 0;               ///< model-error horizon H [steps]; 0: the longest sensor period
+  double weights_floor = 1e-2;           ///< weight floor, relative to the largest
+  std::vector<double> weights_periods;   ///< training directory: sensor periods [s] (causal aggregation)
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -100,7 +109,71 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
                   "wall-clock limit in seconds for the solve and the witness search (0: none); states the "
                   "search did not decide are named")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--weights-from", o->weights_from,
+                  "weight Bw and Dw by a training run's model and reading errors (docs/lmi-derivations.md, "
+                  "\"Weights from data\"): protocol (the scenario's simulated training run, its training seed) or a "
+                  "directory with states.csv (truth), inputs.csv (the estimators' inputs) and measurements.csv");
+  cmd->add_option("--weights-horizon", o->weights_horizon,
+                  "model error = RMS error of the H-step model prediction from the true state (default 0: H = "
+                  "the longest sensor period of the training readings, the longest run of the model between "
+                  "corrections)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--weights-floor", o->weights_floor,
+                  "weights below FLOOR times the largest are raised to it (default 0.01)")
+      ->check(CLI::Range(1e-9, 1.0));
+  cmd->add_option("--weights-periods", o->weights_periods,
+                  "training directory: sensor periods [s] (one for all or one per sensor); the per-step readings "
+                  "are averaged over each period and used from the step after it (default: every step)")
+      ->delimiter(',');
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
+}
+
+/// The noise weights of --weights-from: the scenario's protocol training run, or a training
+/// directory read with the measurement readers of `rampart estimate` (same range check,
+/// same causal aggregation).
+inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const design::DesignContext& c) {
+  design::NoiseWeightOptions wo;
+  wo.horizon_steps = o.weights_horizon;
+  wo.floor_relative = o.weights_floor;
+  if (!o.sensors.empty())
+    throw InputError("--weights-from", "", "the scenario's own sensors (no --sensors: the training readings are theirs)",
+                     "--sensors " + o.sensors);
+  const model::Scenario& s = c.scenario;
+  auto longest = [](const std::vector<int>& periods) { return *std::max_element(periods.begin(), periods.end()); };
+  if (o.weights_from == "protocol") {
+    if (!o.weights_periods.empty())
+      throw InputError("--weights-periods", "", "only with a training directory (the protocol has its own periods)",
+                       "--weights-from protocol");
+    if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = longest(model::ScheduleOf(s).period_steps);
+    return design::NoiseWeightsFromProtocol(s, wo);
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = o.weights_from;
+  if (!fs::is_directory(dir))
+    throw InputError("--weights-from", "", "protocol or a training directory", o.weights_from + " (not a directory)");
+  for (const char* f : {"states.csv", "inputs.csv", "measurements.csv"})
+    if (!fs::is_regular_file(dir / f))
+      throw InputError((dir / f).string(), "", "the training run's " + std::string(f), "no such file");
+  const model::Network& net = s.network;
+  const int p = s.sensors.NumSensors();
+  verify::MeasurementSeries m =
+      verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
+  const model::SensorSchedule schedule = ApplySensorPeriods(o.weights_periods, p, net.time_step, "--weights-periods", &m);
+  if (wo.horizon_steps == 0) wo.horizon_steps = longest(schedule.period_steps);
+  const int K = m.last_step;
+  const model::InputProfile inputs =
+      verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, K, s.split_ratio, s.xi);
+  Eigen::MatrixXd truth = verify::ReadStatesCsv((dir / "states.csv").string(), net);
+  if (truth.cols() < K + 1)
+    throw InputError((dir / "states.csv").string(), "rows", fmt::format("at least {} states (steps 0..{})", K + 1, K),
+                     std::to_string(truth.cols()));
+  truth.conservativeResize(Eigen::NoChange, K + 1);
+  design::NoiseWeights w = design::EstimateNoiseWeights(model::ActmModel(net), inputs, truth, m.y,
+                                                        s.sensors.StateIndices(net), wo, dir.string());
+  w.source = "directory";
+  w.directory = o.weights_from;
+  w.sensor_periods_steps = schedule.period_steps;
+  return w;
 }
 
 /// The request from the options: the only place a design reads the region and A files.
@@ -145,6 +218,10 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
   r.region = design::MakeRegionForProfile(o.region, model::ActmModel(net), c);
   if (o.a_source != "identity" && o.a_source.rfind("regime:", 0) != 0)
     r.problem.a.matrix = design::ReadMatrixFile(o.a_source, net.NumStates());
+  if (!o.weights_from.empty()) {
+    r.problem.weights = LoadNoiseWeights(o, c);
+    std::cerr << r.problem.weights.Report(net);
+  }
   return r;
 }
 

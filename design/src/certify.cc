@@ -85,6 +85,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     g.sensor_names.clear();
     for (int k = 0; k < out.layout.NumSensors(); ++k) g.sensor_names.push_back(out.layout.SensorName(net, k));
     g.a_source = out.info.a_source;
+    g.noise_weights = request.problem.weights;
     g.gamma_certified = design.formulation == Formulation::kMultiplier || request.switched ? true : out.info.gamma_certified;
     g.gamma_lower_bound = out.info.gamma_lower_bound;
     g.warnings = out.warnings;

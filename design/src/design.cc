@@ -402,10 +402,19 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
   }
   pi.a_source = src;
   d.C = C;
-  d.Bw = MatrixXd::Zero(n, n + p);
-  d.Bw.leftCols(n).setIdentity();
-  d.Dw = MatrixXd::Zero(p, n + p);
-  d.Dw.rightCols(p).setIdentity();
+  if (options.weights.present()) {
+    if (options.weights.model_error_std.size() != n || options.weights.sensor_error_std.size() != p)
+      throw InputError("noise weights", "model_error_std/sensor_error_std",
+                       fmt::format("{} and {} entries (the design's states and sensors)", n, p),
+                       fmt::format("{} and {}", options.weights.model_error_std.size(),
+                                   options.weights.sensor_error_std.size()));
+    options.weights.DisturbanceMatrices(&d.Bw, &d.Dw);
+  } else {
+    d.Bw = MatrixXd::Zero(n, n + p);
+    d.Bw.leftCols(n).setIdentity();
+    d.Dw = MatrixXd::Zero(p, n + p);
+    d.Dw.rightCols(p).setIdentity();
+  }
   d.Z = options.z_scale * MatrixXd::Identity(n, n);
 
   // Lipschitz constant of f - (A - I) x on the region: certified upper bound from the

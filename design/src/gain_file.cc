@@ -129,6 +129,25 @@ json StructureToJson(const WithStructure& x) {
   return s;
 }
 
+// docs/file-formats.md, "gain file", noise_weights: the training run behind Bw and Dw.
+json WeightsToJson(const NoiseWeights& w) {
+  json j;
+  j["source"] = w.source;
+  if (w.source == "directory") j["directory"] = w.directory;
+  if (w.source == "protocol") j["training_seed"] = w.training_seed;
+  j["horizon_steps"] = w.options.horizon_steps;
+  j["floor_relative"] = w.options.floor_relative;
+  j["sensor_periods_steps"] = w.sensor_periods_steps;
+  j["model_error_std_veh_per_m"] = VectorToJson(w.model_error_std);
+  j["sensor_error_std_veh_per_m"] = VectorToJson(w.sensor_error_std);
+  j["training_steps"] = w.training_steps;
+  j["readings_used"] = w.readings_used;
+  j["data_fingerprint"] = fmt::format("{:016x}", w.data_fingerprint);
+  j["rule"] = "Bw = [diag(max(model_error_std / s, floor)), 0], Dw = [0, diag(max(sensor_error_std / s, floor))], "
+              "s = the largest of both";
+  return j;
+}
+
 json ToJson(const GainFile& g) {
   json j;
   j["format"] = g.format;
@@ -159,6 +178,7 @@ json ToJson(const GainFile& g) {
   j["gamma_lower_bound"] = g.gamma_lower_bound;
   j["epsilon"] = g.epsilon;
   j["multipliers"] = VectorToJson(g.multipliers);
+  if (g.noise_weights.present()) j["noise_weights"] = WeightsToJson(g.noise_weights);
   if (g.formulation == "multiplier") {
     j["multiplier_structure"] = StructureToJson(g);
   }
@@ -360,6 +380,53 @@ void WriteGainFile(const GainFile& gains, const std::string& path) {
 
 namespace {
 
+NoiseWeights ParseWeights(const std::string& path, const json& v, int n, int p) {
+  if (!v.is_object()) throw InputError(path, "noise_weights", "an object", v.dump().substr(0, 40));
+  const Reader r{path, v};
+  const std::string f = "noise_weights.";
+  NoiseWeights w;
+  w.source = r.String("source");
+  if (w.source != "protocol" && w.source != "directory")
+    throw InputError(path, f + "source", "\"protocol\" or \"directory\"", w.source);
+  if (w.source == "directory") w.directory = r.String("directory");
+  if (w.source == "protocol") {
+    const double seed = r.Number("training_seed");
+    if (!(seed >= 0.0) || seed != std::floor(seed))
+      throw InputError(path, f + "training_seed", "a whole number >= 0", r.Get("training_seed").dump());
+    w.training_seed = static_cast<std::uint64_t>(seed);
+  }
+  const double h = r.Number("horizon_steps");
+  if (!(h >= 1.0) || h != std::floor(h) || h > 1e9)
+    throw InputError(path, f + "horizon_steps", "a whole number >= 1", r.Get("horizon_steps").dump());
+  w.options.horizon_steps = static_cast<int>(h);
+  w.options.floor_relative = r.Number("floor_relative");
+  if (!(w.options.floor_relative > 0.0 && w.options.floor_relative <= 1.0))
+    throw InputError(path, f + "floor_relative", "a number in (0, 1]", r.Get("floor_relative").dump());
+  w.model_error_std = r.Vector(r.Get("model_error_std_veh_per_m"), f + "model_error_std_veh_per_m");
+  w.sensor_error_std = r.Vector(r.Get("sensor_error_std_veh_per_m"), f + "sensor_error_std_veh_per_m");
+  if (w.model_error_std.size() != n)
+    throw InputError(path, f + "model_error_std_veh_per_m", fmt::format("{} numbers (one per state)", n),
+                     std::to_string(w.model_error_std.size()));
+  if (w.sensor_error_std.size() != p)
+    throw InputError(path, f + "sensor_error_std_veh_per_m", fmt::format("{} numbers (one per sensor)", p),
+                     std::to_string(w.sensor_error_std.size()));
+  for (const auto* v : {&w.model_error_std, &w.sensor_error_std})
+    if (!v->allFinite() || (v->size() && v->minCoeff() < 0.0))
+      throw InputError(path, f + (v == &w.model_error_std ? "model_error_std_veh_per_m" : "sensor_error_std_veh_per_m"),
+                       "finite numbers >= 0", "a negative or non-finite value");
+  if (!(w.Scale() > 0.0)) throw InputError(path, f + "model_error_std_veh_per_m", "some weight > 0", "all zero");
+  if (v.contains("sensor_periods_steps")) w.sensor_periods_steps = v["sensor_periods_steps"].get<std::vector<int>>();
+  if (v.contains("training_steps")) w.training_steps = static_cast<int>(r.Number("training_steps"));
+  if (v.contains("readings_used")) w.readings_used = static_cast<long long>(r.Number("readings_used"));
+  if (v.contains("data_fingerprint")) {
+    const std::string hex = r.String("data_fingerprint");
+    if (hex.empty() || hex.size() > 16 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+      throw InputError(path, f + "data_fingerprint", "16 hexadecimal digits", hex);
+    w.data_fingerprint = std::stoull(hex, nullptr, 16);
+  }
+  return w;
+}
+
 GainFile ParseGainJson(const std::string& path, const json& root) {
   if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
   const Reader r{path, root};
@@ -479,6 +546,7 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
                                                                 : root["solver_summary"].dump();
   if (root.contains("design_seconds")) g.design_seconds = r.Number("design_seconds");
   if (root.contains("warnings")) g.warnings = root["warnings"].get<std::vector<std::string>>();
+  if (root.contains("noise_weights")) g.noise_weights = ParseWeights(path, r.Get("noise_weights"), n, p);
   const json& cert = r.Get("certificate");
   const Reader rc{path, cert};
   g.certificate.margin_factor = rc.Number("margin_factor");
@@ -540,6 +608,12 @@ void WriteGainMat(const GainFile& gains, const std::string& path) {
   w.AddScalar("gamma", gains.gamma);
   w.AddScalar("epsilon", gains.epsilon);
   w.AddMatrix("multipliers", gains.multipliers);
+  if (gains.noise_weights.present()) {
+    w.AddString("noise_weights_source", gains.noise_weights.source == "directory" ? gains.noise_weights.directory
+                                                                                : "protocol");
+    w.AddMatrix("model_error_std", gains.noise_weights.model_error_std);
+    w.AddMatrix("sensor_error_std", gains.noise_weights.sensor_error_std);
+  }
   if (gains.formulation == "multiplier") {
     w.AddMatrix("a_eff", gains.a_eff);
     w.AddMatrix("d_free", gains.d_free);

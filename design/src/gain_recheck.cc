@@ -217,6 +217,55 @@ void CompareFormulationData(Formulation f, const ObserverProblem& d, const Probl
   }
 }
 
+/// The noise weights behind Bw and Dw (noise_weights.h): a protocol source is derived
+/// again from the embedded scenario's training run; a directory source cannot be read
+/// here, so its stored weights are used (Bw and Dw are still rebuilt from them) and a
+/// note says so.
+bool DeriveWeights(const GainFile& g, const model::Scenario& scenario, NoiseWeights* out, GainRecheck* r,
+                   Comparison* cmp) {
+  const NoiseWeights& stored = g.noise_weights;
+  *out = stored;
+  if (stored.source != "protocol") {
+    r->notes.push_back(fmt::format(
+        "noise weights from the training directory '{}' are not re-derived by the recheck: the stored weights are "
+        "used and Bw, Dw rebuilt from them (`rampart design --weights-from {}` derives them again)",
+        stored.directory, stored.directory));
+    return true;
+  }
+  if (!scenario.estimation.present) {
+    cmp->Fail("noise_weights.source", "\"directory\" (the embedded scenario has no estimation protocol)",
+              "\"protocol\"");
+    return false;
+  }
+  if (stored.training_seed != scenario.estimation.training_seed) {
+    cmp->Fail("noise_weights.training_seed",
+              fmt::format("{} (the embedded scenario's estimation.training_seed)", scenario.estimation.training_seed),
+              std::to_string(stored.training_seed));
+    return false;
+  }
+  if (stored.sensor_error_std.size() != scenario.sensors.NumSensors()) {
+    cmp->Fail("noise_weights.sensor_error_std_veh_per_m",
+              fmt::format("{} entries (the embedded scenario's sensors)", scenario.sensors.NumSensors()),
+              std::to_string(stored.sensor_error_std.size()));
+    return false;
+  }
+  const NoiseWeights derived = NoiseWeightsFromProtocol(scenario, stored.options);
+  const std::string from = fmt::format("the protocol's training run, seed {}", derived.training_seed);
+  // Relative to the largest weight: the weights are small numbers [veh/m].
+  const double s = std::max(derived.Scale(), 1e-300);
+  cmp->Vector("noise_weights.model_error_std_veh_per_m (/ s)", derived.model_error_std / s, stored.model_error_std / s,
+              from);
+  cmp->Vector("noise_weights.sensor_error_std_veh_per_m (/ s)", derived.sensor_error_std / s,
+              stored.sensor_error_std / s, from);
+  if (!cmp->failed() && derived.sensor_periods_steps != stored.sensor_periods_steps)
+    cmp->Fail("noise_weights.sensor_periods_steps", "the protocol's periods", "other periods");
+  // The data fingerprint is a record, not compared: it is bit-exact, the weights agree to rounding across builds.
+  if (cmp->failed()) return false;
+  *out = derived;
+  r->derived.push_back(fmt::format("noise weights from {} (horizon {} steps)", from, stored.options.horizon_steps));
+  return true;
+}
+
 void CompareStoredCertificate(const GainFile& g, GainRecheck* r) {
   const Certificate& now = r->certificate;
   const Certificate& stored = g.certificate;
@@ -309,14 +358,17 @@ GainRecheck RecheckGains(const GainFile& g, const model::Scenario& scenario, con
   options.z_scale = z;
   options.gamma = -1.0;  // the certified bound, compared below
   options.lipschitz_samples = 0;
+  if (g.noise_weights.present() && !DeriveWeights(g, scenario, &options.weights, &r, &cmp)) return r;
+  const bool weighted = options.weights.present();
   ProblemInfo info;
   const ObserverProblem d = MakeObserverProblem(model, context.inputs, C, region, options, &info);
   cmp.Matrix("A", d.A, g.A, "A_source '" + g.a_source + "'");
-  cmp.Matrix("Bw", d.Bw, g.Bw, "[I_n, 0]: a disturbance on every state");
-  cmp.Matrix("Dw", d.Dw, g.Dw, "[0, I_p]: noise on every sensor");
+  cmp.Matrix("Bw", d.Bw, g.Bw, weighted ? "the noise weights" : "[I_n, 0]: a disturbance on every state");
+  cmp.Matrix("Dw", d.Dw, g.Dw, weighted ? "the noise weights" : "[0, I_p]: noise on every sensor");
   cmp.Matrix("Z", d.Z, g.Z, fmt::format("{:g} I_n", z));
   if (cmp.failed()) return r;
-  r.derived.push_back(fmt::format("A ({}), Bw = [I, 0], Dw = [0, I], Z = {:g} I", g.a_source, z));
+  r.derived.push_back(fmt::format("A ({}), {}, Z = {:g} I", g.a_source,
+                                  weighted ? "Bw, Dw from the noise weights" : "Bw = [I, 0], Dw = [0, I]", z));
   CompareFormulationData(f, d, info, g, &r, &cmp);
   if (cmp.failed()) return r;
   // Y is stored for readers; the recheck uses Y := P L.

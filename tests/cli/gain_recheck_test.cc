@@ -19,6 +19,7 @@ using rampart::testing::Contains;
 using rampart::testing::MakeGains;
 using rampart::testing::Sandbox;
 using rampart::testing::WriteEditedGains;
+using rampart::testing::WriteSmallScenario;
 
 namespace {
 
@@ -164,6 +165,73 @@ BOOST_AUTO_TEST_CASE(runs_refuse_a_tampered_file_unless_allowed) {
       BOOST_TEST(Contains(r.err, "warning"), cmd << ": " << r.err);
       std::filesystem::remove_all(box.dir / "est");
     }
+  }
+}
+
+// A design weighted by the protocol's training run (docs/lmi-derivations.md, "Weights
+// from data"): the recheck derives the weights again from the embedded scenario, so a
+// tampered weight is refused, whether or not Bw was edited to match it.
+BOOST_AUTO_TEST_CASE(tampered_noise_weights_are_refused) {
+  Sandbox box;
+  json s = json::parse(rampart::testing::kSmallScenario);
+  s["steps"] = 300;
+  s["estimation"] = json::parse(R"({"inputs": "measured", "demand_noise_relative": 0.1,
+    "demand_bias_relative": 0.05, "split_ratios": "nominal", "split_ratio_variation_relative": 0.2,
+    "capacity_fluctuation_relative": 0.1, "process_disturbance_veh_per_m": 0.0002,
+    "measurement_noise_std_veh_per_m": 0.001, "sensor_periods_s": [20, 20, 30, 60], "training_seed": 2})");
+  rampart::testing::WriteText(box.dir / "small_est.json", s.dump(1));
+  CliResult r = box.Run(
+      "design --scenario small_est.json --formulation multiplier --region uncongested --weights-from protocol "
+      "--weights-horizon 5 --out gains.json");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, "design: exit " << r.exit_code << "\n" << r.out << r.err);
+  const json g = json::parse(rampart::testing::ReadText(box.dir / "gains.json"));
+  BOOST_TEST(g["noise_weights"]["source"] == "protocol");
+  BOOST_TEST(g["noise_weights"]["horizon_steps"] == 5);
+  r = box.Run("check-gains gains.json");
+  BOOST_TEST(r.exit_code == 0, r.out << r.err);
+  BOOST_TEST(Contains(r.out, "noise weights from the protocol's training run, seed 2"), r.out);
+  const std::vector<Tampering> tamperings = {
+      {"weight_doubled", [](json& g) { g["noise_weights"]["model_error_std_veh_per_m"][1] =
+                                           2.0 * g["noise_weights"]["model_error_std_veh_per_m"][1].get<double>(); },
+       3, "noise_weights.model_error_std"},
+      {"sensor_weight_and_dw_edited",
+       [](json& g) {
+         json& w = g["noise_weights"]["sensor_error_std_veh_per_m"];
+         w[0] = 10.0 * w[0].get<double>();
+         g["Dw"][0][5] = 10.0 * g["Dw"][0][5].get<double>();
+       },
+       3, "noise_weights.sensor_error_std"},
+      {"training_seed_changed", [](json& g) { g["noise_weights"]["training_seed"] = 3; }, 3,
+       "noise_weights.training_seed"},
+      {"horizon_changed", [](json& g) { g["noise_weights"]["horizon_steps"] = 1; }, 3, "noise_weights.model_error_std"},
+      {"weights_removed", [](json& g) { g.erase("noise_weights"); }, 3, "Bw["},
+      {"weight_negative", [](json& g) { g["noise_weights"]["model_error_std_veh_per_m"][0] = -1.0; }, 2,
+       "noise_weights.model_error_std_veh_per_m"},
+      // A directory source is not re-read by the recheck; Bw is still rebuilt from the weights.
+      {"directory_weight_edited",
+       [](json& g) {
+         g["noise_weights"]["source"] = "directory";
+         g["noise_weights"]["directory"] = "train";
+         g["noise_weights"]["model_error_std_veh_per_m"][2] = 0.5;
+       },
+       3, "Bw["},
+  };
+  for (const Tampering& t : tamperings) {
+    const std::string file = t.name + ".json";
+    WriteEditedGains(box, file, t.edit);
+    r = box.Run("check-gains " + file);
+    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
+    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
+  }
+  // Bad input to the design: no estimation section, --weights-periods with the protocol, a missing directory.
+  WriteSmallScenario(box);
+  for (const std::string& args :
+       {std::string("--scenario small.json --weights-from protocol"),
+        std::string("--scenario small_est.json --weights-from protocol --weights-periods 20"),
+        std::string("--scenario small_est.json --weights-from no_such_dir")}) {
+    r = box.Run("design --formulation multiplier --region uncongested --out bad.json " + args);
+    BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\n" << r.out << r.err);
+    BOOST_TEST(!box.Exists("bad.json"), args);
   }
 }
 

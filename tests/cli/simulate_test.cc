@@ -192,6 +192,9 @@ BOOST_AUTO_TEST_CASE(help_and_demo) {
   BOOST_TEST(Contains(r.out, "congestion first appears in section 10"));
   BOOST_TEST(fs::exists(box.dir / "demo/simulation/states.csv"));
   BOOST_TEST(CountLines(ReadText(box.dir / "demo/simulation/states.csv")) == 3002);
+  // The estimation table's observer is the design weighted by the training run.
+  BOOST_TEST(Contains(r.out, "certified observer, weighted"), r.out);
+  BOOST_TEST(fs::exists(box.dir / "demo/gains_weighted.json"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "rampart/design/gain_file.h"
+#include "rampart/design/noise_weights.h"
 #include "rampart/design/sdp_backend.h"
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/actm.h"
@@ -41,6 +42,9 @@ struct ProblemOptions {
   /// ones, e.g. every distinct (beta, xi) of a time-varying profile: the certified gamma is
   /// then the bound on the entry-wise hull of all their Jacobian enclosures (the envelope).
   std::vector<model::StepInputs> envelope;
+  /// When present: Bw and Dw weighted by a training run's model and reading errors
+  /// (noise_weights.h) instead of [I, 0] and [0, I]; p must be its number of sensors.
+  NoiseWeights weights;
   bool IsValid(std::string* error) const;
 };
 
@@ -66,7 +70,8 @@ Sparsity MakeSparsity(const std::vector<int>& cell, const Eigen::MatrixXd& C, in
 Eigen::MatrixXd SensorMatrix(int n, const std::vector<int>& measured_states);
 
 /// Builds Theorem 1's data. Bw = [I_n, 0], Dw = [0, I_p] (q = n + p: a process
-/// disturbance on every state and noise on every sensor), Z = z_scale I, gamma as
+/// disturbance on every state and noise on every sensor), or their weighted form when
+/// options.weights is present (NoiseWeights::DisturbanceMatrices), Z = z_scale I, gamma as
 /// options say, the multiplier structure on the region. Throws rampart::InputError.
 ObserverProblem MakeObserverProblem(const model::ActmModel& model, const model::StepInputs& inputs,
                                     const Eigen::MatrixXd& C, const model::Region& region,

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "rampart/design/noise_weights.h"
 #include "rampart/model/actm.h"
 
 namespace rampart::design {
@@ -89,6 +90,9 @@ struct GainFile {
   /// Switched formulation only (formulation "switched"): the regime classes, class 0
   /// being `region` with rate `alpha`. Empty otherwise.
   std::vector<RegimeClass> classes;
+  /// The training run's weights behind Bw and Dw (noise_weights.h); absent: Bw = [I, 0],
+  /// Dw = [0, I].
+  NoiseWeights noise_weights;
 };
 
 /// Reads and validates a gain file; throws rampart::InputError naming the file and field.
