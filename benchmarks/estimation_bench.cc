@@ -6,7 +6,8 @@
 // Usage:
 //   estimation_bench GAINS.json
 //       the embedded paper case study under its honest protocol (training seed 2,
-//       test seed 1), GAINS designed for it (`rampart design`, or the demo's gains.json)
+//       test seed 1), GAINS designed for it (`rampart design`, or the demo's gains.json);
+//       then the same design weighted by the training run (noise_weights.h) and its row
 //   estimation_bench --replay SCENARIO.json GAINS.json TRAIN_DIR TEST_DIR PERIOD_S
 //       two runs of another simulator (e.g. `rampart sumo run` with two SUMO seeds):
 //       each DIR holds measurements.csv (per step), inputs.csv and states.csv; the
@@ -14,15 +15,21 @@
 //       every estimator scored on TEST_DIR.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <string>
 
+#include "rampart/design/certify.h"
+#include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/noise_weights.h"
 #include "rampart/model/multirate.h"
+#include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
 #include "rampart/verify/estimation_study.h"
 #include "rampart/verify/replay.h"
 
+namespace rd = rampart::design;
 namespace rm = rampart::model;
 namespace rv = rampart::verify;
 
@@ -71,6 +78,37 @@ int main(int argc, char** argv) {
       o.estimators = {"observer"};
       const rv::EstimationStudy p = rv::RunEstimationStudy(scenario, &gains, o, nullptr);
       std::cout << "  with --projection:\n" << p.Table();
+      // The design that uses the data (docs/lmi-derivations.md, "Weights from data"):
+      // GAINS' formulation and region, Bw and Dw weighted by the training run, H = the
+      // longest sensor period (`rampart design --weights-from protocol`).
+      const rd::DesignContext context = rd::MakeDesignContext(scenario);
+      rd::DesignRequest request;
+      request.region = rd::MakeRegionForProfile(gains.region.name, rm::ActmModel(scenario.network), context);
+      rd::FromString(gains.formulation, &request.design.formulation);
+      rd::NoiseWeightOptions wo;
+      const std::vector<int> periods = rm::ScheduleOf(scenario).period_steps;
+      wo.horizon_steps = *std::max_element(periods.begin(), periods.end());
+      request.problem.weights = rd::NoiseWeightsFromProtocol(scenario, wo);
+      std::cout << "  " << request.problem.weights.Report(scenario.network);
+      const rd::DesignOutcome weighted = rd::RunDesign(context, request);
+      if (!weighted.summary.is_certified()) {
+        std::cout << "  weighted design: " << weighted.summary.BriefReport() << "\n";
+        return 0;
+      }
+      o.projection = false;
+      const rv::EstimationStudy w = rv::RunEstimationStudy(scenario, &weighted.gains, o, nullptr);
+      std::cout << fmt::format("  weighted design (H = {}): mu = {:.4f}\n", wo.horizon_steps, weighted.gains.mu)
+                << w.Table();
+      const rv::EstimatorResult* u = s.Find("ukf_tuned");
+      const rv::EstimatorResult* e = s.Find("enkf");
+      const rv::EstimatorResult& wr = w.results.front();
+      if (u && e)
+        std::cout << fmt::format(
+            "  weighted observer / tuned UKF: RMSE {:.4f} / {:.4f}, free {:.4f} / {:.4f}, congested {:.4f} / {:.4f}; "
+            "time per step tuned UKF / observer {:.0f}, EnKF / observer {:.0f}\n",
+            wr.metrics.rmse, u->metrics.rmse, wr.metrics.free_rmse, u->metrics.free_rmse, wr.metrics.congested_rmse,
+            u->metrics.congested_rmse, u->microseconds_per_step / std::max(wr.microseconds_per_step, 1e-9),
+            e->microseconds_per_step / std::max(wr.microseconds_per_step, 1e-9));
       return 0;
     }
     if (argc == 7 && std::string(argv[1]) == "--replay") {
