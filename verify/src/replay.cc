@@ -243,23 +243,30 @@ ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const E
   run.estimates.resize(n, K + 1);
   run.estimates.col(0) = xhat0;
   Eigen::VectorXd xhat = xhat0, next(n), innovation(p);
+  std::vector<int> arrived(p);
   model::StepInputs step;
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k < K; ++k) {
     inputs.Get(k, &step);
-    // The innovation of a skipped sensor is zero: its column of L is not applied.
+    // Only the columns of L of the sensors whose reading arrived are applied: with
+    // multi-rate readings most steps have none (no allocation in the loop).
+    int num_arrived = 0;
     for (int i = 0; i < p; ++i) {
       const double yi = y(i, k);
       if (std::isnan(yi)) {
-        innovation[i] = 0.0;
         ++run.skipped;
       } else {
         innovation[i] = yi - xhat[sensor_states[i]];
+        arrived[num_arrived++] = i;
         ++run.corrections;
       }
     }
     model.Step(xhat, step, next);
-    next.noalias() += L * innovation;
+    if (num_arrived == p) {
+      next.noalias() += L * innovation;
+    } else {
+      for (int a = 0; a < num_arrived; ++a) next.noalias() += L.col(arrived[a]) * innovation[arrived[a]];
+    }
     if (projector) projector->Project(next);
     xhat.swap(next);
     run.estimates.col(k + 1) = xhat;
