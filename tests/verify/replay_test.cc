@@ -147,7 +147,9 @@ BOOST_AUTO_TEST_CASE(skipped_sensor_means_its_column_of_L_is_not_applied) {
   const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(s.network.NumStates());
   const rv::ReplayRun a = rv::ReplayObserver(model, L, states, inputs, y_nan, x0);
   const rv::ReplayRun b = rv::ReplayObserver(model, L0, states, inputs, y, x0);
-  BOOST_TEST((a.estimates.array() == b.estimates.array()).all());
+  // a applies the arrived columns one by one, b the dense L0 y: the same terms, summed in
+  // an order that may differ by rounding (relative 1e-14 over 20 steps).
+  BOOST_TEST((a.estimates - b.estimates).cwiseAbs().maxCoeff() <= 1e-14 * b.estimates.cwiseAbs().maxCoeff());
   BOOST_TEST(a.skipped == 20);
   BOOST_TEST(a.corrections == 40);
 
