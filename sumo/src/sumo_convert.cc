@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-bool IsMultipleOf(double period, double step) {
+bool IsConvertPeriodMultiple(double period, double step) {
   const double r = period / step;
   // The upper bound keeps lround(r) and the per-step loops within int.
   return r >= 1.0 - 1e-9 && r <= 1e9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
@@ -113,7 +113,7 @@ Bridge ReadBridge(const json& j, const std::string& path, const Scenario& scenar
   const std::int64_t max_steps = std::max<std::int64_t>(1, std::min<std::int64_t>(100000000, file_bytes / 2));
   b.steps = r.Integer(r.At(j, "steps", "steps"), "steps", 1, max_steps);
   b.detector_period_s = r.Finite(r.At(j, "detector_period_s", "detector_period_s"), "detector_period_s");
-  if (!IsMultipleOf(b.detector_period_s, T))
+  if (!IsConvertPeriodMultiple(b.detector_period_s, T))
     throw InputError(path, "detector_period_s", fmt::format("a positive multiple of T = {} s (at most 1e9 T)", T),
                      fmt::format("{}", b.detector_period_s));
   b.entry_edge = r.String(r.At(j, "entry_edge", "entry_edge"), "entry_edge");
@@ -165,6 +165,51 @@ Bridge ReadBridge(const json& j, const std::string& path, const Scenario& scenar
   return b;
 }
 
+// One conversion, its stages in order (ConvertSumoOutputs): edge data, detector
+// intervals, inputs, then the files. The bridge and its scenario are read before.
+struct SumoConvertRun {
+  SumoConvertRun(const fs::path& sumo_dir_in, const fs::path& out_dir_in, const SumoConvertOptions& options_in,
+                 const json& bridge_in, const BridgeReader& reader_in, const Scenario& scenario_in, const Bridge& b_in)
+      : sumo_dir(sumo_dir_in), out_dir(out_dir_in), options(options_in), bridge(bridge_in), reader(reader_in),
+        scenario(scenario_in), b(b_in) {}
+
+  void ReadEdgeDataCounts();
+  void ReadDetectorIntervals();
+  void BuildInputs();
+  void WriteStateAndSensorFiles();
+  void WriteFdSamples();
+  void WriteConversionSummary();
+
+  const fs::path& sumo_dir;
+  const fs::path& out_dir;
+  const SumoConvertOptions& options;
+  const json& bridge;
+  const BridgeReader& reader;
+  const Scenario& scenario;
+  const Bridge& b;
+  const Network& net = scenario.network;
+  const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps(), n = net.NumStates();
+  const int K = b.steps;
+  const double T = net.time_step, l = net.cell_length;
+  SumoConvertSummary summary;
+  // Per step, from edgedata.xml: vehicles per cell, Edie distance per cell, boundary counts.
+  Eigen::MatrixXd vehicles = Eigen::MatrixXd::Zero(n, K), distance = Eigen::MatrixXd::Zero(n, K);
+  Eigen::VectorXd entry_left = Eigen::VectorXd::Zero(K), exit_entered = Eigen::VectorXd::Zero(K);
+  Eigen::MatrixXd on_departed = Eigen::MatrixXd::Zero(NI, K), off_entered = Eigen::MatrixXd::Zero(NO, K);
+  Eigen::MatrixXd off_arrived = Eigen::MatrixXd::Zero(NO, K), section_left = Eigen::MatrixXd::Zero(N, K);
+  Eigen::MatrixXd states;
+  Eigen::VectorXd inflow, outflow;
+  // Per sensor and detector interval, from detectors.xml.
+  const double P = b.detector_period_s;
+  const int Pk = static_cast<int>(std::lround(P / T));
+  const int intervals = (K + Pk - 1) / Pk;
+  const int p = static_cast<int>(b.sensor_loops.size());
+  std::vector<int> loops_of = std::vector<int>(p, 0);
+  Eigen::MatrixXd density = Eigen::MatrixXd::Zero(p, intervals), flow = Eigen::MatrixXd::Zero(p, intervals);
+  Eigen::MatrixXd occupancy = Eigen::MatrixXd::Zero(p, intervals);
+  InputProfile profile;
+};
+
 }  // namespace
 
 bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
@@ -172,15 +217,15 @@ bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
     if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
     return false;
   }
-  if (!IsMultipleOf(input_period_seconds, time_step)) {
+  if (!IsConvertPeriodMultiple(input_period_seconds, time_step)) {
     if (error) *error = fmt::format("input period {} s is not a positive multiple of T = {} s", input_period_seconds, time_step);
     return false;
   }
-  if (!IsMultipleOf(split_period_seconds, time_step)) {
+  if (!IsConvertPeriodMultiple(split_period_seconds, time_step)) {
     if (error) *error = fmt::format("split period {} s is not a positive multiple of T = {} s", split_period_seconds, time_step);
     return false;
   }
-  if (!IsMultipleOf(calibration_period_seconds, time_step)) {
+  if (!IsConvertPeriodMultiple(calibration_period_seconds, time_step)) {
     if (error)
       *error = fmt::format("calibration period {} s is not a positive multiple of T = {} s", calibration_period_seconds, time_step);
     return false;
@@ -197,34 +242,7 @@ std::string SumoConvertSummary::BriefReport() const {
       missing_detector_readings, max_density_veh_per_m, fd_samples);
 }
 
-SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& out_dir,
-                                      const SumoConvertOptions& options) {
-  const std::string bridge_path = (sumo_dir / "bridge.json").string();
-  const std::string bridge_text = sumo_xml::ReadFile(bridge_path);
-  json bridge;
-  try {
-    bridge = json::parse(bridge_text);
-  } catch (const json::exception& e) {
-    throw InputError(bridge_path, "", "JSON written by rampart sumo export", e.what());
-  }
-  const BridgeReader reader(bridge_path);
-  if (!bridge.is_object() || bridge.value("format", json()) != "rampart-sumo-bridge")
-    throw InputError(bridge_path, "format", "\"rampart-sumo-bridge\"",
-                     bridge.is_object() && bridge.contains("format") ? bridge["format"].dump() : "none");
-  const std::string base_dir =
-      bridge.contains("scenario_base_dir") ? reader.String(bridge["scenario_base_dir"], "scenario_base_dir") : "";
-  const Scenario scenario = ParseScenario(reader.String(reader.At(bridge, "scenario_json", "scenario_json"), "scenario_json"),
-                                          bridge_path + " (scenario_json)", base_dir);
-  const Network& net = scenario.network;
-  std::string error;
-  if (!options.IsValid(net.time_step, &error)) throw InputError("sumo convert options", "", error);
-  const Bridge b = ReadBridge(bridge, bridge_path, scenario, bridge_text.size());
-  const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps(), n = net.NumStates();
-  const int K = b.steps;
-  const double T = net.time_step, l = net.cell_length;
-  SumoConvertSummary summary;
-  summary.steps = K;
-
+void SumoConvertRun::ReadEdgeDataCounts() {
   // Roles of edges.
   const std::map<std::string, int>& cell_of = b.cell_of;
   std::map<std::string, int> last_piece_of;
@@ -235,10 +253,6 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   // --- edgedata.xml: per step, vehicles per cell, Edie distance per cell, boundary counts.
   const std::string ed_path = (sumo_dir / "edgedata.xml").string();
   const std::vector<sumo_xml::Tag> tags = sumo_xml::Scan(sumo_xml::ReadFile(ed_path), ed_path);
-  Eigen::MatrixXd vehicles = Eigen::MatrixXd::Zero(n, K), distance = Eigen::MatrixXd::Zero(n, K);
-  Eigen::VectorXd entry_left = Eigen::VectorXd::Zero(K), exit_entered = Eigen::VectorXd::Zero(K);
-  Eigen::MatrixXd on_departed = Eigen::MatrixXd::Zero(NI, K), off_entered = Eigen::MatrixXd::Zero(NO, K);
-  Eigen::MatrixXd off_arrived = Eigen::MatrixXd::Zero(NO, K), section_left = Eigen::MatrixXd::Zero(N, K);
   std::vector<bool> seen(K, false);
   int k = -1;
   double duration = T;
@@ -287,30 +301,25 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
     if (!seen[s])
       throw InputError(ed_path, "interval", fmt::format("an edgeData interval for every step 0..{}", K - 1),
                        fmt::format("none beginning at {} s", s * T));
-  const Eigen::MatrixXd states = vehicles / l;
+  states = vehicles / l;
   summary.max_density_veh_per_m = states.maxCoeff();
-  Eigen::VectorXd inflow = entry_left + on_departed.colwise().sum().transpose();
-  Eigen::VectorXd outflow = exit_entered + off_arrived.colwise().sum().transpose();
+  inflow = entry_left + on_departed.colwise().sum().transpose();
+  outflow = exit_entered + off_arrived.colwise().sum().transpose();
   summary.vehicles_entered = inflow.sum();
   summary.vehicles_left = outflow.sum();
   summary.vehicles_final = vehicles.col(K - 1).sum();
   summary.conservation_error = std::fabs(summary.vehicles_final - (summary.vehicles_entered - summary.vehicles_left));
+}
 
+void SumoConvertRun::ReadDetectorIntervals() {
   // --- detectors.xml: per sensor and interval, density = sum over loops occupancy / (100 L_eff).
-  const double P = b.detector_period_s;
-  const int Pk = static_cast<int>(std::lround(P / T));
-  const int intervals = (K + Pk - 1) / Pk;
   summary.detector_intervals = intervals;
-  const int p = static_cast<int>(b.sensor_loops.size());
   std::map<std::string, int> sensor_of_loop;
-  std::vector<int> loops_of(p, 0);
   for (int s = 0; s < p; ++s)
     for (const std::string& loop : b.sensor_loops[s]) {
       sensor_of_loop[loop] = s;
       ++loops_of[s];
     }
-  Eigen::MatrixXd density = Eigen::MatrixXd::Zero(p, intervals), flow = Eigen::MatrixXd::Zero(p, intervals);
-  Eigen::MatrixXd occupancy = Eigen::MatrixXd::Zero(p, intervals);
   Eigen::MatrixXi records = Eigen::MatrixXi::Zero(p, intervals);
   if (p > 0) {
     const std::string det_path = (sumo_dir / "detectors.xml").string();
@@ -334,10 +343,11 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
         ++summary.missing_detector_readings;
         density(s, q) = occupancy(s, q) = flow(s, q) = std::numeric_limits<double>::quiet_NaN();
       }
+}
 
+void SumoConvertRun::BuildInputs() {
   // --- Inputs per input period.
   const int Pu = static_cast<int>(std::lround(options.input_period_seconds / T));
-  InputProfile profile;
   profile.u.resize(net.NumInputs(), K);
   profile.beta.resize(NO, K);
   profile.xi.resize(NI, K);
@@ -364,7 +374,9 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
       profile.beta.row(o).segment(k0, len).setConstant(beta);
     }
   }
+}
 
+void SumoConvertRun::WriteStateAndSensorFiles() {
   // --- Files.
   const std::vector<std::string> state_cols = StateColumnNames(net);
   std::string sc;
@@ -415,7 +427,9 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   for (int s = 0; s < K; ++s)
     fl += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}\n", s, s * T, inflow[s] / T, outflow[s] / T, vehicles.col(s).sum());
   WriteFileAtomically(out_dir / "flows.csv", fl);
+}
 
+void SumoConvertRun::WriteFdSamples() {
   // Edie's definitions over a cell and a window tau: rho = TTS / (l tau), q = TTD / (l tau),
   // per lane with the scenario's lane count.
   const int Pc = static_cast<int>(std::lround(options.calibration_period_seconds / T));
@@ -440,7 +454,9 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   sj["initial_state"] = {{"sections_veh_per_m", 0.0}, {"on_ramps_veh_per_m", 0.0}, {"off_ramps_veh_per_m", 0.0}};
   sj["description"] = "SUMO run of " + scenario.name + " (rampart sumo convert): " + scenario.description;
   WriteFileAtomically(out_dir / "scenario.json", sj.dump(2) + "\n");
+}
 
+void SumoConvertRun::WriteConversionSummary() {
   if (summary.missing_detector_readings > 0)
     summary.warnings.push_back(fmt::format("{} (sensor, interval) detector readings missing: written as nan",
                                            summary.missing_detector_readings));
@@ -471,7 +487,39 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   sum["files"] = {"states.csv", "measurements.csv", "detectors.csv", "inputs.csv", "flows.csv",
                   "fd_samples.csv", "scenario.json", "summary.json"};
   WriteFileAtomically(out_dir / "summary.json", sum.dump(2) + "\n");
-  return summary;
+}
+
+SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& out_dir,
+                                      const SumoConvertOptions& options) {
+  const std::string bridge_path = (sumo_dir / "bridge.json").string();
+  const std::string bridge_text = sumo_xml::ReadFile(bridge_path);
+  json bridge;
+  try {
+    bridge = json::parse(bridge_text);
+  } catch (const json::exception& e) {
+    throw InputError(bridge_path, "", "JSON written by rampart sumo export", e.what());
+  }
+  const BridgeReader reader(bridge_path);
+  if (!bridge.is_object() || bridge.value("format", json()) != "rampart-sumo-bridge")
+    throw InputError(bridge_path, "format", "\"rampart-sumo-bridge\"",
+                     bridge.is_object() && bridge.contains("format") ? bridge["format"].dump() : "none");
+  const std::string base_dir =
+      bridge.contains("scenario_base_dir") ? reader.String(bridge["scenario_base_dir"], "scenario_base_dir") : "";
+  const Scenario scenario = ParseScenario(reader.String(reader.At(bridge, "scenario_json", "scenario_json"), "scenario_json"),
+                                          bridge_path + " (scenario_json)", base_dir);
+  const Network& net = scenario.network;
+  std::string error;
+  if (!options.IsValid(net.time_step, &error)) throw InputError("sumo convert options", "", error);
+  const Bridge b = ReadBridge(bridge, bridge_path, scenario, bridge_text.size());
+  SumoConvertRun run(sumo_dir, out_dir, options, bridge, reader, scenario, b);
+  run.summary.steps = b.steps;
+  run.ReadEdgeDataCounts();
+  run.ReadDetectorIntervals();
+  run.BuildInputs();
+  run.WriteStateAndSensorFiles();
+  run.WriteFdSamples();
+  run.WriteConversionSummary();
+  return run.summary;
 }
 
 }  // namespace rampart::model

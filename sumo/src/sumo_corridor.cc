@@ -157,66 +157,49 @@ std::vector<std::string> RampChain(const Net& net, const std::set<std::string>& 
   return chain;
 }
 
-Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSummary* summary) {
-  const std::string& path = o.net_path;
-  Corridor c;
-  if (o.mainline.empty()) {
-    c.mainline = FindMainline(net, path);
-    summary->guessed.push_back(fmt::format(
-        "mainline: the source-to-sink path of most lane-metres, {} edges from '{}' to '{}' "
-        "(override with --mainline)",
-        c.mainline.size(), c.mainline.front(), c.mainline.back()));
-  } else {
-    c.mainline = o.mainline;
-    for (size_t k = 0; k < c.mainline.size(); ++k) {
-      if (!net.edges.count(c.mainline[k]))
-        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
-                         "a drivable edge of " + path, "no such edge");
-      if (k > 0 && !Of(net.succ, c.mainline[k - 1]).count(c.mainline[k]))
-        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
-                         fmt::format("an edge connected from '{}' in {}", c.mainline[k - 1], path),
-                         "no connection");
-    }
-  }
-  const std::set<std::string> main_set(c.mainline.begin(), c.mainline.end());
-  const int M = static_cast<int>(c.mainline.size());
-  c.offset.resize(M + 1, 0.0);
-  for (int k = 0; k < M; ++k) c.offset[k + 1] = c.offset[k] + net.edges.at(c.mainline[k]).length;
+namespace {
 
-  // Ramps: edges merging into / diverging from the mainline at a node between edges.
+// Ramps: edges merging into / diverging from the mainline at a node between edges. The
+// mainline indices where a ramp cuts it, with 0 and M at the ends.
+std::vector<int> FindCorridorRampCuts(const Net& net, const Corridor& c, const std::string& path,
+                                      std::vector<std::string>* on_at, std::vector<std::string>* off_at) {
+  const int M = static_cast<int>(c.mainline.size());
   std::vector<int> cuts = {0};
-  std::vector<std::string> on_at(M + 1), off_at(M + 1);
   for (int k = 1; k < M; ++k) {
     bool cut = false;
     for (const std::string& p : Of(net.pred, c.mainline[k])) {
       if (p == c.mainline[k - 1]) continue;
-      if (!on_at[k].empty())
+      if (!(*on_at)[k].empty())
         throw InputError(path, fmt::format("<edge id=\"{}\">", c.mainline[k]),
                          "at most one on-ramp merging at a node (ACTM: one per section)",
-                         fmt::format("'{}' and '{}'", on_at[k], p));
-      on_at[k] = p;
+                         fmt::format("'{}' and '{}'", (*on_at)[k], p));
+      (*on_at)[k] = p;
       cut = true;
     }
     for (const std::string& s : Of(net.succ, c.mainline[k - 1])) {
       if (s == c.mainline[k]) continue;
-      if (!off_at[k].empty())
+      if (!(*off_at)[k].empty())
         throw InputError(path, fmt::format("<edge id=\"{}\">", c.mainline[k - 1]),
                          "at most one off-ramp diverging at a node (ACTM: one per section)",
-                         fmt::format("'{}' and '{}'", off_at[k], s));
-      off_at[k] = s;
+                         fmt::format("'{}' and '{}'", (*off_at)[k], s));
+      (*off_at)[k] = s;
       cut = true;
     }
     if (cut) cuts.push_back(k);
   }
   cuts.push_back(M);
+  return cuts;
+}
 
-  // Cells: each segment between ramp nodes cut into equal cells near the target length.
-  std::map<int, int> first_cell_at_cut, last_cell_before_cut;
+// Cells: each segment between ramp nodes cut into equal cells near the target length.
+void CutCorridorCells(const Net& net, const SumoImportOptions& o, const std::vector<int>& cuts, Corridor* corridor,
+                      std::map<int, int>* first_cell_at_cut, std::map<int, int>* last_cell_before_cut) {
+  Corridor& c = *corridor;
   for (size_t s = 0; s + 1 < cuts.size(); ++s) {
     const int a = cuts[s], b = cuts[s + 1];
     const double len = c.offset[b] - c.offset[a];
     const int count = std::max(1, static_cast<int>(std::lround(len / o.target_cell_length_m)));
-    first_cell_at_cut[a] = static_cast<int>(c.cells.size());
+    (*first_cell_at_cut)[a] = static_cast<int>(c.cells.size());
     // Equal cells, each inner boundary moved onto an edge boundary within a quarter cell
     // (so an edge is not shared for a sliver).
     std::vector<double> bounds(count + 1);
@@ -249,8 +232,12 @@ Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSum
         }
       c.cells.push_back(cell);
     }
-    last_cell_before_cut[b] = static_cast<int>(c.cells.size()) - 1;
+    (*last_cell_before_cut)[b] = static_cast<int>(c.cells.size()) - 1;
   }
+}
+
+// What import.json reports of the cells: merged edges and edges shared between cells.
+void ReportCorridorCells(const Net& net, const Corridor& c, SumoImportSummary* summary) {
   for (size_t i = 0; i < c.cells.size(); ++i) {
     const Cell& cell = c.cells[i];
     if (cell.pieces.size() > 1) {
@@ -267,6 +254,41 @@ Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSum
             "cell {} holds {:.0f} % of edge '{}': its vehicles are shared by length (uniform density along the edge)",
             i + 1, 100.0 * p.fraction, p.edge));
   }
+}
+
+}  // namespace
+
+Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSummary* summary) {
+  const std::string& path = o.net_path;
+  Corridor c;
+  if (o.mainline.empty()) {
+    c.mainline = FindMainline(net, path);
+    summary->guessed.push_back(fmt::format(
+        "mainline: the source-to-sink path of most lane-metres, {} edges from '{}' to '{}' "
+        "(override with --mainline)",
+        c.mainline.size(), c.mainline.front(), c.mainline.back()));
+  } else {
+    c.mainline = o.mainline;
+    for (size_t k = 0; k < c.mainline.size(); ++k) {
+      if (!net.edges.count(c.mainline[k]))
+        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
+                         "a drivable edge of " + path, "no such edge");
+      if (k > 0 && !Of(net.succ, c.mainline[k - 1]).count(c.mainline[k]))
+        throw InputError("--mainline", fmt::format("edge {} '{}'", k + 1, c.mainline[k]),
+                         fmt::format("an edge connected from '{}' in {}", c.mainline[k - 1], path),
+                         "no connection");
+    }
+  }
+  const std::set<std::string> main_set(c.mainline.begin(), c.mainline.end());
+  const int M = static_cast<int>(c.mainline.size());
+  c.offset.resize(M + 1, 0.0);
+  for (int k = 0; k < M; ++k) c.offset[k + 1] = c.offset[k] + net.edges.at(c.mainline[k]).length;
+
+  std::vector<std::string> on_at(M + 1), off_at(M + 1);
+  const std::vector<int> cuts = FindCorridorRampCuts(net, c, path, &on_at, &off_at);
+  std::map<int, int> first_cell_at_cut, last_cell_before_cut;
+  CutCorridorCells(net, o, cuts, &c, &first_cell_at_cut, &last_cell_before_cut);
+  ReportCorridorCells(net, c, summary);
   for (int k = 1; k < M; ++k) {
     if (!on_at[k].empty()) {
       Ramp r;

@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool IsMultipleOf(double period, double step) {
+bool IsExportPeriodMultiple(double period, double step) {
   const double r = period / step;
   return r >= 1.0 - 1e-9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
 }
@@ -43,15 +43,58 @@ double SpeedForLaneFlow(double q) {
   return q * space / (1.0 - q * tau);
 }
 
+// One export, its stages in order (ExportSumo): the plain network and netconvert, the
+// cells of the converted network, detectors, demand, bridge.json. Every stage writes its
+// files; the summary collects counts and warnings.
+struct SumoExportRun {
+  struct Lane {
+    std::string id;
+    double length = 0.0;
+  };
+  struct EdgeInfo {
+    std::string id, from, to;
+    std::vector<Lane> lanes;
+  };
+
+  SumoExportRun(const Scenario& scenario_in, const fs::path& dir_in, const SumoExportOptions& options_in)
+      : scenario(scenario_in), dir(dir_in), options(options_in), net(scenario_in.network) {}
+
+  void WriteNetwork();
+  void ReadConvertedNetwork();
+  void WriteDetectors();
+  void WriteDemand();
+  void WriteBridge();
+
+  const Scenario& scenario;
+  const fs::path& dir;
+  const SumoExportOptions& options;
+  const Network& net;
+  const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps();
+  const double l = net.cell_length, T = net.time_step, vf = net.fd.free_flow_speed;
+  const int K = scenario.steps;
+  const InputProfile profile = scenario.BuildInputProfile();
+  const int n = net.NumStates();
+  const int Ps = static_cast<int>(std::lround(options.demand_period_seconds / T));
+  const int periods = (K + Ps - 1) / Ps;
+  SumoExportSummary summary;
+  // What netconvert made: normal edges with their lanes, the edges of each cell, the last
+  // piece of each section.
+  std::vector<EdgeInfo> edges;
+  std::vector<std::vector<std::string>> cell_edges;
+  std::vector<int> last_piece;
+  std::map<std::string, int> edge_index;
+  nlohmann::ordered_json sensors = nlohmann::ordered_json::array();
+};
+
 }  // namespace
 
 bool SumoExportOptions::IsValid(double time_step, std::string* error) const {
-  if (!IsMultipleOf(demand_period_seconds, time_step)) {
+  if (!IsExportPeriodMultiple(demand_period_seconds, time_step)) {
     if (error) *error = fmt::format("demand period {} s is not a positive multiple of T = {} s",
                                     demand_period_seconds, time_step);
     return false;
   }
-  if (!IsMultipleOf(detector_period_seconds, time_step)) {
+  if (!IsExportPeriodMultiple(detector_period_seconds, time_step)) {
     if (error) *error = fmt::format("detector period {} s is not a positive multiple of T = {} s",
                                     detector_period_seconds, time_step);
     return false;
@@ -65,23 +108,7 @@ std::string SumoExportSummary::BriefReport() const {
                      warnings.empty() ? std::string() : fmt::format("; {} warning(s)", warnings.size()));
 }
 
-SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
-                             const SumoExportOptions& options) {
-  const Network& net = scenario.network;
-  std::string error;
-  if (!options.IsValid(net.time_step, &error)) throw InputError("sumo export options", "", error);
-  if (!net.UniformLengths())
-    throw InputError(scenario.source, "network.cell_length_m",
-                     "one length for every section and ramp (export builds uniform cells; an imported "
-                     "corridor already has its SUMO network)",
-                     "per-cell lengths");
-  SumoExportSummary summary;
-  summary.directory = dir;
-  const int N = net.num_sections, NI = net.NumOnRamps(), NO = net.NumOffRamps();
-  const double l = net.cell_length, T = net.time_step, vf = net.fd.free_flow_speed;
-  const int K = scenario.steps;
-  const InputProfile profile = scenario.BuildInputProfile();
-
+void SumoExportRun::WriteNetwork() {
   // --- Plain XML network. Mainline nodes n0..nN along x; ramps below/above the line.
   std::string nod = "<nodes>\n";
   nod += fmt::format("  <node id=\"in\" x=\"{:.2f}\" y=\"0\"/>\n", -l);
@@ -122,19 +149,12 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
                       run)
            .succeeded())
     throw std::runtime_error(fmt::format("netconvert failed (see {})", (dir / "netconvert.log").string()));
+}
 
+void SumoExportRun::ReadConvertedNetwork() {
   // --- Cells from the converted network: section pieces, ramp edges, junction internals.
   const std::string net_path = (dir / "net.net.xml").string();
   const std::vector<sumo_xml::Tag> tags = sumo_xml::Scan(sumo_xml::ReadFile(net_path), net_path);
-  struct Lane {
-    std::string id;
-    double length = 0.0;
-  };
-  struct EdgeInfo {
-    std::string id, from, to;
-    std::vector<Lane> lanes;
-  };
-  std::vector<EdgeInfo> edges;
   std::vector<std::string> internal_nodes;  // node of each internal edge, parallel to `internal`
   std::vector<std::string> internal;
   bool in_normal_edge = false;
@@ -157,10 +177,8 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
       edges.back().lanes.push_back({sumo_xml::Text(t, "id", net_path), sumo_xml::Number(t, "length", net_path)});
     }
   }
-  const int n = net.NumStates();
-  std::vector<std::vector<std::string>> cell_edges(n);
-  std::vector<int> last_piece(N, -1);
-  std::map<std::string, int> edge_index;
+  cell_edges.resize(n);
+  last_piece.assign(N, -1);
   for (size_t e = 0; e < edges.size(); ++e) {
     const EdgeInfo& info = edges[e];
     edge_index[info.id] = static_cast<int>(e);
@@ -188,12 +206,13 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
       throw std::runtime_error(fmt::format("net.net.xml: no edge of section {} ends at node n{}", i + 1, i + 1));
   for (const char* id : {"entry", "exit"})
     if (!edge_index.count(id)) throw std::runtime_error(fmt::format("net.net.xml: edge '{}' missing", id));
+}
 
+void SumoExportRun::WriteDetectors() {
   // --- Detectors: E1 loops on every lane of the measured cell, mid-lane (section: on its
   // last piece, downstream of any acceleration lane).
   const std::vector<int> sensor_states = scenario.sensors.StateIndices(net);
   std::string det = "<additional>\n";
-  nlohmann::ordered_json sensors = nlohmann::ordered_json::array();
   for (size_t k = 0; k < sensor_states.size(); ++k) {
     const int state = sensor_states[k];
     std::string edge_id;
@@ -217,8 +236,6 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
   }
   // --- Downstream capacity f_out below section N's capacity: a speed limit on exit
   // whose Krauss capacity matches (docs/sumo.md: approximate).
-  const int Ps = static_cast<int>(std::lround(options.demand_period_seconds / T));
-  const int periods = (K + Ps - 1) / Ps;
   const double capacity_N = net.Lanes(N - 1) * net.fd.Capacity();
   std::string vss;
   double last_speed = -2.0;
@@ -255,7 +272,9 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
                   "excludeEmpty=\"false\" writeAttributes=\"sampledSeconds departed arrived entered left speed\"/>\n"
                   "</additional>\n",
                   T));
+}
 
+void SumoExportRun::WriteDemand() {
   // --- Demand: per demand period, each origin's mean demand split over destinations.
   std::string rou = "<routes>\n  <vType id=\"car\" vClass=\"passenger\"/>\n";
   struct Origin {
@@ -308,7 +327,9 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
                   "  <report>\n    <no-step-log value=\"true\"/>\n    <no-warnings value=\"false\"/>\n  </report>\n"
                   "</configuration>\n",
                   K * T, T, options.sumo_seed));
+}
 
+void SumoExportRun::WriteBridge() {
   if (scenario.initial_state.size() == n && scenario.initial_state.cwiseAbs().maxCoeff() > 0.0)
     summary.warnings.push_back("SUMO starts empty: the scenario's initial_state is not reproduced");
   summary.warnings.push_back("the on-ramp parameter xi and the off-ramp exit capacities fcheck are not "
@@ -354,7 +375,26 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
   WriteFileAtomically(dir / "bridge.json", bridge.dump(2) + "\n");
   summary.files = {"net.nod.xml", "net.edg.xml", "net.net.xml", "detectors.add.xml", "truth.add.xml",
                    "demand.rou.xml", "sim.sumocfg", "bridge.json"};
-  return summary;
+}
+
+SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
+                             const SumoExportOptions& options) {
+  const Network& net = scenario.network;
+  std::string error;
+  if (!options.IsValid(net.time_step, &error)) throw InputError("sumo export options", "", error);
+  if (!net.UniformLengths())
+    throw InputError(scenario.source, "network.cell_length_m",
+                     "one length for every section and ramp (export builds uniform cells; an imported "
+                     "corridor already has its SUMO network)",
+                     "per-cell lengths");
+  SumoExportRun run(scenario, dir, options);
+  run.summary.directory = dir;
+  run.WriteNetwork();
+  run.ReadConvertedNetwork();
+  run.WriteDetectors();
+  run.WriteDemand();
+  run.WriteBridge();
+  return run.summary;
 }
 
 bool RunSumo(const fs::path& dir, const std::string& sumo_program, std::string* message) {

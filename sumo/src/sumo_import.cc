@@ -18,13 +18,13 @@
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "sumo_corridor.h"
+#include "sumo_import_run.h"
 #include "sumo_xml.h"
 
 namespace rampart::model {
 namespace {
 
 namespace fs = std::filesystem;
-using json = nlohmann::ordered_json;
 
 using sumo_corridor::BuildCorridor;
 using sumo_corridor::Cell;
@@ -41,6 +41,7 @@ using sumo_corridor::Ramp;
 using sumo_corridor::ReadEdgeData;
 using sumo_corridor::ReadNet;
 using sumo_corridor::Reading;
+using sumo_corridor::SumoImportRun;
 
 }  // namespace
 
@@ -70,20 +71,8 @@ std::string SumoImportSummary::BriefReport() const {
   return s;
 }
 
-SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir) {
-  std::string error;
-  if (!o.IsValid(&error)) throw InputError("import options", "", error);
-  SumoImportSummary summary;
-  const double T = o.time_step_s;
-  const Net net = ReadNet(o.net_path);
-  const Corridor c = BuildCorridor(net, o, &summary);
-  summary.mainline = c.mainline;
-  const int N = static_cast<int>(c.cells.size()), NI = static_cast<int>(c.on.size()),
-            NO = static_cast<int>(c.off.size());
-
+void SumoImportRun::ReadEdgeDataPeriods() {
   // --- Edge data.
-  std::vector<EdgeInterval> ed;
-  int K = 0, Pk = 0;
   if (!o.edgedata_path.empty()) {
     ed = ReadEdgeData(o.edgedata_path, T);
     const double P = ed.front().end - ed.front().begin;
@@ -94,10 +83,13 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
     if (ed.front().begin != 0.0)
       summary.warnings.push_back(fmt::format("the edge data begins at {} s: step 0 is that time", ed.front().begin));
   }
+}
+
+void SumoImportRun::GuessFreeFlowSpeed() {
   // Free-flow speed: from the edge data when there is some (the speed drivers keep in
   // light traffic, below a quarter of the guessed critical density), else the speed limit.
-  double vf_guess = c.free_flow_speed;
-  std::string vf_source = "the mainline's largest speed limit";
+  vf_guess = c.free_flow_speed;
+  vf_source = "the mainline's largest speed limit";
   if (!ed.empty() && o.free_flow_speed_m_per_s <= 0) {
     const double light = 0.25 * o.capacity_veh_per_s_per_lane / c.free_flow_speed;
     double seconds = 0.0, metres = 0.0;
@@ -116,8 +108,10 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
       vf_source = fmt::format("the mean speed on the mainline in light traffic (edge data, {:.0f} vehicle-seconds)", seconds);
     }
   }
+}
+
+void SumoImportRun::BuildNetwork() {
   // The network of the scenario.
-  Network nw;
   nw.num_sections = N;
   nw.time_step = T;
   for (const Cell& cell : c.cells) {
@@ -155,91 +149,98 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
                      e.detail() + fmt::format(" (cells are cut near --cell-length {} m; raise it or lower "
                                               "--time-step)", o.target_cell_length_m));
   }
-  const int n = nw.NumStates();
+  n = nw.NumStates();
 
   // Which cell each edge (piece) belongs to, for truth and counts.
-  std::vector<std::vector<Piece>> state_pieces(n);
+  state_pieces.resize(n);
   for (int i = 0; i < N; ++i) state_pieces[i] = c.cells[i].pieces;
   for (int j = 0; j < NI; ++j)
     for (const std::string& e : c.on[j].edges) state_pieces[N + j].push_back({e, 1.0});
   for (int l = 0; l < NO; ++l)
     for (const std::string& e : c.off[l].edges) state_pieces[N + NI + l].push_back({e, 1.0});
 
-  const double t0 = ed.empty() ? 0.0 : ed.front().begin;
+  t0 = ed.empty() ? 0.0 : ed.front().begin;
+}
 
+void SumoImportRun::ReadDetectorDefinitions() {
   // --- Detectors.
-  std::vector<Detector> dets;
-  if (!o.detectors_path.empty()) {
-    const std::string& dp = o.detectors_path;
-    for (const sumo_xml::Tag& t : sumo_xml::Scan(sumo_xml::ReadFile(dp), dp)) {
-      if (t.name != "inductionLoop" && t.name != "e1Detector" && t.name != "laneAreaDetector" && t.name != "e2Detector")
-        continue;
-      Detector d;
-      d.kind = (t.name == "inductionLoop" || t.name == "e1Detector") ? "E1" : "E2";
-      d.id = sumo_xml::Text(t, "id", dp);
-      d.lane = sumo_xml::Text(t, "lane", dp);
-      d.line = t.line;
-      d.pos = sumo_xml::Number(t, "pos", dp);
-      const size_t us = d.lane.rfind('_');
-      d.edge = us == std::string::npos ? d.lane : d.lane.substr(0, us);
-      d.lane_index = us == std::string::npos ? 0 : std::atoi(d.lane.c_str() + us + 1);
-      if (d.kind == "E2") {
-        d.length = t.attrs.count("length") ? sumo_xml::Number(t, "length", dp)
-                   : t.attrs.count("endPos") ? sumo_xml::Number(t, "endPos", dp) - d.pos
-                                             : 0.0;
-        if (!(d.length > 0.0))
-          throw InputError(dp, fmt::format("line {}, <{} id=\"{}\">", t.line, t.name, d.id),
-                           "a positive 'length' (or endPos > pos)", fmt::format("{}", d.length));
-      }
-      if (t.attrs.count("file")) d.output = (fs::path(dp).parent_path() / t.attrs.at("file")).string();
-      dets.push_back(d);
+  if (o.detectors_path.empty()) return;
+  const std::string& dp = o.detectors_path;
+  for (const sumo_xml::Tag& t : sumo_xml::Scan(sumo_xml::ReadFile(dp), dp)) {
+    if (t.name != "inductionLoop" && t.name != "e1Detector" && t.name != "laneAreaDetector" && t.name != "e2Detector")
+      continue;
+    Detector d;
+    d.kind = (t.name == "inductionLoop" || t.name == "e1Detector") ? "E1" : "E2";
+    d.id = sumo_xml::Text(t, "id", dp);
+    d.lane = sumo_xml::Text(t, "lane", dp);
+    d.line = t.line;
+    d.pos = sumo_xml::Number(t, "pos", dp);
+    const size_t us = d.lane.rfind('_');
+    d.edge = us == std::string::npos ? d.lane : d.lane.substr(0, us);
+    d.lane_index = us == std::string::npos ? 0 : std::atoi(d.lane.c_str() + us + 1);
+    if (d.kind == "E2") {
+      d.length = t.attrs.count("length") ? sumo_xml::Number(t, "length", dp)
+                 : t.attrs.count("endPos") ? sumo_xml::Number(t, "endPos", dp) - d.pos
+                                           : 0.0;
+      if (!(d.length > 0.0))
+        throw InputError(dp, fmt::format("line {}, <{} id=\"{}\">", t.line, t.name, d.id),
+                         "a positive 'length' (or endPos > pos)", fmt::format("{}", d.length));
     }
-    if (dets.empty())
-      throw InputError(dp, "<additional>", "inductionLoop or laneAreaDetector definitions", "none");
-    // Map each detector to a state by edge and position.
-    int on_network = 0;
-    for (Detector& d : dets) {
-      const auto e = net.edges.find(d.edge);
-      if (e == net.edges.end()) continue;
-      ++on_network;
-      double pos = d.pos < 0 ? e->second.length + d.pos : d.pos;
-      if (d.kind == "E2") pos += 0.5 * d.length;  // the middle of the area
-      const auto k = std::find(c.mainline.begin(), c.mainline.end(), d.edge);
-      if (k != c.mainline.end()) {
-        const double x = c.offset[k - c.mainline.begin()] + std::clamp(pos, 0.0, e->second.length);
-        int i = 0;
-        while (i + 1 < N && c.cells[i + 1].start <= x) ++i;
-        d.state = i;
-        continue;
-      }
-      for (int j = 0; j < NI && d.state < 0; ++j)
-        if (std::count(c.on[j].edges.begin(), c.on[j].edges.end(), d.edge)) d.state = N + j;
-      for (int l = 0; l < NO && d.state < 0; ++l)
-        if (std::count(c.off[l].edges.begin(), c.off[l].edges.end(), d.edge)) d.state = N + NI + l;
-      if (d.state < 0)
-        summary.warnings.push_back(fmt::format("detector '{}' is on edge '{}', neither mainline nor ramp: ignored",
-                                               d.id, d.edge));
-    }
-    if (on_network == 0)
-      throw InputError(dp, fmt::format("line {}, <{}>", dets.front().line, dets.front().id),
-                       "detectors on lanes of " + o.net_path,
-                       fmt::format("all {} detectors on lanes that are not in the network (first: '{}')", dets.size(),
-                                   dets.front().lane));
-    // Overlapping stations: two detectors on one lane of one cell.
-    std::map<std::pair<int, std::string>, std::string> lane_owner;
-    for (const Detector& d : dets) {
-      if (d.state < 0) continue;
-      const auto key = std::make_pair(d.state, d.kind + ":" + std::to_string(d.lane_index));
-      const auto [it, fresh] = lane_owner.emplace(key, d.id);
-      if (!fresh)
-        throw InputError(dp, fmt::format("line {}, <{}>", d.line, d.id),
-                         fmt::format("one detector per lane and cell ({} measures lane {} of {} already)", it->second,
-                                     d.lane_index, nw.StateName(d.state)),
-                         "overlapping stations");
-    }
+    if (t.attrs.count("file")) d.output = (fs::path(dp).parent_path() / t.attrs.at("file")).string();
+    dets.push_back(d);
   }
+  if (dets.empty())
+    throw InputError(dp, "<additional>", "inductionLoop or laneAreaDetector definitions", "none");
+}
+
+void SumoImportRun::MapDetectorsToStates() {
+  if (o.detectors_path.empty()) return;
+  const std::string& dp = o.detectors_path;
+  // Map each detector to a state by edge and position.
+  int on_network = 0;
+  for (Detector& d : dets) {
+    const auto e = net.edges.find(d.edge);
+    if (e == net.edges.end()) continue;
+    ++on_network;
+    double pos = d.pos < 0 ? e->second.length + d.pos : d.pos;
+    if (d.kind == "E2") pos += 0.5 * d.length;  // the middle of the area
+    const auto k = std::find(c.mainline.begin(), c.mainline.end(), d.edge);
+    if (k != c.mainline.end()) {
+      const double x = c.offset[k - c.mainline.begin()] + std::clamp(pos, 0.0, e->second.length);
+      int i = 0;
+      while (i + 1 < N && c.cells[i + 1].start <= x) ++i;
+      d.state = i;
+      continue;
+    }
+    for (int j = 0; j < NI && d.state < 0; ++j)
+      if (std::count(c.on[j].edges.begin(), c.on[j].edges.end(), d.edge)) d.state = N + j;
+    for (int l = 0; l < NO && d.state < 0; ++l)
+      if (std::count(c.off[l].edges.begin(), c.off[l].edges.end(), d.edge)) d.state = N + NI + l;
+    if (d.state < 0)
+      summary.warnings.push_back(fmt::format("detector '{}' is on edge '{}', neither mainline nor ramp: ignored",
+                                             d.id, d.edge));
+  }
+  if (on_network == 0)
+    throw InputError(dp, fmt::format("line {}, <{}>", dets.front().line, dets.front().id),
+                     "detectors on lanes of " + o.net_path,
+                     fmt::format("all {} detectors on lanes that are not in the network (first: '{}')", dets.size(),
+                                 dets.front().lane));
+  // Overlapping stations: two detectors on one lane of one cell.
+  std::map<std::pair<int, std::string>, std::string> lane_owner;
+  for (const Detector& d : dets) {
+    if (d.state < 0) continue;
+    const auto key = std::make_pair(d.state, d.kind + ":" + std::to_string(d.lane_index));
+    const auto [it, fresh] = lane_owner.emplace(key, d.id);
+    if (!fresh)
+      throw InputError(dp, fmt::format("line {}, <{}>", d.line, d.id),
+                       fmt::format("one detector per lane and cell ({} measures lane {} of {} already)", it->second,
+                                   d.lane_index, nw.StateName(d.state)),
+                       "overlapping stations");
+  }
+}
+
+void SumoImportRun::ReadDetectorOutputs() {
   // Detector outputs, per detector: readings with their own period on the step grid.
-  std::map<std::string, std::vector<Reading>> readings;
   if (!dets.empty()) {
     std::map<std::string, const Detector*> by_id;
     std::set<std::string> files;
@@ -278,6 +279,9 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
       }
     }
   }
+}
+
+void SumoImportRun::CountSteps() {
   if (K == 0)
     for (const auto& [id, rs] : readings)
       for (const Reading& r : rs) K = std::max(K, static_cast<int>(std::lround(r.end / T)));
@@ -291,7 +295,9 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
                      "<interval>", "data over at least 2 steps (edge data or detector output)",
                      fmt::format("{} steps", K));
   summary.steps = K;
+}
 
+void SumoImportRun::BuildSensorReadings() {
   // --- Sensors: one per measured state; value at step k from each lane's latest reading
   // complete by time k T (causal), held until the next one, dropped when older than two
   // of its periods; the cell's density is lanes x the mean over its fresh lanes.
@@ -300,16 +306,14 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
     if (d.state >= 0 && readings.count(d.id)) measured.push_back(d.state);
   std::sort(measured.begin(), measured.end());
   measured.erase(std::unique(measured.begin(), measured.end()), measured.end());
-  SensorLayout layout;
   for (int j : measured) {
     if (j < N) layout.sections.push_back(j);
     else if (j < N + NI) layout.on_ramps.push_back(j - N);
     else layout.off_ramps.push_back(j - N - NI);
   }
-  const int p = static_cast<int>(measured.size());
+  p = static_cast<int>(measured.size());
   summary.num_sensors = p;
-  Eigen::MatrixXd y = Eigen::MatrixXd::Constant(p, K, kNaN);
-  int missing = 0;
+  y = Eigen::MatrixXd::Constant(p, K, kNaN);
   for (int s = 0; s < p; ++s) {
     const int j = measured[s];
     const double lanes = j < N ? nw.Lanes(j) : 1.0;
@@ -342,17 +346,19 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
         "{} (sensor, step) readings have no fresh detector value (before the first interval ends, or a gap): "
         "written as nan",
         missing));
+}
 
+void SumoImportRun::CountEdgeData() {
   // --- Truth and counted inputs from the edge data.
-  Eigen::MatrixXd truth = Eigen::MatrixXd::Zero(n, K), distance = Eigen::MatrixXd::Zero(n, K);
-  InputProfile profile;
+  truth = Eigen::MatrixXd::Zero(n, K);
+  distance = Eigen::MatrixXd::Zero(n, K);
   profile.u = Eigen::MatrixXd::Zero(nw.NumInputs(), K);
   profile.beta = Eigen::MatrixXd::Zero(NO, K);
   profile.xi = Eigen::MatrixXd::Constant(NI, K, DefaultXi(nw));
   profile.u.row(1).setConstant(nw.fd.free_flow_speed * nw.CriticalDensity(N - 1));
   for (int l = 0; l < NO; ++l) profile.u.row(2 + NI + l).setConstant(nw.fd.Capacity());
   summary.guessed.push_back("f_out = the capacity of the last cell and fcheck = the off-ramps' capacity (free exits)");
-  Eigen::VectorXd split_default = Eigen::VectorXd::Constant(NO, 0.1);
+  split_default = Eigen::VectorXd::Constant(NO, 0.1);
   if (!ed.empty()) {
     const double P = Pk * T;
     Eigen::MatrixXd off_in = Eigen::MatrixXd::Zero(NO, ed.size()), sec_out = Eigen::MatrixXd::Zero(NO, ed.size());
@@ -406,10 +412,13 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
     profile.beta.colwise() = split_default;
     summary.guessed.push_back("no edge data: split ratios 0.1, no counted inputs (give --edgedata or --routes)");
   }
+}
 
+void SumoImportRun::ReadRouteDemands() {
   // --- Demands from routes (optional): rates per origin over the data period, replacing
   // the counted f_in and fhat; the upstream queue holds what the first cell cannot take.
-  if (!o.routes_path.empty()) {
+  if (o.routes_path.empty()) return;
+  {
     const std::string& rp = o.routes_path;
     std::map<std::string, std::string> route_first;  // named route -> first edge
     Eigen::MatrixXd demand = Eigen::MatrixXd::Zero(1 + NI, K);
@@ -492,9 +501,10 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
     summary.guessed.push_back("boundary demands from the routes file, averaged over the data period; excess waits in the "
                               "upstream queue");
   }
+}
 
+void SumoImportRun::CompareModelWithSumo() {
   // --- The imported model on these inputs vs SUMO's vehicles in the cells.
-  Eigen::VectorXd split_ratio = split_default;
   if (summary.has_truth) {
     const ActmModel model(nw);
     InputProfile run = profile;
@@ -513,137 +523,28 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
     summary.model_vehicles_mean = model_v / K;
     summary.vehicle_count_relative_error = sumo > 0 ? diff / sumo : 0.0;
   }
+}
 
-  // --- Files (nothing is written before this point).
-  const std::vector<std::string> state_cols = StateColumnNames(nw);
-  auto matrix_csv = [&](const std::vector<std::string>& header, const Eigen::MatrixXd& m, int stride,
-                        const std::string& comment) {
-    std::string s = comment;
-    for (size_t k = 0; k < header.size(); ++k) s += (k ? "," : "") + header[k];
-    s += "\n";
-    for (int k = 0; k < m.cols(); k += stride) {
-      s += fmt::format("{},{:.17g}", k, k * T);
-      for (int r = 0; r < m.rows(); ++r)
-        s += std::isfinite(m(r, k)) ? fmt::format(",{:.17g}", m(r, k)) : std::string(",nan");
-      s += "\n";
-    }
-    return s;
-  };
-  if (summary.has_truth) {
-    WriteFileAtomically(out_dir / "states.csv", matrix_csv(state_cols, truth, 1, ""));
-    WriteFileAtomically(out_dir / "truth.csv",
-                        matrix_csv(state_cols, truth, Pk,
-                                   fmt::format("# SUMO edge data: mean density of each cell over [t, t + {} s)\n", Pk * T)));
-    summary.files.insert(summary.files.end(), {"states.csv", "truth.csv"});
-    std::string fd = "# Edie flow-density samples per section and window, per lane (imported lane counts)\n";
-    fd += "section,lanes,window_begin_s,density_veh_per_m,flow_veh_per_s\n";
-    const int Pc = std::max(Pk, static_cast<int>(std::lround(o.calibration_period_s / T)) / Pk * Pk);
-    for (int k0 = 0; k0 + Pc <= K; k0 += Pc)
-      for (int i = 0; i < N; ++i) {
-        const double tau = Pc * T, l = nw.Length(i), a = nw.Lanes(i);
-        const double tts = truth.row(i).segment(k0, Pc).sum() * T * l, ttd = distance.row(i).segment(k0, Pc).sum();
-        fd += fmt::format("{},{},{:.6g},{:.9g},{:.9g}\n", i + 1, a, k0 * T, tts / (l * tau * a), ttd / (l * tau * a));
-      }
-    WriteFileAtomically(out_dir / "fd_samples.csv", fd);
-    summary.files.push_back("fd_samples.csv");
-  }
-  if (p > 0) {
-    std::vector<std::string> cols = SensorColumnNames(nw, layout);
-    std::string comment = fmt::format(
-        "# SUMO detectors: density = lanes x mean over the cell's fresh lanes of occupancy / (100 x {} m) (E1) or "
-        "vehicles / length (E2); a reading over [a, b) is used from b on (causal), held until the next\n# units: ",
-        o.effective_vehicle_length_m);
-    for (size_t k = 2; k < cols.size(); ++k) comment += (k > 2 ? ", " : "") + cols[k] + "=veh/m";
-    comment += "\n";
-    WriteFileAtomically(out_dir / "measurements.csv", matrix_csv(cols, y, 1, comment));
-    summary.files.push_back("measurements.csv");
-  }
-  WriteFileAtomically(out_dir / "inputs.csv", InputProfileToCsv(nw, profile));
-  summary.files.push_back("inputs.csv");
-
-  json net_j;
-  net_j["num_sections"] = N;
-  net_j["cell_length_m"] = nw.cell_lengths;
-  net_j["time_step_s"] = T;
-  net_j["free_flow_speed_m_per_s"] = nw.fd.free_flow_speed;
-  net_j["congestion_wave_speed_m_per_s"] = nw.fd.congestion_wave_speed;
-  net_j["critical_density_veh_per_m"] = nw.fd.critical_density;
-  net_j["jam_density_veh_per_m"] = nw.fd.jam_density;
-  auto one_based = [](const std::vector<int>& v) {
-    std::vector<int> o1;
-    for (int x : v) o1.push_back(x + 1);
-    return o1;
-  };
-  net_j["on_ramp_sections"] = one_based(nw.on_ramp_sections);
-  net_j["off_ramp_sections"] = one_based(nw.off_ramp_sections);
-  net_j["lanes"] = nw.lanes;
-  if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
-  if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
-  net_j["upstream_queue"] = true;
-  json sc;
-  sc["format_version"] = 1;
-  sc["name"] = fs::path(o.net_path).stem().stem().string();
-  sc["description"] = "imported from " + o.net_path + " by rampart import sumo";
-  sc["network"] = net_j;
-  if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
-  json sens;
-  sens["sections"] = one_based(layout.sections);
-  sens["on_ramps"] = one_based(layout.on_ramps);
-  sens["off_ramps"] = one_based(layout.off_ramps);
-  sens["noise_variance"] = o.noise_variance;
-  sc["sensors"] = sens;
-  sc["steps"] = K - 1;
-  sc["seed"] = 1;
-  sc["inputs"] = {{"csv", "inputs.csv"}};
-  WriteFileAtomically(out_dir / "scenario.json", sc.dump(2) + "\n");
-  summary.files.push_back("scenario.json");
-  if (p == 0) summary.guessed.push_back("no detectors: the scenario has no sensors (design needs at least one)");
-  summary.guessed.push_back(fmt::format("sensor noise variance r = {} (veh/m)^2", o.noise_variance));
-
-  summary.num_sections = N;
-  summary.num_on_ramps = NI;
-  summary.num_off_ramps = NO;
-  json rep;
-  rep["format"] = "rampart-sumo-import";
-  rep["format_version"] = 1;
-  rep["net"] = o.net_path;
-  rep["edgedata"] = o.edgedata_path;
-  rep["detectors"] = o.detectors_path;
-  rep["routes"] = o.routes_path;
-  rep["time_step_s"] = T;
-  rep["steps"] = K;
-  rep["data_period_s"] = summary.data_period_s;
-  rep["mainline"] = c.mainline;
-  json cells = json::array();
-  for (int j = 0; j < n; ++j) {
-    json e;
-    e["state"] = j + 1;
-    e["name"] = nw.StateName(j);
-    e["length_m"] = nw.Length(j);
-    e["lanes"] = j < N ? nw.Lanes(j) : 1;
-    json pieces = json::array();
-    for (const Piece& pc : state_pieces[j]) pieces.push_back({{"edge", pc.edge}, {"fraction", pc.fraction}});
-    e["edges"] = pieces;
-    cells.push_back(e);
-  }
-  rep["cells"] = cells;
-  json sj = json::array();
-  for (const Detector& d : dets)
-    sj.push_back({{"id", d.id}, {"kind", d.kind}, {"lane", d.lane}, {"state", d.state < 0 ? json(nullptr) : json(nw.StateName(d.state))},
-                  {"readings", readings.count(d.id) ? readings.at(d.id).size() : 0}});
-  rep["detectors_mapped"] = sj;
-  rep["missing_sensor_steps"] = missing;
-  rep["merged"] = summary.merged;
-  rep["guessed"] = summary.guessed;
-  rep["warnings"] = summary.warnings;
-  if (summary.has_truth)
-    rep["vehicle_count"] = {{"sumo_mean", summary.sumo_vehicles_mean},
-                            {"model_mean", summary.model_vehicles_mean},
-                            {"relative_error", summary.vehicle_count_relative_error}};
-  summary.files.push_back("import.json");
-  rep["files"] = summary.files;
-  WriteFileAtomically(out_dir / "import.json", rep.dump(2) + "\n");
-  return summary;
+SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("import options", "", error);
+  SumoImportRun run(o, out_dir);
+  run.summary.mainline = run.c.mainline;
+  run.ReadEdgeDataPeriods();
+  run.GuessFreeFlowSpeed();
+  run.BuildNetwork();
+  run.ReadDetectorDefinitions();
+  run.MapDetectorsToStates();
+  run.ReadDetectorOutputs();
+  run.CountSteps();
+  run.BuildSensorReadings();
+  run.CountEdgeData();
+  run.ReadRouteDemands();
+  run.CompareModelWithSumo();
+  run.WriteDataFiles();
+  run.WriteScenarioFile();
+  run.WriteImportReport();
+  return run.summary;
 }
 
 }  // namespace rampart::model

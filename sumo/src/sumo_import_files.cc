@@ -1,0 +1,158 @@
+// The files of a SUMO import (sumo_import_run.h): data CSVs, scenario.json, import.json
+// (docs/sumo.md, "Importing a SUMO network"). Nothing is written before these stages.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "rampart/model/output.h"
+#include "rampart/model/profiles.h"
+#include "rampart/model/simulator.h"
+#include "sumo_import_run.h"
+
+namespace rampart::model::sumo_corridor {
+namespace {
+
+using nlohmann::ordered_json;
+
+}  // namespace
+
+std::string SumoImportRun::MatrixCsv(const std::vector<std::string>& header, const Eigen::MatrixXd& m, int stride,
+                                     const std::string& comment) const {
+  std::string s = comment;
+  for (size_t k = 0; k < header.size(); ++k) s += (k ? "," : "") + header[k];
+  s += "\n";
+  for (int k = 0; k < m.cols(); k += stride) {
+    s += fmt::format("{},{:.17g}", k, k * T);
+    for (int r = 0; r < m.rows(); ++r)
+      s += std::isfinite(m(r, k)) ? fmt::format(",{:.17g}", m(r, k)) : std::string(",nan");
+    s += "\n";
+  }
+  return s;
+}
+
+void SumoImportRun::WriteDataFiles() {
+  // --- Files (nothing is written before this point).
+  const std::vector<std::string> state_cols = StateColumnNames(nw);
+  if (summary.has_truth) {
+    WriteFileAtomically(out_dir / "states.csv", MatrixCsv(state_cols, truth, 1, ""));
+    WriteFileAtomically(out_dir / "truth.csv",
+                        MatrixCsv(state_cols, truth, Pk,
+                                   fmt::format("# SUMO edge data: mean density of each cell over [t, t + {} s)\n", Pk * T)));
+    summary.files.insert(summary.files.end(), {"states.csv", "truth.csv"});
+    std::string fd = "# Edie flow-density samples per section and window, per lane (imported lane counts)\n";
+    fd += "section,lanes,window_begin_s,density_veh_per_m,flow_veh_per_s\n";
+    const int Pc = std::max(Pk, static_cast<int>(std::lround(o.calibration_period_s / T)) / Pk * Pk);
+    for (int k0 = 0; k0 + Pc <= K; k0 += Pc)
+      for (int i = 0; i < N; ++i) {
+        const double tau = Pc * T, l = nw.Length(i), a = nw.Lanes(i);
+        const double tts = truth.row(i).segment(k0, Pc).sum() * T * l, ttd = distance.row(i).segment(k0, Pc).sum();
+        fd += fmt::format("{},{},{:.6g},{:.9g},{:.9g}\n", i + 1, a, k0 * T, tts / (l * tau * a), ttd / (l * tau * a));
+      }
+    WriteFileAtomically(out_dir / "fd_samples.csv", fd);
+    summary.files.push_back("fd_samples.csv");
+  }
+  if (p > 0) {
+    std::vector<std::string> cols = SensorColumnNames(nw, layout);
+    std::string comment = fmt::format(
+        "# SUMO detectors: density = lanes x mean over the cell's fresh lanes of occupancy / (100 x {} m) (E1) or "
+        "vehicles / length (E2); a reading over [a, b) is used from b on (causal), held until the next\n# units: ",
+        o.effective_vehicle_length_m);
+    for (size_t k = 2; k < cols.size(); ++k) comment += (k > 2 ? ", " : "") + cols[k] + "=veh/m";
+    comment += "\n";
+    WriteFileAtomically(out_dir / "measurements.csv", MatrixCsv(cols, y, 1, comment));
+    summary.files.push_back("measurements.csv");
+  }
+  WriteFileAtomically(out_dir / "inputs.csv", InputProfileToCsv(nw, profile));
+  summary.files.push_back("inputs.csv");
+}
+
+void SumoImportRun::WriteScenarioFile() {
+  const Eigen::VectorXd split_ratio = split_default;
+  ordered_json net_j;
+  net_j["num_sections"] = N;
+  net_j["cell_length_m"] = nw.cell_lengths;
+  net_j["time_step_s"] = T;
+  net_j["free_flow_speed_m_per_s"] = nw.fd.free_flow_speed;
+  net_j["congestion_wave_speed_m_per_s"] = nw.fd.congestion_wave_speed;
+  net_j["critical_density_veh_per_m"] = nw.fd.critical_density;
+  net_j["jam_density_veh_per_m"] = nw.fd.jam_density;
+  auto one_based = [](const std::vector<int>& v) {
+    std::vector<int> o1;
+    for (int x : v) o1.push_back(x + 1);
+    return o1;
+  };
+  net_j["on_ramp_sections"] = one_based(nw.on_ramp_sections);
+  net_j["off_ramp_sections"] = one_based(nw.off_ramp_sections);
+  net_j["lanes"] = nw.lanes;
+  if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
+  if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
+  net_j["upstream_queue"] = true;
+  ordered_json sc;
+  sc["format_version"] = 1;
+  sc["name"] = std::filesystem::path(o.net_path).stem().stem().string();
+  sc["description"] = "imported from " + o.net_path + " by rampart import sumo";
+  sc["network"] = net_j;
+  if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
+  ordered_json sens;
+  sens["sections"] = one_based(layout.sections);
+  sens["on_ramps"] = one_based(layout.on_ramps);
+  sens["off_ramps"] = one_based(layout.off_ramps);
+  sens["noise_variance"] = o.noise_variance;
+  sc["sensors"] = sens;
+  sc["steps"] = K - 1;
+  sc["seed"] = 1;
+  sc["inputs"] = {{"csv", "inputs.csv"}};
+  WriteFileAtomically(out_dir / "scenario.json", sc.dump(2) + "\n");
+  summary.files.push_back("scenario.json");
+  if (p == 0) summary.guessed.push_back("no detectors: the scenario has no sensors (design needs at least one)");
+  summary.guessed.push_back(fmt::format("sensor noise variance r = {} (veh/m)^2", o.noise_variance));
+}
+
+void SumoImportRun::WriteImportReport() {
+  summary.num_sections = N;
+  summary.num_on_ramps = NI;
+  summary.num_off_ramps = NO;
+  ordered_json rep;
+  rep["format"] = "rampart-sumo-import";
+  rep["format_version"] = 1;
+  rep["net"] = o.net_path;
+  rep["edgedata"] = o.edgedata_path;
+  rep["detectors"] = o.detectors_path;
+  rep["routes"] = o.routes_path;
+  rep["time_step_s"] = T;
+  rep["steps"] = K;
+  rep["data_period_s"] = summary.data_period_s;
+  rep["mainline"] = c.mainline;
+  ordered_json cells = ordered_json::array();
+  for (int j = 0; j < n; ++j) {
+    ordered_json e;
+    e["state"] = j + 1;
+    e["name"] = nw.StateName(j);
+    e["length_m"] = nw.Length(j);
+    e["lanes"] = j < N ? nw.Lanes(j) : 1;
+    ordered_json pieces = ordered_json::array();
+    for (const Piece& pc : state_pieces[j]) pieces.push_back({{"edge", pc.edge}, {"fraction", pc.fraction}});
+    e["edges"] = pieces;
+    cells.push_back(e);
+  }
+  rep["cells"] = cells;
+  ordered_json sj = ordered_json::array();
+  for (const Detector& d : dets)
+    sj.push_back({{"id", d.id}, {"kind", d.kind}, {"lane", d.lane}, {"state", d.state < 0 ? ordered_json(nullptr) : ordered_json(nw.StateName(d.state))},
+                  {"readings", readings.count(d.id) ? readings.at(d.id).size() : 0}});
+  rep["detectors_mapped"] = sj;
+  rep["missing_sensor_steps"] = missing;
+  rep["merged"] = summary.merged;
+  rep["guessed"] = summary.guessed;
+  rep["warnings"] = summary.warnings;
+  if (summary.has_truth)
+    rep["vehicle_count"] = {{"sumo_mean", summary.sumo_vehicles_mean},
+                            {"model_mean", summary.model_vehicles_mean},
+                            {"relative_error", summary.vehicle_count_relative_error}};
+  summary.files.push_back("import.json");
+  rep["files"] = summary.files;
+  WriteFileAtomically(out_dir / "import.json", rep.dump(2) + "\n");
+}
+
+}  // namespace rampart::model::sumo_corridor

@@ -1,0 +1,75 @@
+// One import of a SUMO corridor in stages, internal to rampart::sumo: the reading stages
+// are in sumo_import.cc, the files in sumo_import_files.cc (docs/sumo.md, "Importing a SUMO
+// network").
+#pragma once
+
+#include <Eigen/Dense>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rampart/model/profiles.h"
+#include "rampart/model/scenario.h"
+#include "rampart/sumo/sumo_import.h"
+#include "sumo_corridor.h"
+
+namespace rampart::model::sumo_corridor {
+
+// One import, its stages in order (ImportSumo): what each reads or guesses goes into the
+// summary in this order, and nothing is written before the files stages.
+struct SumoImportRun {
+  SumoImportRun(const SumoImportOptions& options, const std::filesystem::path& out_dir_in)
+      : o(options), out_dir(out_dir_in), T(options.time_step_s), net(ReadNet(options.net_path)),
+        c(BuildCorridor(net, options, &summary)) {}
+
+  void ReadEdgeDataPeriods();
+  void GuessFreeFlowSpeed();
+  void BuildNetwork();
+  void ReadDetectorDefinitions();
+  void MapDetectorsToStates();
+  void ReadDetectorOutputs();
+  void CountSteps();
+  void BuildSensorReadings();
+  void CountEdgeData();
+  void ReadRouteDemands();
+  void CompareModelWithSumo();
+  std::string MatrixCsv(const std::vector<std::string>& header, const Eigen::MatrixXd& m, int stride,
+                        const std::string& comment) const;
+  void WriteDataFiles();
+  void WriteScenarioFile();
+  void WriteImportReport();
+
+  const SumoImportOptions& o;
+  const std::filesystem::path& out_dir;
+  SumoImportSummary summary;
+  const double T;
+  const Net net;
+  const Corridor c;
+  const int N = static_cast<int>(c.cells.size()), NI = static_cast<int>(c.on.size()),
+            NO = static_cast<int>(c.off.size());
+  // Edge data: intervals of Pk steps, K steps in all.
+  std::vector<EdgeInterval> ed;
+  int K = 0, Pk = 0;
+  double vf_guess = 0.0;
+  std::string vf_source;
+  // The network of the scenario and which edges (pieces) each of its n states holds.
+  Network nw;
+  int n = 0;
+  std::vector<std::vector<Piece>> state_pieces;
+  double t0 = 0.0;
+  // Detectors and their readings, per detector id.
+  std::vector<Detector> dets;
+  std::map<std::string, std::vector<Reading>> readings;
+  // Sensors: the p measured states and their readings per step.
+  SensorLayout layout;
+  int p = 0;
+  Eigen::MatrixXd y;
+  int missing = 0;
+  // Truth and inputs.
+  Eigen::MatrixXd truth, distance;
+  InputProfile profile;
+  Eigen::VectorXd split_default;
+};
+
+}  // namespace rampart::model::sumo_corridor
