@@ -10,14 +10,14 @@
 #include <limits>
 #include <map>
 
+#include "actm_detail.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::model {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string Num(double v) { return fmt::format("{:.6g}", v); }
+using actm_detail::kInf;
+using actm_detail::Num;
 
 }  // namespace
 

@@ -252,6 +252,56 @@ NoiseWeights ParseWeights(const std::string& path, const json& v, int n, int p) 
   return w;
 }
 
+// The multiplier structure of a regime class (classes[c].multiplier_structure) with F multipliers.
+void ReadGainClassStructure(const std::string& path, const json& s, const std::string& prefix, int n, int F,
+                            RegimeClass* k) {
+  const Reader rs{path, s};
+  k->a_eff = rs.Matrix("a_eff", n, n);
+  k->d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
+  k->branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+  k->branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+  if (s.contains("names")) {
+    if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
+    k->multiplier_names = s["names"].get<std::vector<std::string>>();
+  }
+}
+
+// The region of a regime class (classes[c].region): lower and upper with n numbers each.
+void ReadGainClassRegion(const std::string& path, const json& region, const std::string& prefix, int n,
+                         Region* out) {
+  const Reader rr{path, region};
+  out->name = rr.String("name");
+  out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
+  out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
+  if (out->lower.size() != n || out->upper.size() != n)
+    throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
+                     fmt::format("{} and {}", out->lower.size(), out->upper.size()));
+  if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+}
+
+// The regime classes of a switched gain file ("classes").
+void ReadGainRegimeClasses(const std::string& path, const Reader& r, int n, GainFile* g) {
+  const json& classes = r.Get("classes");
+  if (!classes.is_array() || classes.empty())
+    throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
+  for (size_t c = 0; c < classes.size(); ++c) {
+    const std::string prefix = fmt::format("classes[{}].", c + 1);
+    if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
+    const Reader rc{path, classes[c]};
+    RegimeClass k;
+    k.spec = classes[c].value("spec", std::string());
+    k.alpha = rc.Number("alpha");
+    k.beta = rc.Number("beta");
+    if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
+    if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
+    k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
+    ReadGainClassStructure(path, rc.Get("multiplier_structure"), prefix + "multiplier_structure.", n,
+                           static_cast<int>(k.multipliers.size()), &k);
+    ReadGainClassRegion(path, rc.Get("region"), prefix + "region.", n, &k.region);
+    g->classes.push_back(std::move(k));
+  }
+}
+
 GainFile ParseGainJson(const std::string& path, const json& root) {
   if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
   const Reader r{path, root};
@@ -296,51 +346,7 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
     g.gamma_certified = io::JsonBool(root["gamma_certified"], path, "gamma_certified");
   if (root.contains("A_source")) g.a_source = r.String("A_source");
   g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
-  auto read_structure = [&](const json& s, const std::string& prefix, int F, Eigen::MatrixXd* a_eff,
-                            Eigen::MatrixXd* d_free, Eigen::MatrixXd* branch_a, Eigen::MatrixXd* branch_b,
-                            std::vector<std::string>* names) {
-    const Reader rs{path, s};
-    *a_eff = rs.Matrix("a_eff", n, n);
-    *d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
-    *branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
-    *branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
-    if (s.contains("names")) {
-      if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
-      *names = s["names"].get<std::vector<std::string>>();
-    }
-  };
-  auto read_region = [&](const json& region, const std::string& prefix, Region* out) {
-    const Reader rr{path, region};
-    out->name = rr.String("name");
-    out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
-    out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
-    if (out->lower.size() != n || out->upper.size() != n)
-      throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
-                       fmt::format("{} and {}", out->lower.size(), out->upper.size()));
-    if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
-  };
-  if (switched) {
-    const json& classes = r.Get("classes");
-    if (!classes.is_array() || classes.empty())
-      throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
-    for (size_t c = 0; c < classes.size(); ++c) {
-      const std::string prefix = fmt::format("classes[{}].", c + 1);
-      if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
-      const Reader rc{path, classes[c]};
-      RegimeClass k;
-      k.spec = classes[c].value("spec", std::string());
-      k.alpha = rc.Number("alpha");
-      k.beta = rc.Number("beta");
-      if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
-      if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
-      k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
-      read_structure(rc.Get("multiplier_structure"), prefix + "multiplier_structure.",
-                     static_cast<int>(k.multipliers.size()), &k.a_eff, &k.d_free, &k.branch_a, &k.branch_b,
-                     &k.multiplier_names);
-      read_region(rc.Get("region"), prefix + "region.", &k.region);
-      g.classes.push_back(std::move(k));
-    }
-  }
+  if (switched) ReadGainRegimeClasses(path, r, n, &g);
   if (g.formulation == "multiplier") {
     const json& s = r.Get("multiplier_structure");
     const Reader rs{path, s};

@@ -10,14 +10,126 @@
 #include <limits>
 #include <map>
 
+#include "actm_detail.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::model {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using actm_detail::kInf;
+using actm_detail::Num;
 
-std::string Num(double v) { return fmt::format("{:.6g}", v); }
+// One branch of a min node.
+Branch MinGraphBranch(BranchKind kind, double constant, std::vector<std::pair<int, double>> xc,
+                      std::vector<std::pair<int, double>> nc, std::string desc) {
+  Branch b;
+  b.kind = kind;
+  b.constant = constant;
+  b.x_coeffs = std::move(xc);
+  b.node_coeffs = std::move(nc);
+  b.description = std::move(desc);
+  return b;
+}
+
+Branch OmittedMinGraphBranch(BranchKind kind, std::string why) {
+  return MinGraphBranch(kind, kInf, {}, {}, "omitted (" + why + ")");
+}
+
+int AddMinGraphNode(MinGraph* g, MinNode node) {
+  g->nodes.push_back(std::move(node));
+  return g->NumNodes() - 1;
+}
+
+// sigma_i as node coefficients: S_i - r_i.
+std::vector<std::pair<int, double>> MinGraphSigmaCoeffs(const MinGraph& g,
+                                                        const std::vector<int>& on_of_section,
+                                                        int i, double factor) {
+  std::vector<std::pair<int, double>> nc = {{g.section_supply[i], factor}};
+  const int j = on_of_section[i];
+  if (j >= 0) nc.push_back({g.on_ramp_merge[j], -factor});
+  return nc;
+}
+
+// The section outflow nodes o_i (BuildMinGraph), after the supply and merge nodes they refer to.
+void AddMinGraphSectionOutflows(int nsec, const std::vector<double>& capacity,
+                                const std::vector<int>& on_of_section,
+                                const std::vector<int>& off_of_section, double vf,
+                                const StepInputs& inputs, MinGraph* g) {
+  // o_i = min(v_f rho_i, v_f rho_c, Scheck_i / beta_i, sigma_{i+1} / (1 - beta_i)).
+  g->section_outflow.resize(nsec);
+  for (int i = 0; i < nsec; ++i) {
+    const int l = off_of_section[i];
+    const double b = l >= 0 ? inputs.beta[l] : 0.0;
+    MinNode node;
+    node.name = fmt::format("o_{} (outflow of section {})", i + 1, i + 1);
+    node.branches.push_back(MinGraphBranch(BranchKind::kFreeFlowDemand, 0.0, {{i, vf}}, {},
+                                           fmt::format("v_f rho_{}", i + 1)));
+    node.branches.push_back(MinGraphBranch(BranchKind::kCapacity, capacity[i], {}, {},
+                                           fmt::format("v_f rho_c = {}", Num(capacity[i]))));
+    if (l >= 0) {
+      if (b > 0.0)
+        node.branches.push_back(MinGraphBranch(BranchKind::kDownstreamSupply, 0.0, {},
+                                               {{g->off_ramp_supply[l], 1.0 / b}},
+                                               fmt::format("Scheck_{} / beta_{}", l + 1, l + 1)));
+      else
+        node.branches.push_back(OmittedMinGraphBranch(BranchKind::kDownstreamSupply, "beta = 0"));
+    }
+    const double inv = 1.0 / (1.0 - b);
+    const bool exits_all = l >= 0 && b >= 1.0;
+    if (exits_all) {
+      node.branches.push_back(OmittedMinGraphBranch(
+          i + 1 < nsec ? BranchKind::kDownstreamSupply : BranchKind::kInput, "beta = 1"));
+    } else if (i + 1 < nsec) {
+      std::string desc = on_of_section[i + 1] >= 0
+                             ? fmt::format("S_{} - r_{}", i + 2, on_of_section[i + 1] + 1)
+                             : fmt::format("S_{}", i + 2);
+      if (l >= 0) desc = "(" + desc + fmt::format(") / (1 - beta_{})", l + 1);
+      node.branches.push_back(MinGraphBranch(BranchKind::kDownstreamSupply, 0.0, {},
+                                             MinGraphSigmaCoeffs(*g, on_of_section, i + 1, inv),
+                                             desc));
+    } else {
+      node.branches.push_back(MinGraphBranch(
+          BranchKind::kInput, inputs.u[1] * inv, {}, {},
+          l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : std::string("f_out")));
+    }
+    g->section_outflow[i] = AddMinGraphNode(g, std::move(node));
+  }
+}
+
+// The output matrix of BuildMinGraph: f = (T / l) output v, row j scaled by l / l_j.
+void FillMinGraphOutput(const Network& net, int nsec, int num_on, int num_off, int n,
+                        const std::vector<int>& on_of_section,
+                        const std::vector<int>& off_of_section,
+                        const std::vector<double>& row_ratio, const StepInputs& inputs,
+                        MinGraph* g) {
+  auto on_state = [&](int j) { return nsec + j; };
+  auto off_state = [&](int l) { return nsec + num_on + l; };
+  // f = (T / l) output v.
+  g->output = Eigen::MatrixXd::Zero(n, g->NumNodes());
+  for (int i = 0; i < nsec; ++i) {
+    if (i == 0) {
+      g->output(0, g->inflow) += 1.0;
+    } else {
+      const int lu = off_of_section[i - 1];
+      g->output(i, g->section_outflow[i - 1]) += lu >= 0 ? 1.0 - inputs.beta[lu] : 1.0;
+    }
+    g->output(i, g->section_outflow[i]) -= 1.0;
+    const int j = on_of_section[i];
+    if (j >= 0) g->output(i, g->on_ramp_merge[j]) += 1.0;
+  }
+  for (int j = 0; j < num_on; ++j) {
+    g->output(on_state(j), g->on_ramp_inflow[j]) += 1.0;
+    g->output(on_state(j), g->on_ramp_merge[j]) -= 1.0;
+  }
+  for (int l = 0; l < num_off; ++l) {
+    const int i = net.off_ramp_sections[l];
+    g->output(off_state(l), g->section_outflow[i]) += inputs.beta[l];
+    g->output(off_state(l), g->off_ramp_outflow[l]) -= 1.0;
+  }
+  // Per-cell lengths: row j of f is (T / l_j) (...) = (T / l) (l / l_j) (...).
+  if (!net.UniformLengths())
+    for (int j = 0; j < n; ++j) g->output.row(j) *= row_ratio[j];
+}
 
 }  // namespace
 
@@ -39,23 +151,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   MinGraph g;
   g.scale = scale_;
   g.linear_part = linear_part_;
-  auto add = [&](MinNode node) {
-    g.nodes.push_back(std::move(node));
-    return g.NumNodes() - 1;
-  };
-  auto branch = [](BranchKind kind, double constant, std::vector<std::pair<int, double>> xc,
-                   std::vector<std::pair<int, double>> nc, std::string desc) {
-    Branch b;
-    b.kind = kind;
-    b.constant = constant;
-    b.x_coeffs = std::move(xc);
-    b.node_coeffs = std::move(nc);
-    b.description = std::move(desc);
-    return b;
-  };
-  auto omitted = [&](BranchKind kind, std::string why) {
-    return branch(kind, kInf, {}, {}, "omitted (" + why + ")");
-  };
+  auto add = [&](MinNode node) { return AddMinGraphNode(&g, std::move(node)); };
+  const auto branch = MinGraphBranch;
 
   // S_i = min(v_f rho_c, w_c (rho_m - rho_i)).
   g.section_supply.resize(nsec);
@@ -94,60 +191,16 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
                                    fmt::format("w_c (rho_m - rhocheck_{})", l + 1)));
     g.off_ramp_supply[l] = add(std::move(node));
   }
-  // sigma_i as node coefficients: S_i - r_i.
-  auto sigma_coeffs = [&](int i, double factor) {
-    std::vector<std::pair<int, double>> nc = {{g.section_supply[i], factor}};
-    const int j = on_of_section_[i];
-    if (j >= 0) nc.push_back({g.on_ramp_merge[j], -factor});
-    return nc;
-  };
   // q_0 = min(f_in, sigma_1).
   {
     MinNode node;
     node.name = "q_0 (inflow into section 1)";
     node.branches.push_back(branch(BranchKind::kInput, inputs.u[0], {}, {}, std::string("f_in")));
-    node.branches.push_back(branch(BranchKind::kDownstreamSupply, 0.0, {}, sigma_coeffs(0, 1.0),
+    node.branches.push_back(branch(BranchKind::kDownstreamSupply, 0.0, {}, MinGraphSigmaCoeffs(g, on_of_section_, 0, 1.0),
                                    on_of_section_[0] >= 0 ? "S_1 - r_1" : "S_1"));
     g.inflow = add(std::move(node));
   }
-  // o_i = min(v_f rho_i, v_f rho_c, Scheck_i / beta_i, sigma_{i+1} / (1 - beta_i)).
-  g.section_outflow.resize(nsec);
-  for (int i = 0; i < nsec; ++i) {
-    const int l = off_of_section_[i];
-    const double b = l >= 0 ? inputs.beta[l] : 0.0;
-    MinNode node;
-    node.name = fmt::format("o_{} (outflow of section {})", i + 1, i + 1);
-    node.branches.push_back(
-        branch(BranchKind::kFreeFlowDemand, 0.0, {{i, vf}}, {}, fmt::format("v_f rho_{}", i + 1)));
-    node.branches.push_back(branch(BranchKind::kCapacity, capacity_[i], {}, {},
-                                   fmt::format("v_f rho_c = {}", Num(capacity_[i]))));
-    if (l >= 0) {
-      if (b > 0.0)
-        node.branches.push_back(branch(BranchKind::kDownstreamSupply, 0.0, {},
-                                       {{g.off_ramp_supply[l], 1.0 / b}},
-                                       fmt::format("Scheck_{} / beta_{}", l + 1, l + 1)));
-      else
-        node.branches.push_back(omitted(BranchKind::kDownstreamSupply, "beta = 0"));
-    }
-    const double inv = 1.0 / (1.0 - b);
-    const bool exits_all = l >= 0 && b >= 1.0;
-    if (exits_all) {
-      node.branches.push_back(
-          omitted(i + 1 < nsec ? BranchKind::kDownstreamSupply : BranchKind::kInput, "beta = 1"));
-    } else if (i + 1 < nsec) {
-      std::string desc = on_of_section_[i + 1] >= 0
-                             ? fmt::format("S_{} - r_{}", i + 2, on_of_section_[i + 1] + 1)
-                             : fmt::format("S_{}", i + 2);
-      if (l >= 0) desc = "(" + desc + fmt::format(") / (1 - beta_{})", l + 1);
-      node.branches.push_back(
-          branch(BranchKind::kDownstreamSupply, 0.0, {}, sigma_coeffs(i + 1, inv), desc));
-    } else {
-      node.branches.push_back(
-          branch(BranchKind::kInput, inputs.u[1] * inv, {}, {},
-                 l >= 0 ? fmt::format("f_out / (1 - beta_{})", l + 1) : std::string("f_out")));
-    }
-    g.section_outflow[i] = add(std::move(node));
-  }
+  AddMinGraphSectionOutflows(nsec, capacity_, on_of_section_, off_of_section_, vf, inputs, &g);
   // rhat_j = min(fhat_j, v_f rho_c, w_c (rho_m - rhohat_j)).
   g.on_ramp_inflow.resize(num_on_);
   for (int j = 0; j < num_on_; ++j) {
@@ -175,31 +228,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
     g.off_ramp_outflow[l] = add(std::move(node));
   }
 
-  // f = (T / l) output v.
-  g.output = Eigen::MatrixXd::Zero(n, g.NumNodes());
-  for (int i = 0; i < nsec; ++i) {
-    if (i == 0) {
-      g.output(0, g.inflow) += 1.0;
-    } else {
-      const int lu = off_of_section_[i - 1];
-      g.output(i, g.section_outflow[i - 1]) += lu >= 0 ? 1.0 - inputs.beta[lu] : 1.0;
-    }
-    g.output(i, g.section_outflow[i]) -= 1.0;
-    const int j = on_of_section_[i];
-    if (j >= 0) g.output(i, g.on_ramp_merge[j]) += 1.0;
-  }
-  for (int j = 0; j < num_on_; ++j) {
-    g.output(on_state(j), g.on_ramp_inflow[j]) += 1.0;
-    g.output(on_state(j), g.on_ramp_merge[j]) -= 1.0;
-  }
-  for (int l = 0; l < num_off_; ++l) {
-    const int i = net.off_ramp_sections[l];
-    g.output(off_state(l), g.section_outflow[i]) += inputs.beta[l];
-    g.output(off_state(l), g.off_ramp_outflow[l]) -= 1.0;
-  }
-  // Per-cell lengths: row j of f is (T / l_j) (...) = (T / l) (l / l_j) (...).
-  if (!network_.UniformLengths())
-    for (int j = 0; j < n; ++j) g.output.row(j) *= row_ratio_[j];
+  FillMinGraphOutput(network_, nsec, num_on_, num_off_, n, on_of_section_, off_of_section_,
+                     row_ratio_, inputs, &g);
   for (int k = 0; k < g.NumNodes(); ++k) g.nodes[k].free_flow_branch = 0;
   return g;
 }

@@ -187,31 +187,17 @@ MeasurementModel Scenario::BuildMeasurementModel() const {
   return MeasurementModel(network, sensors, noise_variance, DeriveSeed(seed, 2));
 }
 
-Scenario ParseScenario(const std::string& json_text, const std::string& source_name,
-                       const std::filesystem::path& base_dir) {
-  const json root = io::ParseJson(json_text, source_name);
-  const std::string& file = source_name;
-  const Obj top(root, "", file,
-                {"format_version", "name", "description", "network", "split_ratio",
-                 "on_ramp_xi_m_per_s", "sensors", "initial_state", "steps", "seed", "inputs",
-                 "estimation"});
-  Scenario s;
-  s.source = source_name;
-  s.json_text = json_text;
-  if (top.Has("format_version")) {
-    const std::int64_t v = top.Integer("format_version");
-    if (v != 1) throw InputError(file, "format_version", "1", std::to_string(v));
-  }
-  s.name = top.StringOr("name", "scenario");
-  s.description = top.StringOr("description", "");
+namespace {
 
+// The "network" object of a scenario file into s->network (docs/file-formats.md).
+void ParseScenarioNetwork(const Obj& top, const std::string& file, Scenario* s) {
   // network
   const Obj net = top.Child(
       "network", {"num_sections", "cell_length_m", "time_step_s", "free_flow_speed_m_per_s",
                   "congestion_wave_speed_m_per_s", "critical_density_veh_per_m",
                   "jam_density_veh_per_m", "on_ramp_sections", "off_ramp_sections", "lanes",
                   "on_ramp_length_m", "off_ramp_length_m", "upstream_queue"});
-  Network& n = s.network;
+  Network& n = s->network;
   const std::int64_t sections = net.Integer("num_sections");
   if (sections < 1 || sections > 1000000)
     throw InputError(file, "network.num_sections", "an integer in 1..1000000",
@@ -257,32 +243,20 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     n.upstream_queue = q.get<bool>();
   }
   ValidateNetwork(n, file);
-  if (n.ContinuityMismatch() > 1e-6) s.warnings.push_back(FormatWarningContinuity(n));
+  if (n.ContinuityMismatch() > 1e-6) s->warnings.push_back(FormatWarningContinuity(n));
+}
+
+// The "sensors" object of a scenario file: layout and noise.
+void ParseScenarioSensors(const Obj& top, const std::string& file, Scenario* s) {
+  const Network& n = s->network;
   const int ni = n.NumOnRamps(), no = n.NumOffRamps();
-
-  // beta and xi
-  s.split_ratio = Values(top, "split_ratio", no, "off-ramp", 0.0, true);
-  for (int l = 0; l < no; ++l)
-    if (!(s.split_ratio[l] >= 0.0 && s.split_ratio[l] <= 1.0))
-      throw InputError(file,
-                       no > 1 && top.raw()["split_ratio"].is_array()
-                           ? fmt::format("split_ratio[{}]", l + 1)
-                           : std::string("split_ratio"),
-                       "a split ratio in [0, 1]", fmt::format("{}", s.split_ratio[l]));
-  s.xi = Values(top, "on_ramp_xi_m_per_s", ni, "on-ramp", DefaultXi(n), false);
-  for (int j = 0; j < ni; ++j)
-    if (!(s.xi[j] >= 0.0 && s.xi[j] <= n.fd.congestion_wave_speed))
-      throw InputError(file, "on_ramp_xi_m_per_s",
-                       fmt::format("xi in [0, w_c] = [0, {}] m/s", n.fd.congestion_wave_speed),
-                       fmt::format("{}", s.xi[j]));
-
   // sensors
   const Obj sens =
       top.Child("sensors", {"sections", "on_ramps", "off_ramps", "noise_variance", "noise_std_veh_per_m"});
-  s.sensors.sections = IndexList(sens, "sections", n.num_sections, "section", false);
-  s.sensors.on_ramps = IndexList(sens, "on_ramps", ni, "on-ramp", false);
-  s.sensors.off_ramps = IndexList(sens, "off_ramps", no, "off-ramp", false);
-  s.sensors.Validate(n, file);
+  s->sensors.sections = IndexList(sens, "sections", n.num_sections, "section", false);
+  s->sensors.on_ramps = IndexList(sens, "on_ramps", ni, "on-ramp", false);
+  s->sensors.off_ramps = IndexList(sens, "off_ramps", no, "off-ramp", false);
+  s->sensors.Validate(n, file);
   if (sens.Has("noise_variance") == sens.Has("noise_std_veh_per_m"))
     throw InputError(file, "sensors.noise_variance",
                      "exactly one of 'noise_variance' [(veh/m)^2] or 'noise_std_veh_per_m'",
@@ -292,36 +266,31 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     if (sd < 0.0)
       throw InputError(file, "sensors.noise_std_veh_per_m", "a standard deviation >= 0 [veh/m]",
                        fmt::format("{}", sd));
-    s.noise_variance = sd * sd;
+    s->noise_variance = sd * sd;
   } else {
-    s.noise_variance = sens.Number("noise_variance");
+    s->noise_variance = sens.Number("noise_variance");
   }
-  if (s.noise_variance < 0.0)
+  if (s->noise_variance < 0.0)
     throw InputError(file, "sensors.noise_variance", "a variance >= 0 [(veh/m)^2]",
-                     fmt::format("{}", s.noise_variance));
+                     fmt::format("{}", s->noise_variance));
+}
 
-  // steps, seed
-  const std::int64_t steps = top.Integer("steps");
-  CheckSteps(steps, n, s.sensors.NumSensors(), file, "steps");
-  s.steps = static_cast<int>(steps);
-  if (top.Has("seed")) {
-    const std::int64_t seed = top.Integer("seed");
-    if (seed < 0) throw InputError(file, "seed", "an integer >= 0", std::to_string(seed));
-    s.seed = static_cast<std::uint64_t>(seed);
-  }
-
+// The optional "initial_state" object (zero when absent), each density in [0, rho_m].
+void ParseScenarioInitialState(const Obj& top, const std::string& file, Scenario* s) {
+  const Network& n = s->network;
+  const int ni = n.NumOnRamps(), no = n.NumOffRamps();
   // initial state
-  s.initial_state = Eigen::VectorXd::Zero(n.NumStates());
+  s->initial_state = Eigen::VectorXd::Zero(n.NumStates());
   if (top.Has("initial_state")) {
     const Obj init = top.Child("initial_state",
                                {"sections_veh_per_m", "on_ramps_veh_per_m", "off_ramps_veh_per_m"});
-    s.initial_state.head(n.num_sections) =
+    s->initial_state.head(n.num_sections) =
         Values(init, "sections_veh_per_m", n.num_sections, "section", 0.0, false);
-    s.initial_state.segment(n.num_sections, ni) =
+    s->initial_state.segment(n.num_sections, ni) =
         Values(init, "on_ramps_veh_per_m", ni, "on-ramp", 0.0, false);
-    s.initial_state.tail(no) = Values(init, "off_ramps_veh_per_m", no, "off-ramp", 0.0, false);
+    s->initial_state.tail(no) = Values(init, "off_ramps_veh_per_m", no, "off-ramp", 0.0, false);
     for (int j = 0; j < n.NumStates(); ++j) {
-      const double v = s.initial_state[j];
+      const double v = s->initial_state[j];
       if (!(v >= 0.0 && v <= n.JamDensity(j))) {
         const char* part = j < n.num_sections        ? "sections_veh_per_m"
                            : j < n.num_sections + ni ? "on_ramps_veh_per_m"
@@ -334,27 +303,32 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     }
   }
 
+}
+
+// The "inputs" object: a CSV file (relative to base_dir) or the generator's parameters.
+void ParseScenarioInputs(const Obj& top, const std::string& file, const std::filesystem::path& base_dir,
+                         Scenario* s) {
   // inputs
   const Obj inputs = top.Child("inputs", {"generator", "csv"});
   if (inputs.Has("generator") == inputs.Has("csv"))
     throw InputError(file, "inputs", "exactly one of 'generator' or 'csv'",
                      inputs.Has("csv") ? "both" : "neither");
   if (inputs.Has("csv")) {
-    s.input_source = InputSource::kCsv;
+    s->input_source = InputSource::kCsv;
     const json& v = inputs.raw()["csv"];
     if (!v.is_string()) throw InputError(file, "inputs.csv", "a file path (string)", DescribeJson(v));
     std::filesystem::path p = v.get<std::string>();
     if (p.is_relative() && !base_dir.empty()) p = base_dir / p;
-    s.input_csv = p;
+    s->input_csv = p;
     if (!std::filesystem::is_regular_file(p))
       throw InputError(file, "inputs.csv", "an existing CSV file", "'" + p.string() + "'");
   } else {
-    s.input_source = InputSource::kGenerator;
+    s->input_source = InputSource::kGenerator;
     const Obj gen = inputs.Child(
         "generator", {"mainline_demand_veh_per_s", "on_ramp_demand_veh_per_s",
                       "off_ramp_exit_capacity_veh_per_s", "downstream_capacity_veh_per_s",
                       "relative_variation", "correlation_time_s", "bottlenecks", "demand_peaks"});
-    ProfileGeneratorSpec& g = s.generator;
+    ProfileGeneratorSpec& g = s->generator;
     g.mainline_demand_veh_per_s =
         gen.NonNegativeOr("mainline_demand_veh_per_s", g.mainline_demand_veh_per_s);
     g.on_ramp_demand_veh_per_s =
@@ -393,6 +367,62 @@ Scenario ParseScenario(const std::string& json_text, const std::string& source_n
     std::string error;
     if (!g.IsValid(&error)) throw InputError(file, "inputs.generator", error);
   }
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& json_text, const std::string& source_name,
+                       const std::filesystem::path& base_dir) {
+  const json root = io::ParseJson(json_text, source_name);
+  const std::string& file = source_name;
+  const Obj top(root, "", file,
+                {"format_version", "name", "description", "network", "split_ratio",
+                 "on_ramp_xi_m_per_s", "sensors", "initial_state", "steps", "seed", "inputs",
+                 "estimation"});
+  Scenario s;
+  s.source = source_name;
+  s.json_text = json_text;
+  if (top.Has("format_version")) {
+    const std::int64_t v = top.Integer("format_version");
+    if (v != 1) throw InputError(file, "format_version", "1", std::to_string(v));
+  }
+  s.name = top.StringOr("name", "scenario");
+  s.description = top.StringOr("description", "");
+
+  ParseScenarioNetwork(top, file, &s);
+  const Network& n = s.network;
+  const int ni = n.NumOnRamps(), no = n.NumOffRamps();
+
+  // beta and xi
+  s.split_ratio = Values(top, "split_ratio", no, "off-ramp", 0.0, true);
+  for (int l = 0; l < no; ++l)
+    if (!(s.split_ratio[l] >= 0.0 && s.split_ratio[l] <= 1.0))
+      throw InputError(file,
+                       no > 1 && top.raw()["split_ratio"].is_array()
+                           ? fmt::format("split_ratio[{}]", l + 1)
+                           : std::string("split_ratio"),
+                       "a split ratio in [0, 1]", fmt::format("{}", s.split_ratio[l]));
+  s.xi = Values(top, "on_ramp_xi_m_per_s", ni, "on-ramp", DefaultXi(n), false);
+  for (int j = 0; j < ni; ++j)
+    if (!(s.xi[j] >= 0.0 && s.xi[j] <= n.fd.congestion_wave_speed))
+      throw InputError(file, "on_ramp_xi_m_per_s",
+                       fmt::format("xi in [0, w_c] = [0, {}] m/s", n.fd.congestion_wave_speed),
+                       fmt::format("{}", s.xi[j]));
+
+  ParseScenarioSensors(top, file, &s);
+
+  // steps, seed
+  const std::int64_t steps = top.Integer("steps");
+  CheckSteps(steps, n, s.sensors.NumSensors(), file, "steps");
+  s.steps = static_cast<int>(steps);
+  if (top.Has("seed")) {
+    const std::int64_t seed = top.Integer("seed");
+    if (seed < 0) throw InputError(file, "seed", "an integer >= 0", std::to_string(seed));
+    s.seed = static_cast<std::uint64_t>(seed);
+  }
+
+  ParseScenarioInitialState(top, file, &s);
+  ParseScenarioInputs(top, file, base_dir, &s);
   if (top.Has("estimation")) ParseEstimation(top, &s);
   return s;
 }
