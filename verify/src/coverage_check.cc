@@ -63,6 +63,286 @@ struct RunTotals {
   std::vector<int64_t> state_claim_steps;
 };
 
+// One coverage check: the certificate's data read once (the constructor, in the order of
+// its checks), the runs on threads, then their totals in run order.
+struct CoverageCheckRun {
+  CoverageCheckRun(model::Scenario scenario_in, const model::GainFile& gains, const CoverageOptions& options);
+  // |e_i| <= min(sqrt(B (P^-1)_ii), a_i): the ellipsoid's extent and the physical box.
+  double CellBound(double b, const Eigen::VectorXd& a) const;
+  void ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat, CoverageTrace* trace,
+                 RunTotals* totals_out, Eigen::VectorXd* a_out, Eigen::VectorXd* e_out, double* b_inout) const;
+  void RunOne(int position, PNormBoxProjector* projector);
+  void RunAll();
+  void AddTotals();
+
+  const model::Scenario scenario;
+  const model::GainFile& g;
+  const CoverageOptions& o;
+  const model::Network& net = scenario.network;
+  const model::ActmModel model;
+  const int n, p;
+  Classes classes;
+  int num_classes = 0;
+  Eigen::MatrixXd P, P_abs;
+  Eigen::VectorXd p_inverse_diagonal, jam, critical;
+  const int sections = net.num_sections;
+  // The certificate's model: the split ratios and xi of the gain file's scenario (its branch
+  // geometry was built with them); the true u[k] moves branch constants only.
+  model::StepInputs nominal;
+  const double level = o.claim_level_veh_per_km * 1e-3;  // veh/m
+  CoverageSummary s;
+  std::vector<int> trace_index;
+  std::vector<RunTotals> totals;
+};
+
+CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::GainFile& gains,
+                                   const CoverageOptions& options)
+    : scenario(std::move(scenario_in)), g(gains), o(options), model(scenario.network),
+      n(model.num_states()), p(static_cast<int>(gains.C.rows())) {
+  // The disturbance layout the recursion reads |w| in: Bw = [I 0], Dw = [0 I].
+  {
+    const int q = static_cast<int>(g.Bw.cols());
+    Eigen::MatrixXd bw = Eigen::MatrixXd::Zero(n, n + p), dw = Eigen::MatrixXd::Zero(p, n + p);
+    bw.leftCols(n).setIdentity();
+    dw.rightCols(p).setIdentity();
+    if (q != n + p || g.Bw != bw || g.Dw != dw)
+      throw std::invalid_argument("gain file: the coverage check needs Bw = [I 0] and Dw = [0 I] (rampart's design)");
+  }
+  classes = ClassesOf(g);
+  num_classes = static_cast<int>(classes.regions.size());
+  for (const model::Region* r : classes.regions)
+    if (r->lower.size() != n || r->upper.size() != n)
+      throw std::invalid_argument("gain file: every class region box must have size n");
+  P = 0.5 * (g.P + g.P.transpose());
+  P_abs = P.cwiseAbs();
+  p_inverse_diagonal = P.ldlt().solve(Eigen::MatrixXd::Identity(n, n)).diagonal();
+  jam = net.JamDensities();
+  critical = net.CriticalDensities();
+  nominal.beta = scenario.split_ratio;
+  nominal.xi = scenario.xi;
+  {
+    const nlohmann::json j = nlohmann::json::parse(g.scenario_json, nullptr, false);
+    if (!j.is_discarded() && j.is_object()) {
+      nlohmann::json k = j;
+      k["inputs"] = {{"generator", nlohmann::json::object()}};
+      const model::Scenario own = model::ParseScenario(k.dump(), "gain file scenario");
+      if (own.split_ratio.size() == nominal.beta.size()) nominal.beta = own.split_ratio;
+      if (own.xi.size() == nominal.xi.size()) nominal.xi = own.xi;
+    }
+  }
+  s.gains_formulation = g.formulation;
+  s.region_name = g.region.name;
+  s.scenario_name = scenario.name;
+  s.options = o;
+  s.num_classes = num_classes;
+  s.class_names = classes.names;
+  s.class_alpha = classes.alpha;
+  s.protocol = o.paper_setting || !scenario.estimation.present
+                   ? "the seed paper's setting (true inputs, every sensor every step)"
+                   : "the scenario's estimation protocol (measured inputs, nominal split ratios, process "
+                     "disturbance, multi-rate noisy readings held between readings)";
+  s.traces.resize(o.trace_runs.size());
+  trace_index.assign(o.runs, -1);
+  for (size_t t = 0; t < o.trace_runs.size(); ++t) trace_index[o.trace_runs[t]] = static_cast<int>(t);
+  totals.resize(o.runs);
+}
+
+double CoverageCheckRun::CellBound(double b, const Eigen::VectorXd& a) const {
+  double m = 0.0;
+  for (int i = 0; i < n; ++i) m = std::max(m, std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i]));
+  return m;
+}
+
+// The bounds at step k against the truth x: the reset to the physical box, V(e) <= B, the
+// claim level, the trace.
+void CoverageCheckRun::ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat,
+                                 CoverageTrace* trace, RunTotals* totals_out, Eigen::VectorXd* a_out,
+                                 Eigen::VectorXd* e_out, double* b_inout) const {
+  Eigen::VectorXd& a = *a_out;
+  Eigen::VectorXd& e = *e_out;
+  RunTotals& t = *totals_out;
+  double& b = *b_inout;
+  // The reset: |e_i| <= a_i because the truth is in [0, rho_m].
+  for (int i = 0; i < n; ++i) a[i] = std::max(std::abs(xhat[i]), std::abs(jam[i] - xhat[i]));
+  const double b_box = a.dot(P_abs * a);
+  if (b_box < b) {
+    b = b_box;
+    ++t.reset_steps;
+    if (trace) trace->reset[k] = 1;
+  }
+  e = x - xhat;
+  const double v = e.dot(P * e);
+  const double ratio = b > 0.0 ? v / b : (v > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+  t.worst_ratio = std::max(t.worst_ratio, ratio);
+  if (v > (1.0 + 1e-9) * b + 1e-300) ++t.violations;
+  const double bound = CellBound(b, a);
+  const double err = e.cwiseAbs().maxCoeff();
+  int congested = 0;
+  for (int i = 0; i < sections; ++i) congested += x[i] > critical[i] ? 1 : 0;
+  ++t.steps;
+  if (congested > 0) ++t.congested_steps;
+  t.bound_sum += 1e3 * bound;
+  t.error_sum += 1e3 * err;
+  for (size_t l = 0; l < t.level_steps.size(); ++l)
+    if (1e3 * bound <= CoverageSummary::kReportLevels[l]) ++t.level_steps[l];
+  for (int i = 0; i < n; ++i) {
+    const double bi = std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i]);
+    t.state_bound_sum[i] += 1e3 * bi;
+    if (bi <= level) ++t.state_claim_steps[i];
+  }
+  if (bound <= level) {
+    ++t.claim_steps;
+    if (congested > 0) ++t.congested_claim_steps;
+    t.claim_bound_sum += 1e3 * bound;
+    t.claim_error_sum += 1e3 * err;
+    t.claim_bound_max = std::max(t.claim_bound_max, 1e3 * bound);
+    // |e_i| <= sqrt(B (P^-1)_ii) on the ellipsoid (a claim the engineer reads).
+    for (int i = 0; i < n; ++i)
+      if (std::abs(e[i]) > (1.0 + 1e-9) * std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i])) {
+        ++t.claim_violations;
+        break;
+      }
+  }
+  if (trace) {
+    trace->cell_bound[k] = 1e3 * bound;
+    trace->cell_error[k] = 1e3 * err;
+    trace->box_bound[k] = 1e3 * a.maxCoeff();
+    trace->congested[k] = congested;
+  }
+}
+
+// Run `position` (o.first_run + position) of the protocol, the observer and the recursion
+// of the bound B side by side.
+void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
+  RunTotals& t = totals[position];
+  t.class_steps.assign(num_classes, 0);
+  t.state_bound_sum = Eigen::VectorXd::Zero(n);
+  t.state_claim_steps.assign(n, 0);
+  const int run = o.first_run + position;
+  const model::ProtocolRun pr = model::SimulateProtocol(scenario, RunSeed(o.seed, run), o.paper_setting);
+  const int K = static_cast<int>(pr.truth.states.cols()) - 1;
+  CoverageTrace* trace = trace_index[position] >= 0 ? &s.traces[trace_index[position]] : nullptr;
+  if (trace) {
+    trace->cell_bound.resize(K + 1);
+    trace->cell_error.resize(K + 1);
+    trace->box_bound.resize(K + 1);
+    trace->w_norm = Eigen::VectorXd::Zero(K + 1);
+    trace->congested.assign(K + 1, 0);
+    trace->regime_class.assign(K + 1, 0);
+    trace->reset.assign(K + 1, 0);
+  }
+  Eigen::VectorXd xhat = o.initial_density_fraction * critical, xi(n), f_true(n), f_hat(n), f_obs(n), e(n), a(n);
+  Eigen::VectorXd y(p), w1(n), w2(p);
+  y = g.C * xhat;  // before a sensor's first reading: no innovation
+  model::StepInputs truth_step = nominal, est_step;
+  model::MinGraph graph;
+  Eigen::VectorXd values;
+  model::Regime regime;
+  std::vector<char> applicable(num_classes, 0);
+  double b = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= K; ++k) {
+    const auto x = pr.truth.states.col(k);
+    ScoreStep(k, x, xhat, trace, &t, &a, &e, &b);
+    if (k == K) break;
+    // Step k: the true model's inputs (u[k], beta0) and the estimators' (u^[k], beta^[k]).
+    pr.truth.inputs.Get(k, &est_step);
+    truth_step.u = est_step.u;
+    pr.estimator_inputs.Get(k, &est_step);
+    if (graph.NumNodes() == 0) graph = model.BuildMinGraph(truth_step);
+    model.UpdateMinGraph(truth_step, &graph);
+    bool any = false;
+    for (int c = 0; c < num_classes; ++c) {
+      applicable[c] = InRegionWithGraph(*classes.regions[c], graph, x, &values, &regime) &&
+                      InRegionWithGraph(*classes.regions[c], graph, xhat, &values, &regime);
+      any = any || applicable[c];
+    }
+    // Held readings: each sensor's latest reading.
+    for (int i = 0; i < p; ++i)
+      if (!std::isnan(pr.readings(i, k))) y[i] = pr.readings(i, k);
+    model.Step(x, truth_step, f_true);
+    model.Step(xhat, truth_step, f_hat);
+    model.Step(xhat, est_step, f_obs);
+    xi = f_obs;
+    xi.noalias() += g.L * (y - g.C * xhat);
+    w1 = pr.truth.states.col(k + 1) - f_true - (f_obs - f_hat);
+    w2 = y - g.C * x;
+    const double w_sq = w1.squaredNorm() + w2.squaredNorm();
+    t.w_norm_max = std::max(t.w_norm_max, std::sqrt(w_sq));
+    t.w_norm_sum += std::sqrt(w_sq);
+    if (trace) trace->w_norm[k] = std::sqrt(w_sq);
+    double next = std::numeric_limits<double>::infinity();
+    int chosen = -1;
+    if (any && std::isfinite(b)) {
+      for (int c = 0; c < num_classes; ++c) {
+        if (!applicable[c]) continue;
+        const double candidate = (1.0 - classes.alpha[c]) * b + classes.beta[c] * w_sq;
+        if (chosen < 0 || candidate < next) {
+          next = candidate;
+          chosen = c;
+        }
+      }
+      ++t.class_steps[chosen];
+    } else {
+      ++t.no_class_steps;
+    }
+    if (trace) trace->regime_class[k] = chosen + 1;
+    b = next;
+    if (projector) projector->Project(xi);
+    xhat = xi;
+  }
+}
+
+void CoverageCheckRun::RunAll() {
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, o.runs);
+  std::atomic<int> next_run{0};
+  std::vector<std::string> errors(threads);
+  auto work = [&](int thread) {
+    try {
+      std::unique_ptr<PNormBoxProjector> projector;
+      if (o.projection) projector = std::make_unique<PNormBoxProjector>(P, Eigen::VectorXd::Zero(n), jam);
+      for (int r; (r = next_run.fetch_add(1)) < o.runs;) RunOne(r, projector.get());
+    } catch (const std::exception& ex) {
+      errors[thread] = ex.what();
+      next_run.store(o.runs);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (const std::string& e : errors)
+    if (!e.empty()) throw std::invalid_argument(e);
+}
+
+void CoverageCheckRun::AddTotals() {
+  s.class_steps.assign(num_classes, 0);
+  s.state_bound_sum = Eigen::VectorXd::Zero(n);
+  s.state_claim_steps.assign(n, 0);
+  for (const RunTotals& t : totals) {
+    s.state_bound_sum += t.state_bound_sum;
+    for (int i = 0; i < n; ++i) s.state_claim_steps[i] += t.state_claim_steps[i];  // in run order: the same totals whatever the threads
+    s.steps += t.steps;
+    s.claim_steps += t.claim_steps;
+    s.claim_violations += t.claim_violations;
+    s.violations += t.violations;
+    s.reset_steps += t.reset_steps;
+    s.no_class_steps += t.no_class_steps;
+    s.congested_steps += t.congested_steps;
+    s.congested_claim_steps += t.congested_claim_steps;
+    for (int c = 0; c < num_classes; ++c) s.class_steps[c] += t.class_steps[c];
+    s.claim_bound_sum += t.claim_bound_sum;
+    s.claim_error_sum += t.claim_error_sum;
+    s.claim_bound_max = std::max(s.claim_bound_max, t.claim_bound_max);
+    s.worst_ratio = std::max(s.worst_ratio, t.worst_ratio);
+    s.w_norm_max = std::max(s.w_norm_max, t.w_norm_max);
+    s.w_norm_sum += t.w_norm_sum;
+    s.bound_sum += t.bound_sum;
+    s.error_sum += t.error_sum;
+    for (size_t l = 0; l < s.level_steps.size(); ++l) s.level_steps[l] += t.level_steps[l];
+  }
+}
+
 }  // namespace
 
 bool CoverageOptions::IsValid(std::string* error) const {
@@ -90,239 +370,11 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
   if (!o.IsValid(&error)) throw std::invalid_argument("coverage options: " + error);
   model::Scenario scenario = scenario_in;
   scenario.steps = o.steps;
-  const model::Network& net = scenario.network;
-  model::CheckFits(g, net, "gain file");
-  const model::ActmModel model(net);
-  const int n = model.num_states(), p = static_cast<int>(g.C.rows());
-  // The disturbance layout the recursion reads |w| in: Bw = [I 0], Dw = [0 I].
-  {
-    const int q = static_cast<int>(g.Bw.cols());
-    Eigen::MatrixXd bw = Eigen::MatrixXd::Zero(n, n + p), dw = Eigen::MatrixXd::Zero(p, n + p);
-    bw.leftCols(n).setIdentity();
-    dw.rightCols(p).setIdentity();
-    if (q != n + p || g.Bw != bw || g.Dw != dw)
-      throw std::invalid_argument("gain file: the coverage check needs Bw = [I 0] and Dw = [0 I] (rampart's design)");
-  }
-  const Classes classes = ClassesOf(g);
-  const int num_classes = static_cast<int>(classes.regions.size());
-  for (const model::Region* r : classes.regions)
-    if (r->lower.size() != n || r->upper.size() != n)
-      throw std::invalid_argument("gain file: every class region box must have size n");
-  const Eigen::MatrixXd P = 0.5 * (g.P + g.P.transpose());
-  const Eigen::MatrixXd P_abs = P.cwiseAbs();
-  const Eigen::VectorXd p_inverse_diagonal = P.ldlt().solve(Eigen::MatrixXd::Identity(n, n)).diagonal();
-  const Eigen::VectorXd jam = net.JamDensities(), critical = net.CriticalDensities();
-  const int sections = net.num_sections;
-  // The certificate's model: the split ratios and xi of the gain file's scenario (its branch
-  // geometry was built with them); the true u[k] moves branch constants only.
-  model::StepInputs nominal;
-  nominal.beta = scenario.split_ratio;
-  nominal.xi = scenario.xi;
-  {
-    const nlohmann::json j = nlohmann::json::parse(g.scenario_json, nullptr, false);
-    if (!j.is_discarded() && j.is_object()) {
-      nlohmann::json k = j;
-      k["inputs"] = {{"generator", nlohmann::json::object()}};
-      const model::Scenario own = model::ParseScenario(k.dump(), "gain file scenario");
-      if (own.split_ratio.size() == nominal.beta.size()) nominal.beta = own.split_ratio;
-      if (own.xi.size() == nominal.xi.size()) nominal.xi = own.xi;
-    }
-  }
-  const double level = o.claim_level_veh_per_km * 1e-3;  // veh/m
-  // |e_i| <= min(sqrt(B (P^-1)_ii), a_i): the ellipsoid's extent and the physical box.
-  auto cell_bound_with = [&](double b, const Eigen::VectorXd& a) {
-    double m = 0.0;
-    for (int i = 0; i < n; ++i) m = std::max(m, std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i]));
-    return m;
-  };
-
-  CoverageSummary s;
-  s.gains_formulation = g.formulation;
-  s.region_name = g.region.name;
-  s.scenario_name = scenario.name;
-  s.options = o;
-  s.num_classes = num_classes;
-  s.class_names = classes.names;
-  s.class_alpha = classes.alpha;
-  s.protocol = o.paper_setting || !scenario.estimation.present
-                   ? "the seed paper's setting (true inputs, every sensor every step)"
-                   : "the scenario's estimation protocol (measured inputs, nominal split ratios, process "
-                     "disturbance, multi-rate noisy readings held between readings)";
-  s.traces.resize(o.trace_runs.size());
-  std::vector<int> trace_index(o.runs, -1);
-  for (size_t t = 0; t < o.trace_runs.size(); ++t) trace_index[o.trace_runs[t]] = static_cast<int>(t);
-  std::vector<RunTotals> totals(o.runs);
-
-  auto run_one = [&](int position, PNormBoxProjector* projector) {
-    RunTotals& t = totals[position];
-    t.class_steps.assign(num_classes, 0);
-    t.state_bound_sum = Eigen::VectorXd::Zero(n);
-    t.state_claim_steps.assign(n, 0);
-    const int run = o.first_run + position;
-    const model::ProtocolRun pr = model::SimulateProtocol(scenario, RunSeed(o.seed, run), o.paper_setting);
-    const int K = static_cast<int>(pr.truth.states.cols()) - 1;
-    CoverageTrace* trace = trace_index[position] >= 0 ? &s.traces[trace_index[position]] : nullptr;
-    if (trace) {
-      trace->cell_bound.resize(K + 1);
-      trace->cell_error.resize(K + 1);
-      trace->box_bound.resize(K + 1);
-      trace->w_norm = Eigen::VectorXd::Zero(K + 1);
-      trace->congested.assign(K + 1, 0);
-      trace->regime_class.assign(K + 1, 0);
-      trace->reset.assign(K + 1, 0);
-    }
-    Eigen::VectorXd xhat = o.initial_density_fraction * critical, xi(n), f_true(n), f_hat(n), f_obs(n), e(n), a(n);
-    Eigen::VectorXd y(p), w1(n), w2(p);
-    y = g.C * xhat;  // before a sensor's first reading: no innovation
-    model::StepInputs truth_step = nominal, est_step;
-    model::MinGraph graph;
-    Eigen::VectorXd values;
-    model::Regime regime;
-    std::vector<char> applicable(num_classes, 0);
-    double b = std::numeric_limits<double>::infinity();
-    for (int k = 0; k <= K; ++k) {
-      const auto x = pr.truth.states.col(k);
-      // The reset: |e_i| <= a_i because the truth is in [0, rho_m].
-      for (int i = 0; i < n; ++i) a[i] = std::max(std::abs(xhat[i]), std::abs(jam[i] - xhat[i]));
-      const double b_box = a.dot(P_abs * a);
-      if (b_box < b) {
-        b = b_box;
-        ++t.reset_steps;
-        if (trace) trace->reset[k] = 1;
-      }
-      e = x - xhat;
-      const double v = e.dot(P * e);
-      const double ratio = b > 0.0 ? v / b : (v > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-      t.worst_ratio = std::max(t.worst_ratio, ratio);
-      if (v > (1.0 + 1e-9) * b + 1e-300) ++t.violations;
-      const double bound = cell_bound_with(b, a);
-      const double err = e.cwiseAbs().maxCoeff();
-      int congested = 0;
-      for (int i = 0; i < sections; ++i) congested += x[i] > critical[i] ? 1 : 0;
-      ++t.steps;
-      if (congested > 0) ++t.congested_steps;
-      t.bound_sum += 1e3 * bound;
-      t.error_sum += 1e3 * err;
-      for (size_t l = 0; l < t.level_steps.size(); ++l)
-        if (1e3 * bound <= CoverageSummary::kReportLevels[l]) ++t.level_steps[l];
-      for (int i = 0; i < n; ++i) {
-        const double bi = std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i]);
-        t.state_bound_sum[i] += 1e3 * bi;
-        if (bi <= level) ++t.state_claim_steps[i];
-      }
-      if (bound <= level) {
-        ++t.claim_steps;
-        if (congested > 0) ++t.congested_claim_steps;
-        t.claim_bound_sum += 1e3 * bound;
-        t.claim_error_sum += 1e3 * err;
-        t.claim_bound_max = std::max(t.claim_bound_max, 1e3 * bound);
-        // |e_i| <= sqrt(B (P^-1)_ii) on the ellipsoid (a claim the engineer reads).
-        for (int i = 0; i < n; ++i)
-          if (std::abs(e[i]) > (1.0 + 1e-9) * std::min(std::sqrt(std::max(0.0, b) * p_inverse_diagonal[i]), a[i])) {
-            ++t.claim_violations;
-            break;
-          }
-      }
-      if (trace) {
-        trace->cell_bound[k] = 1e3 * bound;
-        trace->cell_error[k] = 1e3 * err;
-        trace->box_bound[k] = 1e3 * a.maxCoeff();
-        trace->congested[k] = congested;
-      }
-      if (k == K) break;
-      // Step k: the true model's inputs (u[k], beta0) and the estimators' (u^[k], beta^[k]).
-      pr.truth.inputs.Get(k, &est_step);
-      truth_step.u = est_step.u;
-      pr.estimator_inputs.Get(k, &est_step);
-      if (graph.NumNodes() == 0) graph = model.BuildMinGraph(truth_step);
-      model.UpdateMinGraph(truth_step, &graph);
-      bool any = false;
-      for (int c = 0; c < num_classes; ++c) {
-        applicable[c] = InRegionWithGraph(*classes.regions[c], graph, x, &values, &regime) &&
-                        InRegionWithGraph(*classes.regions[c], graph, xhat, &values, &regime);
-        any = any || applicable[c];
-      }
-      // Held readings: each sensor's latest reading.
-      for (int i = 0; i < p; ++i)
-        if (!std::isnan(pr.readings(i, k))) y[i] = pr.readings(i, k);
-      model.Step(x, truth_step, f_true);
-      model.Step(xhat, truth_step, f_hat);
-      model.Step(xhat, est_step, f_obs);
-      xi = f_obs;
-      xi.noalias() += g.L * (y - g.C * xhat);
-      w1 = pr.truth.states.col(k + 1) - f_true - (f_obs - f_hat);
-      w2 = y - g.C * x;
-      const double w_sq = w1.squaredNorm() + w2.squaredNorm();
-      t.w_norm_max = std::max(t.w_norm_max, std::sqrt(w_sq));
-      t.w_norm_sum += std::sqrt(w_sq);
-      if (trace) trace->w_norm[k] = std::sqrt(w_sq);
-      double next = std::numeric_limits<double>::infinity();
-      int chosen = -1;
-      if (any && std::isfinite(b)) {
-        for (int c = 0; c < num_classes; ++c) {
-          if (!applicable[c]) continue;
-          const double candidate = (1.0 - classes.alpha[c]) * b + classes.beta[c] * w_sq;
-          if (chosen < 0 || candidate < next) {
-            next = candidate;
-            chosen = c;
-          }
-        }
-        ++t.class_steps[chosen];
-      } else {
-        ++t.no_class_steps;
-      }
-      if (trace) trace->regime_class[k] = chosen + 1;
-      b = next;
-      if (projector) projector->Project(xi);
-      xhat = xi;
-    }
-  };
-
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, o.runs);
-  std::atomic<int> next_run{0};
-  std::vector<std::string> errors(threads);
-  auto work = [&](int thread) {
-    try {
-      std::unique_ptr<PNormBoxProjector> projector;
-      if (o.projection) projector = std::make_unique<PNormBoxProjector>(P, Eigen::VectorXd::Zero(n), jam);
-      for (int r; (r = next_run.fetch_add(1)) < o.runs;) run_one(r, projector.get());
-    } catch (const std::exception& ex) {
-      errors[thread] = ex.what();
-      next_run.store(o.runs);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const std::string& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
-  s.class_steps.assign(num_classes, 0);
-  s.state_bound_sum = Eigen::VectorXd::Zero(n);
-  s.state_claim_steps.assign(n, 0);
-  for (const RunTotals& t : totals) {
-    s.state_bound_sum += t.state_bound_sum;
-    for (int i = 0; i < n; ++i) s.state_claim_steps[i] += t.state_claim_steps[i];  // in run order: the same totals whatever the threads
-    s.steps += t.steps;
-    s.claim_steps += t.claim_steps;
-    s.claim_violations += t.claim_violations;
-    s.violations += t.violations;
-    s.reset_steps += t.reset_steps;
-    s.no_class_steps += t.no_class_steps;
-    s.congested_steps += t.congested_steps;
-    s.congested_claim_steps += t.congested_claim_steps;
-    for (int c = 0; c < num_classes; ++c) s.class_steps[c] += t.class_steps[c];
-    s.claim_bound_sum += t.claim_bound_sum;
-    s.claim_error_sum += t.claim_error_sum;
-    s.claim_bound_max = std::max(s.claim_bound_max, t.claim_bound_max);
-    s.worst_ratio = std::max(s.worst_ratio, t.worst_ratio);
-    s.w_norm_max = std::max(s.w_norm_max, t.w_norm_max);
-    s.w_norm_sum += t.w_norm_sum;
-    s.bound_sum += t.bound_sum;
-    s.error_sum += t.error_sum;
-    for (size_t l = 0; l < s.level_steps.size(); ++l) s.level_steps[l] += t.level_steps[l];
-  }
+  model::CheckFits(g, scenario.network, "gain file");
+  CoverageCheckRun run(std::move(scenario), g, o);
+  run.RunAll();
+  run.AddTotals();
+  CoverageSummary& s = run.s;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }

@@ -120,12 +120,152 @@ void RedrawInput(const Shared& sh, Worker& wk, model::Random& rng, int index) {
   wk.hold_left[index] = o.hold_min_steps + std::min(span - 1, static_cast<int>(rng.Uniform() * span));
 }
 
+// The disturbance w[k], |w[k]|_2 <= W: bang-bang (held a random number of steps) or
+// uniform in the ball.
+void DrawDisturbance(bool bang, double wmax, model::Random* random, int* bang_hold_inout, Eigen::VectorXd* w_out) {
+  model::Random& rng = *random;
+  int& bang_hold = *bang_hold_inout;
+  Eigen::VectorXd& w = *w_out;
+  const int q = static_cast<int>(w.size());
+  if (bang) {
+    if (bang_hold <= 0) {
+      for (int i = 0; i < q; ++i) w[i] = rng.Uniform() < 0.5 ? 1.0 : -1.0;
+      w *= q > 0 ? wmax / std::sqrt(static_cast<double>(q)) : 0.0;
+      bang_hold = 1 + std::min(99, static_cast<int>(rng.Uniform() * 100.0));
+    }
+    --bang_hold;
+  } else {
+    for (int i = 0; i < q; ++i) w[i] = rng.Normal();
+    const double norm = w.norm();
+    const double radius = wmax * rng.Uniform();
+    if (norm > 0.0) w *= radius / norm;
+  }
+}
+
+// One step of the true model and of the observer (both use w[k]), the true state clamped
+// to the box and the observer projected when asked.
+void StepTrueAndObserver(const Shared& sh, Worker& wk, RunResult* result) {
+  const model::GainFile& g = *sh.gains;
+  const model::ActmModel& model = *sh.model;
+  const int n = model.num_states();
+  wk.y.noalias() = g.C * wk.x;
+  wk.y.noalias() += g.Dw * wk.w;
+  wk.innovation = wk.y;
+  wk.innovation.noalias() -= g.C * wk.xhat;
+  model.Step(wk.xhat, wk.inputs, wk.xhat_next);
+  wk.xhat_next.noalias() += g.L * wk.innovation;
+  model.Step(wk.x, wk.inputs, wk.x_next);
+  wk.x_next.noalias() += g.Bw * wk.w;
+  if (wk.projector) {
+    // Projected observer: xhat[k+1] = Pi_P(xi). Checked: with x[k+1] in the box the
+    // projection does not increase V(x[k+1] - xhat[k+1]) (done after x[k+1] below).
+    wk.xi = wk.xhat_next;
+  }
+  if (sh.project) {
+    // x[k+1] = F + w_1 clamped to the box: the applied change becomes w'_1.
+    wk.w_applied = wk.w;
+    for (int i = 0; i < n; ++i) {
+      const double clamped = std::clamp(wk.x_next[i], 0.0, sh.jam[i]);
+      wk.w_applied[i] += clamped - wk.x_next[i];
+      wk.x_next[i] = clamped;
+    }
+  }
+  if (wk.projector && wk.projector->Project(wk.xhat_next)) {
+    ++result->projected_steps;
+    bool x_in_box = true;
+    for (int i = 0; i < n && x_in_box; ++i)
+      x_in_box = wk.x_next[i] >= sh.projection_lower[i] && wk.x_next[i] <= sh.projection_upper[i];
+    if (x_in_box) {
+      wk.diff = wk.x_next - wk.xhat_next;
+      wk.p_diff.noalias() = g.P * wk.diff;
+      const double v_projected = wk.diff.dot(wk.p_diff);
+      wk.diff = wk.x_next - wk.xi;
+      wk.p_diff.noalias() = g.P * wk.diff;
+      const double v_unprojected = wk.diff.dot(wk.p_diff);
+      if (v_projected > (1.0 + 1e-9) * v_unprojected + 1e-300) ++result->projection_expansions;
+    }
+  }
+}
+
+// Region membership of both trajectories at this step's inputs (*x_in_out: of the true
+// state alone). Switched: wk.applicable, the classes containing both.
+bool BothInRegion(const Shared& sh, Worker& wk, bool* x_in_out) {
+  // (With no branch restriction the graph is not consulted: a box test.)
+  const model::GainFile& g = *sh.gains;
+  bool in_region = false;
+  bool& x_in = *x_in_out;
+  x_in = false;
+  if (sh.switched) {
+    const int num_classes = sh.switched_bound.num_classes();
+    // A class applies when it contains both states (its LMI holds for every such pair).
+    for (int c = 0; c < num_classes; ++c) {
+      const model::Region& region = g.classes[c].region;
+      const bool xc = InRegionWithGraph(region, wk.graph, wk.x, &wk.values, &wk.regime);
+      x_in = x_in || xc;
+      wk.applicable[c] = xc && InRegionWithGraph(region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+      in_region = in_region || wk.applicable[c];
+    }
+  } else {
+    x_in = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime);
+    in_region = x_in && InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
+  }
+  return in_region;
+}
+
+// Switched: the largest per-cell bound at B = bound_v and the largest |e_i|.
+void LargestCellBoundAndError(const model::SwitchedBound& sb, double bound_v, const Eigen::VectorXd& e, double* cell,
+                              double* err) {
+  for (int i = 0; i < static_cast<int>(e.size()); ++i) {
+    *cell = std::max(*cell, sb.CellBound(bound_v, i));
+    *err = std::max(*err, std::abs(e[i]));
+  }
+}
+
+// Step k of the traced run.
+void RecordTraceStep(const Shared& sh, const Worker& wk, int k, double z_norm, double zeta, bool covered,
+                     double bound_v, RunTrace* trace) {
+  const model::SwitchedBound& sb = sh.switched_bound;
+  trace->x.col(k) = wk.x;
+  trace->xhat.col(k) = wk.xhat;
+  trace->z_norm[k] = z_norm;
+  trace->zeta[k] = zeta;
+  trace->covered[k] = covered ? 1 : 0;
+  if (sh.switched) {
+    double cell = 0.0, err = 0.0;
+    LargestCellBoundAndError(sb, bound_v, wk.e, &cell, &err);
+    trace->cell_bound[k] = covered ? cell : std::numeric_limits<double>::quiet_NaN();
+    trace->cell_error[k] = err;
+  }
+}
+
+// The inputs of step k + 1: the generated profile, or the held random inputs redrawn.
+void NextInputs(const Shared& sh, Worker& wk, int k, model::Random* random) {
+  const VerifyOptions& o = *sh.options;
+  const model::ActmModel& model = *sh.model;
+  model::Random& rng = *random;
+  const int K = o.steps;
+  const bool generated = o.input_mode == InputMode::kGenerator;
+  bool changed = false;
+  if (generated) {
+    if (k + 1 < K) {
+      wk.profile.Get(k + 1, &wk.inputs);
+      changed = true;
+    }
+  } else {
+    for (int i = 0; i < model.num_inputs(); ++i)
+      if (--wk.hold_left[i] <= 0) {
+        RedrawInput(sh, wk, rng, i);
+        changed = true;
+      }
+  }
+  if (changed && sh.needs_graph) model.UpdateMinGraph(wk.inputs, &wk.graph);
+}
+
 void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* trace) {
   const VerifyOptions& o = *sh.options;
   const model::GainFile& g = *sh.gains;
   const model::ActmModel& model = *sh.model;
   const int n = model.num_states();
-  const int q = static_cast<int>(g.Bw.cols());
   const int K = o.steps;
   result->run = run;
   result->seed = RunSeed(o.seed, run);
@@ -177,77 +317,11 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
   int bang_hold = 0;
   bool covered = true;
   for (int k = 0; k <= K; ++k) {
-    // Disturbance w[k], |w[k]|_2 <= W.
-    if (bang) {
-      if (bang_hold <= 0) {
-        for (int i = 0; i < q; ++i) wk.w[i] = rng.Uniform() < 0.5 ? 1.0 : -1.0;
-        wk.w *= q > 0 ? wmax / std::sqrt(static_cast<double>(q)) : 0.0;
-        bang_hold = 1 + std::min(99, static_cast<int>(rng.Uniform() * 100.0));
-      }
-      --bang_hold;
-    } else {
-      for (int i = 0; i < q; ++i) wk.w[i] = rng.Normal();
-      const double norm = wk.w.norm();
-      const double radius = wmax * rng.Uniform();
-      if (norm > 0.0) wk.w *= radius / norm;
-    }
-    if (k < K) {
-      // One step of the true model and of the observer (both use w[k]).
-      wk.y.noalias() = g.C * wk.x;
-      wk.y.noalias() += g.Dw * wk.w;
-      wk.innovation = wk.y;
-      wk.innovation.noalias() -= g.C * wk.xhat;
-      model.Step(wk.xhat, wk.inputs, wk.xhat_next);
-      wk.xhat_next.noalias() += g.L * wk.innovation;
-      model.Step(wk.x, wk.inputs, wk.x_next);
-      wk.x_next.noalias() += g.Bw * wk.w;
-      if (wk.projector) {
-        // Projected observer: xhat[k+1] = Pi_P(xi). Checked: with x[k+1] in the box the
-        // projection does not increase V(x[k+1] - xhat[k+1]) (done after x[k+1] below).
-        wk.xi = wk.xhat_next;
-      }
-      if (sh.project) {
-        // x[k+1] = F + w_1 clamped to the box: the applied change becomes w'_1.
-        wk.w_applied = wk.w;
-        for (int i = 0; i < n; ++i) {
-          const double clamped = std::clamp(wk.x_next[i], 0.0, sh.jam[i]);
-          wk.w_applied[i] += clamped - wk.x_next[i];
-          wk.x_next[i] = clamped;
-        }
-      }
-      if (wk.projector && wk.projector->Project(wk.xhat_next)) {
-        ++result->projected_steps;
-        bool x_in_box = true;
-        for (int i = 0; i < n && x_in_box; ++i)
-          x_in_box = wk.x_next[i] >= sh.projection_lower[i] && wk.x_next[i] <= sh.projection_upper[i];
-        if (x_in_box) {
-          wk.diff = wk.x_next - wk.xhat_next;
-          wk.p_diff.noalias() = g.P * wk.diff;
-          const double v_projected = wk.diff.dot(wk.p_diff);
-          wk.diff = wk.x_next - wk.xi;
-          wk.p_diff.noalias() = g.P * wk.diff;
-          const double v_unprojected = wk.diff.dot(wk.p_diff);
-          if (v_projected > (1.0 + 1e-9) * v_unprojected + 1e-300) ++result->projection_expansions;
-        }
-      }
-    }
+    DrawDisturbance(bang, wmax, &rng, &bang_hold, &wk.w);
+    if (k < K) StepTrueAndObserver(sh, wk, result);
     w_sup = std::max(w_sup, (sh.project && k < K) ? wk.w_applied.norm() : wk.w.norm());
-    // Region membership of both trajectories at this step's inputs.
-    // (With no branch restriction the graph is not consulted: a box test.)
-    bool x_in = false, in_region = false;
-    if (sh.switched) {
-      // A class applies when it contains both states (its LMI holds for every such pair).
-      for (int c = 0; c < num_classes; ++c) {
-        const model::Region& region = g.classes[c].region;
-        const bool xc = InRegionWithGraph(region, wk.graph, wk.x, &wk.values, &wk.regime);
-        x_in = x_in || xc;
-        wk.applicable[c] = xc && InRegionWithGraph(region, wk.graph, wk.xhat, &wk.values, &wk.regime);
-        in_region = in_region || wk.applicable[c];
-      }
-    } else {
-      x_in = InRegionWithGraph(g.region, wk.graph, wk.x, &wk.values, &wk.regime);
-      in_region = x_in && InRegionWithGraph(g.region, wk.graph, wk.xhat, &wk.values, &wk.regime);
-    }
+    bool x_in = false;
+    const bool in_region = BothInRegion(sh, wk, &x_in);
     if (!in_region && covered) {
       covered = false;
       result->first_exit_step = k;
@@ -271,10 +345,7 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       if (violated) ++result->violations;
       if (sh.switched) {
         double cell = 0.0, err = 0.0;
-        for (int i = 0; i < n; ++i) {
-          cell = std::max(cell, sb.CellBound(bound_v, i));
-          err = std::max(err, std::abs(wk.e[i]));
-        }
+        LargestCellBoundAndError(sb, bound_v, wk.e, &cell, &err);
         result->cell_bound_sum += cell;
         result->cell_bound_max = std::max(result->cell_bound_max, cell);
         result->cell_error_sum += err;
@@ -285,22 +356,7 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
       result->uncovered_worst_ratio = std::max(result->uncovered_worst_ratio, ratio);
       if (violated) ++result->uncovered_violations;
     }
-    if (trace) {
-      trace->x.col(k) = wk.x;
-      trace->xhat.col(k) = wk.xhat;
-      trace->z_norm[k] = z_norm;
-      trace->zeta[k] = zeta;
-      trace->covered[k] = covered ? 1 : 0;
-    }
-    if (sh.switched && trace) {
-      double cell = 0.0, err = 0.0;
-      for (int i = 0; i < n; ++i) {
-        cell = std::max(cell, sb.CellBound(bound_v, i));
-        err = std::max(err, std::abs(wk.e[i]));
-      }
-      trace->cell_bound[k] = covered ? cell : std::numeric_limits<double>::quiet_NaN();
-      trace->cell_error[k] = err;
-    }
+    if (trace) RecordTraceStep(sh, wk, k, z_norm, zeta, covered, bound_v, trace);
     if (sh.switched && covered && k < K) {
       // B[k+1] = min over the applicable classes of (1 - alpha_c) B[k] + beta_c |w[k]|^2.
       int chosen = -1;
@@ -312,44 +368,17 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     wk.x.swap(wk.x_next);
     wk.xhat.swap(wk.xhat_next);
     decay *= contraction;
-    // Inputs of the next step.
-    bool changed = false;
-    if (generated) {
-      if (k + 1 < K) {
-        wk.profile.Get(k + 1, &wk.inputs);
-        changed = true;
-      }
-    } else {
-      for (int i = 0; i < model.num_inputs(); ++i)
-        if (--wk.hold_left[i] <= 0) {
-          RedrawInput(sh, wk, rng, i);
-          changed = true;
-        }
-    }
-    if (changed && sh.needs_graph) model.UpdateMinGraph(wk.inputs, &wk.graph);
+    NextInputs(sh, wk, k, &rng);
   }
   result->final_error_norm = (wk.x - wk.xhat).norm();
 }
 
-}  // namespace
-
-VerifySummary RunVerification(const model::ActmModel& model, const model::GainFile& gains,
-                              const model::StepInputs& nominal, const VerifyOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("verify options: " + error);
+// The data every run reads (RunVerification), checked against the model: the switched
+// classes, the true-state projection's layout, the observer's box, the inputs' bounds.
+Shared BuildShared(const model::ActmModel& model, const model::GainFile& gains, const model::StepInputs& nominal,
+                   const VerifyOptions& options) {
   const int n = model.num_states();
-  model::CheckFits(gains, model.network(), "gain file");
-  const long p = gains.C.rows();
   const long q = gains.Bw.cols();
-  if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
-    throw std::invalid_argument(fmt::format("gain file: alpha must be in (0, 1), got {}", gains.alpha));
-  if (!(gains.mu1 > 0.0 && std::isfinite(gains.mu1)))
-    throw std::invalid_argument(fmt::format("gain file: mu1 must be a finite number > 0, got {}", gains.mu1));
-  if (!(gains.mu0 >= 0.0 && std::isfinite(gains.mu0)) || !(gains.mu2 >= 0.0 && std::isfinite(gains.mu2)))
-    throw std::invalid_argument(
-        fmt::format("gain file: mu0 and mu2 must be finite numbers >= 0, got {} and {}", gains.mu0, gains.mu2));
-
   Shared sh;
   sh.model = &model;
   sh.gains = &gains;
@@ -413,6 +442,58 @@ VerifySummary RunVerification(const model::ActmModel& model, const model::GainFi
       (void)model.InRegion(gains.region, gains.region.lower, check_inputs);
     }
   }
+  return sh;
+}
+
+// The totals of the runs, reduced in run order (deterministic whatever the threads).
+void AddRunTotals(VerifySummary* summary) {
+  VerifySummary& s = *summary;
+  for (const RunResult& r : s.runs) {
+    if (r.covered_steps > 0 && (r.worst_ratio > s.worst_ratio || s.worst_run < 0)) {
+      s.worst_ratio = r.worst_ratio;
+      s.worst_run = r.run;
+      s.worst_step = r.worst_step;
+    }
+    s.violations += r.violations;
+    if (r.violations > 0) ++s.runs_with_violation;
+    s.covered_steps += r.covered_steps;
+    s.uncovered_steps += r.uncovered_steps;
+    if (r.first_exit_step >= 0) ++s.runs_left_region;
+    if (r.first_exit_step >= 0 && r.true_state_left) ++s.runs_true_state_left;
+    s.uncovered_worst_ratio = std::max(s.uncovered_worst_ratio, r.uncovered_worst_ratio);
+    s.uncovered_violations += r.uncovered_violations;
+    s.projected_steps += r.projected_steps;
+    s.projection_expansions += r.projection_expansions;
+    if (!r.class_steps.empty()) {
+      s.class_steps.resize(r.class_steps.size(), 0);
+      for (size_t c = 0; c < r.class_steps.size(); ++c) s.class_steps[c] += r.class_steps[c];
+    }
+    s.cell_bound_sum += r.cell_bound_sum;
+    s.cell_error_sum += r.cell_error_sum;
+    s.cell_bound_max = std::max(s.cell_bound_max, r.cell_bound_max);
+  }
+}
+
+}  // namespace
+
+VerifySummary RunVerification(const model::ActmModel& model, const model::GainFile& gains,
+                              const model::StepInputs& nominal, const VerifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("verify options: " + error);
+  const int n = model.num_states();
+  model::CheckFits(gains, model.network(), "gain file");
+  const long p = gains.C.rows();
+  const long q = gains.Bw.cols();
+  if (!(gains.alpha > 0.0 && gains.alpha < 1.0))
+    throw std::invalid_argument(fmt::format("gain file: alpha must be in (0, 1), got {}", gains.alpha));
+  if (!(gains.mu1 > 0.0 && std::isfinite(gains.mu1)))
+    throw std::invalid_argument(fmt::format("gain file: mu1 must be a finite number > 0, got {}", gains.mu1));
+  if (!(gains.mu0 >= 0.0 && std::isfinite(gains.mu0)) || !(gains.mu2 >= 0.0 && std::isfinite(gains.mu2)))
+    throw std::invalid_argument(
+        fmt::format("gain file: mu0 and mu2 must be finite numbers >= 0, got {} and {}", gains.mu0, gains.mu2));
+
+  const Shared sh = BuildShared(model, gains, nominal, options);
 
   VerifySummary s;
   s.gains_formulation = gains.formulation;
@@ -469,31 +550,7 @@ VerifySummary RunVerification(const model::ActmModel& model, const model::GainFi
   for (const auto& e : errors)
     if (!e.empty()) throw std::invalid_argument(e);
 
-  // Deterministic reduction in run order.
-  for (const RunResult& r : s.runs) {
-    if (r.covered_steps > 0 && (r.worst_ratio > s.worst_ratio || s.worst_run < 0)) {
-      s.worst_ratio = r.worst_ratio;
-      s.worst_run = r.run;
-      s.worst_step = r.worst_step;
-    }
-    s.violations += r.violations;
-    if (r.violations > 0) ++s.runs_with_violation;
-    s.covered_steps += r.covered_steps;
-    s.uncovered_steps += r.uncovered_steps;
-    if (r.first_exit_step >= 0) ++s.runs_left_region;
-    if (r.first_exit_step >= 0 && r.true_state_left) ++s.runs_true_state_left;
-    s.uncovered_worst_ratio = std::max(s.uncovered_worst_ratio, r.uncovered_worst_ratio);
-    s.uncovered_violations += r.uncovered_violations;
-    s.projected_steps += r.projected_steps;
-    s.projection_expansions += r.projection_expansions;
-    if (!r.class_steps.empty()) {
-      s.class_steps.resize(r.class_steps.size(), 0);
-      for (size_t c = 0; c < r.class_steps.size(); ++c) s.class_steps[c] += r.class_steps[c];
-    }
-    s.cell_bound_sum += r.cell_bound_sum;
-    s.cell_error_sum += r.cell_error_sum;
-    s.cell_bound_max = std::max(s.cell_bound_max, r.cell_bound_max);
-  }
+  AddRunTotals(&s);
   s.SetVerdictMessage();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;

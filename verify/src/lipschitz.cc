@@ -228,6 +228,167 @@ double ConfirmJacobian(Context& c, const Eigen::VectorXd& x, const Eigen::Vector
   return best;
 }
 
+// The number of input draws of EstimateLipschitz.
+constexpr int kPool = 64;
+
+std::vector<InputDraw> DrawInputPool(const model::ActmModel& model, const model::StepInputs& nominal,
+                                     const Eigen::VectorXd& u_max, model::Random* rng) {
+  std::vector<InputDraw> pool(kPool);
+  for (auto& d : pool) {
+    d.inputs = nominal;
+    d.inputs.u.resize(model.num_inputs());
+    for (int k = 0; k < model.num_inputs(); ++k) d.inputs.u[k] = u_max[k] * rng->Uniform();
+    model.ValidateInputs(d.inputs);
+    d.graph = model.BuildMinGraph(d.inputs);
+  }
+  return pool;
+}
+
+// A start of the local searches: a pair (or a Jacobian point x = y) and its input draw.
+struct LipschitzCandidate {
+  double value;
+  int draw;
+  Eigen::VectorXd x, y;
+};
+
+// The best `local_starts` (at least 1) candidates, best first.
+void KeepTopCandidates(int local_starts, LipschitzCandidate cand, std::vector<LipschitzCandidate>* list) {
+  const size_t keep = static_cast<size_t>(std::max(local_starts, 1));
+  list->push_back(std::move(cand));
+  std::sort(list->begin(), list->end(), [](const LipschitzCandidate& a, const LipschitzCandidate& b) { return a.value > b.value; });
+  if (list->size() > keep) list->resize(keep);
+}
+
+// A larger lower bound q, from the pair (x, y) at inputs u, becomes the witness.
+void RecordLipschitzWitness(double q, const Eigen::VectorXd& u, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                            LipschitzSummary* s) {
+  if (q > s->lower_bound) {
+    s->lower_bound = q;
+    s->witness_x = x;
+    s->witness_y = y;
+    s->witness_u = u;
+  }
+}
+
+// The starts of the pair searches: the best random pairs, and the best Jacobian points
+// paired at a larger distance along their direction.
+std::vector<LipschitzCandidate> PairSearchStarts(const std::vector<LipschitzCandidate>& pairs, const std::vector<LipschitzCandidate>& jacobians,
+                                        const model::Region& region) {
+  const int n = static_cast<int>(region.lower.size());
+  const Eigen::VectorXd width = region.upper - region.lower;
+  std::vector<LipschitzCandidate> starts = pairs;
+  for (const auto& cand : jacobians) {
+    if (cand.y.size() != n || (cand.y - cand.x).norm() == 0.0) continue;
+    const Eigen::VectorXd dir = (cand.y - cand.x).normalized();
+    LipschitzCandidate st = cand;
+    st.y = (cand.x + 0.01 * width.norm() * dir).cwiseMax(region.lower).cwiseMin(region.upper);
+    starts.push_back(st);
+  }
+  return starts;
+}
+
+// Certified upper bound: the model encloses the Jacobian over the region's box at
+// one input value (its input-limited branches are constants). The hull over the
+// input corners u = 0 and u = u_max and over the pool of random inputs covers those
+// inputs; docs/verification.md states this limit (no interval in u).
+double EnclosedSpectralNormBound(const model::ActmModel& model, const model::Region& region,
+                                 const model::StepInputs& nominal, const Eigen::VectorXd& u_max,
+                                 const std::vector<InputDraw>& pool) {
+  model::JacobianEnclosure hull;
+  auto add = [&](const model::StepInputs& in) {
+    const model::JacobianEnclosure e = model.EncloseJacobian(region, in);
+    if (e.region_empty) return;
+    if (hull.lower.size() == 0) {
+      hull.lower = e.lower;
+      hull.upper = e.upper;
+    } else {
+      hull.lower = hull.lower.cwiseMin(e.lower);
+      hull.upper = hull.upper.cwiseMax(e.upper);
+    }
+  };
+  model::StepInputs corner = nominal;
+  corner.u = Eigen::VectorXd::Zero(model.num_inputs());
+  add(corner);
+  corner.u = u_max;
+  add(corner);
+  for (const auto& d : pool) add(d.inputs);
+  return hull.lower.size() == 0 ? 0.0 : hull.SpectralNormUpperBound();
+}
+
+// NLopt local search of the difference quotient over pairs (x, y) in the region's box from
+// (x0, y0): the best pair found, x then y.
+std::vector<double> SearchPairQuotient(Context* context, const LipschitzOptions& options,
+                                       const std::vector<double>& lower2, const std::vector<double>& upper2,
+                                       const Eigen::VectorXd& width, const Eigen::VectorXd& x0,
+                                       const Eigen::VectorXd& y0) {
+  Context& c = *context;
+  const int n = c.n;
+  nlopt::opt opt(options.local_algorithm.c_str(), 2 * n);
+  opt.set_lower_bounds(lower2);
+  opt.set_upper_bounds(upper2);
+  opt.set_max_objective(QuotientObjective, &c);
+  opt.set_maxeval(options.local_max_evaluations);
+  opt.set_xtol_rel(1e-10);
+  std::vector<double> step(2 * n);
+  for (int k = 0; k < n; ++k) step[k] = step[n + k] = 0.02 * std::max(width[k], 1e-9);
+  opt.set_initial_step(step);
+  std::vector<double> z(2 * n);
+  for (int k = 0; k < n; ++k) {
+    z[k] = x0[k];
+    z[n + k] = y0[k];
+  }
+  double value = 0.0;
+  try {
+    opt.optimize(z, value);
+  } catch (const std::exception&) {
+    // NLopt's roundoff-limited and similar stops keep the best point in z.
+  }
+  return z;
+}
+
+// Nelder-Mead on |J(x)|_2 over the region's box from x0 (piecewise constant: the simplex
+// hops between regimes): the best point found.
+std::vector<double> SearchJacobianNorm(Context* context, const LipschitzOptions& options,
+                                       const std::vector<double>& lower1, const std::vector<double>& upper1,
+                                       const Eigen::VectorXd& width, const Eigen::VectorXd& x0) {
+  Context& c = *context;
+  const int n = c.n;
+  nlopt::opt opt(nlopt::LN_NELDERMEAD, n);
+  opt.set_lower_bounds(lower1);
+  opt.set_upper_bounds(upper1);
+  opt.set_max_objective(JacobianObjective, &c);
+  opt.set_maxeval(options.local_max_evaluations);
+  std::vector<double> step(n);
+  for (int k = 0; k < n; ++k) step[k] = 0.1 * std::max(width[k], 1e-9);
+  opt.set_initial_step(step);
+  std::vector<double> z(x0.data(), x0.data() + n);
+  double value = 0.0;
+  try {
+    opt.optimize(z, value);
+  } catch (const std::exception&) {
+  }
+  return z;
+}
+
+// Name the witness regime in the model's terms.
+void NameWitnessRegime(const model::ActmModel& model, const model::StepInputs& nominal, LipschitzSummary* summary) {
+  LipschitzSummary& s = *summary;
+  const int n = model.num_states();
+  if (s.witness_x.size() == n) {
+    model::StepInputs in = nominal;
+    in.u = s.witness_u;
+    const model::MinGraph graph = model.BuildMinGraph(in);
+    Eigen::VectorXd values;
+    model::Regime regime;
+    graph.EvaluateNodes(s.witness_x, &values, &regime);
+    for (int j = 0; j < graph.NumNodes(); ++j) {
+      const auto& node = graph.nodes[j];
+      if (regime.active[j] != node.free_flow_branch)
+        s.witness_regime.push_back(node.name + ": " + node.branches[regime.active[j]].description);
+    }
+  }
+}
+
 }  // namespace
 
 LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::Region& region,
@@ -249,42 +410,10 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
   const Eigen::VectorXd u_max = InputUpperBounds(model);
 
   // A pool of input draws (each with its min graph, needed for region membership).
-  constexpr int kPool = 64;
-  std::vector<InputDraw> pool(kPool);
-  for (auto& d : pool) {
-    d.inputs = nominal;
-    d.inputs.u.resize(model.num_inputs());
-    for (int k = 0; k < model.num_inputs(); ++k) d.inputs.u[k] = u_max[k] * unit();
-    model.ValidateInputs(d.inputs);
-    d.graph = model.BuildMinGraph(d.inputs);
-  }
+  const std::vector<InputDraw> pool = DrawInputPool(model, nominal, u_max, &rng);
 
-  // Certified upper bound: the model encloses the Jacobian over the region's box at
-  // one input value (its input-limited branches are constants). The hull over the
-  // input corners u = 0 and u = u_max and over the pool of random inputs covers those
-  // inputs; docs/verification.md states this limit (no interval in u).
-  {
-    model::JacobianEnclosure hull;
-    auto add = [&](const model::StepInputs& in) {
-      const model::JacobianEnclosure e = model.EncloseJacobian(region, in);
-      if (e.region_empty) return;
-      if (hull.lower.size() == 0) {
-        hull.lower = e.lower;
-        hull.upper = e.upper;
-      } else {
-        hull.lower = hull.lower.cwiseMin(e.lower);
-        hull.upper = hull.upper.cwiseMax(e.upper);
-      }
-    };
-    model::StepInputs corner = nominal;
-    corner.u = Eigen::VectorXd::Zero(model.num_inputs());
-    add(corner);
-    corner.u = u_max;
-    add(corner);
-    for (const auto& d : pool) add(d.inputs);
-    s.upper_bound = hull.lower.size() == 0 ? 0.0 : hull.SpectralNormUpperBound();
-    s.enclosures = 2 + kPool;
-  }
+  s.upper_bound = EnclosedSpectralNormBound(model, region, nominal, u_max, pool);
+  s.enclosures = 2 + kPool;
 
   Context c;
   c.model = &model;
@@ -304,26 +433,12 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
     return false;
   };
 
-  struct Candidate {
-    double value;
-    int draw;
-    Eigen::VectorXd x, y;
-  };
-  std::vector<Candidate> pairs, jacobians;
+  std::vector<LipschitzCandidate> pairs, jacobians;
   auto record_best = [&](double q, int draw, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-    if (q > s.lower_bound) {
-      s.lower_bound = q;
-      s.witness_x = x;
-      s.witness_y = y;
-      s.witness_u = pool[draw].inputs.u;
-    }
+    RecordLipschitzWitness(q, pool[draw].inputs.u, x, y, &s);
   };
-  auto keep_top = [&](std::vector<Candidate>& list, Candidate cand) {
-    const size_t keep = static_cast<size_t>(std::max(options.local_starts, 1));
-    list.push_back(std::move(cand));
-    std::sort(list.begin(), list.end(),
-              [](const Candidate& a, const Candidate& b) { return a.value > b.value; });
-    if (list.size() > keep) list.resize(keep);
+  auto keep_top = [&](std::vector<LipschitzCandidate>& list, LipschitzCandidate cand) {
+    KeepTopCandidates(options.local_starts, std::move(cand), &list);
   };
 
   Eigen::VectorXd x(n), y(n);
@@ -365,36 +480,10 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
   }
   // (a) The difference quotient over pairs, from the best random pairs and from the
   //     best Jacobian points paired at a larger distance along their direction.
-  std::vector<Candidate> starts = pairs;
-  for (const auto& cand : jacobians) {
-    if (cand.y.size() != n || (cand.y - cand.x).norm() == 0.0) continue;
-    const Eigen::VectorXd dir = (cand.y - cand.x).normalized();
-    Candidate st = cand;
-    st.y = (cand.x + 0.01 * width.norm() * dir).cwiseMax(region.lower).cwiseMin(region.upper);
-    starts.push_back(st);
-  }
+  const std::vector<LipschitzCandidate> starts = PairSearchStarts(pairs, jacobians, region);
   for (const auto& st : starts) {
     c.draw = &pool[st.draw];
-    nlopt::opt opt(options.local_algorithm.c_str(), 2 * n);
-    opt.set_lower_bounds(lower2);
-    opt.set_upper_bounds(upper2);
-    opt.set_max_objective(QuotientObjective, &c);
-    opt.set_maxeval(options.local_max_evaluations);
-    opt.set_xtol_rel(1e-10);
-    std::vector<double> step(2 * n);
-    for (int k = 0; k < n; ++k) step[k] = step[n + k] = 0.02 * std::max(width[k], 1e-9);
-    opt.set_initial_step(step);
-    std::vector<double> z(2 * n);
-    for (int k = 0; k < n; ++k) {
-      z[k] = st.x[k];
-      z[n + k] = st.y[k];
-    }
-    double value = 0.0;
-    try {
-      opt.optimize(z, value);
-    } catch (const std::exception&) {
-      // NLopt's roundoff-limited and similar stops keep the best point in z.
-    }
+    const std::vector<double> z = SearchPairQuotient(&c, options, lower2, upper2, width, st.x, st.y);
     const Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(z.data(), n);
     const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(z.data() + n, n);
     const double q = c.Quotient(a, b);  // re-evaluate: the reported value is this pair's
@@ -405,20 +494,7 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
   //     regimes), then the best point is confirmed by a pair.
   for (const auto& st : jacobians) {
     c.draw = &pool[st.draw];
-    nlopt::opt opt(nlopt::LN_NELDERMEAD, n);
-    opt.set_lower_bounds(lower1);
-    opt.set_upper_bounds(upper1);
-    opt.set_max_objective(JacobianObjective, &c);
-    opt.set_maxeval(options.local_max_evaluations);
-    std::vector<double> step(n);
-    for (int k = 0; k < n; ++k) step[k] = 0.1 * std::max(width[k], 1e-9);
-    opt.set_initial_step(step);
-    std::vector<double> z(st.x.data(), st.x.data() + n);
-    double value = 0.0;
-    try {
-      opt.optimize(z, value);
-    } catch (const std::exception&) {
-    }
+    const std::vector<double> z = SearchJacobianNorm(&c, options, lower1, upper1, width, st.x);
     const Eigen::VectorXd a = Eigen::Map<const Eigen::VectorXd>(z.data(), n);
     if (!c.InRegion(a)) continue;
     Eigen::VectorXd b;
@@ -428,20 +504,7 @@ LipschitzSummary EstimateLipschitz(const model::ActmModel& model, const model::R
   }
   s.function_evaluations = c.evaluations;
 
-  // Name the witness regime in the model's terms.
-  if (s.witness_x.size() == n) {
-    model::StepInputs in = nominal;
-    in.u = s.witness_u;
-    const model::MinGraph graph = model.BuildMinGraph(in);
-    Eigen::VectorXd values;
-    model::Regime regime;
-    graph.EvaluateNodes(s.witness_x, &values, &regime);
-    for (int j = 0; j < graph.NumNodes(); ++j) {
-      const auto& node = graph.nodes[j];
-      if (regime.active[j] != node.free_flow_branch)
-        s.witness_regime.push_back(node.name + ": " + node.branches[regime.active[j]].description);
-    }
-  }
+  NameWitnessRegime(model, nominal, &s);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   s.message = s.lower_bound <= s.upper_bound * (1.0 + 1e-9)
                   ? "bracket consistent"
