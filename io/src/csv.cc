@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -93,14 +95,16 @@ CsvTable ParseCsvTable(const std::string& text, const std::string& source) {
     }
     std::vector<std::string> cells = Split(trimmed);
     if (!have_header) {
+      // The names seen so far in a set: a pairwise check is quadratic in the number of
+      // columns, and a 64 KiB header holds tens of thousands of names.
+      std::set<std::string_view> names;
       for (size_t c = 0; c < cells.size(); ++c) {
         if (cells[c].empty())
           throw InputError(source, fmt::format("line {} (header)", number),
                            fmt::format("a name for column {}", c + 1), "an empty name");
-        for (size_t d = 0; d < c; ++d)
-          if (cells[d] == cells[c])
-            throw InputError(source, fmt::format("line {} (header)", number),
-                             "unique column names", "'" + cells[c] + "' twice");
+        if (!names.insert(cells[c]).second)
+          throw InputError(source, fmt::format("line {} (header)", number),
+                           "unique column names", "'" + cells[c] + "' twice");
       }
       t.header = std::move(cells);
       have_header = true;

@@ -26,6 +26,19 @@ BOOST_AUTO_TEST_CASE(units_and_cells) {
   BOOST_TEST(Has(InputErrorOf([&] { w.Number(0, 0); }), "w.csv: field 'line 2, column 'a'': expected a number, got '1e999'"));
 }
 
+// A wide header (tens of thousands of names, as a 64 KiB file holds): a repeated name is
+// found wherever it is (the names are checked with a set, not pairwise), and distinct
+// names are accepted.
+BOOST_AUTO_TEST_CASE(wide_header) {
+  std::string header;
+  for (int c = 0; c < 20000; ++c) header += (c ? "," : "") + std::to_string(c);
+  const io::CsvTable t = io::ParseCsvTable(header + "\n", "wide.csv");
+  BOOST_TEST(t.header.size() == 20000u);
+  BOOST_TEST(t.Column("19999") == 19999);
+  BOOST_TEST(Has(InputErrorOf([&] { io::ParseCsvTable(header + ",17\n", "wide.csv"); }),
+                 "wide.csv: field 'line 1 (header)': expected unique column names, got '17' twice"));
+}
+
 BOOST_AUTO_TEST_CASE(time_columns) {
   io::TimeColumnRules rules;
   rules.period_s = 2.0;
