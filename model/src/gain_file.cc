@@ -66,11 +66,14 @@ struct Reader {
     if (!v.is_array()) throw InputError(path, field, "an array of rows", v.dump().substr(0, 40));
     const int r = static_cast<int>(v.size());
     const int c = r > 0 && v[0].is_array() ? static_cast<int>(v[0].size()) : 0;
-    Eigen::MatrixXd m(r, c);
-    for (int i = 0; i < r; ++i) {
+    // Every row's shape before the r x c allocation: [[c numbers], [], [], ...] would
+    // otherwise allocate r c doubles for a file of about 3 r + 2 c bytes.
+    for (int i = 0; i < r; ++i)
       if (!v[i].is_array() || static_cast<int>(v[i].size()) != c)
         throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", c),
                          v[i].dump().substr(0, 40));
+    Eigen::MatrixXd m(r, c);
+    for (int i = 0; i < r; ++i) {
       for (int j = 0; j < c; ++j) {
         if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
           throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number",
