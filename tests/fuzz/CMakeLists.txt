@@ -13,14 +13,19 @@ math(EXPR rampart_fuzz_timeout "${RAMPART_FUZZ_SECONDS} + 300")
 set(RAMPART_FUZZ_FLAGS -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 -max_len=65536
     -print_final_stats=1)
 
-# The libraries each harness reads through (only these are built for it).
+# The libraries each harness reads through (only these are built for it), and the sources of
+# a bigger library compiled into the harness instead of the whole library
+# (rampart_fuzz_sources_X): the region reader is design's, the measurement readers are
+# verify's, but they use only rampart::model, so the sanitizer build needs neither library.
 set(rampart_fuzz_libs_scenario rampart_model)
-set(rampart_fuzz_libs_region rampart_design)
-set(rampart_fuzz_libs_gain_file rampart_design)
+set(rampart_fuzz_libs_region rampart_model)
+set(rampart_fuzz_sources_region ${PROJECT_SOURCE_DIR}/design/src/region_file.cc)
+set(rampart_fuzz_libs_gain_file rampart_model)
 set(rampart_fuzz_libs_sdpa rampart_sdp)
 set(rampart_fuzz_libs_csv rampart_model)
 set(rampart_fuzz_libs_sumo rampart_sumo)
-set(rampart_fuzz_libs_measurement rampart_verify)
+set(rampart_fuzz_libs_measurement rampart_model)
+set(rampart_fuzz_sources_measurement ${PROJECT_SOURCE_DIR}/verify/src/measurement_csv.cc)
 
 file(GLOB harnesses CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 foreach(src ${harnesses})
@@ -30,10 +35,10 @@ foreach(src ${harnesses})
     message(FATAL_ERROR "tests/fuzz: name the libraries of ${stem}.cc in rampart_fuzz_libs_${name}")
   endif()
   set(exe rampart_${stem})
-  add_executable(${exe} ${src})
+  add_executable(${exe} ${src} ${rampart_fuzz_sources_${name}})
   target_link_libraries(${exe} PRIVATE ${rampart_fuzz_libs_${name}})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${exe} PRIVATE -fsanitize=fuzzer)
+  target_compile_options(${exe} PRIVATE -fsanitize=fuzzer ${RAMPART_ARCH_FLAGS})
   target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/${name})
   file(MAKE_DIRECTORY ${work}/corpus)
