@@ -9,6 +9,46 @@
 #include "rampart/model/input_error.h"
 
 namespace rampart::design {
+namespace {
+
+// The regime classes of a switched request: class 1 is the request's region at its alpha
+// (fixed), then each --class (its rate free unless the rates are fixed).
+std::vector<SwitchedClassInput> SwitchedClasses(const DesignContext& context, const DesignRequest& request,
+                                                const model::ActmModel& model, const model::Region& region,
+                                                const MultiplierStructure& structure, double alpha) {
+  std::vector<SwitchedClassInput> classes;
+  SwitchedClassInput first;
+  first.spec = region.name;
+  first.region = region;
+  first.structure = structure;
+  first.alpha = alpha;
+  first.allow_growth = false;
+  classes.push_back(std::move(first));
+  for (size_t c = 0; c < request.classes.size(); ++c) {
+    SwitchedClassInput k;
+    k.spec = request.classes[c];
+    k.region = MakeRegionForProfile(k.spec, model, context);
+    k.structure = BuildMultiplierStructure(model, context.inputs, k.region);
+    k.alpha = request.class_alphas.empty() ? 0.0 : request.class_alphas[c];
+    k.allow_growth = !request.switched_options.fixed_rates;
+    classes.push_back(std::move(k));
+  }
+  return classes;
+}
+
+// Queue tails and ramp queues first (the patterns of docs/paper-notes.md section 3), then by state.
+void RankWitnesses(std::vector<DecouplingWitness>* witnesses) {
+  auto rank = [](const DecouplingWitness& w) {
+    if (w.kind == "queue tail") return 0;
+    if (w.kind.rfind("ramp queue", 0) == 0) return 1;
+    return 2;
+  };
+  std::stable_sort(witnesses->begin(), witnesses->end(), [&](const DecouplingWitness& a, const DecouplingWitness& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a.state < b.state;
+  });
+}
+
+}  // namespace
 
 DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request_in) {
   const auto start = std::chrono::steady_clock::now();
@@ -50,22 +90,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
     if (!request.class_alphas.empty() && request.class_alphas.size() != request.classes.size())
       throw InputError("--class-alpha", "", fmt::format("one rate per --class ({})", request.classes.size()),
                        std::to_string(request.class_alphas.size()));
-    SwitchedClassInput first;
-    first.spec = out.region.name;
-    first.region = out.region;
-    first.structure = d.structure;
-    first.alpha = design.alpha;
-    first.allow_growth = false;
-    classes.push_back(std::move(first));
-    for (size_t c = 0; c < request.classes.size(); ++c) {
-      SwitchedClassInput k;
-      k.spec = request.classes[c];
-      k.region = MakeRegionForProfile(k.spec, model, context);
-      k.structure = BuildMultiplierStructure(model, context.inputs, k.region);
-      k.alpha = request.class_alphas.empty() ? 0.0 : request.class_alphas[c];
-      k.allow_growth = !request.switched_options.fixed_rates;
-      classes.push_back(std::move(k));
-    }
+    classes = SwitchedClasses(context, request, model, out.region, d.structure, design.alpha);
     for (const SwitchedClassInput& k : classes)
       if (!k.allow_growth && k.alpha >= 0.0) witness_class = &k.region;
     SwitchedOptions switched_options = request.switched_options;
@@ -133,15 +158,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
                     witness_region.name));
     out.witnesses = FindDecouplingWitnesses(model, context.inputs, witness_region, unmeasured, witness_options,
                                             &out.witness_search);
-    // Queue tails and ramp queues first (the patterns of docs/paper-notes.md section 3), then by state.
-    auto rank = [](const DecouplingWitness& w) {
-      if (w.kind == "queue tail") return 0;
-      if (w.kind.rfind("ramp queue", 0) == 0) return 1;
-      return 2;
-    };
-    std::stable_sort(out.witnesses.begin(), out.witnesses.end(), [&](const DecouplingWitness& a, const DecouplingWitness& b) {
-      return rank(a) != rank(b) ? rank(a) < rank(b) : a.state < b.state;
-    });
+    RankWitnesses(&out.witnesses);
   }
   out.refutation = FormatRefutation(out);
   return out;

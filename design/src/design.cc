@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "design_detail.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::design {
@@ -20,7 +21,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using nlohmann::json;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

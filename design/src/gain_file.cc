@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "design_detail.h"
 #include "rampart/design/switched.h"
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/output.h"
@@ -19,11 +20,7 @@ namespace {
 
 constexpr double kMinimumMarginFactor = 1e-9;
 
-double MaxEigenvalue(const Eigen::MatrixXd& m) {
-  if (m.size() == 0) return -INFINITY;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
+using detail::MaxEigenvalue;
 
 /// The same LMIs as the dense recheck, evaluated as sparse matrices: the program is
 /// compiled with the nonzero patterns of the stored P and of Y = P L (the LMI at these

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "design_detail.h"
 #include "rampart/design/context.h"
 #include "rampart/design/design.h"
 #include "rampart/model/input_error.h"
@@ -20,7 +21,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 /// Derived and stored numbers come from the same code on the same data: they agree
 /// bit for bit on one build, to rounding across builds.
 constexpr double kRelativeTolerance = 1e-9;
@@ -94,7 +95,7 @@ std::vector<int> StatesOfSensorNames(const model::Network& net, const std::vecto
   return out;
 }
 
-std::string Allowed(const model::Region& r, size_t j, size_t b) {
+std::string AllowedText(const model::Region& r, size_t j, size_t b) {
   return r.allowed.empty() || r.allowed[j].empty() || r.allowed[j][b] ? "allowed" : "excluded";
 }
 
@@ -142,11 +143,11 @@ model::Region DeriveRegion(const model::Region& stored, const model::ActmModel& 
       return derived;
     }
     for (size_t b = 0; b < derived.allowed[j].size(); ++b)
-      if (Allowed(derived, j, b) != Allowed(stored, j, b)) {
+      if (AllowedText(derived, j, b) != AllowedText(stored, j, b)) {
         cmp->Fail(fmt::format("region.allowed[{}][{}]", j + 1, b + 1),
-                  fmt::format("{} ({}: {}; {})", Allowed(derived, j, b), g.nodes[j].name,
+                  fmt::format("{} ({}: {}; {})", AllowedText(derived, j, b), g.nodes[j].name,
                               g.nodes[j].branches[b].description, from),
-                  Allowed(stored, j, b));
+                  AllowedText(stored, j, b));
         return derived;
       }
   }

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "rampart/design/design.h"
+#include "design_detail.h"
 #include "rampart/model/input_error.h"
 
 namespace rampart::design {
@@ -19,7 +20,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 
 /// |J|_2 for the sampled lower bound on the Lipschitz constant. Up to 200 states exactly
 /// (SVD); above, a Rayleigh quotient sqrt(v' J'J v), |v| = 1, after 60 power iterations on
@@ -43,9 +44,7 @@ double SpectralNorm(const MatrixXd& m) {
   return std::sqrt(std::max(0.0, quotient));
 }
 
-bool Allowed(const model::Region& region, int node, int branch) {
-  return region.allowed.empty() || region.allowed[node].empty() || region.allowed[node][branch];
-}
+using detail::Allowed;
 /// The model with the design's A (f = F - A x); A = I keeps the paper's model.
 model::ActmModel WithStateMatrix(const model::ActmModel& m, const MatrixXd& A) {
   if (A.isIdentity(0.0)) return model::ActmModel(m.network());

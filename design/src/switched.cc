@@ -13,6 +13,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "design_detail.h"
 #include "rampart/design/lmi.h"
 #include "rampart/design/sdp_backend.h"
 #include "rampart/design/theorem_one.h"
@@ -30,11 +31,7 @@ AffineExpr Margin(const Variable& P, int size, double m) {
   return AffineExpr::TraceTimes(P, (m / P.rows) * MatrixXd::Identity(P.rows, P.rows), MatrixXd::Identity(size, size));
 }
 
-double MaxEigenvalue(const MatrixXd& m) {
-  if (m.size() == 0) return -std::numeric_limits<double>::infinity();
-  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
+using detail::MaxEigenvalue;
 
 double MinEigenvalue(const MatrixXd& m) {
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
@@ -166,6 +163,64 @@ std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& g) {
   return out;
 }
 
+namespace {
+
+// The variables of one regime class in a pass of SolveSwitched.
+struct SwitchedClassVars {
+  std::vector<Variable> tau;
+  Variable beta, gamma;
+  bool growth = false;
+};
+
+// The LMI program of one pass of SolveSwitched (pass 0: slack -gamma_c I and P' >= Z'Z;
+// pass r >= 1: slack -gamma_c P_ref and P' >= P_ref), its variables in *p_out, *y_out, *vars_out.
+LmiProgram SwitchedPassProgram(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                               const std::vector<ObserverProblem>& problems, const SwitchedOptions& switched,
+                               double m, int pass, const MatrixXd& p_ref, Variable* p_out, Variable* y_out,
+                               std::vector<SwitchedClassVars>* vars_out) {
+  const int n = base.n(), q = base.q();
+  LmiProgram prog;
+  Variable& P = *p_out;
+  Variable& Y = *y_out;
+  std::vector<SwitchedClassVars>& vars = *vars_out;
+  P = prog.AddSymmetric("P", n);
+  Y = prog.AddFull("Y", n, base.p());
+  vars.assign(classes.size(), SwitchedClassVars());
+  for (size_t c = 0; c < classes.size(); ++c) {
+    SwitchedClassVars& v = vars[c];
+    for (int k = 0; k < classes[c].structure.num_free(); ++k)
+      v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
+    v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+    v.growth = classes[c].allow_growth;
+    if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
+  }
+  const MatrixXd slack_shape = pass == 0 ? MatrixXd(MatrixXd::Identity(n, n)) : p_ref;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    const SwitchedClassVars& v = vars[c];
+    const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
+    BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau,
+                                         -(v.beta * MatrixXd::Identity(q, q)), extra);
+    lmi.AddToWhole(Margin(P, lmi.size(), m));
+    prog.AddLmi(std::move(lmi));
+  }
+  BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {n});
+  const MatrixXd floor = pass == 0 ? MatrixXd(base.Z.transpose() * base.Z) : p_ref;
+  output.Set(0, 0, AffineExpr::Constant(floor) - AffineExpr(P) + Margin(P, n, m));
+  prog.AddLmi(std::move(output));
+  for (const SwitchedClassVars& v : vars) {
+    for (const Variable& t : v.tau) prog.AddNonnegative(t);
+    prog.AddNonnegative(v.beta);
+    prog.AddObjective(v.beta, 1.0);
+    if (v.growth) {
+      prog.AddNonnegative(v.gamma);
+      prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
+    }
+  }
+  return prog;
+}
+
+}  // namespace
+
 DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
                             const DesignOptions& options, const SwitchedOptions& switched, GainFile* gains,
                             CompiledLmiProgram* exported) {
@@ -179,14 +234,8 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
       throw InputError("switched design", fmt::format("class {} alpha", c + 1), "a number below 1",
                        fmt::format("{}", classes[c].alpha));
   const auto start = std::chrono::steady_clock::now();
-  const int n = base.n(), q = base.q();
   const double m = options.solve_margin_factor;
 
-  struct ClassVars {
-    std::vector<Variable> tau;
-    Variable beta, gamma;
-    bool growth = false;
-  };
   std::vector<ObserverProblem> problems;
   for (size_t c = 0; c < classes.size(); ++c) {
     problems.push_back(ClassProblem(base, classes[c].structure));
@@ -207,42 +256,9 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   MatrixXd p_ref;
   std::vector<double> rates(classes.size());
   Variable P, Y;
-  std::vector<ClassVars> vars;
+  std::vector<SwitchedClassVars> vars;
   for (int pass = 0; pass < passes; ++pass) {
-    LmiProgram prog;
-    P = prog.AddSymmetric("P", n);
-    Y = prog.AddFull("Y", n, base.p());
-    vars.assign(classes.size(), ClassVars());
-    for (size_t c = 0; c < classes.size(); ++c) {
-      ClassVars& v = vars[c];
-      for (int k = 0; k < classes[c].structure.num_free(); ++k)
-        v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
-      v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
-      v.growth = classes[c].allow_growth;
-      if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
-    }
-    const MatrixXd slack_shape = pass == 0 ? MatrixXd(MatrixXd::Identity(n, n)) : p_ref;
-    for (size_t c = 0; c < classes.size(); ++c) {
-      const ClassVars& v = vars[c];
-      const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
-      BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau,
-                                           -(v.beta * MatrixXd::Identity(q, q)), extra);
-      lmi.AddToWhole(Margin(P, lmi.size(), m));
-      prog.AddLmi(std::move(lmi));
-    }
-    BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {n});
-    const MatrixXd floor = pass == 0 ? MatrixXd(base.Z.transpose() * base.Z) : p_ref;
-    output.Set(0, 0, AffineExpr::Constant(floor) - AffineExpr(P) + Margin(P, n, m));
-    prog.AddLmi(std::move(output));
-    for (const ClassVars& v : vars) {
-      for (const Variable& t : v.tau) prog.AddNonnegative(t);
-      prog.AddNonnegative(v.beta);
-      prog.AddObjective(v.beta, 1.0);
-      if (v.growth) {
-        prog.AddNonnegative(v.gamma);
-        prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
-      }
-    }
+    LmiProgram prog = SwitchedPassProgram(base, classes, problems, switched, m, pass, p_ref, &P, &Y, &vars);
     DesignSummary attempt;
     CompiledLmiProgram attempt_compiled = prog.Compile();
     attempt.lmi_size = 0;
@@ -290,7 +306,7 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     ns.Y = compiled.Value(Y, sol.x);
     ns.rates = rates;
     for (size_t c = 0; c < classes.size(); ++c) {
-      const ClassVars& v = vars[c];
+      const SwitchedClassVars& v = vars[c];
       ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
       Eigen::VectorXd tau(v.tau.size());
       for (size_t k = 0; k < v.tau.size(); ++k) tau(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0));

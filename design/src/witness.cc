@@ -14,6 +14,7 @@
 #include <Eigen/SVD>
 #include <fmt/format.h>
 
+#include "design_detail.h"
 #include "rampart/design/context.h"
 #include "rampart/design/sdp_backend.h"
 
@@ -97,9 +98,7 @@ UndetectableMode FindUndetectableMode(const MatrixXd& A, const MatrixXd& C, doub
 
 namespace {
 
-bool Allowed(const model::Region& region, int node, int branch) {
-  return region.allowed.empty() || region.allowed[node].empty() || region.allowed[node][branch];
-}
+using detail::Allowed;
 
 /// The witness record and its paragraph for state j decoupled at x (regime `regime`).
 DecouplingWitness MakeWitness(const model::Network& net, const model::MinGraph& g, const model::Region& region,
@@ -375,6 +374,36 @@ bool ExhaustiveSearch(const model::ActmModel& model, const model::StepInputs& in
   return false;
 }
 
+// The nodes whose branches the region restricts: a branch the region forbids could be
+// active on its box.
+std::vector<char> RestrictedWitnessNodes(const model::ActmModel& model, const model::StepInputs& inputs,
+                                         const model::MinGraph& g, const model::Region& region) {
+  model::Region box = region;
+  box.allowed.clear();
+  const model::JacobianEnclosure enc = model.EncloseJacobian(box, inputs);
+  std::vector<char> restricted(g.NumNodes(), 0);
+  for (int v = 0; v < g.NumNodes(); ++v)
+    for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b)
+      if (!Allowed(region, v, b) && std::isfinite(g.nodes[v].branches[b].constant) &&
+          (enc.possibly_active.empty() || enc.possibly_active[v][b]))
+        restricted[v] = 1;
+  return restricted;
+}
+
+// A random state of the region's box, each coordinate uniform, free-flow-biased or
+// congestion-biased.
+void DrawWitnessSample(const model::Region& region, const VectorXd& crit, std::mt19937* rng,
+                       std::uniform_real_distribution<double>* unit, std::uniform_int_distribution<int>* mode_pick,
+                       VectorXd* x) {
+  for (int k = 0; k < static_cast<int>(x->size()); ++k) {
+    double lo = region.lower(k), hi = region.upper(k);
+    const int mode = (*mode_pick)(*rng);
+    if (mode == 1) hi = std::max(lo, std::min(hi, crit(k)));  // free-flowing cell
+    if (mode == 2) lo = std::min(hi, std::max(lo, crit(k)));  // congested cell
+    (*x)(k) = lo + (hi - lo) * (*unit)(*rng);
+  }
+}
+
 }  // namespace
 
 std::string ToString(WitnessOutcome o) {
@@ -413,16 +442,7 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
     if (options.progress) options.progress(line);
   };
   if (options.exhaustive) {
-    // A node is restricted when the region forbids a branch that could be active on its box.
-    model::Region box = region;
-    box.allowed.clear();
-    const model::JacobianEnclosure enc = model.EncloseJacobian(box, inputs);
-    std::vector<char> restricted(g.NumNodes(), 0);
-    for (int v = 0; v < g.NumNodes(); ++v)
-      for (int b = 0; b < static_cast<int>(g.nodes[v].branches.size()); ++b)
-        if (!Allowed(region, v, b) && std::isfinite(g.nodes[v].branches[b].constant) &&
-            (enc.possibly_active.empty() || enc.possibly_active[v][b]))
-          restricted[v] = 1;
+    const std::vector<char> restricted = RestrictedWitnessNodes(model, inputs, g, region);
     BackendOptions lp_options;
     auto lp = SdpBackend::Create(lp_options);
     for (size_t c = 0; c < candidates.size(); ++c) {
@@ -488,13 +508,7 @@ std::vector<DecouplingWitness> FindDecouplingWitnesses(const model::ActmModel& m
       x = region.lower + f * (region.upper - region.lower);
       x(j) = region.lower(j) + (0.5 + s % sweep) / sweep * (region.upper(j) - region.lower(j));
     } else {
-      for (int k = 0; k < n; ++k) {
-        double lo = region.lower(k), hi = region.upper(k);
-        const int mode = mode_pick(rng);
-        if (mode == 1) hi = std::max(lo, std::min(hi, crit(k)));   // free-flowing cell
-        if (mode == 2) lo = std::min(hi, std::max(lo, crit(k)));   // congested cell
-        x(k) = lo + (hi - lo) * unit(rng);
-      }
+      DrawWitnessSample(region, crit, &rng, &unit, &mode_pick, &x);
     }
     if (!model.InRegion(region, x, inputs)) continue;
     const MatrixXd J = model.Jacobian(x, inputs);
