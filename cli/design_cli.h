@@ -56,6 +56,8 @@ struct DesignCliOptions {
   double weights_floor = 1e-2;           ///< weight floor, relative to the largest
   std::vector<double> weights_periods;   ///< training directory: sensor periods [s] (causal aggregation)
   bool two_stage = false;                ///< switched: class 1's gain, then each class's rate
+  std::string disturbance_groups = "single";  ///< switched: single | readings-process | per-channel
+  std::string disturbance_scale = "protocol"; ///< grouped: the objective's channel scales
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -109,6 +111,14 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_flag("--two-stage", o->two_stage,
                 "switched: design class 1 alone (the multiplier design), then the best rate of every class for "
                 "that P and L (one small SDP per class; the observer is class 1's)");
+  cmd->add_option("--disturbance-groups", o->disturbance_groups,
+                  "switched: one disturbance gain per group of w in every class (docs/lmi-derivations.md, "
+                  "\"Disturbance groups\"): single (one ball, the default) | readings-process | per-channel")
+      ->check(CLI::IsMember({"single", "readings-process", "per-channel"}));
+  cmd->add_option("--disturbance-scale", o->disturbance_scale,
+                  "grouped: weigh each group's gain in the objective by its mean square on the scenario's training "
+                  "run (protocol, default) or equally (equal)")
+      ->check(CLI::IsMember({"protocol", "equal"}));
   cmd->add_option("--time-limit", o->time_limit,
                   "wall-clock limit in seconds for the solve and the witness search (0: none); states the "
                   "search did not decide are named")
@@ -200,6 +210,10 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
     r.switched_options.fixed_rates = o.fixed_rates;
     r.switched_options.refinements = o.refinements;
     r.switched_options.two_stage = o.two_stage;
+    r.switched_options.disturbance_groups = o.disturbance_groups;
+    r.disturbance_scale = o.disturbance_scale;
+  } else if (o.disturbance_groups != "single") {
+    throw InputError("--disturbance-groups", "", "only with --formulation switched", o.disturbance_groups);
   } else if (!design::FromString(o.formulation, &r.design.formulation)) {
     throw InputError("--formulation", "", "printed, derived, multiplier or switched", o.formulation);
   } else if (!o.classes.empty()) {
@@ -291,6 +305,15 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
       out << fmt::format("  class {} '{}': alpha = {:.6g} ({}), beta = {:.6g}, {} free min nodes\n", c + 1,
                          k.region.name, k.alpha, k.alpha > 0 ? "decay" : "growth factor " + fmt::format("{:.6g}", 1.0 - k.alpha),
                          k.beta, k.multipliers.size());
+      if (k.beta_groups.size() > 0 && r.gains.disturbance_scale.size() == k.beta_groups.size()) {
+        // sum_g beta_g wbar_g^2: the class's disturbance term at the training run's scales.
+        const double term = k.beta_groups.dot(r.gains.disturbance_scale.cwiseAbs2());
+        out << fmt::format(
+            "    {} group gains ('{}'), in [{:.4g}, {:.4g}]; at the training scales sum_g beta_g wbar_g^2 = {:.4g} "
+            "(one ball: beta |wbar|^2 = {:.4g})\n",
+            k.beta_groups.size(), r.gains.disturbance_groups, k.beta_groups.minCoeff(), k.beta_groups.maxCoeff(), term,
+            k.beta * r.gains.disturbance_scale.squaredNorm());
+      }
     }
   }
   if (r.summary.is_certified()) {

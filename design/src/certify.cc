@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
+#include "rampart/model/noise_weights.h"
 
 namespace rampart::design {
 
@@ -70,6 +71,23 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       if (!k.allow_growth && k.alpha >= 0.0) witness_class = &k.region;
     SwitchedOptions switched_options = request.switched_options;
     if (!switched_options.progress) switched_options.progress = request.progress;
+    if (switched_options.disturbance_groups != "single" && switched_options.channel_scale.size() == 0) {
+      // docs/lmi-derivations.md, "Disturbance groups": the objective's scales, in the units of w.
+      if (request.disturbance_scale == "protocol") {
+        Eigen::VectorXd rms = model::DisturbanceChannelRms(scenario, model::DisturbanceTrainingSeed(scenario),
+                                                           &switched_options.channel_scale_source);
+        const int n = d.n(), p = d.p();
+        if (d.q() == n + p) {
+          for (int i = 0; i < n; ++i) rms[i] /= d.Bw(i, i);
+          for (int i = 0; i < p; ++i) rms[n + i] /= d.Dw(i, n + i);
+        }
+        switched_options.channel_scale = rms;
+      } else if (request.disturbance_scale != "equal") {
+        throw InputError("--disturbance-scale", "", "protocol or equal", request.disturbance_scale);
+      }
+      say(fmt::format("certify: disturbance groups '{}', scales: {}", switched_options.disturbance_groups,
+                      switched_options.channel_scale_source));
+    }
     if (switched_options.two_stage) {
       // Class 1 alone (the ordinary multiplier design), then each class's rate for its P, L.
       GainFile first_gain;

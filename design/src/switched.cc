@@ -71,18 +71,68 @@ bool SameMatrix(const MatrixXd& a, const MatrixXd& b) {
 }
 
 /// A switched solution in the normalised scale (mu1 = 1): P', Y' = P' L, and per class the
-/// certified rate, beta_c' and tau_c'.
+/// certified rate, beta_c' (with groups: max_g beta_{c,g}'), the group gains and tau_c'.
 struct NormalisedSolution {
   MatrixXd P, Y;
   std::vector<double> rates, beta;
+  std::vector<VectorXd> beta_groups;  ///< per class; empty entries: one ball
   std::vector<VectorXd> tau;
 };
+
+/// The disturbance groups of a switched design (docs/lmi-derivations.md, "Disturbance
+/// groups"): the map of channels to groups, each group's selector E_g = diag(1 on its
+/// channels) and objective weight wbar_g^2 / sum_h wbar_h^2.
+struct SwitchedGroupLayout {
+  bool grouped = false;
+  std::vector<int> of;
+  std::vector<MatrixXd> selector;
+  VectorXd weight, scale;  ///< objective weights (sum 1) and wbar_g
+};
+
+SwitchedGroupLayout MakeSwitchedGroupLayout(const SwitchedOptions& o, int n, int p, int q) {
+  SwitchedGroupLayout layout;
+  layout.grouped = o.disturbance_groups != "single";
+  if (!layout.grouped) return layout;
+  if (q != n + p)
+    throw InputError("--disturbance-groups", "", "the disturbance layout w = [process (n); readings (p)], q = n + p",
+                     fmt::format("q = {} with n = {}, p = {}", q, n, p));
+  layout.of = model::DisturbanceGroupMap(o.disturbance_groups, n, p);
+  const int groups = model::NumDisturbanceGroups(layout.of);
+  VectorXd channel = o.channel_scale.size() == 0 ? VectorXd(VectorXd::Ones(q)) : o.channel_scale;
+  if (channel.size() != q || !channel.allFinite() || !(channel.minCoeff() >= 0.0) || !(channel.maxCoeff() > 0.0))
+    throw InputError("disturbance scale", "channel_scale", fmt::format("{} finite numbers >= 0, some > 0", q),
+                     fmt::format("{} entries", channel.size()));
+  channel = channel.cwiseMax(1e-2 * channel.maxCoeff());
+  VectorXd square = VectorXd::Zero(groups);
+  for (int i = 0; i < q; ++i) square(layout.of[i]) += channel(i) * channel(i);
+  layout.scale = square.cwiseSqrt();
+  layout.weight = square / square.sum();
+  layout.selector.assign(groups, MatrixXd::Zero(q, q));
+  for (int i = 0; i < q; ++i) layout.selector[layout.of[i]](i, i) = 1.0;
+  return layout;
+}
+
+/// -sum_g beta_g E_g: the w block of a class LMI with group gains.
+AffineExpr GroupedWBlock(const std::vector<Variable>& beta, const SwitchedGroupLayout& layout) {
+  const int q = static_cast<int>(layout.of.size());
+  AffineExpr block = AffineExpr::Constant(MatrixXd::Zero(q, q));
+  for (size_t g = 0; g < beta.size(); ++g) block -= beta[g] * layout.selector[g];
+  return block;
+}
+
+/// The constant w block -diag(beta_{g(i)}) of a stored class (one ball: -beta I).
+MatrixXd StoredWBlock(const RegimeClass& rc, const std::vector<int>& of, int q) {
+  if (rc.beta_groups.size() == 0) return -rc.beta * MatrixXd::Identity(q, q);
+  MatrixXd block = MatrixXd::Zero(q, q);
+  for (int i = 0; i < q; ++i) block(i, i) = -rc.beta_groups(of[i]);
+  return block;
+}
 
 /// User scaling P = P'/mu1 (docs/lmi-derivations.md, "Scale"), the gain file, its recheck
 /// from the stored numbers, and the summary's status and message.
 void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
-                    const NormalisedSolution& ns, const DesignOptions& options, DesignSummary* summary,
-                    GainFile* gains) {
+                    const NormalisedSolution& ns, const DesignOptions& options, const SwitchedOptions& switched,
+                    const SwitchedGroupLayout& layout, DesignSummary* summary, GainFile* gains) {
   const int n = base.n();
   const double s = 1.0 / options.mu1;
   GainFile g;
@@ -102,6 +152,7 @@ void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClass
     rc.spec = classes[c].spec;
     rc.region = classes[c].region;
     rc.beta = ns.beta[c] * s;
+    if (layout.grouped) rc.beta_groups = ns.beta_groups[c] * s;
     rc.alpha = ns.rates[c];
     rc.multipliers = ns.tau[c] * s;
     const MultiplierStructure& st = classes[c].structure;
@@ -111,6 +162,12 @@ void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClass
     rc.branch_b = st.branch_b;
     rc.multiplier_names = st.names;
     g.classes.push_back(std::move(rc));
+  }
+  if (layout.grouped) {
+    g.disturbance_groups = switched.disturbance_groups;
+    g.disturbance_group_of = layout.of;
+    g.disturbance_scale = layout.scale;
+    g.disturbance_scale_source = switched.channel_scale_source;
   }
   const RegimeClass& first = g.classes.front();
   g.region = first.region;
@@ -185,8 +242,10 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   struct ClassVars {
     std::vector<Variable> tau;
     Variable beta, gamma;
+    std::vector<Variable> beta_groups;  ///< with disturbance groups, in place of beta
     bool growth = false;
   };
+  const SwitchedGroupLayout layout = MakeSwitchedGroupLayout(switched, n, base.p(), q);
   std::vector<ObserverProblem> problems;
   for (size_t c = 0; c < classes.size(); ++c) {
     problems.push_back(ClassProblem(base, classes[c].structure));
@@ -217,7 +276,12 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
       ClassVars& v = vars[c];
       for (int k = 0; k < classes[c].structure.num_free(); ++k)
         v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
-      v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+      if (layout.grouped) {
+        for (int k = 0; k < static_cast<int>(layout.selector.size()); ++k)
+          v.beta_groups.push_back(prog.AddScalar(fmt::format("class{}_beta_group_{}", c + 1, k + 1)));
+      } else {
+        v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+      }
       v.growth = classes[c].allow_growth;
       if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
     }
@@ -225,8 +289,9 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     for (size_t c = 0; c < classes.size(); ++c) {
       const ClassVars& v = vars[c];
       const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
-      BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau,
-                                           -(v.beta * MatrixXd::Identity(q, q)), extra);
+      const AffineExpr w_block =
+          layout.grouped ? GroupedWBlock(v.beta_groups, layout) : -(v.beta * MatrixXd::Identity(q, q));
+      BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau, w_block, extra);
       lmi.AddToWhole(Margin(P, lmi.size(), m));
       prog.AddLmi(std::move(lmi));
     }
@@ -236,8 +301,15 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     prog.AddLmi(std::move(output));
     for (const ClassVars& v : vars) {
       for (const Variable& t : v.tau) prog.AddNonnegative(t);
-      prog.AddNonnegative(v.beta);
-      prog.AddObjective(v.beta, 1.0);
+      if (layout.grouped) {
+        for (size_t k = 0; k < v.beta_groups.size(); ++k) {
+          prog.AddNonnegative(v.beta_groups[k]);
+          prog.AddObjective(v.beta_groups[k], layout.weight(k));
+        }
+      } else {
+        prog.AddNonnegative(v.beta);
+        prog.AddObjective(v.beta, 1.0);
+      }
       if (v.growth) {
         prog.AddNonnegative(v.gamma);
         prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
@@ -291,12 +363,21 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     ns.rates = rates;
     for (size_t c = 0; c < classes.size(); ++c) {
       const ClassVars& v = vars[c];
-      ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
+      if (layout.grouped) {
+        VectorXd bg(v.beta_groups.size());
+        for (size_t k = 0; k < v.beta_groups.size(); ++k)
+          bg(k) = std::max(0.0, compiled.Value(v.beta_groups[k], sol.x)(0, 0));
+        ns.beta.push_back(bg.maxCoeff());
+        ns.beta_groups.push_back(std::move(bg));
+      } else {
+        ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
+        ns.beta_groups.emplace_back();
+      }
       Eigen::VectorXd tau(v.tau.size());
       for (size_t k = 0; k < v.tau.size(); ++k) tau(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0));
       ns.tau.push_back(std::move(tau));
     }
-    FinishSwitched(base, classes, ns, options, &summary, gains);
+    FinishSwitched(base, classes, ns, options, switched, layout, &summary, gains);
   }
   if (exported) *exported = std::move(compiled);
   return summary;
@@ -319,6 +400,7 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
   ns.Y = ns.P * gain.L;
   const double m = options.solve_margin_factor;
   const MatrixXd margin = (m * ns.P.trace() / n) * MatrixXd::Identity(1, 1);
+  const SwitchedGroupLayout layout = MakeSwitchedGroupLayout(switched, n, base.p(), q);
   DesignSummary summary;
   summary.lmi_size = 0;
   for (size_t c = 0; c < classes.size(); ++c) {
@@ -328,19 +410,34 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
     std::vector<Variable> tau;
     for (int k = 0; k < classes[c].structure.num_free(); ++k)
       tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
-    const Variable beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+    Variable beta;
+    std::vector<Variable> beta_groups;
+    if (layout.grouped) {
+      for (int k = 0; k < static_cast<int>(layout.selector.size()); ++k)
+        beta_groups.push_back(prog.AddScalar(fmt::format("class{}_beta_group_{}", c + 1, k + 1)));
+    } else {
+      beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+    }
     const bool growth = classes[c].allow_growth;
     Variable gamma;
     if (growth) gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));  // free: a decay is allowed too
     const AffineExpr extra = growth ? -(gamma * ns.P) : AffineExpr();
+    const AffineExpr w_block = layout.grouped ? GroupedWBlock(beta_groups, layout) : -(beta * MatrixXd::Identity(q, q));
     BlockLmi lmi = MultiplierDecreaseLmi(d, classes[c].alpha, AffineExpr::Constant(ns.P), AffineExpr::Constant(ns.Y), tau,
-                                         -(beta * MatrixXd::Identity(q, q)), extra);
+                                         w_block, extra);
     lmi.AddToWhole(AffineExpr::Constant(margin(0, 0) * MatrixXd::Identity(lmi.size(), lmi.size())));
     summary.lmi_size += lmi.size();
     prog.AddLmi(std::move(lmi));
     for (const Variable& t : tau) prog.AddNonnegative(t);
-    prog.AddNonnegative(beta);
-    prog.AddObjective(beta, 1.0);
+    if (layout.grouped) {
+      for (size_t k = 0; k < beta_groups.size(); ++k) {
+        prog.AddNonnegative(beta_groups[k]);
+        prog.AddObjective(beta_groups[k], layout.weight(k));
+      }
+    } else {
+      prog.AddNonnegative(beta);
+      prog.AddObjective(beta, 1.0);
+    }
     if (growth) prog.AddObjective(gamma, switched.refined_growth_weight);
     const CompiledLmiProgram compiled = prog.Compile();
     summary.num_variables += compiled.problem.num_variables();
@@ -366,7 +463,15 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
     }
     const double g_value = growth ? compiled.Value(gamma, sol.x)(0, 0) : 0.0;
     ns.rates.push_back(classes[c].alpha - g_value);
-    ns.beta.push_back(std::max(0.0, compiled.Value(beta, sol.x)(0, 0)));
+    if (layout.grouped) {
+      VectorXd bg(beta_groups.size());
+      for (size_t k = 0; k < beta_groups.size(); ++k) bg(k) = std::max(0.0, compiled.Value(beta_groups[k], sol.x)(0, 0));
+      ns.beta.push_back(bg.maxCoeff());
+      ns.beta_groups.push_back(std::move(bg));
+    } else {
+      ns.beta.push_back(std::max(0.0, compiled.Value(beta, sol.x)(0, 0)));
+      ns.beta_groups.emplace_back();
+    }
     VectorXd t(tau.size());
     for (size_t k = 0; k < tau.size(); ++k) t(k) = std::max(0.0, compiled.Value(tau[k], sol.x)(0, 0));
     ns.tau.push_back(std::move(t));
@@ -380,7 +485,7 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
   if (summary.status == DesignStatus::kNotRun) {
     DesignOptions scaled = options;
     scaled.mu1 = gain.mu1;
-    FinishSwitched(base, classes, ns, scaled, &summary, gains);
+    FinishSwitched(base, classes, ns, scaled, switched, layout, &summary, gains);
   }
   return summary;
 }
@@ -451,11 +556,35 @@ Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<Mult
   base.Z = g.Z;
   if (base.Bw.rows() != n || base.Dw.rows() != g.C.rows() || base.Dw.cols() != base.Bw.cols() || base.Z.cols() != n)
     return fail("inconsistent sizes of Bw, Dw, Z");
+  const int q = static_cast<int>(g.Bw.cols());
+  // Disturbance groups (docs/lmi-derivations.md, "Disturbance groups"): the map is rebuilt
+  // from the mode and the sizes, never read from the file.
+  const bool grouped = g.disturbance_groups != "single";
+  std::vector<int> group_of;
+  if (grouped) {
+    if (q != n + static_cast<int>(g.C.rows())) return fail("disturbance groups need q = n + p");
+    try {
+      group_of = model::DisturbanceGroupMap(g.disturbance_groups, n, static_cast<int>(g.C.rows()));
+    } catch (const std::exception& e) {
+      return fail(e.what());
+    }
+    if (group_of != g.disturbance_group_of)
+      return fail(fmt::format("the stored disturbance group map differs from the one of mode '{}'", g.disturbance_groups));
+  }
+  const int groups = grouped ? model::NumDisturbanceGroups(group_of) : 0;
   for (size_t c = 0; c < g.classes.size(); ++c) {
     const RegimeClass& rc = g.classes[c];
     const std::string label = fmt::format("class {} '{}'", c + 1, rc.region.name);
     if (!(rc.alpha < 1.0) || !std::isfinite(rc.alpha)) return fail(label + ": alpha must be a number below 1");
     if (!(rc.beta >= 0.0) || !std::isfinite(rc.beta)) return fail(label + ": beta must be a finite number >= 0");
+    if (rc.beta_groups.size() != groups)
+      return fail(label + fmt::format(": {} group gains expected, {} stored", groups, rc.beta_groups.size()));
+    if (grouped) {
+      if (!rc.beta_groups.allFinite() || !(rc.beta_groups.minCoeff() >= 0.0))
+        return fail(label + ": group gains must be finite numbers >= 0");
+      // beta carries the one-ball claim of readers that ignore the groups: -beta I <= -diag(beta_g).
+      if (!(rc.beta >= rc.beta_groups.maxCoeff())) return fail(label + ": beta is below the largest group gain");
+    }
     if (rc.region.lower.size() != n || rc.region.upper.size() != n) return fail(label + ": region box of size n expected");
     const ObserverProblem d = ClassProblem(base, structures[c]);
     try {
@@ -471,13 +600,16 @@ Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<Mult
     std::vector<Variable> tau;
     for (int k = 0; k < structures[c].num_free(); ++k) tau.push_back(prog.AddScalar(fmt::format("tau_{}", k + 1)));
     prog.AddLmi(MultiplierDecreaseLmi(d, rc.alpha, Pv, Yvar, tau,
-                                      AffineExpr::Identity(static_cast<int>(g.Bw.cols()), -rc.beta), AffineExpr()));
+                                      grouped ? AffineExpr::Constant(StoredWBlock(rc, group_of, q))
+                                              : AffineExpr::Identity(q, -rc.beta),
+                                      AffineExpr()));
     const CompiledLmiProgram compiled = prog.Compile();
     VectorXd x = VectorXd::Zero(compiled.problem.num_variables());
     compiled.SetValue(Pv, P, x);
     compiled.SetValue(Yvar, Yv, x);
     for (size_t k = 0; k < tau.size(); ++k) compiled.SetValue(tau[k], MatrixXd::Constant(1, 1, rc.multipliers(k)), x);
-    cert.blocks.push_back({fmt::format("decrease ({}, alpha = {:.6g}, beta = {:.6g})", label, rc.alpha, rc.beta),
+    cert.blocks.push_back({fmt::format("decrease ({}, alpha = {:.6g}, beta = {:.6g}{})", label, rc.alpha, rc.beta,
+                                       grouped ? fmt::format(", {} group gains", groups) : std::string()),
                            MaxEigenvalue(compiled.LmiValue(0, x))});
   }
   cert.blocks.push_back({"output (LMI 2, Schur form Z'Z/mu1 - P)", MaxEigenvalue(g.Z.transpose() * g.Z / g.mu1 - P)});

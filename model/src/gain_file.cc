@@ -179,11 +179,21 @@ json GainToJson(const GainFile& g) {
       jc["region"] = RegionToJson(c.region);
       jc["alpha"] = c.alpha;
       jc["beta"] = c.beta;
+      if (c.beta_groups.size() > 0) jc["beta_groups"] = VectorToJson(c.beta_groups);
       jc["multipliers"] = VectorToJson(c.multipliers);
       jc["multiplier_structure"] = StructureToJson(c);
       classes.push_back(std::move(jc));
     }
     j["classes"] = classes;
+    if (g.disturbance_groups != "single") {
+      // docs/file-formats.md, "gain file": the grouped disturbance (docs/lmi-derivations.md).
+      json dg;
+      dg["mode"] = g.disturbance_groups;
+      dg["group_of"] = g.disturbance_group_of;
+      dg["scale"] = VectorToJson(g.disturbance_scale);
+      dg["scale_source"] = g.disturbance_scale_source;
+      j["disturbance_groups"] = dg;
+    }
   }
   json scenario = json::parse(g.scenario_json, nullptr, /*allow_exceptions=*/false);
   j["scenario"] = scenario.is_discarded() ? json(g.scenario_json) : scenario;
@@ -333,12 +343,51 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
       k.beta = rc.Number("beta");
       if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
       if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
+      if (classes[c].contains("beta_groups")) {
+        k.beta_groups = rc.Vector(rc.Get("beta_groups"), prefix + "beta_groups");
+        if (!k.beta_groups.allFinite() || (k.beta_groups.size() > 0 && !(k.beta_groups.minCoeff() >= 0.0)))
+          throw InputError(path, prefix + "beta_groups", "finite numbers >= 0", "a negative or non-finite value");
+      }
       k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
       read_structure(rc.Get("multiplier_structure"), prefix + "multiplier_structure.",
                      static_cast<int>(k.multipliers.size()), &k.a_eff, &k.d_free, &k.branch_a, &k.branch_b,
                      &k.multiplier_names);
       read_region(rc.Get("region"), prefix + "region.", &k.region);
       g.classes.push_back(std::move(k));
+    }
+    if (root.contains("disturbance_groups")) {
+      const json& dg = root["disturbance_groups"];
+      if (!dg.is_object()) throw InputError(path, "disturbance_groups", "an object", dg.dump().substr(0, 40));
+      const Reader rd{path, dg};
+      g.disturbance_groups = rd.String("mode");
+      const std::vector<int> expected = DisturbanceGroupMap(g.disturbance_groups, n, p);  // throws on a bad mode
+      const json& map = rd.Get("group_of");
+      if (!map.is_array()) throw InputError(path, "disturbance_groups.group_of", "an array of integers", map.dump().substr(0, 40));
+      for (const json& v : map) {
+        if (!v.is_number_integer())
+          throw InputError(path, "disturbance_groups.group_of", "integers", v.dump().substr(0, 40));
+        g.disturbance_group_of.push_back(v.get<int>());
+      }
+      if (static_cast<int>(g.disturbance_group_of.size()) != q)
+        throw InputError(path, "disturbance_groups.group_of", fmt::format("{} entries (one per disturbance channel)", q),
+                         std::to_string(g.disturbance_group_of.size()));
+      const int groups = NumDisturbanceGroups(expected);
+      g.disturbance_scale = rd.Vector(rd.Get("scale"), "disturbance_groups.scale");
+      if (g.disturbance_scale.size() != groups || !g.disturbance_scale.allFinite() ||
+          (groups > 0 && !(g.disturbance_scale.minCoeff() >= 0.0)))
+        throw InputError(path, "disturbance_groups.scale", fmt::format("{} finite numbers >= 0", groups),
+                         fmt::format("{} entries", g.disturbance_scale.size()));
+      if (dg.contains("scale_source")) g.disturbance_scale_source = rd.String("scale_source");
+      for (size_t c = 0; c < g.classes.size(); ++c)
+        if (g.classes[c].beta_groups.size() != groups)
+          throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
+                           fmt::format("{} numbers (one per disturbance group, mode '{}')", groups, g.disturbance_groups),
+                           std::to_string(g.classes[c].beta_groups.size()));
+    } else {
+      for (size_t c = 0; c < g.classes.size(); ++c)
+        if (g.classes[c].beta_groups.size() > 0)
+          throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
+                           "nothing (the file has no disturbance_groups)", "group gains");
     }
   }
   if (g.formulation == "multiplier") {
@@ -455,6 +504,18 @@ std::string EncodeGainMat(const GainFile& gains) {
     }
     w.AddMatrix("class_alpha", alpha);
     w.AddMatrix("class_beta", beta);
+    if (gains.disturbance_groups != "single") {
+      const int groups = NumDisturbanceGroups(gains.disturbance_group_of);
+      Eigen::MatrixXd beta_groups = Eigen::MatrixXd::Zero(gains.classes.size(), groups);
+      for (size_t k = 0; k < gains.classes.size(); ++k)
+        if (gains.classes[k].beta_groups.size() == groups) beta_groups.row(k) = gains.classes[k].beta_groups.transpose();
+      Eigen::VectorXd group_of(gains.disturbance_group_of.size());
+      for (size_t i = 0; i < gains.disturbance_group_of.size(); ++i) group_of(i) = gains.disturbance_group_of[i] + 1;
+      w.AddString("disturbance_groups", gains.disturbance_groups);
+      w.AddMatrix("class_beta_groups", beta_groups);
+      w.AddMatrix("disturbance_group_of", group_of);
+      w.AddMatrix("disturbance_scale", gains.disturbance_scale);
+    }
     w.AddString("class_names", Join(class_names, ";"));
   }
   w.AddString("sensor_names", Join(gains.sensor_names, ","));
@@ -516,12 +577,34 @@ void CheckFits(const GainFile& g, const Scenario& scenario, const std::string& p
   }
 }
 
+std::vector<int> DisturbanceGroupMap(const std::string& mode, int n, int p) {
+  std::vector<int> map(n + p, 0);
+  if (mode == "single") return map;
+  if (mode == "readings-process") {
+    for (int i = n; i < n + p; ++i) map[i] = 1;
+    return map;
+  }
+  if (mode == "per-channel") {
+    for (int i = 0; i < n + p; ++i) map[i] = i;
+    return map;
+  }
+  throw InputError("disturbance groups", "mode", "single, readings-process or per-channel", mode);
+}
+
+int NumDisturbanceGroups(const std::vector<int>& group_of) {
+  int groups = 0;
+  for (int g : group_of) groups = std::max(groups, g + 1);
+  return groups;
+}
+
 SwitchedBound SwitchedBound::FromGains(const GainFile& g) {
   SwitchedBound b;
   for (const RegimeClass& c : g.classes) {
     b.alpha.push_back(c.alpha);
     b.beta.push_back(c.beta);
+    b.beta_groups.push_back(c.beta_groups);
   }
+  b.group_of = g.disturbance_group_of;
   b.mu1 = g.mu1;
   b.mu2 = g.mu2;
   const Eigen::MatrixXd Pi = g.P.ldlt().solve(Eigen::MatrixXd::Identity(g.P.rows(), g.P.cols()));
@@ -535,6 +618,28 @@ double SwitchedBound::Step(double b, double w2, const std::vector<char>& applica
   for (int c = 0; c < num_classes(); ++c) {
     if (!applicable[c]) continue;
     const double next = (1.0 - alpha[c]) * b + beta[c] * w2;
+    if (which < 0 || next < best) {
+      best = next;
+      which = c;
+    }
+  }
+  if (chosen) *chosen = which;
+  return best;
+}
+
+double SwitchedBound::StepWith(double b, const Eigen::Ref<const Eigen::VectorXd>& w,
+                               const std::vector<char>& applicable, int* chosen) const {
+  double best = -1.0;
+  int which = -1;
+  for (int c = 0; c < num_classes(); ++c) {
+    if (!applicable[c]) continue;
+    double gain = 0.0;
+    if (beta_groups[c].size() > 0 && static_cast<long>(group_of.size()) == w.size()) {
+      for (long i = 0; i < w.size(); ++i) gain += beta_groups[c](group_of[i]) * w(i) * w(i);
+    } else {
+      gain = beta[c] * w.squaredNorm();
+    }
+    const double next = (1.0 - alpha[c]) * b + gain;
     if (which < 0 || next < best) {
       best = next;
       which = c;

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/protocol_run.h"
+#include "rampart/model/random.h"
 
 namespace rampart::model {
 namespace {
@@ -157,6 +159,44 @@ NoiseWeights NoiseWeightsFromProtocol(const model::Scenario& scenario, const Noi
   w.training_seed = scenario.estimation.training_seed;
   w.sensor_periods_steps = run.schedule.period_steps;
   return w;
+}
+
+std::uint64_t DisturbanceTrainingSeed(const Scenario& scenario) {
+  return scenario.estimation.present ? scenario.estimation.training_seed : DeriveSeed(scenario.seed, 101);
+}
+
+VectorXd DisturbanceChannelRms(const Scenario& scenario, std::uint64_t seed, std::string* source) {
+  const ProtocolRun run = SimulateProtocol(scenario, seed);
+  const ActmModel model(scenario.network);
+  const std::vector<int> states = scenario.sensors.StateIndices(scenario.network);
+  const int n = model.num_states(), p = static_cast<int>(states.size());
+  const int K = static_cast<int>(run.truth.states.cols()) - 1;
+  if (K < 1) throw InputError(scenario.source, "steps", "at least 1 step for the disturbance scale", std::to_string(K));
+  VectorXd sum1 = VectorXd::Zero(n), sum2 = VectorXd::Zero(p), next(n);
+  VectorXd held = VectorXd::Constant(p, std::numeric_limits<double>::quiet_NaN());
+  std::vector<long long> count2(p, 0);
+  StepInputs step;
+  for (int k = 0; k < K; ++k) {
+    const auto x = run.truth.states.col(k);
+    run.estimator_inputs.Get(k, &step);
+    model.Step(x, step, next);
+    sum1 += (run.truth.states.col(k + 1) - next).cwiseAbs2();
+    for (int i = 0; i < p; ++i) {
+      if (!std::isnan(run.readings(i, k))) held[i] = run.readings(i, k);
+      if (std::isnan(held[i])) continue;
+      const double e = held[i] - x[states[i]];
+      sum2[i] += e * e;
+      ++count2[i];
+    }
+  }
+  VectorXd rms(n + p);
+  rms.head(n) = (sum1 / K).cwiseSqrt();
+  for (int i = 0; i < p; ++i) rms[n + i] = count2[i] > 0 ? std::sqrt(sum2[i] / count2[i]) : 0.0;
+  if (source)
+    *source = scenario.estimation.present
+                  ? fmt::format("root mean square on the protocol's training run (seed {}), estimate = truth", seed)
+                  : fmt::format("root mean square on a run of the paper's setting (seed {}), estimate = truth", seed);
+  return rms;
 }
 
 }  // namespace rampart::model

@@ -197,4 +197,97 @@ BOOST_AUTO_TEST_CASE(bound_recursion_takes_the_best_applicable_class) {
   BOOST_CHECK_CLOSE(b.CellBound(1.0, 0), std::abs(e(0)), 1e-8);
 }
 
+// Disturbance groups (docs/lmi-derivations.md, "Disturbance groups"): one gain per group
+// of w. On the uncongested region alone (one class), the single-ball solution is feasible
+// for the grouped program (every group gain = beta), so the grouped optimum of
+// sum_g beta_g wbar_g^2 is at most beta sum_g wbar_g^2 of the single-ball design.
+rd::DesignOutcome GroupedDesign(const std::string& groups, const std::string& scale) {
+  rd::DesignRequest r = Request();
+  r.classes.clear();
+  r.switched_options.disturbance_groups = groups;
+  r.disturbance_scale = scale;
+  return rd::RunDesign(Context(), r);
+}
+
+const rd::DesignOutcome& PerChannel() {
+  static const rd::DesignOutcome out = GroupedDesign("per-channel", "protocol");
+  return out;
+}
+
+BOOST_AUTO_TEST_CASE(grouped_bound_is_at_most_the_single_ball_bound) {
+  const rd::DesignOutcome single = GroupedDesign("single", "protocol");
+  BOOST_REQUIRE_MESSAGE(single.summary.is_certified(), single.summary.FullReport());
+  BOOST_CHECK(single.gains.disturbance_groups == "single");
+  BOOST_CHECK_EQUAL(single.gains.classes.front().beta_groups.size(), 0);
+  const rd::DesignOutcome& per = PerChannel();
+  BOOST_REQUIRE_MESSAGE(per.summary.is_certified(), per.summary.FullReport());
+  const rd::GainFile& g = per.gains;
+  const int n = static_cast<int>(g.P.rows()), p = static_cast<int>(g.C.rows());
+  BOOST_CHECK_EQUAL(g.disturbance_groups, "per-channel");
+  BOOST_REQUIRE_EQUAL(g.disturbance_scale.size(), n + p);
+  BOOST_REQUIRE_EQUAL(g.classes.front().beta_groups.size(), n + p);
+  BOOST_CHECK(Holds(g));
+  // The one-ball claim that readers ignoring the groups get: beta = max_g beta_g.
+  BOOST_CHECK_EQUAL(g.classes.front().beta, g.classes.front().beta_groups.maxCoeff());
+  const Eigen::VectorXd w2 = g.disturbance_scale.cwiseAbs2();
+  const double grouped = g.classes.front().beta_groups.dot(w2);
+  const double ball = single.gains.classes.front().beta * w2.sum();
+  BOOST_TEST_MESSAGE("per-channel " << grouped << ", one ball " << ball);
+  BOOST_CHECK_LE(grouped, ball * (1.0 + 1e-5));
+  // Readings and process: the same inequality with two groups.
+  const rd::DesignOutcome two = GroupedDesign("readings-process", "protocol");
+  BOOST_REQUIRE_MESSAGE(two.summary.is_certified(), two.summary.FullReport());
+  BOOST_REQUIRE_EQUAL(two.gains.classes.front().beta_groups.size(), 2);
+  const Eigen::VectorXd s2 = two.gains.disturbance_scale.cwiseAbs2();
+  BOOST_CHECK_CLOSE(s2.sum(), w2.sum(), 1e-9);  // the same channel scales, grouped
+  BOOST_CHECK_LE(two.gains.classes.front().beta_groups.dot(s2), ball * (1.0 + 1e-5));
+  BOOST_CHECK(Holds(two.gains));
+}
+
+BOOST_AUTO_TEST_CASE(grouped_file_round_trip_and_tampering_is_refused) {
+  const rd::GainFile& g = PerChannel().gains;
+  BOOST_REQUIRE(g.certificate.holds);
+  const fs::path path = fs::temp_directory_path() / ("rampart-grouped-" + std::to_string(::getpid()) + ".json");
+  rd::WriteGainFile(g, path.string());
+  const rd::GainFile r = rd::ReadGainFile(path.string());
+  fs::remove(path);
+  BOOST_CHECK(r.disturbance_group_of == g.disturbance_group_of);
+  BOOST_CHECK(r.classes.front().beta_groups == g.classes.front().beta_groups);
+  BOOST_CHECK(Holds(r));
+  // Every group gain halved: the bound claimed is too small.
+  rd::GainFile a = g;
+  a.classes.front().beta_groups *= 0.5;
+  BOOST_CHECK(!Holds(a));
+  // The gain of the channel with the largest gain set to 0.
+  rd::GainFile b = g;
+  Eigen::Index largest = 0;
+  g.classes.front().beta_groups.maxCoeff(&largest);
+  b.classes.front().beta_groups(largest) = 0.0;
+  BOOST_CHECK(!Holds(b));
+  // The one-ball beta below the largest group gain.
+  rd::GainFile c = g;
+  c.classes.front().beta = 0.5 * g.classes.front().beta;
+  c.mu0 = c.classes.front().beta / c.alpha;
+  c.mu = std::sqrt(c.mu0 * c.mu1 + c.mu2);
+  BOOST_CHECK(!Holds(c));
+  // A stored group map that is not the mode's (two channels swapped).
+  rd::GainFile d = g;
+  std::swap(d.disturbance_group_of[0], d.disturbance_group_of[1]);
+  BOOST_CHECK(!Holds(d));
+  // Another mode with these gains, or the groups dropped while the gains stay.
+  rd::GainFile e = g;
+  e.disturbance_groups = "readings-process";
+  e.disturbance_group_of = rm::DisturbanceGroupMap("readings-process", static_cast<int>(g.P.rows()),
+                                                   static_cast<int>(g.C.rows()));
+  BOOST_CHECK(!Holds(e));
+  rd::GainFile f = g;
+  f.disturbance_groups = "single";
+  BOOST_CHECK(!Holds(f));
+  // The bound recursion with the groups: sum_g beta_g w_g^2, not beta |w|^2.
+  const rd::SwitchedBound bound = rd::SwitchedBound::FromGains(g);
+  const Eigen::VectorXd w = g.disturbance_scale;
+  BOOST_CHECK_CLOSE(bound.StepWith(0.0, w, {1}), g.classes.front().beta_groups.dot(w.cwiseAbs2()), 1e-10);
+  BOOST_CHECK_LE(bound.StepWith(0.0, w, {1}), bound.Step(0.0, w.squaredNorm(), {1}) * (1.0 + 1e-12));
+}
+
 BOOST_AUTO_TEST_SUITE_END()

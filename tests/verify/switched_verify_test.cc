@@ -157,6 +157,37 @@ BOOST_AUTO_TEST_CASE(coverage_check_holds_for_the_certificate_and_refutes_too_fa
   BOOST_CHECK_GT(bad.worst_ratio, 1.0);
 }
 
+BOOST_AUTO_TEST_CASE(grouped_certificate_passes_the_full_recheck_and_its_bound_holds_along_runs) {
+  // docs/lmi-derivations.md, "Disturbance groups": one gain per channel of w in every class;
+  // the coverage check's bound uses sum_g beta_{c,g} |w_g[k]|^2 with the run's own w.
+  const Fixture& f = Designed();
+  design::DesignRequest r;
+  r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(f.context.scenario.network), f.context);
+  r.design.formulation = design::Formulation::kMultiplier;
+  r.switched = true;
+  r.classes = {"full"};
+  r.find_witnesses = false;
+  r.switched_options.disturbance_groups = "per-channel";
+  const design::DesignOutcome out = design::RunDesign(f.context, r);
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  const design::GainRecheck check = design::RecheckGains(out.gains, f.context.scenario, ".");
+  BOOST_CHECK_MESSAGE(check.is_certified(), check.Verdict());
+  const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, out.gains, Coverage());
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_CHECK_EQUAL(s.disturbance_groups, "per-channel");
+  BOOST_CHECK_EQUAL(s.violations, 0);
+  BOOST_CHECK_EQUAL(s.claim_violations, 0);
+  BOOST_CHECK_LE(s.worst_ratio, 1.0);
+  BOOST_CHECK_EQUAL(s.no_class_steps, 0);
+  // Too fast a decay with the group gains: refused by the recheck and refuted by the runs.
+  design::GainFile g = out.gains;
+  for (design::RegimeClass& c : g.classes) c.alpha = 0.9;
+  g.alpha = 0.9;
+  BOOST_CHECK(!design::RecheckCertificate(g).holds);
+  const verify::CoverageSummary bad = verify::RunCoverageCheck(f.context.scenario, g, Coverage());
+  BOOST_CHECK_GT(bad.violations, 0);
+}
+
 BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
   verify::CoverageOptions o;
   std::string why;

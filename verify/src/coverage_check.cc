@@ -31,6 +31,8 @@ namespace {
 struct Classes {
   std::vector<const model::Region*> regions;
   std::vector<double> alpha, beta;
+  std::vector<Eigen::VectorXd> beta_groups;  ///< per class; empty: one ball (beta |w|^2)
+  std::vector<int> group_of;                  ///< the group of each channel of w
   std::vector<std::string> names;
 };
 
@@ -41,12 +43,15 @@ Classes ClassesOf(const model::GainFile& g) {
       c.regions.push_back(&k.region);
       c.alpha.push_back(k.alpha);
       c.beta.push_back(k.beta);
+      c.beta_groups.push_back(k.beta_groups);
       c.names.push_back(k.region.name);
     }
+    if (g.disturbance_groups != "single") c.group_of = g.disturbance_group_of;
   } else {
     c.regions.push_back(&g.region);
     c.alpha.push_back(g.alpha);
     c.beta.push_back(g.alpha * g.mu0);
+    c.beta_groups.emplace_back();
     c.names.push_back(g.region.name);
   }
   return c;
@@ -105,6 +110,15 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
   }
   const Classes classes = ClassesOf(g);
   const int num_classes = static_cast<int>(classes.regions.size());
+  // Grouped disturbance (docs/lmi-derivations.md, "Disturbance groups"): class c's update
+  // uses sum_g beta_{c,g} |w_g|^2 with the run's own w_g.
+  const int num_groups = model::NumDisturbanceGroups(classes.group_of);
+  if (!classes.group_of.empty()) {
+    if (static_cast<int>(classes.group_of.size()) != n + p)
+      throw std::invalid_argument("gain file: disturbance_groups.group_of must have n + p entries");
+    for (const Eigen::VectorXd& bg : classes.beta_groups)
+      if (bg.size() != num_groups) throw std::invalid_argument("gain file: one gain per disturbance group expected");
+  }
   for (const model::Region* r : classes.regions)
     if (r->lower.size() != n || r->upper.size() != n)
       throw std::invalid_argument("gain file: every class region box must have size n");
@@ -144,6 +158,7 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
   s.num_classes = num_classes;
   s.class_names = classes.names;
   s.class_alpha = classes.alpha;
+  s.disturbance_groups = g.disturbance_groups;
   s.protocol = o.paper_setting || !scenario.estimation.present
                    ? "the seed paper's setting (true inputs, every sensor every step)"
                    : "the scenario's estimation protocol (measured inputs, nominal split ratios, process "
@@ -172,7 +187,7 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
       trace->reset.assign(K + 1, 0);
     }
     Eigen::VectorXd xhat = o.initial_density_fraction * critical, xi(n), f_true(n), f_hat(n), f_obs(n), e(n), a(n);
-    Eigen::VectorXd y(p), w1(n), w2(p);
+    Eigen::VectorXd y(p), w1(n), w2(p), w_group_sq(num_groups);
     y = g.C * xhat;  // before a sensor's first reading: no innovation
     model::StepInputs truth_step = nominal, est_step;
     model::MinGraph graph;
@@ -256,12 +271,19 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
       t.w_norm_max = std::max(t.w_norm_max, std::sqrt(w_sq));
       t.w_norm_sum += std::sqrt(w_sq);
       if (trace) trace->w_norm[k] = std::sqrt(w_sq);
+      if (num_groups > 0) {
+        w_group_sq.setZero();
+        for (int i = 0; i < n; ++i) w_group_sq[classes.group_of[i]] += w1[i] * w1[i];
+        for (int i = 0; i < p; ++i) w_group_sq[classes.group_of[n + i]] += w2[i] * w2[i];
+      }
       double next = std::numeric_limits<double>::infinity();
       int chosen = -1;
       if (any && std::isfinite(b)) {
         for (int c = 0; c < num_classes; ++c) {
           if (!applicable[c]) continue;
-          const double candidate = (1.0 - classes.alpha[c]) * b + classes.beta[c] * w_sq;
+          const double gain = classes.beta_groups[c].size() > 0 ? classes.beta_groups[c].dot(w_group_sq)
+                                                                  : classes.beta[c] * w_sq;
+          const double candidate = (1.0 - classes.alpha[c]) * b + gain;
           if (chosen < 0 || candidate < next) {
             next = candidate;
             chosen = c;
@@ -329,8 +351,10 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
 
 std::string CoverageSummary::FullReport() const {
   std::string out = fmt::format(
-      "coverage under {}: {} runs x {} steps, scenario '{}', gain file formulation '{}' ({} class{})\n", protocol,
-      options.runs, options.steps, scenario_name, gains_formulation, num_classes, num_classes == 1 ? "" : "es");
+      "coverage under {}: {} runs x {} steps, scenario '{}', gain file formulation '{}' ({} class{}, disturbance "
+      "groups '{}')\n",
+      protocol, options.runs, options.steps, scenario_name, gains_formulation, num_classes, num_classes == 1 ? "" : "es",
+      disturbance_groups);
   for (int c = 0; c < num_classes; ++c)
     out += fmt::format("  class {} '{}': alpha = {:.6g}, bound updates {}\n", c + 1, class_names[c], class_alpha[c],
                        c < static_cast<int>(class_steps.size()) ? class_steps[c] : 0);
@@ -385,6 +409,7 @@ std::string CoverageSummary::ToJson() const {
   j["claim_level_veh_per_km"] = options.claim_level_veh_per_km;
   j["class_names"] = class_names;
   j["class_alpha"] = class_alpha;
+  j["disturbance_groups"] = disturbance_groups;
   j["class_steps"] = class_steps;
   j["checked_steps"] = steps;
   j["claim_steps"] = claim_steps;

@@ -35,6 +35,10 @@ struct DesignRequest {
   std::vector<std::string> classes;
   std::vector<double> class_alphas;
   SwitchedOptions switched_options;
+  /// Grouped disturbance (switched_options.disturbance_groups other than "single") without a
+  /// given channel_scale: "protocol" measures each channel's scale on the scenario's training
+  /// run (model::DisturbanceChannelRms), "equal" weighs every channel alike.
+  std::string disturbance_scale = "protocol";
   /// Wall-clock limit of the request (<= 0: none): the SDP solve gets it, the witness
   /// search what remains; states the search did not decide are named in the refutation.
   double time_limit_seconds = 0.0;

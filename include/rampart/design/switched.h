@@ -43,6 +43,16 @@ struct SwitchedOptions {
   /// Two stages: design class 1 alone (the ordinary multiplier design at its alpha), then
   /// the rates of every class for that P and L (SolveSwitchedForGain).
   bool two_stage = false;
+  /// How w is split into groups, each with its own gain beta_{c,g} in every class
+  /// (docs/lmi-derivations.md, "Disturbance groups"): "single" (one ball: beta_c |w|^2, the
+  /// form of every file before), "readings-process" or "per-channel" (model/gain_file.h,
+  /// DisturbanceGroupMap). Needs the layout w = [process (n); readings (p)].
+  std::string disturbance_groups = "single";
+  /// The scale of each channel of w (q entries, >= 0): group g's gain enters the objective
+  /// with the weight wbar_g^2 = sum of the squared scales of its channels (each raised to at
+  /// least 1e-2 of the largest), normalised to sum 1. Empty: equal scales.
+  Eigen::VectorXd channel_scale;
+  std::string channel_scale_source = "equal";
   /// Progress lines (one per pass); may be empty.
   std::function<void(const std::string&)> progress;
 };

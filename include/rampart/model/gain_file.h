@@ -46,6 +46,10 @@ struct RegimeClass {
   model::Region region;
   double alpha = 0.0;               ///< certified rate (negative: growth)
   double beta = 0.0;                ///< disturbance gain >= 0
+  /// Grouped disturbance (GainFile::disturbance_groups other than "single"): one gain per
+  /// group g, V(e[k+1]) <= (1 - alpha) V(e[k]) + sum_g beta_groups[g] |w_g[k]|^2, and
+  /// beta >= max_g beta_groups[g] (the one-ball consequence). Empty: one ball.
+  Eigen::VectorXd beta_groups;
   Eigen::VectorXd multipliers;      ///< one per free min node, >= 0
   Eigen::MatrixXd a_eff, d_free, branch_a, branch_b;  ///< rampart/design/theorem_one.h, MultiplierStructure
   std::vector<std::string> multiplier_names;
@@ -97,7 +101,26 @@ struct GainFile {
   /// The training run's weights behind Bw and Dw (noise_weights.h); absent: Bw = [I, 0],
   /// Dw = [0, I].
   NoiseWeights noise_weights;
+  /// Switched formulation: how the disturbance w is split into groups, each with its own
+  /// gain in every class (docs/lmi-derivations.md, "Disturbance groups"): "single" (one
+  /// ball, no group data), "readings-process" or "per-channel". The map is
+  /// DisturbanceGroupMap(disturbance_groups, n, p), stored for readers and rebuilt on recheck.
+  std::string disturbance_groups = "single";
+  std::vector<int> disturbance_group_of;  ///< q entries: the group of each channel of w
+  /// The design objective's scale of each group, wbar_g [units of w]: the root mean square of
+  /// |w_g| on a training run (`disturbance_scale_source`). Not part of the claim, which holds
+  /// for every w; the invariant level sum_g beta_g wbar_g^2 / alpha assumes |w_g| <= wbar_g.
+  Eigen::VectorXd disturbance_scale;
+  std::string disturbance_scale_source;   ///< e.g. "protocol training run (seed 7)" or "equal"
 };
+
+/// The groups of the disturbance channels w = [w_process (n); w_readings (p)] (the layout of
+/// Bw = [B1, 0], Dw = [0, D2]): "single" all in group 0; "readings-process" the n process
+/// channels in group 0 and the p readings in group 1; "per-channel" channel i in group i.
+/// Throws rampart::InputError for another name.
+std::vector<int> DisturbanceGroupMap(const std::string& mode, int n, int p);
+/// The number of groups of a map (1 + its largest entry; 0 for an empty map).
+int NumDisturbanceGroups(const std::vector<int>& group_of);
 
 /// Reads and validates a gain file; throws rampart::InputError naming the file and field.
 GainFile ReadGainFile(const std::string& path);
@@ -123,6 +146,8 @@ void CheckFits(const GainFile& gains, const model::Scenario& scenario, const std
 /// B[k+1] = min over the applicable classes c of (1 - alpha_c) B[k] + beta_c |w[k]|^2.
 struct SwitchedBound {
   std::vector<double> alpha, beta;
+  std::vector<Eigen::VectorXd> beta_groups;  ///< per class; empty entries: one ball
+  std::vector<int> group_of;                  ///< the gain file's disturbance_group_of
   double mu1 = 0.0, mu2 = 0.0;
   Eigen::MatrixXd p_inverse_diagonal;  ///< n x 1: (P^-1)_ii, for the per-cell bound
   static SwitchedBound FromGains(const GainFile& gains);
@@ -131,6 +156,10 @@ struct SwitchedBound {
   /// negative number when no class applies (the certificate makes no claim from then on).
   /// `chosen` (optional) receives the class used.
   double Step(double b, double w2, const std::vector<char>& applicable, int* chosen = nullptr) const;
+  /// The same with the disturbance itself: class c's update uses
+  /// sum_g beta_groups[c][g] |w_g|^2 when the class has group gains, beta_c |w|^2 otherwise.
+  double StepWith(double b, const Eigen::Ref<const Eigen::VectorXd>& w, const std::vector<char>& applicable,
+                  int* chosen = nullptr) const;
   /// |e_i| <= sqrt(B (P^-1)_ii): the largest |e_i| on the ellipsoid e'Pe <= B [veh/m].
   double CellBound(double b, int i) const;
 };

@@ -78,4 +78,17 @@ NoiseWeights EstimateNoiseWeights(const ActmModel& model, const InputProfile& es
 /// section (the paper's setting has no model error to measure).
 NoiseWeights NoiseWeightsFromProtocol(const Scenario& scenario, const NoiseWeightOptions& options);
 
+/// The scale of each disturbance channel of the coverage check's w = [w1 (n); w2 (p)]
+/// (docs/verification.md, "Coverage under the estimation protocol") on one run of the
+/// scenario's protocol, with the estimate replaced by the truth (the gain is not known yet):
+///   w1_j[k] = x_j[k+1] - F(x[k], u^[k], beta^[k])_j   (process, inputs, split ratios),
+///   w2_i[k] = y_i[k] - x_{s(i)}[k]                      (held readings, from the first reading on),
+/// returned as root mean squares, n + p entries [veh/m]. The run uses `seed`; its source
+/// ("protocol training run, seed S" or the paper's setting) goes to `source`. Used as the
+/// objective weights of a grouped switched design, never as part of a claim.
+Eigen::VectorXd DisturbanceChannelRms(const Scenario& scenario, std::uint64_t seed, std::string* source);
+/// The seed DisturbanceChannelRms uses for a scenario: its estimation section's training seed,
+/// or DeriveSeed(scenario.seed, 101) without one (a stream no test run uses).
+std::uint64_t DisturbanceTrainingSeed(const Scenario& scenario);
+
 }  // namespace rampart::model

@@ -69,6 +69,7 @@ struct CoverageSummary {
   int num_classes = 0;
   std::vector<std::string> class_names;
   std::vector<double> class_alpha;
+  std::string disturbance_groups = "single";  ///< the gain file's disturbance groups (docs/lmi-derivations.md)
   int64_t steps = 0;          ///< steps checked (runs x (steps + 1))
   int64_t claim_steps = 0;    ///< per-cell bound <= claim level
   int64_t claim_violations = 0;
