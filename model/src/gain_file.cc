@@ -265,6 +265,101 @@ NoiseWeights ParseWeights(const std::string& path, const json& v, int n, int p) 
   return w;
 }
 
+// The multiplier structure of a regime class (classes[c].multiplier_structure) with F multipliers.
+void ReadGainClassStructure(const std::string& path, const json& s, const std::string& prefix, int n, int F,
+                            RegimeClass* k) {
+  const Reader rs{path, s};
+  k->a_eff = rs.Matrix("a_eff", n, n);
+  k->d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
+  k->branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
+  k->branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
+  if (s.contains("names")) {
+    if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
+    k->multiplier_names = s["names"].get<std::vector<std::string>>();
+  }
+}
+
+// The region of a regime class (classes[c].region): lower and upper with n numbers each.
+void ReadGainClassRegion(const std::string& path, const json& region, const std::string& prefix, int n,
+                         Region* out) {
+  const Reader rr{path, region};
+  out->name = rr.String("name");
+  out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
+  out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
+  if (out->lower.size() != n || out->upper.size() != n)
+    throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
+                     fmt::format("{} and {}", out->lower.size(), out->upper.size()));
+  if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
+}
+
+// The regime classes of a switched gain file ("classes").
+void ReadGainRegimeClasses(const std::string& path, const Reader& r, int n, GainFile* g) {
+  const json& classes = r.Get("classes");
+  if (!classes.is_array() || classes.empty())
+    throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
+  for (size_t c = 0; c < classes.size(); ++c) {
+    const std::string prefix = fmt::format("classes[{}].", c + 1);
+    if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
+    const Reader rc{path, classes[c]};
+    RegimeClass k;
+    k.spec = classes[c].value("spec", std::string());
+    k.alpha = rc.Number("alpha");
+    k.beta = rc.Number("beta");
+    if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
+    if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
+    if (classes[c].contains("beta_groups")) {
+      k.beta_groups = rc.Vector(rc.Get("beta_groups"), prefix + "beta_groups");
+      if (!k.beta_groups.allFinite() || (k.beta_groups.size() > 0 && !(k.beta_groups.minCoeff() >= 0.0)))
+        throw InputError(path, prefix + "beta_groups", "finite numbers >= 0", "a negative or non-finite value");
+    }
+    k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
+    ReadGainClassStructure(path, rc.Get("multiplier_structure"), prefix + "multiplier_structure.", n,
+                           static_cast<int>(k.multipliers.size()), &k);
+    ReadGainClassRegion(path, rc.Get("region"), prefix + "region.", n, &k.region);
+    g->classes.push_back(std::move(k));
+  }
+}
+
+// The disturbance groups of a switched gain file ("disturbance_groups", classes[c].beta_groups;
+// docs/lmi-derivations.md, "Disturbance groups"): absent, no class may carry group gains.
+void ReadGainDisturbanceGroups(const std::string& path, const Reader& r, int n, int p, int q, GainFile* g) {
+  if (!r.root.contains("disturbance_groups")) {
+    for (size_t c = 0; c < g->classes.size(); ++c)
+      if (g->classes[c].beta_groups.size() > 0)
+        throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
+                         "nothing (the file has no disturbance_groups)", "group gains");
+    return;
+  }
+  const json& dg = r.root["disturbance_groups"];
+  if (!dg.is_object()) throw InputError(path, "disturbance_groups", "an object", dg.dump().substr(0, 40));
+  const Reader rd{path, dg};
+  g->disturbance_groups = rd.String("mode");
+  const std::vector<int> expected = DisturbanceGroupMap(g->disturbance_groups, n, p);  // throws on a bad mode
+  const json& map = rd.Get("group_of");
+  if (!map.is_array())
+    throw InputError(path, "disturbance_groups.group_of", "an array of integers", map.dump().substr(0, 40));
+  for (const json& v : map) {
+    if (!v.is_number_integer())
+      throw InputError(path, "disturbance_groups.group_of", "integers", v.dump().substr(0, 40));
+    g->disturbance_group_of.push_back(v.get<int>());
+  }
+  if (static_cast<int>(g->disturbance_group_of.size()) != q)
+    throw InputError(path, "disturbance_groups.group_of", fmt::format("{} entries (one per disturbance channel)", q),
+                     std::to_string(g->disturbance_group_of.size()));
+  const int groups = NumDisturbanceGroups(expected);
+  g->disturbance_scale = rd.Vector(rd.Get("scale"), "disturbance_groups.scale");
+  if (g->disturbance_scale.size() != groups || !g->disturbance_scale.allFinite() ||
+      (groups > 0 && !(g->disturbance_scale.minCoeff() >= 0.0)))
+    throw InputError(path, "disturbance_groups.scale", fmt::format("{} finite numbers >= 0", groups),
+                     fmt::format("{} entries", g->disturbance_scale.size()));
+  if (dg.contains("scale_source")) g->disturbance_scale_source = rd.String("scale_source");
+  for (size_t c = 0; c < g->classes.size(); ++c)
+    if (g->classes[c].beta_groups.size() != groups)
+      throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
+                       fmt::format("{} numbers (one per disturbance group, mode '{}')", groups, g->disturbance_groups),
+                       std::to_string(g->classes[c].beta_groups.size()));
+}
+
 GainFile ParseGainJson(const std::string& path, const json& root) {
   if (!root.is_object()) throw InputError(path, "", "a JSON object", root.type_name());
   const Reader r{path, root};
@@ -309,89 +404,9 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
     g.gamma_certified = io::JsonBool(root["gamma_certified"], path, "gamma_certified");
   if (root.contains("A_source")) g.a_source = r.String("A_source");
   g.multipliers = r.Vector(r.Get("multipliers"), "multipliers");
-  auto read_structure = [&](const json& s, const std::string& prefix, int F, Eigen::MatrixXd* a_eff,
-                            Eigen::MatrixXd* d_free, Eigen::MatrixXd* branch_a, Eigen::MatrixXd* branch_b,
-                            std::vector<std::string>* names) {
-    const Reader rs{path, s};
-    *a_eff = rs.Matrix("a_eff", n, n);
-    *d_free = F > 0 ? rs.Matrix("d_free", n, F) : Eigen::MatrixXd(n, 0);
-    *branch_a = F > 0 ? rs.Matrix("branch_a", F, n + F) : Eigen::MatrixXd(0, n);
-    *branch_b = F > 0 ? rs.Matrix("branch_b", F, n + F) : Eigen::MatrixXd(0, n);
-    if (s.contains("names")) {
-      if (!s["names"].is_array()) throw InputError(path, prefix + "names", "an array of strings", s["names"].dump());
-      *names = s["names"].get<std::vector<std::string>>();
-    }
-  };
-  auto read_region = [&](const json& region, const std::string& prefix, Region* out) {
-    const Reader rr{path, region};
-    out->name = rr.String("name");
-    out->lower = rr.Vector(rr.Get("lower"), prefix + "lower");
-    out->upper = rr.Vector(rr.Get("upper"), prefix + "upper");
-    if (out->lower.size() != n || out->upper.size() != n)
-      throw InputError(path, prefix + "lower/upper", fmt::format("{} numbers each", n),
-                       fmt::format("{} and {}", out->lower.size(), out->upper.size()));
-    if (region.contains("allowed")) out->allowed = region["allowed"].get<std::vector<std::vector<bool>>>();
-  };
   if (switched) {
-    const json& classes = r.Get("classes");
-    if (!classes.is_array() || classes.empty())
-      throw InputError(path, "classes", "a nonempty array of regime classes", classes.dump().substr(0, 40));
-    for (size_t c = 0; c < classes.size(); ++c) {
-      const std::string prefix = fmt::format("classes[{}].", c + 1);
-      if (!classes[c].is_object()) throw InputError(path, prefix, "an object", classes[c].dump().substr(0, 40));
-      const Reader rc{path, classes[c]};
-      RegimeClass k;
-      k.spec = classes[c].value("spec", std::string());
-      k.alpha = rc.Number("alpha");
-      k.beta = rc.Number("beta");
-      if (!(k.alpha < 1.0)) throw InputError(path, prefix + "alpha", "a number below 1", fmt::format("{}", k.alpha));
-      if (!(k.beta >= 0.0)) throw InputError(path, prefix + "beta", "a number >= 0", fmt::format("{}", k.beta));
-      if (classes[c].contains("beta_groups")) {
-        k.beta_groups = rc.Vector(rc.Get("beta_groups"), prefix + "beta_groups");
-        if (!k.beta_groups.allFinite() || (k.beta_groups.size() > 0 && !(k.beta_groups.minCoeff() >= 0.0)))
-          throw InputError(path, prefix + "beta_groups", "finite numbers >= 0", "a negative or non-finite value");
-      }
-      k.multipliers = rc.Vector(rc.Get("multipliers"), prefix + "multipliers");
-      read_structure(rc.Get("multiplier_structure"), prefix + "multiplier_structure.",
-                     static_cast<int>(k.multipliers.size()), &k.a_eff, &k.d_free, &k.branch_a, &k.branch_b,
-                     &k.multiplier_names);
-      read_region(rc.Get("region"), prefix + "region.", &k.region);
-      g.classes.push_back(std::move(k));
-    }
-    if (root.contains("disturbance_groups")) {
-      const json& dg = root["disturbance_groups"];
-      if (!dg.is_object()) throw InputError(path, "disturbance_groups", "an object", dg.dump().substr(0, 40));
-      const Reader rd{path, dg};
-      g.disturbance_groups = rd.String("mode");
-      const std::vector<int> expected = DisturbanceGroupMap(g.disturbance_groups, n, p);  // throws on a bad mode
-      const json& map = rd.Get("group_of");
-      if (!map.is_array()) throw InputError(path, "disturbance_groups.group_of", "an array of integers", map.dump().substr(0, 40));
-      for (const json& v : map) {
-        if (!v.is_number_integer())
-          throw InputError(path, "disturbance_groups.group_of", "integers", v.dump().substr(0, 40));
-        g.disturbance_group_of.push_back(v.get<int>());
-      }
-      if (static_cast<int>(g.disturbance_group_of.size()) != q)
-        throw InputError(path, "disturbance_groups.group_of", fmt::format("{} entries (one per disturbance channel)", q),
-                         std::to_string(g.disturbance_group_of.size()));
-      const int groups = NumDisturbanceGroups(expected);
-      g.disturbance_scale = rd.Vector(rd.Get("scale"), "disturbance_groups.scale");
-      if (g.disturbance_scale.size() != groups || !g.disturbance_scale.allFinite() ||
-          (groups > 0 && !(g.disturbance_scale.minCoeff() >= 0.0)))
-        throw InputError(path, "disturbance_groups.scale", fmt::format("{} finite numbers >= 0", groups),
-                         fmt::format("{} entries", g.disturbance_scale.size()));
-      if (dg.contains("scale_source")) g.disturbance_scale_source = rd.String("scale_source");
-      for (size_t c = 0; c < g.classes.size(); ++c)
-        if (g.classes[c].beta_groups.size() != groups)
-          throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
-                           fmt::format("{} numbers (one per disturbance group, mode '{}')", groups, g.disturbance_groups),
-                           std::to_string(g.classes[c].beta_groups.size()));
-    } else {
-      for (size_t c = 0; c < g.classes.size(); ++c)
-        if (g.classes[c].beta_groups.size() > 0)
-          throw InputError(path, fmt::format("classes[{}].beta_groups", c + 1),
-                           "nothing (the file has no disturbance_groups)", "group gains");
-    }
+    ReadGainRegimeClasses(path, r, n, &g);
+    ReadGainDisturbanceGroups(path, r, n, p, q, &g);
   }
   if (g.formulation == "multiplier") {
     const json& s = r.Get("multiplier_structure");
