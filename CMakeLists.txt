@@ -16,6 +16,7 @@ set(RAMPART_SDPLIB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/sdplib"
     CACHE PATH "SDPLIB folder read in place by tests and benchmarks")
 
 include(GNUInstallDirs)
+include(RampartLibrary)
 
 # Dependencies: Debian packages only (deps/debian-packages.txt).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -14,12 +14,5 @@ add_custom_command(
   COMMENT "Embedding the default scenario (examples/paper_case_study/scenario.json)"
   VERBATIM)
 
-add_library(rampart_model ${RAMPART_MODEL_SOURCES} ${RAMPART_DEFAULT_SCENARIO_CC})
-add_library(rampart::model ALIAS rampart_model)
-set_target_properties(rampart_model PROPERTIES EXPORT_NAME model OUTPUT_NAME rampart_model)
-target_include_directories(rampart_model PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+rampart_library(model ${RAMPART_MODEL_SOURCES} ${RAMPART_DEFAULT_SCENARIO_CC})
 target_link_libraries(rampart_model PUBLIC rampart_io Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
-target_compile_options(rampart_model PRIVATE ${RAMPART_ARCH_FLAGS})
-install(TARGETS rampart_model EXPORT rampartTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -3,16 +3,9 @@
 # (sweep/mpi/, a plugin built by cli/CMakeLists.txt when MPI is found).
 # Depends on: rampart::design, rampart::verify, libdl.
 file(GLOB RAMPART_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-add_library(rampart_sweep ${RAMPART_SWEEP_SOURCES})
-add_library(rampart::sweep ALIAS rampart_sweep)
-set_target_properties(rampart_sweep PROPERTIES EXPORT_NAME sweep OUTPUT_NAME rampart_sweep)
-target_include_directories(rampart_sweep PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+rampart_library(sweep ${RAMPART_SWEEP_SOURCES})
 target_link_libraries(rampart_sweep PUBLIC rampart_verify rampart_design PRIVATE ${CMAKE_DL_LIBS})
 # An installed program finds the MPI plugin here, relative to its own folder.
 file(RELATIVE_PATH RAMPART_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/rampart)
 target_compile_definitions(rampart_sweep PRIVATE RAMPART_PLUGIN_DIR_FROM_BIN="${RAMPART_PLUGIN_DIR_FROM_BIN}")
-target_compile_options(rampart_sweep PRIVATE ${RAMPART_ARCH_FLAGS})
-install(TARGETS rampart_sweep EXPORT rampartTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

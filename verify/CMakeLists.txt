@@ -24,14 +24,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/gnuplot_templates.cc.new
 list(APPEND RAMPART_VERIFY_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/gnuplot_templates.cc)
 
 if(RAMPART_VERIFY_SOURCES)
-  add_library(rampart_verify ${RAMPART_VERIFY_SOURCES})
-  add_library(rampart::verify ALIAS rampart_verify)
-  set_target_properties(rampart_verify PROPERTIES EXPORT_NAME verify OUTPUT_NAME rampart_verify)
-  target_include_directories(rampart_verify PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  rampart_library(verify ${RAMPART_VERIFY_SOURCES})
   target_link_libraries(rampart_verify PUBLIC rampart_model NLopt::nlopt_cxx Threads::Threads)
-  target_compile_options(rampart_verify PRIVATE ${RAMPART_ARCH_FLAGS})
-  install(TARGETS rampart_verify EXPORT rampartTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   set(RAMPART_VERIFY_TARGET rampart_verify PARENT_SCOPE)
 endif()
