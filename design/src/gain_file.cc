@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "certificate_detail.h"
 #include "design_detail.h"
 #include "rampart/design/switched.h"
 #include "rampart/design/theorem_one.h"
@@ -21,6 +22,22 @@ namespace {
 constexpr double kMinimumMarginFactor = 1e-9;
 
 using detail::MaxEigenvalue;
+using detail::RefuseCertificate;
+
+// The stored mu1, mu2 and multipliers (or epsilon) of a gain file into x, the variables of
+// its Theorem 1 program at fixed mu0 (P and Y are set by the caller).
+void SetStoredScalars(const CompiledLmiProgram& c, const TheoremOneProgram& t, const GainFile& g, Formulation f,
+                      Eigen::VectorXd* x_out) {
+  Eigen::VectorXd& x = *x_out;
+  c.SetValue(t.mu1, Eigen::MatrixXd::Constant(1, 1, g.mu1), x);
+  c.SetValue(t.mu2, Eigen::MatrixXd::Constant(1, 1, g.mu2), x);
+  if (f == Formulation::kMultiplier) {
+    for (size_t k = 0; k < t.tau.size(); ++k)
+      c.SetValue(t.tau[k], Eigen::MatrixXd::Constant(1, 1, g.multipliers(k)), x);
+  } else {
+    c.SetValue(t.eps, Eigen::MatrixXd::Constant(1, 1, g.epsilon), x);
+  }
+}
 
 /// The same LMIs as the dense recheck, evaluated as sparse matrices: the program is
 /// compiled with the nonzero patterns of the stored P and of Y = P L (the LMI at these
@@ -48,14 +65,7 @@ Certificate RecheckSparse(const GainFile& g, Formulation f, ObserverProblem d, C
   Eigen::VectorXd x = Eigen::VectorXd::Zero(c.problem.num_variables());
   c.SetValue(t.P, P, x);
   c.SetValue(t.Y, Eigen::MatrixXd(Ys), x);
-  c.SetValue(t.mu1, Eigen::MatrixXd::Constant(1, 1, g.mu1), x);
-  c.SetValue(t.mu2, Eigen::MatrixXd::Constant(1, 1, g.mu2), x);
-  if (f == Formulation::kMultiplier) {
-    for (size_t k = 0; k < t.tau.size(); ++k)
-      c.SetValue(t.tau[k], Eigen::MatrixXd::Constant(1, 1, g.multipliers(k)), x);
-  } else {
-    c.SetValue(t.eps, Eigen::MatrixXd::Constant(1, 1, g.epsilon), x);
-  }
+  SetStoredScalars(c, t, g, f, &x);
   // lambda_min(P) <= p.upper: the required margin uses the upper end (no less strict).
   const EigenvalueBracket p = BracketMinEigenvalue(Ps, 0.0, 40);
   cert.p_min_eigenvalue = p.upper;
@@ -92,11 +102,7 @@ Certificate RecheckCertificate(const GainFile& g, RecheckMethod method) {
   if (g.formulation == "switched") return RecheckSwitchedCertificate(g);
   Certificate cert;
   cert.margin_factor = g.certificate.margin_factor;
-  auto fail = [&](const std::string& why) {
-    cert.blocks.push_back({"invalid: " + why, INFINITY});
-    cert.holds = false;
-    return cert;
-  };
+  auto fail = [&](const std::string& why) { return RefuseCertificate(why, &cert); };
   Formulation f;
   if (!FromString(g.formulation, &f)) return fail("unknown formulation '" + g.formulation + "'");
   const int n = static_cast<int>(g.P.rows());
@@ -139,14 +145,7 @@ Certificate RecheckCertificate(const GainFile& g, RecheckMethod method) {
   const Eigen::MatrixXd Y = P * g.L;  // Y := P L from the stored L and P
   c.SetValue(t.P, P, x);
   c.SetValue(t.Y, Y, x);
-  c.SetValue(t.mu1, Eigen::MatrixXd::Constant(1, 1, g.mu1), x);
-  c.SetValue(t.mu2, Eigen::MatrixXd::Constant(1, 1, g.mu2), x);
-  if (f == Formulation::kMultiplier) {
-    for (size_t k = 0; k < t.tau.size(); ++k)
-      c.SetValue(t.tau[k], Eigen::MatrixXd::Constant(1, 1, g.multipliers(k)), x);
-  } else {
-    c.SetValue(t.eps, Eigen::MatrixXd::Constant(1, 1, g.epsilon), x);
-  }
+  SetStoredScalars(c, t, g, f, &x);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P, Eigen::EigenvaluesOnly);
   cert.p_min_eigenvalue = es.eigenvalues().minCoeff();
   cert.required_margin = cert.margin_factor * cert.p_min_eigenvalue;

@@ -13,6 +13,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "certificate_detail.h"
 #include "design_detail.h"
 #include "rampart/design/lmi.h"
 #include "rampart/design/sdp_backend.h"
@@ -32,6 +33,7 @@ AffineExpr Margin(const Variable& P, int size, double m) {
 }
 
 using detail::MaxEigenvalue;
+using detail::RefuseCertificate;
 
 double MinEigenvalue(const MatrixXd& m) {
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
@@ -470,8 +472,7 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
     auto backend = SdpBackend::Create(options.backend);
     sdp::Solution sol;
     summary.solver = backend->Solve(compiled.problem, &sol);
-    const bool solved = summary.solver.status == sdp::SolverStatus::kSolved ||
-                        summary.solver.status == sdp::SolverStatus::kAlmostSolved;
+    const bool solved = sdp::IsSolutionUsable(summary.solver.status);
     if (summary.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
       summary.status = DesignStatus::kInfeasible;
       summary.ray = CheckInfeasibilityRay(compiled.problem, sol.Y);
@@ -548,11 +549,7 @@ Certificate RecheckSwitchedCertificate(const GainFile& g) {
 Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<MultiplierStructure>& structures) {
   Certificate cert;
   cert.margin_factor = g.certificate.margin_factor;
-  auto fail = [&](const std::string& why) {
-    cert.blocks.push_back({"invalid: " + why, INFINITY});
-    cert.holds = false;
-    return cert;
-  };
+  auto fail = [&](const std::string& why) { return RefuseCertificate(why, &cert); };
   if (g.formulation != "switched") return fail("formulation '" + g.formulation + "' is not 'switched'");
   const int n = static_cast<int>(g.P.rows());
   if (const std::string why = StoredGainProblem(g); !why.empty()) return fail(why);

@@ -289,23 +289,18 @@ Corridor BuildCorridor(const Net& net, const SumoImportOptions& o, SumoImportSum
   std::map<int, int> first_cell_at_cut, last_cell_before_cut;
   CutCorridorCells(net, o, cuts, &c, &first_cell_at_cut, &last_cell_before_cut);
   ReportCorridorCells(net, c, summary);
+  // A ramp: its chain of edges from the edge at the cut (upstream for an on-ramp).
+  auto ramp = [&](const std::string& first, bool upstream, int cut, int section) {
+    Ramp r;
+    r.edges = RampChain(net, main_set, first, upstream);
+    r.cut = cut;
+    r.section = section;
+    for (const std::string& e : r.edges) r.length += net.edges.at(e).length;
+    return r;
+  };
   for (int k = 1; k < M; ++k) {
-    if (!on_at[k].empty()) {
-      Ramp r;
-      r.edges = RampChain(net, main_set, on_at[k], true);
-      r.cut = k;
-      r.section = first_cell_at_cut.at(k);
-      for (const std::string& e : r.edges) r.length += net.edges.at(e).length;
-      c.on.push_back(r);
-    }
-    if (!off_at[k].empty()) {
-      Ramp r;
-      r.edges = RampChain(net, main_set, off_at[k], false);
-      r.cut = k;
-      r.section = last_cell_before_cut.at(k);
-      for (const std::string& e : r.edges) r.length += net.edges.at(e).length;
-      c.off.push_back(r);
-    }
+    if (!on_at[k].empty()) c.on.push_back(ramp(on_at[k], true, k, first_cell_at_cut.at(k)));
+    if (!off_at[k].empty()) c.off.push_back(ramp(off_at[k], false, k, last_cell_before_cut.at(k)));
   }
   for (const auto* list : {&c.on, &c.off})
     for (const Ramp& r : *list)

@@ -13,6 +13,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
+#include "../three_cells_protocol.h"
 
 namespace rd = rampart::design;
 namespace rm = rampart::model;
@@ -20,24 +21,21 @@ using json = nlohmann::json;
 
 namespace {
 
-// Three sections, on-ramp and off-ramp at 2; sensors: sections 1 and 3, both ramps.
+// Three sections, on-ramp and off-ramp at 2; sensors: sections 1 and 3, both ramps: the
+// protocol tests' scenario with the paper's fundamental diagram, every sensor every step.
 json Base() {
-  return json::parse(R"({
-  "name": "three_cells",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 28.8889, "congestion_wave_speed_m_per_s": 6.6667,
-    "critical_density_veh_per_m": 0.0249, "jam_density_veh_per_m": 0.1333,
-    "on_ramp_sections": [2], "off_ramp_sections": [2]},
-  "split_ratio": 0.1,
-  "sensors": {"sections": [1, 3], "on_ramps": [1], "off_ramps": [1], "noise_std_veh_per_m": 0.001},
-  "initial_state": {"sections_veh_per_m": 0.012, "on_ramps_veh_per_m": 0.002, "off_ramps_veh_per_m": 0.002},
-  "steps": 300, "seed": 1,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05}},
-  "estimation": {"inputs": "measured", "demand_noise_relative": 0.1, "demand_bias_relative": 0.05,
-    "split_ratios": "nominal", "split_ratio_variation_relative": 0.2, "capacity_fluctuation_relative": 0.1,
-    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
-    "sensor_periods_s": [1, 1, 1, 1], "training_seed": 2}
-})");
+  json j = rampart::testing::ThreeCellsProtocolScenario();
+  j["network"].update({{"free_flow_speed_m_per_s", 28.8889}, {"congestion_wave_speed_m_per_s", 6.6667},
+                       {"critical_density_veh_per_m", 0.0249}, {"jam_density_veh_per_m", 0.1333},
+                       {"off_ramp_sections", {2}}});
+  j["split_ratio"] = 0.1;
+  j["sensors"]["sections"] = {1, 3};
+  j["initial_state"] = {{"sections_veh_per_m", 0.012}, {"on_ramps_veh_per_m", 0.002}, {"off_ramps_veh_per_m", 0.002}};
+  j["steps"] = 300;
+  j["seed"] = 1;
+  j["estimation"]["sensor_periods_s"] = {1, 1, 1, 1};
+  j["estimation"]["training_seed"] = 2;
+  return j;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "../three_cells_protocol.h"
 
 namespace rm = rampart::model;
 using json = nlohmann::json;
@@ -16,24 +17,7 @@ using json = nlohmann::json;
 namespace {
 
 // Three sections, on-ramp at 2, off-ramp at 3; sensors: section 2, on-ramp 1, off-ramp 1.
-json Base() {
-  return json::parse(R"({
-  "name": "three_cells",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
-    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
-    "on_ramp_sections": [2], "off_ramp_sections": [3]},
-  "split_ratio": 0.2,
-  "sensors": {"sections": [2], "on_ramps": [1], "off_ramps": [1], "noise_std_veh_per_m": 0.001},
-  "initial_state": {"sections_veh_per_m": 0.01},
-  "steps": 120, "seed": 3,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05}},
-  "estimation": {"inputs": "measured", "demand_noise_relative": 0.1, "demand_bias_relative": 0.05,
-    "split_ratios": "nominal", "split_ratio_variation_relative": 0.2, "capacity_fluctuation_relative": 0.1,
-    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
-    "sensor_periods_s": [20, 30, 60], "training_seed": 4}
-})");
-}
+json Base() { return rampart::testing::ThreeCellsProtocolScenario(); }
 
 std::string ErrorOf(const json& j) {
   try {
@@ -44,7 +28,7 @@ std::string ErrorOf(const json& j) {
   return "";
 }
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool Mentions(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 }  // namespace
 
@@ -57,22 +41,22 @@ BOOST_AUTO_TEST_CASE(parses_and_rejects_inconsistent_fields) {
   BOOST_TEST(rm::ScheduleOf(s).period_steps[2] == 60);
   json j = Base();
   j["estimation"]["training_seed"] = 3;  // equal to the test seed
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.training_seed"));
+  BOOST_TEST(Mentions(ErrorOf(j), "estimation.training_seed"));
   j = Base();
   j["estimation"]["inputs"] = "nominal";  // demand noise without measured inputs
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.demand_noise_relative"));
+  BOOST_TEST(Mentions(ErrorOf(j), "estimation.demand_noise_relative"));
   j = Base();
   j["estimation"]["sensor_periods_s"] = {20, 30.5, 60};  // not a multiple of T = 1 s
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s[2]"));
+  BOOST_TEST(Mentions(ErrorOf(j), "estimation.sensor_periods_s[2]"));
   j = Base();
   j["estimation"]["sensor_periods_s"] = {20, 30};  // one per sensor
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s"));
+  BOOST_TEST(Mentions(ErrorOf(j), "estimation.sensor_periods_s"));
   j = Base();
   j["sensors"]["noise_variance"] = 1e-3;  // both readings of the noise
-  BOOST_TEST(Contains(ErrorOf(j), "sensors.noise_variance"));
+  BOOST_TEST(Mentions(ErrorOf(j), "sensors.noise_variance"));
   j = Base();
   j["estimation"].erase("measurement_noise_std_veh_per_m");
-  BOOST_TEST(Contains(ErrorOf(j), "measurement_noise_std_veh_per_m"));
+  BOOST_TEST(Mentions(ErrorOf(j), "measurement_noise_std_veh_per_m"));
 }
 
 BOOST_AUTO_TEST_CASE(estimators_never_see_the_true_inputs_and_readings_are_causal) {

@@ -1,0 +1,30 @@
+// The three-section scenario with an estimation protocol that the protocol and
+// noise-weight tests start from (tests/model/protocol_test.cc, tests/design/noise_weights_test.cc):
+// three sections, on-ramp at 2, off-ramp at 3; sensors: section 2, on-ramp 1, off-ramp 1.
+// A test patches what it needs.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+namespace rampart::testing {
+
+inline nlohmann::json ThreeCellsProtocolScenario() {
+  return nlohmann::json::parse(R"({
+  "name": "three_cells",
+  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
+    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
+    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
+    "on_ramp_sections": [2], "off_ramp_sections": [3]},
+  "split_ratio": 0.2,
+  "sensors": {"sections": [2], "on_ramps": [1], "off_ramps": [1], "noise_std_veh_per_m": 0.001},
+  "initial_state": {"sections_veh_per_m": 0.01},
+  "steps": 120, "seed": 3,
+  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05}},
+  "estimation": {"inputs": "measured", "demand_noise_relative": 0.1, "demand_bias_relative": 0.05,
+    "split_ratios": "nominal", "split_ratio_variation_relative": 0.2, "capacity_fluctuation_relative": 0.1,
+    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
+    "sensor_periods_s": [20, 30, 60], "training_seed": 4}
+})");
+}
+
+}  // namespace rampart::testing
