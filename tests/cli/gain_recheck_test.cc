@@ -235,4 +235,47 @@ BOOST_AUTO_TEST_CASE(tampered_noise_weights_are_refused) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(grouped_disturbance_file_is_rechecked_and_tampering_refused) {
+  // docs/lmi-derivations.md, "Disturbance groups": a per-channel switched file through the
+  // program; check-gains rebuilds the group map and evaluates the class LMI with the gains.
+  Sandbox box;
+  WriteSmallScenario(box);
+  CliResult r = box.Run(
+      "certify --scenario small.json --formulation switched --region uncongested --disturbance-groups per-channel "
+      "--out gains.json");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, "certify: exit " << r.exit_code << "\n" << r.out << r.err);
+  BOOST_TEST(Contains(r.out, "group gains ('per-channel')"), r.out);
+  const json g = json::parse(rampart::testing::ReadText(box.dir / "gains.json"));
+  BOOST_TEST(g["disturbance_groups"]["mode"] == "per-channel");
+  r = box.Run("check-gains gains.json");
+  BOOST_TEST(r.exit_code == 0, r.out << r.err);
+  const std::vector<Tampering> tamperings = {
+      {"group_gains_halved",
+       [](json& g) {
+         for (json& v : g["classes"][0]["beta_groups"]) v = 0.5 * v.get<double>();
+       },
+       3, "VIOLATED"},
+      {"group_map_swapped",
+       [](json& g) {
+         json& m = g["disturbance_groups"]["group_of"];
+         std::swap(m[0], m[1]);
+       },
+       3, "group map"},
+      {"mode_unknown", [](json& g) { g["disturbance_groups"]["mode"] = "per-cell"; }, 2, "disturbance groups"},
+      {"groups_dropped", [](json& g) { g.erase("disturbance_groups"); }, 2, "beta_groups"},
+  };
+  for (const Tampering& t : tamperings) {
+    const std::string file = t.name + ".json";
+    WriteEditedGains(box, file, t.edit);
+    r = box.Run("check-gains " + file);
+    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
+    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
+  }
+  // Groups without the switched formulation: bad input, no file.
+  r = box.Run("certify --scenario small.json --formulation multiplier --region uncongested --disturbance-groups "
+              "per-channel --out bad.json");
+  BOOST_TEST(r.exit_code == 2, r.out << r.err);
+  BOOST_TEST(!box.Exists("bad.json"));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
