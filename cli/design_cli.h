@@ -109,8 +109,9 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
                   "switched: solves after the first with the growth slack shaped by the previous P (each no worse)")
       ->check(CLI::Range(0, 10));
   cmd->add_flag("--two-stage", o->two_stage,
-                "switched: design class 1 alone (the multiplier design), then the best rate of every class for "
-                "that P and L (one small SDP per class; the observer is class 1's)");
+                "switched: design class 1 alone (the multiplier design; with --disturbance-groups the grouped "
+                "design of class 1), then the best rate of every class for that P and L (one small SDP per class; "
+                "the observer is class 1's)");
   cmd->add_option("--disturbance-groups", o->disturbance_groups,
                   "switched: one disturbance gain per group of w in every class (docs/lmi-derivations.md, "
                   "\"Disturbance groups\"): single (one ball, the default) | readings-process | per-channel")

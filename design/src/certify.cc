@@ -93,7 +93,12 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
       GainFile first_gain;
       DesignOptions first_options = design;
       first_options.formulation = Formulation::kMultiplier;
-      const DesignSummary first = SolveTheoremOne(d, first_options, &first_gain, &out.program);
+      // With disturbance groups class 1's gain is the grouped design of class 1 alone (its P and
+      // L chosen for the group gains), not the one-ball multiplier design.
+      const bool grouped = switched_options.disturbance_groups != "single";
+      const DesignSummary first =
+          grouped ? SolveSwitched(d, {classes.front()}, design, switched_options, &first_gain, &out.program)
+                  : SolveTheoremOne(d, first_options, &first_gain, &out.program);
       say(fmt::format("certify: two stages: class 1 '{}' {} after {:.1f} s", out.region.name, ToString(first.status),
                       elapsed()));
       out.summary = first.is_certified() ? SolveSwitchedForGain(d, classes, first_gain, design, switched_options, &out.gains)

@@ -290,4 +290,32 @@ BOOST_AUTO_TEST_CASE(grouped_file_round_trip_and_tampering_is_refused) {
   BOOST_CHECK_LE(bound.StepWith(0.0, w, {1}), bound.Step(0.0, w.squaredNorm(), {1}) * (1.0 + 1e-12));
 }
 
+BOOST_AUTO_TEST_CASE(grouped_two_stage_keeps_the_grouped_class_one_gain) {
+  // docs/lmi-derivations.md, "Disturbance groups", two stages: class 1's P and L are the
+  // one-class grouped design's, the full box gets its growth rate and group gains for them.
+  rd::DesignRequest r = Request();
+  r.switched_options.two_stage = true;
+  r.switched_options.disturbance_groups = "per-channel";
+  const rd::DesignOutcome out = rd::RunDesign(Context(), r);
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  const rd::GainFile& g = out.gains;
+  const rd::GainFile& first = PerChannel().gains;
+  BOOST_REQUIRE_EQUAL(g.classes.size(), 2u);
+  BOOST_CHECK((g.L - first.L).cwiseAbs().maxCoeff() <= 1e-9 * first.L.cwiseAbs().maxCoeff());
+  BOOST_CHECK_LT(g.classes[1].alpha, 0.0);
+  BOOST_REQUIRE_EQUAL(g.classes[1].beta_groups.size(), g.classes[0].beta_groups.size());
+  BOOST_CHECK(Holds(g));
+  // No disturbance gain at all in the growth class (Phi != 0 couples w), or class 1's halved.
+  rd::GainFile t = g;
+  t.classes[1].beta_groups.setZero();
+  BOOST_CHECK(!Holds(t));
+  rd::GainFile u = g;
+  u.classes[0].beta_groups *= 0.5;
+  BOOST_CHECK(!Holds(u));
+  // The growth rate claimed 20 % smaller than the best for that P, L.
+  rd::GainFile v = g;
+  v.classes[1].alpha += 0.2 * std::abs(g.classes[1].alpha);
+  BOOST_CHECK(!Holds(v));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
