@@ -13,6 +13,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "design_detail.h"
 #include "rampart/design/lmi.h"
 #include "rampart/design/sdp_backend.h"
 #include "rampart/design/theorem_one.h"
@@ -30,11 +31,7 @@ AffineExpr Margin(const Variable& P, int size, double m) {
   return AffineExpr::TraceTimes(P, (m / P.rows) * MatrixXd::Identity(P.rows, P.rows), MatrixXd::Identity(size, size));
 }
 
-double MaxEigenvalue(const MatrixXd& m) {
-  if (m.size() == 0) return -std::numeric_limits<double>::infinity();
-  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
+using detail::MaxEigenvalue;
 
 double MinEigenvalue(const MatrixXd& m) {
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (m + m.transpose()), Eigen::EigenvaluesOnly);
@@ -223,6 +220,106 @@ std::vector<MultiplierStructure> DeriveClassStructures(const GainFile& g) {
   return out;
 }
 
+namespace {
+
+// The variables of one regime class in a pass of SolveSwitched.
+struct SwitchedClassVars {
+  std::vector<Variable> tau;
+  Variable beta, gamma;
+  std::vector<Variable> beta_groups;  ///< with disturbance groups, in place of beta
+  bool growth = false;
+};
+
+// The LMI program of one pass of SolveSwitched (pass 0: slack -gamma_c I and P' >= Z'Z;
+// pass r >= 1: slack -gamma_c P_ref and P' >= P_ref), its variables in *p_out, *y_out, *vars_out.
+LmiProgram SwitchedPassProgram(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
+                               const std::vector<ObserverProblem>& problems, const SwitchedOptions& switched,
+                               const SwitchedGroupLayout& layout, double m, int pass, const MatrixXd& p_ref,
+                               Variable* p_out, Variable* y_out, std::vector<SwitchedClassVars>* vars_out) {
+  const int n = base.n(), q = base.q();
+  LmiProgram prog;
+  Variable& P = *p_out;
+  Variable& Y = *y_out;
+  std::vector<SwitchedClassVars>& vars = *vars_out;
+  P = prog.AddSymmetric("P", n);
+  Y = prog.AddFull("Y", n, base.p());
+  vars.assign(classes.size(), SwitchedClassVars());
+  for (size_t c = 0; c < classes.size(); ++c) {
+    SwitchedClassVars& v = vars[c];
+    for (int k = 0; k < classes[c].structure.num_free(); ++k)
+      v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
+    if (layout.grouped) {
+      for (int k = 0; k < static_cast<int>(layout.selector.size()); ++k)
+        v.beta_groups.push_back(prog.AddScalar(fmt::format("class{}_beta_group_{}", c + 1, k + 1)));
+    } else {
+      v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
+    }
+    v.growth = classes[c].allow_growth;
+    if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
+  }
+  const MatrixXd slack_shape = pass == 0 ? MatrixXd(MatrixXd::Identity(n, n)) : p_ref;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    const SwitchedClassVars& v = vars[c];
+    const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
+    const AffineExpr w_block =
+        layout.grouped ? GroupedWBlock(v.beta_groups, layout) : -(v.beta * MatrixXd::Identity(q, q));
+    BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau, w_block, extra);
+    lmi.AddToWhole(Margin(P, lmi.size(), m));
+    prog.AddLmi(std::move(lmi));
+  }
+  BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {n});
+  const MatrixXd floor = pass == 0 ? MatrixXd(base.Z.transpose() * base.Z) : p_ref;
+  output.Set(0, 0, AffineExpr::Constant(floor) - AffineExpr(P) + Margin(P, n, m));
+  prog.AddLmi(std::move(output));
+  for (const SwitchedClassVars& v : vars) {
+    for (const Variable& t : v.tau) prog.AddNonnegative(t);
+    if (layout.grouped) {
+      for (size_t k = 0; k < v.beta_groups.size(); ++k) {
+        prog.AddNonnegative(v.beta_groups[k]);
+        prog.AddObjective(v.beta_groups[k], layout.weight(k));
+      }
+    } else {
+      prog.AddNonnegative(v.beta);
+      prog.AddObjective(v.beta, 1.0);
+    }
+    if (v.growth) {
+      prog.AddNonnegative(v.gamma);
+      prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
+    }
+  }
+  return prog;
+}
+
+// The solution of the last pass with its certified rates, multipliers clamped at 0.
+NormalisedSolution SwitchedSolution(const CompiledLmiProgram& compiled, const sdp::Solution& sol,
+                                    const SwitchedGroupLayout& layout, const MatrixXd& p_ref,
+                                    const std::vector<double>& rates, const Variable& Y,
+                                    const std::vector<SwitchedClassVars>& vars) {
+  NormalisedSolution ns;
+  ns.P = p_ref;
+  ns.Y = compiled.Value(Y, sol.x);
+  ns.rates = rates;
+  for (size_t c = 0; c < vars.size(); ++c) {
+    const SwitchedClassVars& v = vars[c];
+    if (layout.grouped) {
+      VectorXd bg(v.beta_groups.size());
+      for (size_t k = 0; k < v.beta_groups.size(); ++k)
+        bg(k) = std::max(0.0, compiled.Value(v.beta_groups[k], sol.x)(0, 0));
+      ns.beta.push_back(bg.maxCoeff());
+      ns.beta_groups.push_back(std::move(bg));
+    } else {
+      ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
+      ns.beta_groups.emplace_back();
+    }
+    Eigen::VectorXd tau(v.tau.size());
+    for (size_t k = 0; k < v.tau.size(); ++k) tau(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0));
+    ns.tau.push_back(std::move(tau));
+  }
+  return ns;
+}
+
+}  // namespace
+
 DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<SwitchedClassInput>& classes,
                             const DesignOptions& options, const SwitchedOptions& switched, GainFile* gains,
                             CompiledLmiProgram* exported) {
@@ -239,12 +336,6 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   const int n = base.n(), q = base.q();
   const double m = options.solve_margin_factor;
 
-  struct ClassVars {
-    std::vector<Variable> tau;
-    Variable beta, gamma;
-    std::vector<Variable> beta_groups;  ///< with disturbance groups, in place of beta
-    bool growth = false;
-  };
   const SwitchedGroupLayout layout = MakeSwitchedGroupLayout(switched, n, base.p(), q);
   std::vector<ObserverProblem> problems;
   for (size_t c = 0; c < classes.size(); ++c) {
@@ -266,55 +357,9 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   MatrixXd p_ref;
   std::vector<double> rates(classes.size());
   Variable P, Y;
-  std::vector<ClassVars> vars;
+  std::vector<SwitchedClassVars> vars;
   for (int pass = 0; pass < passes; ++pass) {
-    LmiProgram prog;
-    P = prog.AddSymmetric("P", n);
-    Y = prog.AddFull("Y", n, base.p());
-    vars.assign(classes.size(), ClassVars());
-    for (size_t c = 0; c < classes.size(); ++c) {
-      ClassVars& v = vars[c];
-      for (int k = 0; k < classes[c].structure.num_free(); ++k)
-        v.tau.push_back(prog.AddScalar(fmt::format("class{}_tau_{}", c + 1, k + 1)));
-      if (layout.grouped) {
-        for (int k = 0; k < static_cast<int>(layout.selector.size()); ++k)
-          v.beta_groups.push_back(prog.AddScalar(fmt::format("class{}_beta_group_{}", c + 1, k + 1)));
-      } else {
-        v.beta = prog.AddScalar(fmt::format("class{}_beta", c + 1));
-      }
-      v.growth = classes[c].allow_growth;
-      if (v.growth) v.gamma = prog.AddScalar(fmt::format("class{}_gamma", c + 1));
-    }
-    const MatrixXd slack_shape = pass == 0 ? MatrixXd(MatrixXd::Identity(n, n)) : p_ref;
-    for (size_t c = 0; c < classes.size(); ++c) {
-      const ClassVars& v = vars[c];
-      const AffineExpr extra = v.growth ? -(v.gamma * slack_shape) : AffineExpr();
-      const AffineExpr w_block =
-          layout.grouped ? GroupedWBlock(v.beta_groups, layout) : -(v.beta * MatrixXd::Identity(q, q));
-      BlockLmi lmi = MultiplierDecreaseLmi(problems[c], classes[c].alpha, P, Y, v.tau, w_block, extra);
-      lmi.AddToWhole(Margin(P, lmi.size(), m));
-      prog.AddLmi(std::move(lmi));
-    }
-    BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {n});
-    const MatrixXd floor = pass == 0 ? MatrixXd(base.Z.transpose() * base.Z) : p_ref;
-    output.Set(0, 0, AffineExpr::Constant(floor) - AffineExpr(P) + Margin(P, n, m));
-    prog.AddLmi(std::move(output));
-    for (const ClassVars& v : vars) {
-      for (const Variable& t : v.tau) prog.AddNonnegative(t);
-      if (layout.grouped) {
-        for (size_t k = 0; k < v.beta_groups.size(); ++k) {
-          prog.AddNonnegative(v.beta_groups[k]);
-          prog.AddObjective(v.beta_groups[k], layout.weight(k));
-        }
-      } else {
-        prog.AddNonnegative(v.beta);
-        prog.AddObjective(v.beta, 1.0);
-      }
-      if (v.growth) {
-        prog.AddNonnegative(v.gamma);
-        prog.AddObjective(v.gamma, pass == 0 ? switched.growth_weight : switched.refined_growth_weight);
-      }
-    }
+    LmiProgram prog = SwitchedPassProgram(base, classes, problems, switched, layout, m, pass, p_ref, &P, &Y, &vars);
     DesignSummary attempt;
     CompiledLmiProgram attempt_compiled = prog.Compile();
     attempt.lmi_size = 0;
@@ -357,26 +402,7 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (summary.status == DesignStatus::kNotRun) {
-    NormalisedSolution ns;
-    ns.P = p_ref;
-    ns.Y = compiled.Value(Y, sol.x);
-    ns.rates = rates;
-    for (size_t c = 0; c < classes.size(); ++c) {
-      const ClassVars& v = vars[c];
-      if (layout.grouped) {
-        VectorXd bg(v.beta_groups.size());
-        for (size_t k = 0; k < v.beta_groups.size(); ++k)
-          bg(k) = std::max(0.0, compiled.Value(v.beta_groups[k], sol.x)(0, 0));
-        ns.beta.push_back(bg.maxCoeff());
-        ns.beta_groups.push_back(std::move(bg));
-      } else {
-        ns.beta.push_back(std::max(0.0, compiled.Value(v.beta, sol.x)(0, 0)));
-        ns.beta_groups.emplace_back();
-      }
-      Eigen::VectorXd tau(v.tau.size());
-      for (size_t k = 0; k < v.tau.size(); ++k) tau(k) = std::max(0.0, compiled.Value(v.tau[k], sol.x)(0, 0));
-      ns.tau.push_back(std::move(tau));
-    }
+    const NormalisedSolution ns = SwitchedSolution(compiled, sol, layout, p_ref, rates, Y, vars);
     FinishSwitched(base, classes, ns, options, switched, layout, &summary, gains);
   }
   if (exported) *exported = std::move(compiled);
