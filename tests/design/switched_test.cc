@@ -201,7 +201,9 @@ BOOST_AUTO_TEST_CASE(bound_recursion_takes_the_best_applicable_class) {
 // of w. On the uncongested region alone (one class), the single-ball solution is feasible
 // for the grouped program (every group gain = beta), so the grouped optimum of
 // sum_g beta_g wbar_g^2 is at most beta sum_g wbar_g^2 of the single-ball design.
-rd::DesignOutcome GroupedDesign(const std::string& groups, const std::string& scale) {
+namespace {
+
+rd::DesignOutcome SwitchedGroupedDesign(const std::string& groups, const std::string& scale) {
   rd::DesignRequest r = Request();
   r.classes.clear();
   r.switched_options.disturbance_groups = groups;
@@ -209,17 +211,19 @@ rd::DesignOutcome GroupedDesign(const std::string& groups, const std::string& sc
   return rd::RunDesign(Context(), r);
 }
 
-const rd::DesignOutcome& PerChannel() {
-  static const rd::DesignOutcome out = GroupedDesign("per-channel", "protocol");
+const rd::DesignOutcome& SwitchedPerChannelDesign() {
+  static const rd::DesignOutcome out = SwitchedGroupedDesign("per-channel", "protocol");
   return out;
 }
 
+}  // namespace
+
 BOOST_AUTO_TEST_CASE(grouped_bound_is_at_most_the_single_ball_bound) {
-  const rd::DesignOutcome single = GroupedDesign("single", "protocol");
+  const rd::DesignOutcome single = SwitchedGroupedDesign("single", "protocol");
   BOOST_REQUIRE_MESSAGE(single.summary.is_certified(), single.summary.FullReport());
   BOOST_CHECK(single.gains.disturbance_groups == "single");
   BOOST_CHECK_EQUAL(single.gains.classes.front().beta_groups.size(), 0);
-  const rd::DesignOutcome& per = PerChannel();
+  const rd::DesignOutcome& per = SwitchedPerChannelDesign();
   BOOST_REQUIRE_MESSAGE(per.summary.is_certified(), per.summary.FullReport());
   const rd::GainFile& g = per.gains;
   const int n = static_cast<int>(g.P.rows()), p = static_cast<int>(g.C.rows());
@@ -235,7 +239,7 @@ BOOST_AUTO_TEST_CASE(grouped_bound_is_at_most_the_single_ball_bound) {
   BOOST_TEST_MESSAGE("per-channel " << grouped << ", one ball " << ball);
   BOOST_CHECK_LE(grouped, ball * (1.0 + 1e-5));
   // Readings and process: the same inequality with two groups.
-  const rd::DesignOutcome two = GroupedDesign("readings-process", "protocol");
+  const rd::DesignOutcome two = SwitchedGroupedDesign("readings-process", "protocol");
   BOOST_REQUIRE_MESSAGE(two.summary.is_certified(), two.summary.FullReport());
   BOOST_REQUIRE_EQUAL(two.gains.classes.front().beta_groups.size(), 2);
   const Eigen::VectorXd s2 = two.gains.disturbance_scale.cwiseAbs2();
@@ -245,7 +249,7 @@ BOOST_AUTO_TEST_CASE(grouped_bound_is_at_most_the_single_ball_bound) {
 }
 
 BOOST_AUTO_TEST_CASE(grouped_file_round_trip_and_tampering_is_refused) {
-  const rd::GainFile& g = PerChannel().gains;
+  const rd::GainFile& g = SwitchedPerChannelDesign().gains;
   BOOST_REQUIRE(g.certificate.holds);
   const fs::path path = fs::temp_directory_path() / ("rampart-grouped-" + std::to_string(::getpid()) + ".json");
   rd::WriteGainFile(g, path.string());
@@ -299,7 +303,7 @@ BOOST_AUTO_TEST_CASE(grouped_two_stage_keeps_the_grouped_class_one_gain) {
   const rd::DesignOutcome out = rd::RunDesign(Context(), r);
   BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
   const rd::GainFile& g = out.gains;
-  const rd::GainFile& first = PerChannel().gains;
+  const rd::GainFile& first = SwitchedPerChannelDesign().gains;
   BOOST_REQUIRE_EQUAL(g.classes.size(), 2u);
   BOOST_CHECK((g.L - first.L).cwiseAbs().maxCoeff() <= 1e-9 * first.L.cwiseAbs().maxCoeff());
   BOOST_CHECK_LT(g.classes[1].alpha, 0.0);
