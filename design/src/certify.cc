@@ -70,6 +70,24 @@ void RankWitnesses(std::vector<DecouplingWitness>* witnesses) {
   });
 }
 
+// What a certified gain file records besides the certificate: region, scenario, sensor
+// names, the A and gamma the design used, noise weights, warnings.
+void DescribeCertifiedGains(const model::Scenario& scenario, const DesignRequest& request, const DesignOptions& design,
+                            DesignOutcome* outcome) {
+  DesignOutcome& out = *outcome;
+  const model::Network& net = scenario.network;
+  GainFile& g = out.gains;
+  g.region = out.region;
+  g.scenario_json = scenario.json_text;
+  g.sensor_names.clear();
+  for (int k = 0; k < out.layout.NumSensors(); ++k) g.sensor_names.push_back(out.layout.SensorName(net, k));
+  g.a_source = out.info.a_source;
+  g.noise_weights = request.problem.weights;
+  g.gamma_certified = design.formulation == Formulation::kMultiplier || request.switched ? true : out.info.gamma_certified;
+  g.gamma_lower_bound = out.info.gamma_lower_bound;
+  g.warnings = out.warnings;
+}
+
 }  // namespace
 
 DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& request_in) {
@@ -147,16 +165,7 @@ DesignOutcome RunDesign(const DesignContext& context, const DesignRequest& reque
   say(fmt::format("certify: {} after {:.1f} s", ToString(out.summary.status), elapsed()));
 
   if (out.summary.is_certified()) {
-    GainFile& g = out.gains;
-    g.region = out.region;
-    g.scenario_json = scenario.json_text;
-    g.sensor_names.clear();
-    for (int k = 0; k < out.layout.NumSensors(); ++k) g.sensor_names.push_back(out.layout.SensorName(net, k));
-    g.a_source = out.info.a_source;
-    g.noise_weights = request.problem.weights;
-    g.gamma_certified = design.formulation == Formulation::kMultiplier || request.switched ? true : out.info.gamma_certified;
-    g.gamma_lower_bound = out.info.gamma_lower_bound;
-    g.warnings = out.warnings;
+    DescribeCertifiedGains(scenario, request, design, &out);
     return out;
   }
 
