@@ -179,6 +179,13 @@ BOOST_AUTO_TEST_CASE(grouped_certificate_passes_the_full_recheck_and_its_bound_h
   BOOST_CHECK_EQUAL(s.claim_violations, 0);
   BOOST_CHECK_LE(s.worst_ratio, 1.0);
   BOOST_CHECK_EQUAL(s.no_class_steps, 0);
+  // Randomized runs (verify without --protocol) with the group gains in the recursion.
+  const verify::VerifySummary runs =
+      verify::RunVerification(model::ActmModel(f.context.scenario.network), out.gains, f.context.inputs, Options());
+  BOOST_TEST_MESSAGE(runs.BriefReport());
+  BOOST_CHECK_EQUAL(runs.violations, 0);
+  BOOST_CHECK_GT(runs.covered_steps, 0);
+  BOOST_CHECK_LE(runs.worst_ratio, 1.0);
   // Too fast a decay with the group gains: refused by the recheck and refuted by the runs.
   design::GainFile g = out.gains;
   for (design::RegimeClass& c : g.classes) c.alpha = 0.9;

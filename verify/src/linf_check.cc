@@ -360,7 +360,11 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     if (sh.switched && covered && k < K) {
       // B[k+1] = min over the applicable classes of (1 - alpha_c) B[k] + beta_c |w[k]|^2.
       int chosen = -1;
-      bound_v = sb.Step(bound_v, w_now * w_now, wk.applicable, &chosen);
+      // With disturbance groups: sum_g beta_{c,g} |w_g[k]|^2 (docs/lmi-derivations.md, theorem G).
+      if (sb.group_of.empty())
+        bound_v = sb.Step(bound_v, w_now * w_now, wk.applicable, &chosen);
+      else
+        bound_v = sb.StepWith(bound_v, (sh.project && k < K) ? wk.w_applied : wk.w, wk.applicable, &chosen);
       if (chosen >= 0) ++result->class_steps[chosen];
       if (trace) trace->regime_class[k] = chosen;
     }
