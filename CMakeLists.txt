@@ -54,6 +54,16 @@ if(RAMPART_SANITIZE)
     add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
 endif()
+# Unity builds (docs/decisions.md, "Unity builds"): CMake compiles the sources of each
+# target in batches of RAMPART_UNITY_BATCH files as one translation unit. Most of a TU's
+# compile time is spent on the same Eigen, fmt and JSON headers, so batching cuts a clean
+# build by about a third, which is what keeps CI inside its budget. File-local names
+# (anonymous namespaces, static functions) must therefore be unique within a target.
+# RAMPART_UNITY_BUILD=OFF compiles file by file (quicker incremental builds with ccache).
+option(RAMPART_UNITY_BUILD "Compile each target in batches of source files (unity build)" ON)
+set(RAMPART_UNITY_BATCH 8 CACHE STRING "Source files per unity batch")
+set(CMAKE_UNITY_BUILD ${RAMPART_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE ${RAMPART_UNITY_BATCH})
 set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
 
 add_subdirectory(io)

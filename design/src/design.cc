@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rampart/model/input_error.h"
+#include "design_internal.h"
 
 namespace rampart::design {
 namespace {
@@ -20,7 +21,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using nlohmann::json;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using design_detail::kInf;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -13,6 +13,7 @@
 #include "rampart/design/context.h"
 #include "rampart/design/design.h"
 #include "rampart/model/input_error.h"
+#include "design_internal.h"
 
 namespace rampart::design {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using design_detail::kInf;
 /// Derived and stored numbers come from the same code on the same data: they agree
 /// bit for bit on one build, to rounding across builds.
 constexpr double kRelativeTolerance = 1e-9;

@@ -12,6 +12,7 @@
 
 #include "rampart/design/design.h"
 #include "rampart/model/input_error.h"
+#include "design_internal.h"
 
 namespace rampart::design {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using design_detail::kInf;
 
 /// |J|_2 for the sampled lower bound on the Lipschitz constant. Up to 200 states exactly
 /// (SVD); above, a Rayleigh quotient sqrt(v' J'J v), |v| = 1, after 60 power iterations on

@@ -11,13 +11,14 @@
 #include <map>
 
 #include "rampart/model/input_error.h"
+#include "actm_internal.h"
 
 namespace rampart::model {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using actm_detail::kInf;
 
-std::string Num(double v) { return fmt::format("{:.6g}", v); }
+using actm_detail::Num;
 
 }  // namespace
 

@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool IsMultipleOf(double period, double step) {
+bool IsWholeMultipleOf(double period, double step) {
   const double r = period / step;
   return r >= 1.0 - 1e-9 && std::fabs(r - std::round(r)) < 1e-9 * std::max(1.0, r);
 }
@@ -46,12 +46,12 @@ double SpeedForLaneFlow(double q) {
 }  // namespace
 
 bool SumoExportOptions::IsValid(double time_step, std::string* error) const {
-  if (!IsMultipleOf(demand_period_seconds, time_step)) {
+  if (!IsWholeMultipleOf(demand_period_seconds, time_step)) {
     if (error) *error = fmt::format("demand period {} s is not a positive multiple of T = {} s",
                                     demand_period_seconds, time_step);
     return false;
   }
-  if (!IsMultipleOf(detector_period_seconds, time_step)) {
+  if (!IsWholeMultipleOf(detector_period_seconds, time_step)) {
     if (error) *error = fmt::format("detector period {} s is not a positive multiple of T = {} s",
                                     detector_period_seconds, time_step);
     return false;

@@ -24,7 +24,7 @@ namespace rampart::model {
 namespace {
 
 namespace fs = std::filesystem;
-using json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;
 
 using sumo_corridor::BuildCorridor;
 using sumo_corridor::Cell;
@@ -561,7 +561,7 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   WriteFileAtomically(out_dir / "inputs.csv", InputProfileToCsv(nw, profile));
   summary.files.push_back("inputs.csv");
 
-  json net_j;
+  OrderedJson net_j;
   net_j["num_sections"] = N;
   net_j["cell_length_m"] = nw.cell_lengths;
   net_j["time_step_s"] = T;
@@ -580,13 +580,13 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
   if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
   net_j["upstream_queue"] = true;
-  json sc;
+  OrderedJson sc;
   sc["format_version"] = 1;
   sc["name"] = fs::path(o.net_path).stem().stem().string();
   sc["description"] = "imported from " + o.net_path + " by rampart import sumo";
   sc["network"] = net_j;
   if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
-  json sens;
+  OrderedJson sens;
   sens["sections"] = one_based(layout.sections);
   sens["on_ramps"] = one_based(layout.on_ramps);
   sens["off_ramps"] = one_based(layout.off_ramps);
@@ -603,7 +603,7 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   summary.num_sections = N;
   summary.num_on_ramps = NI;
   summary.num_off_ramps = NO;
-  json rep;
+  OrderedJson rep;
   rep["format"] = "rampart-sumo-import";
   rep["format_version"] = 1;
   rep["net"] = o.net_path;
@@ -614,22 +614,22 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   rep["steps"] = K;
   rep["data_period_s"] = summary.data_period_s;
   rep["mainline"] = c.mainline;
-  json cells = json::array();
+  OrderedJson cells = OrderedJson::array();
   for (int j = 0; j < n; ++j) {
-    json e;
+    OrderedJson e;
     e["state"] = j + 1;
     e["name"] = nw.StateName(j);
     e["length_m"] = nw.Length(j);
     e["lanes"] = j < N ? nw.Lanes(j) : 1;
-    json pieces = json::array();
+    OrderedJson pieces = OrderedJson::array();
     for (const Piece& pc : state_pieces[j]) pieces.push_back({{"edge", pc.edge}, {"fraction", pc.fraction}});
     e["edges"] = pieces;
     cells.push_back(e);
   }
   rep["cells"] = cells;
-  json sj = json::array();
+  OrderedJson sj = OrderedJson::array();
   for (const Detector& d : dets)
-    sj.push_back({{"id", d.id}, {"kind", d.kind}, {"lane", d.lane}, {"state", d.state < 0 ? json(nullptr) : json(nw.StateName(d.state))},
+    sj.push_back({{"id", d.id}, {"kind", d.kind}, {"lane", d.lane}, {"state", d.state < 0 ? OrderedJson(nullptr) : OrderedJson(nw.StateName(d.state))},
                   {"readings", readings.count(d.id) ? readings.at(d.id).size() : 0}});
   rep["detectors_mapped"] = sj;
   rep["missing_sensor_steps"] = missing;

@@ -19,7 +19,7 @@ using rampart::testing::Sandbox;
 using rampart::testing::WriteText;
 using RunResult = rampart::testing::CliResult;
 
-int CountLines(const std::string& s) {
+int CountNewlines(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';
   return n;
@@ -49,15 +49,15 @@ BOOST_AUTO_TEST_CASE(writes_plottable_outputs) {
   const RunResult r = box.Run("simulate --steps 200 --out out");
   BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
   const std::string states = ReadText(box.dir / "out/states.csv");
-  BOOST_TEST(CountLines(states) == 202);  // header + x[0..200]
+  BOOST_TEST(CountNewlines(states) == 202);  // header + x[0..200]
   BOOST_TEST(states.rfind("step,time_s,rho_1,", 0) == 0u);
   BOOST_TEST(Contains(states.substr(0, states.find('\n')), ",rhocheck_10"));
   const std::string meas = ReadText(box.dir / "out/measurements.csv");
-  BOOST_TEST(CountLines(meas) == 202);
+  BOOST_TEST(CountNewlines(meas) == 202);
   BOOST_TEST(meas.rfind("step,time_s,y1_section_2,y2_section_5,y3_section_10,y4_on_ramp_2", 0) ==
              0u);
   const std::string inputs = ReadText(box.dir / "out/inputs.csv");
-  BOOST_TEST(CountLines(inputs) == 201);  // header + u[0..199]
+  BOOST_TEST(CountNewlines(inputs) == 201);  // header + u[0..199]
   BOOST_TEST(inputs.rfind("step,time_s,f_in,f_out,fhat_1,", 0) == 0u);
   const json summary = json::parse(ReadText(box.dir / "out/summary.json"));
   BOOST_TEST(summary["steps"].get<int>() == 200);
@@ -191,7 +191,7 @@ BOOST_AUTO_TEST_CASE(help_and_demo) {
   BOOST_TEST(Contains(r.out, "Simulate the ACTM"));
   BOOST_TEST(Contains(r.out, "congestion first appears in section 10"));
   BOOST_TEST(fs::exists(box.dir / "demo/simulation/states.csv"));
-  BOOST_TEST(CountLines(ReadText(box.dir / "demo/simulation/states.csv")) == 3002);
+  BOOST_TEST(CountNewlines(ReadText(box.dir / "demo/simulation/states.csv")) == 3002);
   // The estimation table's observer is the design weighted by the training run.
   BOOST_TEST(Contains(r.out, "certified observer, weighted"), r.out);
   BOOST_TEST(fs::exists(box.dir / "demo/gains_weighted.json"));

@@ -32,7 +32,7 @@ struct TempDir {
 
 // Three sections (two lanes each: jam density 0.3 veh/m), on-ramp at section 2, off-ramp
 // at section 3; sensors: section 2 (y1), on-ramp 1 (y2), off-ramp 1 (y3).
-const char* kScenario = R"({
+const char* kReplayScenario = R"({
   "format_version": 1, "name": "three_cells",
   "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
     "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
@@ -44,7 +44,7 @@ const char* kScenario = R"({
   "inputs": {"generator": {"mainline_demand_veh_per_s": 0.8, "on_ramp_demand_veh_per_s": 0.15}}
 })";
 
-rm::Scenario Small() { return rm::ParseScenario(kScenario, "three_cells.json"); }
+rm::Scenario Small() { return rm::ParseScenario(kReplayScenario, "three_cells.json"); }
 
 std::string Write(const TempDir& d, const std::string& name, const std::string& text) {
   std::ofstream(d.path / name) << text;

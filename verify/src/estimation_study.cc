@@ -42,7 +42,7 @@ UnscentedKalmanFilter::Options StandardUkf(const model::Network& net, double q, 
   return o;
 }
 
-std::vector<double> ToVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+std::vector<double> AsStdVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 }  // namespace
 
@@ -420,9 +420,9 @@ std::string EstimationStudy::ToJson() const {
                   {"congested_mae", m.congested_mae},
                   {"free_cells", m.free_cells},
                   {"congested_cells", m.congested_cells},
-                  {"per_state_rms", ToVector(m.per_state_rms)},
-                  {"per_section_free_rms", ToVector(m.per_section_free_rms)},
-                  {"per_section_congested_rms", ToVector(m.per_section_congested_rms)},
+                  {"per_state_rms", AsStdVector(m.per_state_rms)},
+                  {"per_section_free_rms", AsStdVector(m.per_section_free_rms)},
+                  {"per_section_congested_rms", AsStdVector(m.per_section_congested_rms)},
                   {"seconds", r.seconds},
                   {"microseconds_per_step", r.microseconds_per_step}});
   }
