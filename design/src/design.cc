@@ -11,8 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "design_detail.h"
 #include "rampart/model/input_error.h"
-#include "design_internal.h"
 
 namespace rampart::design {
 namespace {
@@ -21,7 +21,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using nlohmann::json;
 
-using design_detail::kInf;
+using detail::kInf;
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

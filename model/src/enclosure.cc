@@ -10,14 +10,13 @@
 #include <limits>
 #include <map>
 
+#include "actm_detail.h"
 #include "rampart/model/input_error.h"
-#include "actm_internal.h"
 
 namespace rampart::model {
 namespace {
 
 using actm_detail::kInf;
-
 using actm_detail::Num;
 
 }  // namespace
