@@ -34,10 +34,10 @@ BOOST_AUTO_TEST_CASE(depth_limit_stops_early) {
 BOOST_AUTO_TEST_CASE(object_reader_types_and_unknown_keys) {
   const io::Json j = io::ParseJson(
       R"({"n": 3, "x": 2.5, "flag": 1, "name": 7, "list": ["a", 2], "big": 1e300, "child": {"k": true}})", "g.json");
-  // The reader keeps a reference to the file name (json.h): a named string, not a temporary
-  // (ASan: stack-use-after-scope in the sanitizer stage).
-  const std::string g_json = "g.json", h_json = "h.json";
-  const io::JsonObject o(j, "", g_json, {"n", "x", "flag", "name", "list", "big", "child"});
+  // The reader copies the file name (json.h), so a temporary name is safe: it kept a
+  // reference once, which the sanitizer stage reported here (stack-use-after-scope).
+  const std::string h_json = "h.json";
+  const io::JsonObject o(j, "", std::string("g.json"), {"n", "x", "flag", "name", "list", "big", "child"});
   BOOST_TEST(o.Integer("n", 1, 10) == 3);
   BOOST_TEST(o.Number("x") == 2.5);
   BOOST_TEST(Has(InputErrorOf([&] { o.Integer("x"); }), "g.json: field 'x': expected an integer, got 2.5"));
@@ -51,7 +51,7 @@ BOOST_AUTO_TEST_CASE(object_reader_types_and_unknown_keys) {
   BOOST_TEST(o.Child("child", {"k"}).Bool("k"));
   BOOST_TEST(Has(InputErrorOf([&] { o.Child("child", {"upper"}); }),
                  "g.json: field 'child.k': expected one of the known fields (upper), got an unknown field"));
-  BOOST_TEST(Has(InputErrorOf([&] { io::JsonObject(j["x"], "x", g_json, {}); }), "field 'x': expected an object"));
+  BOOST_TEST(Has(InputErrorOf([&] { io::JsonObject(j["x"], "x", "g.json", {}); }), "field 'x': expected an object"));
   // Integers beyond 64 bits.
   const io::Json huge = io::ParseJson(R"({"i": 99999999999999999999, "u": 18446744073709551615})", "h.json");
   const io::JsonObject h(huge, "", h_json, {"i", "u"});

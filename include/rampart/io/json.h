@@ -56,7 +56,7 @@ std::vector<double> JsonNumbers(const Json& value, const std::string& file, cons
 
 /// A JSON object read with field paths for messages and a list of the known keys:
 /// construction throws InputError when the value is not an object or holds a key
-/// outside `known`. The object and the file name must outlive the reader.
+/// outside `known`. The JSON value must outlive the reader; the file name is copied.
 class JsonObject {
  public:
   JsonObject(const Json& value, std::string path, const std::string& file, const std::vector<std::string>& known);
@@ -89,7 +89,7 @@ class JsonObject {
  private:
   const Json& value_;
   std::string path_;
-  const std::string& file_;
+  std::string file_;
 };
 
 }  // namespace rampart::io
