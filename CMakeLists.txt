@@ -60,8 +60,14 @@ endif()
 # compile time is spent on the same Eigen, fmt and JSON headers, so batching cuts a clean
 # build by about a third, which is what keeps CI inside its budget. File-local names
 # (anonymous namespaces, static functions) must therefore be unique within a target.
-# RAMPART_UNITY_BUILD=OFF compiles file by file (quicker incremental builds with ccache).
-option(RAMPART_UNITY_BUILD "Compile each target in batches of source files (unity build)" ON)
+# It is the default for a build without a compiler cache (a clean build, as in CI); with a
+# launcher such as ccache the default is file by file, which rebuilds and caches less after
+# an edit. -DRAMPART_UNITY_BUILD=ON|OFF decides either way.
+set(rampart_unity_default ON)
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(rampart_unity_default OFF)
+endif()
+option(RAMPART_UNITY_BUILD "Compile each target in batches of source files (unity build)" ${rampart_unity_default})
 set(RAMPART_UNITY_BATCH 8 CACHE STRING "Source files per unity batch")
 set(CMAKE_UNITY_BUILD ${RAMPART_UNITY_BUILD})
 set(CMAKE_UNITY_BUILD_BATCH_SIZE ${RAMPART_UNITY_BATCH})

@@ -11,5 +11,11 @@ generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja > /dev/null; then
   generator=(-G Ninja)
 fi
-cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release
+# RAMPART_UNITY_BUILD=ON|OFF in the environment overrides the CMake default (unity builds
+# unless a compiler launcher such as ccache is set; docs/decisions.md, "Unity builds").
+unity=()
+if [ -n "${RAMPART_UNITY_BUILD:-}" ]; then
+  unity=(-DRAMPART_UNITY_BUILD="$RAMPART_UNITY_BUILD")
+fi
+cmake -S "$here" -B "$build" "${generator[@]}" "${unity[@]}" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j "$jobs"

@@ -44,7 +44,7 @@ std::string ErrorOf(const json& j) {
   return "";
 }
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool MessageHas(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 }  // namespace
 
@@ -57,22 +57,22 @@ BOOST_AUTO_TEST_CASE(parses_and_rejects_inconsistent_fields) {
   BOOST_TEST(rm::ScheduleOf(s).period_steps[2] == 60);
   json j = Base();
   j["estimation"]["training_seed"] = 3;  // equal to the test seed
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.training_seed"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "estimation.training_seed"));
   j = Base();
   j["estimation"]["inputs"] = "nominal";  // demand noise without measured inputs
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.demand_noise_relative"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "estimation.demand_noise_relative"));
   j = Base();
   j["estimation"]["sensor_periods_s"] = {20, 30.5, 60};  // not a multiple of T = 1 s
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s[2]"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "estimation.sensor_periods_s[2]"));
   j = Base();
   j["estimation"]["sensor_periods_s"] = {20, 30};  // one per sensor
-  BOOST_TEST(Contains(ErrorOf(j), "estimation.sensor_periods_s"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "estimation.sensor_periods_s"));
   j = Base();
   j["sensors"]["noise_variance"] = 1e-3;  // both readings of the noise
-  BOOST_TEST(Contains(ErrorOf(j), "sensors.noise_variance"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "sensors.noise_variance"));
   j = Base();
   j["estimation"].erase("measurement_noise_std_veh_per_m");
-  BOOST_TEST(Contains(ErrorOf(j), "measurement_noise_std_veh_per_m"));
+  BOOST_TEST(MessageHas(ErrorOf(j), "measurement_noise_std_veh_per_m"));
 }
 
 BOOST_AUTO_TEST_CASE(estimators_never_see_the_true_inputs_and_readings_are_causal) {
