@@ -25,4 +25,11 @@ inline model::StepInputs SmallInputs(const model::Network& net) {
   return in;
 }
 
+/// The small network, its model and inputs, as the Theorem 1 and witness tests use them.
+struct SmallNetworkSetup {
+  model::Network net = SmallNetwork();
+  model::ActmModel model{SmallNetwork()};
+  model::StepInputs inputs = SmallInputs(SmallNetwork());
+};
+
 }  // namespace rampart::testing

@@ -21,11 +21,7 @@ namespace {
 using rampart::testing::SmallInputs;
 using rampart::testing::SmallNetwork;
 
-struct Setup {
-  rm::Network net = SmallNetwork();
-  rm::ActmModel model{SmallNetwork()};
-  rm::StepInputs inputs = SmallInputs(SmallNetwork());
-};
+using Setup = rampart::testing::SmallNetworkSetup;
 
 rd::ObserverProblem Problem(const Setup& s, const std::string& region, const std::vector<int>& measured,
                             rd::ProblemInfo* info = nullptr) {

@@ -22,11 +22,7 @@ BOOST_AUTO_TEST_SUITE(witness_test)
 
 namespace {
 
-struct Setup {
-  rm::Network net = rampart::testing::SmallNetwork();
-  rm::ActmModel model{rampart::testing::SmallNetwork()};
-  rm::StepInputs inputs = rampart::testing::SmallInputs(rampart::testing::SmallNetwork());
-};
+using Setup = rampart::testing::SmallNetworkSetup;
 
 /// Column j of J_F (F = x + f) is e_j at x and at x +- t e_j, all in the region.
 void CheckWitness(const Setup& s, const rm::Region& r, const rd::DecouplingWitness& w) {

@@ -29,7 +29,7 @@ rm::Network GeometryNetwork() {
   return net;
 }
 
-rm::StepInputs RandomInputs(std::mt19937_64& rng, const rm::Network& net) {
+rm::StepInputs GeometryRandomInputs(std::mt19937_64& rng, const rm::Network& net) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   rm::StepInputs in;
   in.u = Eigen::VectorXd(net.NumInputs());
@@ -41,7 +41,7 @@ rm::StepInputs RandomInputs(std::mt19937_64& rng, const rm::Network& net) {
   return in;
 }
 
-Eigen::VectorXd RandomState(std::mt19937_64& rng, const rm::Network& net) {
+Eigen::VectorXd GeometryRandomState(std::mt19937_64& rng, const rm::Network& net) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Eigen::VectorXd x(net.NumStates());
   for (int j = 0; j < x.size(); ++j) x[j] = unit(rng) * net.JamDensity(j);
@@ -58,11 +58,11 @@ BOOST_AUTO_TEST_CASE(per_cell_lengths_conserve_vehicles_and_keep_the_box) {
   const rm::Network net = GeometryNetwork();
   const rm::ActmModel model(net);
   std::mt19937_64 rng(14);
-  Eigen::VectorXd x = RandomState(rng, net), next(x.size());
+  Eigen::VectorXd x = GeometryRandomState(rng, net), next(x.size());
   const double initial = net.Vehicles(x);
   double boundary = 0.0, throughput = 0.0;
   for (int k = 0; k < 3000; ++k) {
-    const rm::StepInputs in = RandomInputs(rng, net);
+    const rm::StepInputs in = GeometryRandomInputs(rng, net);
     boundary += net.time_step * model.NetBoundaryFlow(x, in);
     throughput += net.time_step * in.u.sum();
     model.Step(x, in, next);
@@ -79,10 +79,10 @@ BOOST_AUTO_TEST_CASE(min_graph_matches_kernel_with_per_cell_lengths) {
   const rm::Network net = GeometryNetwork();
   const rm::ActmModel model(net);
   std::mt19937_64 rng(15);
-  rm::MinGraph updated = model.BuildMinGraph(RandomInputs(rng, net));
+  rm::MinGraph updated = model.BuildMinGraph(GeometryRandomInputs(rng, net));
   for (int trial = 0; trial < 100; ++trial) {
-    const rm::StepInputs in = RandomInputs(rng, net);
-    const Eigen::VectorXd x = RandomState(rng, net);
+    const rm::StepInputs in = GeometryRandomInputs(rng, net);
+    const Eigen::VectorXd x = GeometryRandomState(rng, net);
     Eigen::VectorXd f(x.size());
     model.EvaluateF(x, in, f);
     const rm::MinGraph g = model.BuildMinGraph(in);
@@ -106,8 +106,8 @@ BOOST_AUTO_TEST_CASE(uniform_lengths_are_the_paper_case_bit_for_bit) {
   const rm::ActmModel a(plain), b(same);
   std::mt19937_64 rng(16);
   for (int trial = 0; trial < 50; ++trial) {
-    const rm::StepInputs in = RandomInputs(rng, plain);
-    const Eigen::VectorXd x = RandomState(rng, plain);
+    const rm::StepInputs in = GeometryRandomInputs(rng, plain);
+    const Eigen::VectorXd x = GeometryRandomState(rng, plain);
     Eigen::VectorXd xa(x.size()), xb(x.size());
     a.Step(x, in, xa);
     b.Step(x, in, xb);

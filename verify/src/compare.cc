@@ -11,15 +11,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "verify_detail.h"
 #include "rampart/model/gain_file.h"
 #include "rampart/verify/metrics.h"
 
 namespace rampart::verify {
 namespace {
 
-std::vector<double> ToVector(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
+using detail::ToVector;
 
 void Finish(const model::Simulation& sim, EstimatorRun* run) {
   const int K = sim.NumSteps();

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "verify_detail.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/verify/figures.h"
@@ -42,7 +43,7 @@ UnscentedKalmanFilter::Options StandardUkf(const model::Network& net, double q, 
   return o;
 }
 
-std::vector<double> ToVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+using detail::ToVector;
 
 }  // namespace
 
