@@ -18,7 +18,11 @@ tests="${RAMPART_SAN_TESTS:-io model sdp}"
 fuzz="${RAMPART_SAN_FUZZ:-scenario region gain_file sdpa csv sumo measurement}"
 "$here/tools/install-deps.sh" > /dev/null  # clang and libclang-rt-14-dev on a fresh machine
 start=$SECONDS
-cmake -S "$here" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+generator=()  # a new folder uses Ninja, as tools/build.sh does
+if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja > /dev/null; then
+  generator=(-G Ninja)
+fi
+cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DRAMPART_FUZZ=ON \
   -DRAMPART_BUILD_BENCHMARKS=OFF -DRAMPART_WITH_MPI=OFF \
   -DRAMPART_FUZZ_SECONDS="${RAMPART_FUZZ_SECONDS:-5}" -DRAMPART_FUZZ_RUNS="${RAMPART_FUZZ_RUNS:--1}" > /dev/null
