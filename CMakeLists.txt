@@ -55,6 +55,22 @@ if(RAMPART_SANITIZE)
     add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
 endif()
+# Unity builds (docs/decisions.md, "Unity builds"): CMake compiles the sources of each
+# target in batches of RAMPART_UNITY_BATCH files as one translation unit. Most of a TU's
+# compile time is spent on the same Eigen, fmt and JSON headers, so batching cuts a clean
+# build by about a third, which is what keeps CI inside its budget. File-local names
+# (anonymous namespaces, static functions) must therefore be unique within a target.
+# It is the default for a build without a compiler cache (a clean build, as in CI); with a
+# launcher such as ccache the default is file by file, which rebuilds and caches less after
+# an edit. -DRAMPART_UNITY_BUILD=ON|OFF decides either way.
+set(rampart_unity_default ON)
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(rampart_unity_default OFF)
+endif()
+option(RAMPART_UNITY_BUILD "Compile each target in batches of source files (unity build)" ${rampart_unity_default})
+set(RAMPART_UNITY_BATCH 8 CACHE STRING "Source files per unity batch")
+set(CMAKE_UNITY_BUILD ${RAMPART_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE ${RAMPART_UNITY_BATCH})
 set(RAMPART_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target ISA flags (kept portable)")
 
 add_subdirectory(io)
