@@ -58,6 +58,7 @@ struct DesignCliOptions {
   bool two_stage = false;                ///< switched: class 1's gain, then each class's rate
   std::string disturbance_groups = "single";  ///< switched: single | readings-process | per-channel
   std::string disturbance_scale = "protocol"; ///< grouped: the objective's channel scales
+  std::string largest_region;                 ///< certify --largest-region: the region file written
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -255,7 +256,11 @@ inline void CheckDesignOutputs(const DesignCliOptions& o) {
   std::vector<std::filesystem::path> paths;
   std::vector<std::string> options;
   const std::pair<const std::string*, const char*> outputs[] = {
-      {&o.out, "--out"}, {&o.mat, "--mat"}, {&o.search_csv, "--search-csv"}, {&o.export_sdpa, "--export-sdpa"}};
+      {&o.out, "--out"},
+      {&o.mat, "--mat"},
+      {&o.search_csv, "--search-csv"},
+      {&o.export_sdpa, "--export-sdpa"},
+      {&o.largest_region, "--largest-region"}};
   for (const auto& [path, option] : outputs) {
     if (path->empty()) continue;
     paths.push_back(io::CheckOutputFile(*path, option));
@@ -266,8 +271,13 @@ inline void CheckDesignOutputs(const DesignCliOptions& o) {
 
 /// Prints the outcome, writes the requested files (one transaction: all or none),
 /// returns the exit code.
+/// `also` (path, option, contents) are further files written with the gain file, only when
+/// certified.
+struct ExtraOutput {
+  std::string path, option, contents;
+};
 inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions& o, const design::DesignContext& c,
-                         std::ostream& out) {
+                         std::ostream& out, const std::vector<ExtraOutput>& also = {}) {
   const model::Network& net = c.scenario.network;
   out << fmt::format("scenario: {} ({})\n", c.scenario.name, c.scenario.source);
   out << fmt::format("layout: {} sensors for {} states: {}\n", r.layout.NumSensors(), net.NumStates(),
@@ -327,6 +337,10 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
     if (!o.mat.empty()) {
       design::WriteGainMat(r.gains, outputs.StageFile(o.mat, "--mat").string());
       out << "wrote " << o.mat << "\n";
+    }
+    for (const ExtraOutput& e : also) {
+      outputs.StageFile(e.path, e.option, e.contents);
+      out << "wrote " << e.path << "\n";
     }
     outputs.Commit();
     return kExitSuccess;

@@ -41,7 +41,10 @@ std::string FormatWitnessSearch(const DesignOutcome& out, const model::Network& 
     std::vector<std::string> tokens;
     for (const DecouplingWitness& w : out.witnesses) tokens.push_back(StateToken(net, w.state) + " (" + w.kind + ")");
     for (size_t k = 0; k < tokens.size(); ++k) r += (k ? ", " : "") + tokens[k];
-    r += ".\n";
+    r += ".\n  Each witness's regime (the active branches of the nodes that read the state; theorem W of "
+         "docs/lmi-derivations.md: no certificate of decrease exists on a region that contains one):\n";
+    for (const DecouplingWitness& w : out.witnesses)
+      r += fmt::format("    {} at {:.5f} veh/m: {}\n", StateToken(net, w.state), w.x(w.state), w.active_branches);
     const DecouplingWitness& w = out.witnesses.front();
     r += "  Example: " + w.explanation + "\n  x = [";
     for (int k = 0; k < w.x.size(); ++k) r += fmt::format("{}{:.5f}", k ? " " : "", w.x(k));

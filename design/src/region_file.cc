@@ -80,7 +80,8 @@ MatrixXd ReadMatrixFile(const std::string& path, int n) {
 model::Region ReadRegionFile(const std::string& path, const model::ActmModel& model,
                              const model::StepInputs& inputs) {
   const json j = io::ReadJsonFile(path, "a readable region file (JSON)");
-  const io::JsonObject top(j, "", path, {"name", "base", "lower", "upper", "allowed_kinds", "nodes"});
+  const io::JsonObject top(j, "", path, {"name", "description", "base", "lower", "upper", "allowed", "allowed_kinds", "nodes"});
+  if (top.Has("description")) top.String("description");  // free text, only checked to be a string
   const int n = model.num_states();
   const std::string base = top.StringOr("base", "full");
   if (base != "full" && base != "uncongested")
@@ -144,6 +145,24 @@ model::Region ReadRegionFile(const std::string& path, const model::ActmModel& mo
     r.allowed.assign(g.NumNodes(), {});
     for (int v = 0; v < g.NumNodes(); ++v) r.allowed[v].assign(g.nodes[v].branches.size(), true);
   }
+  if (top.Has("allowed")) {
+    // The exact table (node x branch, as in a gain file's region): replaces the base's.
+    const json& a = j["allowed"];
+    if (!a.is_array() || static_cast<int>(a.size()) != g.NumNodes())
+      throw InputError(path, "allowed", fmt::format("an array of {} arrays of booleans (one per min node)", g.NumNodes()),
+                       io::DescribeJson(a));
+    for (int v = 0; v < g.NumNodes(); ++v) {
+      const std::string f = io::IndexField("allowed", v);
+      const json& row = a[v];
+      if (!row.is_array() || row.size() != g.nodes[v].branches.size())
+        throw InputError(path, f, fmt::format("{} booleans (the branches of {})", g.nodes[v].branches.size(), g.nodes[v].name),
+                         io::DescribeJson(row));
+      for (size_t b = 0; b < row.size(); ++b) {
+        if (!row[b].is_boolean()) throw InputError(path, io::IndexField(f, static_cast<int>(b)), "true or false", row[b].dump());
+        r.allowed[v][b] = row[b].get<bool>();
+      }
+    }
+  }
   auto restrict = [&](int v, const std::vector<model::BranchKind>& kinds) {
     for (size_t b = 0; b < g.nodes[v].branches.size(); ++b)
       r.allowed[v][b] = std::find(kinds.begin(), kinds.end(), g.nodes[v].branches[b].kind) != kinds.end();
@@ -172,6 +191,17 @@ model::Region ReadRegionFile(const std::string& path, const model::ActmModel& mo
     if (!any) throw InputError(path, "allowed", "at least one branch per node", "none for " + g.nodes[v].name);
   }
   return r;
+}
+
+std::string RegionFileText(const model::Region& region, const std::string& description) {
+  json j = json::object();
+  j["name"] = region.name;
+  j["description"] = description;
+  j["base"] = "full";
+  j["lower"] = std::vector<double>(region.lower.data(), region.lower.data() + region.lower.size());
+  j["upper"] = std::vector<double>(region.upper.data(), region.upper.data() + region.upper.size());
+  if (!region.allowed.empty()) j["allowed"] = region.allowed;
+  return j.dump(1) + "\n";
 }
 
 model::Region MakeRegion(const std::string& spec, const model::ActmModel& model,

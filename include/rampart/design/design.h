@@ -85,10 +85,14 @@ MultiplierStructure BuildMultiplierStructure(const model::ActmModel& model,
 /// Reads an n x n matrix from a JSON file (array of rows) or a whitespace text file.
 Eigen::MatrixXd ReadMatrixFile(const std::string& path, int n);
 
-/// Reads a user region: {"name": ..., "lower": x or [..], "upper": ..., "allowed_kinds":
-/// ["FreeFlowDemand", ...], "nodes": {"<node name prefix>": [kinds]}} (docs/file-formats.md).
+/// Reads a user region: {"name": ..., "description": text, "base": "full" | "uncongested",
+/// "lower": x or [..], "upper": ..., "allowed": [[bool per branch] per node], "allowed_kinds":
+/// ["free-flow demand", ...], "nodes": {"<node name prefix>": [kinds]}} (docs/file-formats.md).
 model::Region ReadRegionFile(const std::string& path, const model::ActmModel& model,
                              const model::StepInputs& inputs);
+/// The region as a region file (docs/file-formats.md): name, description, the box as
+/// arrays and the exact `allowed` table (node x branch); ReadRegionFile gives it back.
+std::string RegionFileText(const model::Region& region, const std::string& description);
 /// "full", "uncongested" or a file.
 model::Region MakeRegion(const std::string& spec, const model::ActmModel& model,
                          const model::StepInputs& inputs);
