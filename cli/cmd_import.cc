@@ -23,6 +23,7 @@ struct ImportCliOptions {
   model::StationImportOptions stations;
   std::string scenario;
   std::string mainline;
+  std::string diagram = "calibrated";
   std::string out;
   bool quiet = false;
 };
@@ -57,12 +58,19 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   s->add_option("--split-period", io.split_period_s, "split ratios are counted over this many seconds (default 300)");
   s->add_option("--calibration-period", io.calibration_period_s, "Edie window of fd_samples.csv in s (default 60)");
   s->add_option("--noise-variance", io.noise_variance, "sensor noise variance of the scenario (default 1e-4)");
-  s->add_option("--free-flow-speed", io.free_flow_speed_m_per_s, "v_f in m/s (default: the mainline's speed limit)");
-  s->add_option("--capacity", io.capacity_veh_per_s_per_lane, "capacity per lane in veh/s (default 0.5)");
+  s->add_option("--diagram", o->diagram,
+                "calibrated (default: v_f, capacity and w_c from the edge data's samples) or guessed")
+      ->check(CLI::IsMember({"calibrated", "guessed"}));
+  s->add_option("--free-flow-speed", io.free_flow_speed_m_per_s,
+                "v_f in m/s (default: calibrated, else light-traffic speed or speed limit)");
+  s->add_option("--capacity", io.capacity_veh_per_s_per_lane, "capacity per lane in veh/s (default: calibrated, else 0.5)");
+  s->add_option("--congestion-wave-speed", io.congestion_wave_speed_m_per_s,
+                "w_c in m/s (default: calibrated, else a continuous triangle)");
   s->add_option("--jam-density", io.jam_density_veh_per_m, "jam density per lane in veh/m (default 1/7.5)");
   s->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();
   s->add_flag("--quiet", o->quiet, "print nothing but warnings on success");
   s->callback([o, &result]() {
+    o->import.calibrate_diagram = o->diagram == "calibrated";
     o->import.mainline.clear();
     std::stringstream list(o->mainline);
     for (std::string e; std::getline(list, e, ',');)

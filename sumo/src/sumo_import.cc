@@ -11,12 +11,14 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
+#include "rampart/sumo/run_diagram.h"
 #include "sumo_corridor.h"
 #include "sumo_import_run.h"
 #include "sumo_xml.h"
@@ -54,8 +56,13 @@ bool SumoImportOptions::IsValid(std::string* error) const {
   for (auto [v, name] : {std::pair{target_cell_length_m, "--cell-length"}, {time_step_s, "--time-step"},
                          {effective_vehicle_length_m, "--effective-vehicle-length"},
                          {split_period_s, "--split-period"}, {calibration_period_s, "--calibration-period"},
-                         {capacity_veh_per_s_per_lane, "--capacity"}, {jam_density_veh_per_m, "--jam-density"}})
+                         {jam_density_veh_per_m, "--jam-density"}})
     if (!(v > 0.0) || !std::isfinite(v)) return fail(fmt::format("{}: expected a positive number, got {}", name, v));
+  // Unset (<= 0) or a positive override; NaN and infinity are refused.
+  for (auto [v, name] : {std::pair{free_flow_speed_m_per_s, "--free-flow-speed"},
+                         {capacity_veh_per_s_per_lane, "--capacity"},
+                         {congestion_wave_speed_m_per_s, "--congestion-wave-speed"}})
+    if (!std::isfinite(v)) return fail(fmt::format("{}: expected a positive number, got {}", name, v));
   if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));
   if (!OnGrid(split_period_s, time_step_s) || !OnGrid(calibration_period_s, time_step_s))
     return fail(fmt::format("--split-period and --calibration-period: expected multiples of T = {} s", time_step_s));
@@ -91,7 +98,7 @@ void SumoImportRun::GuessFreeFlowSpeed() {
   vf_guess = c.free_flow_speed;
   vf_source = "the mainline's largest speed limit";
   if (!ed.empty() && o.free_flow_speed_m_per_s <= 0) {
-    const double light = 0.25 * o.capacity_veh_per_s_per_lane / c.free_flow_speed;
+    const double light = 0.25 * SumoImportOptions::kGuessedCapacity / c.free_flow_speed;
     double seconds = 0.0, metres = 0.0;
     for (const EdgeInterval& iv : ed)
       for (const std::string& id : c.mainline) {
@@ -108,6 +115,46 @@ void SumoImportRun::GuessFreeFlowSpeed() {
       vf_source = fmt::format("the mean speed on the mainline in light traffic (edge data, {:.0f} vehicle-seconds)", seconds);
     }
   }
+}
+
+void SumoImportRun::CalibrateDiagram() {
+  // Per-lane Edie samples of the mainline cells over --calibration-period windows (the
+  // windows of fd_samples.csv), from the edge data's pieces of each cell.
+  if (ed.empty() || !o.calibrate_diagram) return;
+  const double P = Pk * T;
+  const int per = std::max(1, static_cast<int>(std::lround(o.calibration_period_s / P)));
+  const int windows = static_cast<int>(ed.size()) / per;
+  if (windows < 1) return;
+  // Rows: the N cells, then the ramps (they count for v_f only), each weighted by its
+  // vehicles per unit density (length x lanes).
+  std::vector<std::pair<std::vector<Piece>, double>> rows;  // pieces, length x lanes
+  for (const Cell& cell : c.cells) rows.push_back({cell.pieces, cell.length * cell.lanes});
+  for (const std::vector<Ramp>* ramps : {&c.on, &c.off})
+    for (const Ramp& r : *ramps) {
+      std::vector<Piece> pieces;
+      for (const std::string& e : r.edges) pieces.push_back({e, 1.0});
+      rows.push_back({pieces, r.length});
+    }
+  const int R = static_cast<int>(rows.size());
+  Eigen::MatrixXd rho = Eigen::MatrixXd::Zero(R, windows), q = Eigen::MatrixXd::Zero(R, windows);
+  Eigen::VectorXd weights(R);
+  for (int i = 0; i < R; ++i) weights[i] = rows[i].second;
+  for (int w = 0; w < windows; ++w)
+    for (int b = 0; b < per; ++b) {
+      const EdgeInterval& iv = ed[w * per + b];
+      for (int i = 0; i < R; ++i)
+        for (const Piece& pc : rows[i].first) {
+          const double ss = pc.fraction * Get(iv, pc.edge, "sampledSeconds") / (per * P * weights[i]);
+          rho(i, w) += ss;
+          q(i, w) += ss * Get(iv, pc.edge, "speed");
+        }
+    }
+  RunDiagramCalibration::Options co;
+  co.jam_density_veh_per_m = o.jam_density_veh_per_m;
+  calibration = RunDiagramCalibration::Calibrate(rho, q, co, weights, N);
+  if (!calibration.is_success())
+    summary.warnings.push_back("the diagram could not be calibrated from the edge data (" + calibration.message +
+                               "): guessed");
 }
 
 void SumoImportRun::BuildNetwork() {
@@ -128,20 +175,35 @@ void SumoImportRun::BuildNetwork() {
     nw.off_ramp_lengths.push_back(r.length);
   }
   nw.upstream_queue = true;
-  nw.fd.free_flow_speed = o.free_flow_speed_m_per_s > 0 ? o.free_flow_speed_m_per_s : vf_guess;
-  if (o.free_flow_speed_m_per_s > 0) vf_source = "--free-flow-speed";
+  // The diagram: calibrated from the run (CalibrateDiagram) or guessed, each value
+  // overridden by its option when that is > 0.
+  const bool cal = calibration.is_success();
+  summary.diagram_source = cal ? "calibrated" : "guessed";
+  double vf = cal ? calibration.diagram.free_flow_speed : vf_guess;
+  std::string vf_from = cal ? calibration.free_flow_source : vf_source;
+  double capacity = cal ? calibration.diagram.Capacity() : SumoImportOptions::kGuessedCapacity;
+  std::string cap_from = cal ? calibration.capacity_source : "a guess for SUMO's default car";
+  if (o.free_flow_speed_m_per_s > 0) std::tie(vf, vf_from) = std::pair{o.free_flow_speed_m_per_s, "--free-flow-speed"};
+  if (o.capacity_veh_per_s_per_lane > 0) std::tie(capacity, cap_from) = std::pair{o.capacity_veh_per_s_per_lane, "--capacity"};
+  nw.fd.free_flow_speed = vf;
   nw.fd.jam_density = o.jam_density_veh_per_m;
-  nw.fd.critical_density = o.capacity_veh_per_s_per_lane / nw.fd.free_flow_speed;
+  nw.fd.critical_density = capacity / vf;
   if (!(nw.fd.critical_density < nw.fd.jam_density))
-    throw InputError("--capacity", "", fmt::format("a capacity below v_f rho_m = {:.3g} veh/s per lane",
-                                                   nw.fd.free_flow_speed * nw.fd.jam_density),
-                     fmt::format("{}", o.capacity_veh_per_s_per_lane));
-  nw.fd.congestion_wave_speed = o.capacity_veh_per_s_per_lane / (nw.fd.jam_density - nw.fd.critical_density);
+    throw InputError("--capacity", "", fmt::format("a capacity below v_f rho_m = {:.3g} veh/s per lane", vf * nw.fd.jam_density),
+                     fmt::format("{}", capacity));
+  double wc = capacity / (nw.fd.jam_density - nw.fd.critical_density);
+  std::string wc_from = "a continuous triangle through the capacity and rho_m";
+  if (cal && o.capacity_veh_per_s_per_lane <= 0 && o.free_flow_speed_m_per_s <= 0)
+    std::tie(wc, wc_from) = std::pair{calibration.diagram.congestion_wave_speed, calibration.wave_source};
+  if (o.congestion_wave_speed_m_per_s > 0)
+    std::tie(wc, wc_from) = std::pair{o.congestion_wave_speed_m_per_s, "--congestion-wave-speed"};
+  nw.fd.congestion_wave_speed = wc;
   summary.guessed.push_back(fmt::format(
-      "fundamental diagram per lane: v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s, rho_m = {:.4f} veh/m, so rho_c = "
-      "{:.4f} veh/m and w_c = {:.2f} m/s (fit fd_samples.csv with `rampart calibrate` and pass the result)",
-      nw.fd.free_flow_speed, vf_source, o.capacity_veh_per_s_per_lane, nw.fd.jam_density, nw.fd.critical_density,
-      nw.fd.congestion_wave_speed));
+      "fundamental diagram per lane ({}): v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s ({}), rho_m = {:.4f} veh/m ({}), "
+      "so rho_c = {:.4f} veh/m; w_c = {:.2f} m/s ({})",
+      cal ? "calibrated from the run's edge data" : "guessed", vf, vf_from, capacity, cap_from, nw.fd.jam_density,
+      o.jam_density_veh_per_m == 1.0 / 7.5 ? "SUMO's default car and gap" : "--jam-density", nw.fd.critical_density,
+      wc, wc_from));
   try {
     nw.Validate(o.net_path + " (imported network)");
   } catch (const InputError& e) {
@@ -513,8 +575,17 @@ void SumoImportRun::CompareModelWithSumo() {
     run.xi = profile.xi.leftCols(K - 1);
     const Simulation sim = Simulate(model, run, truth.col(0), nullptr);
     double sumo = 0.0, model_v = 0.0, diff = 0.0;
+    summary.sumo_state_vehicles_mean.assign(n, 0.0);
+    summary.model_state_vehicles_mean.assign(n, 0.0);
+    for (int j = 0; j < n; ++j) {
+      summary.sumo_state_vehicles_mean[j] = nw.Length(j) * truth.row(j).mean();
+      summary.model_state_vehicles_mean[j] = nw.Length(j) * sim.states.row(j).head(K).mean();
+    }
+    if (sim.queues.size() > 0) summary.model_queue_mean = sim.queues.leftCols(K).colwise().sum().mean();
+    count_series = Eigen::MatrixXd::Zero(3, K);
     for (int k = 0; k < K; ++k) {
       const double a = nw.Vehicles(truth.col(k)), b = nw.Vehicles(sim.states.col(k));
+      count_series.col(k) << a, b, sim.queues.size() > 0 ? sim.queues.col(k).sum() : 0.0;
       sumo += a;
       model_v += b;
       diff += std::fabs(a - b);
@@ -532,6 +603,7 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   run.summary.mainline = run.c.mainline;
   run.ReadEdgeDataPeriods();
   run.GuessFreeFlowSpeed();
+  run.CalibrateDiagram();
   run.BuildNetwork();
   run.ReadDetectorDefinitions();
   run.MapDetectorsToStates();

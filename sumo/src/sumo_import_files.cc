@@ -51,6 +51,11 @@ void SumoImportRun::WriteDataFiles() {
       }
     WriteFileAtomically(out_dir / "fd_samples.csv", fd);
     summary.files.push_back("fd_samples.csv");
+    WriteFileAtomically(out_dir / "vehicle_count.csv",
+                        MatrixCsv({"step", "time_s", "sumo_vehicles", "model_vehicles", "model_queued"}, count_series, 1,
+                                  "# vehicles in the cells: SUMO's edge data and the imported model run on inputs.csv "
+                                  "from SUMO's first state; vehicles waiting in the model's upstream queues\n"));
+    summary.files.push_back("vehicle_count.csv");
   }
   if (p > 0) {
     std::vector<std::string> cols = SensorColumnNames(nw, layout);
@@ -146,10 +151,35 @@ void SumoImportRun::WriteImportReport() {
   rep["merged"] = summary.merged;
   rep["guessed"] = summary.guessed;
   rep["warnings"] = summary.warnings;
-  if (summary.has_truth)
+  ordered_json diagram;
+  diagram["source"] = summary.diagram_source;
+  diagram["free_flow_speed_m_per_s"] = nw.fd.free_flow_speed;
+  diagram["capacity_veh_per_s_per_lane"] = nw.fd.Capacity();
+  diagram["critical_density_veh_per_m"] = nw.fd.critical_density;
+  diagram["jam_density_veh_per_m"] = nw.fd.jam_density;
+  diagram["congestion_wave_speed_m_per_s"] = nw.fd.congestion_wave_speed;
+  if (calibration.is_success())
+    diagram["calibration"] = {{"free_flow_speed", calibration.free_flow_source},
+                              {"capacity", calibration.capacity_source},
+                              {"congestion_wave_speed", calibration.wave_source},
+                              {"top_speed_m_per_s", calibration.top_speed_m_per_s},
+                              {"samples", calibration.num_samples},
+                              {"free", calibration.num_free},
+                              {"congested", calibration.num_congested},
+                              {"discharging", calibration.num_discharge}};
+  rep["diagram"] = diagram;
+  if (summary.has_truth) {
+    ordered_json per_state = ordered_json::array();
+    for (int j = 0; j < n; ++j)
+      per_state.push_back({{"state", nw.StateName(j)},
+                           {"sumo_mean", summary.sumo_state_vehicles_mean[j]},
+                           {"model_mean", summary.model_state_vehicles_mean[j]}});
     rep["vehicle_count"] = {{"sumo_mean", summary.sumo_vehicles_mean},
                             {"model_mean", summary.model_vehicles_mean},
-                            {"relative_error", summary.vehicle_count_relative_error}};
+                            {"relative_error", summary.vehicle_count_relative_error},
+                            {"model_queue_mean", summary.model_queue_mean},
+                            {"per_state", per_state}};
+  }
   summary.files.push_back("import.json");
   rep["files"] = summary.files;
   WriteFileAtomically(out_dir / "import.json", rep.dump(2) + "\n");

@@ -11,6 +11,7 @@
 
 #include "rampart/model/profiles.h"
 #include "rampart/model/scenario.h"
+#include "rampart/sumo/run_diagram.h"
 #include "rampart/sumo/sumo_import.h"
 #include "sumo_corridor.h"
 
@@ -25,6 +26,7 @@ struct SumoImportRun {
 
   void ReadEdgeDataPeriods();
   void GuessFreeFlowSpeed();
+  void CalibrateDiagram();
   void BuildNetwork();
   void ReadDetectorDefinitions();
   void MapDetectorsToStates();
@@ -53,6 +55,7 @@ struct SumoImportRun {
   int K = 0, Pk = 0;
   double vf_guess = 0.0;
   std::string vf_source;
+  RunDiagramCalibration::Summary calibration;  // status kInsufficientData unless calibrated
   // The network of the scenario and which edges (pieces) each of its n states holds.
   Network nw;
   int n = 0;
@@ -70,6 +73,8 @@ struct SumoImportRun {
   Eigen::MatrixXd truth, distance;
   InputProfile profile;
   Eigen::VectorXd split_default;
+  // Per step: SUMO's vehicles in the cells, the model's, the model's upstream queues.
+  Eigen::MatrixXd count_series;
 };
 
 }  // namespace rampart::model::sumo_corridor

@@ -178,7 +178,27 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   BOOST_TEST(s.num_sensors == 2);
   BOOST_TEST(s.has_truth);
   BOOST_TEST(s.sumo_vehicles_mean > 10.0);
-  BOOST_TEST(s.vehicle_count_relative_error < 0.5);  // measured 0.32: the 2 % target is missed (docs/sumo.md)
+  // Measured 0.145 with the diagram calibrated from this run (0.32 with the guessed one):
+  // the 2 % target is missed on this short one-lane run (docs/sumo.md, "Vehicle count").
+  BOOST_TEST(s.diagram_source == "calibrated");
+  BOOST_TEST(s.vehicle_count_relative_error < 0.25);
+  BOOST_TEST(s.sumo_state_vehicles_mean.size() == 14u);
+  {
+    // The guessed diagram (capacity 0.5 veh/s per lane) counts worse on the same run;
+    // an override wins over the calibration.
+    rm::SumoImportOptions g = o;
+    g.calibrate_diagram = false;
+    fs::create_directory(d.path / "guessed");
+    const rm::SumoImportSummary sg = rm::ImportSumo(g, d.path / "guessed");
+    BOOST_TEST(sg.diagram_source == "guessed");
+    BOOST_TEST(sg.vehicle_count_relative_error > s.vehicle_count_relative_error + 0.05);
+    g = o;
+    g.capacity_veh_per_s_per_lane = 0.45;
+    fs::create_directory(d.path / "override");
+    rm::ImportSumo(g, d.path / "override");
+    const rm::Scenario so = rm::LoadScenario((d.path / "override" / "scenario.json").string());
+    BOOST_TEST(so.network.fd.Capacity() == 0.45, boost::test_tools::tolerance(1e-9));
+  }
   for (const char* f : {"states.csv", "truth.csv", "measurements.csv", "inputs.csv", "fd_samples.csv", "import.json"})
     BOOST_TEST(fs::exists(d.path / "out" / f), f);
   const rm::Scenario sc = rm::LoadScenario((d.path / "out" / "scenario.json").string());

@@ -28,10 +28,16 @@ struct SumoImportOptions {
   double split_period_s = 300.0;        ///< split ratios are counted over this many seconds
   double calibration_period_s = 60.0;   ///< Edie window of the flow-density samples
   double noise_variance = 1e-4;         ///< the scenario's r [(veh/m)^2] (a guess, reported)
-  /// Fundamental diagram per lane; a value <= 0 is guessed from the network (reported).
+  /// Fundamental diagram per lane. With edge data and `calibrate_diagram`, v_f, the
+  /// capacity and w_c are calibrated from the run's own samples (RunDiagramCalibration,
+  /// docs/sumo.md); otherwise guessed: v_f from the network or light traffic, capacity
+  /// kGuessedCapacity, w_c from a continuous triangle. A value > 0 here overrides either.
+  bool calibrate_diagram = true;
   double free_flow_speed_m_per_s = -1.0;
-  double capacity_veh_per_s_per_lane = 0.5;
+  double capacity_veh_per_s_per_lane = -1.0;
+  double congestion_wave_speed_m_per_s = -1.0;
   double jam_density_veh_per_m = 1.0 / 7.5;  ///< SUMO's default car: 5 m plus a 2.5 m gap
+  static constexpr double kGuessedCapacity = 0.5;  ///< veh/s per lane, without data
 
   /// False with a message naming the option when a value is impossible.
   bool IsValid(std::string* error) const;
@@ -50,6 +56,12 @@ struct SumoImportSummary {
   /// mean over steps of each, and sum_k |model - sumo| / sum_k sumo.
   double sumo_vehicles_mean = 0.0, model_vehicles_mean = 0.0;
   double vehicle_count_relative_error = 0.0;
+  /// Per state (n): mean vehicles over the run in SUMO and in the model; the model's mean
+  /// upstream queue (vehicles waiting at the mainline entry and the on-ramps, summed).
+  std::vector<double> sumo_state_vehicles_mean, model_state_vehicles_mean;
+  double model_queue_mean = 0.0;
+  /// "calibrated" (from the run's edge data), "guessed", with the overrides applied.
+  std::string diagram_source;
   bool has_truth = false;
   std::vector<std::string> files;
   std::string BriefReport() const;
@@ -58,7 +70,7 @@ struct SumoImportSummary {
 /// Reads the network and data named in `options` and writes into `out_dir` (an existing
 /// empty directory; the CLI builds it atomically): scenario.json, inputs.csv, and with
 /// edge data states.csv (truth at every step), truth.csv (truth at the data's period),
-/// fd_samples.csv, flows.csv; with detectors measurements.csv and detectors.csv; always
+/// fd_samples.csv, vehicle_count.csv; with detectors measurements.csv and detectors.csv; always
 /// import.json. Throws rampart::InputError naming the file and element on bad input
 /// (no mainline, detectors off every edge, periods not multiples of T, overlapping
 /// stations, ...), before anything is written.

@@ -1,0 +1,73 @@
+// The fundamental diagram of an imported corridor, calibrated from the run's own edge
+// data (docs/sumo.md, "Importing a SUMO network", the diagram bullet; docs/decisions.md,
+// "Imported diagram from the run's data").
+//
+// Input: per-lane Edie samples, one row per mainline cell in driving order (then,
+// optionally, one per ramp) and one column per window: density rho [veh/m per lane] and
+// flow q [veh/s per lane], and a weight per row, its vehicles per unit density (l_j x lanes).
+// With u = q / rho a sample's space-mean speed and u_top the 0.9 quantile of u:
+//   congested  u < congested_speed_fraction u_top, free otherwise;
+//   v_f = sum a q / sum a rho over the free samples, a the row's weight (the model's
+//         free-flow density q / v_f then holds as many vehicles as the run did over
+//         those samples, ramps included: one v_f has to carry slower ramps too);
+// The rows after `mainline_rows` (ramps) count for v_f only.
+//   C   = the median flow of the discharge samples: a free cell whose upstream cell is
+//         congested in the same window (the flow a queue lets through); with fewer than
+//         min_samples of them, the largest free flow (no queue was seen: a lower bound);
+//   w_c = the median over the congested samples above rho_c = C / v_f of
+//         q / (rho_m - rho) (the wave through the jam point rho_m), clamped to
+//         [min_wave_speed, max_wave_speed]; with fewer than min_samples of them,
+//         w_c = C / (rho_m - rho_c) (a continuous triangle).
+// A fit that cannot be made (too few samples) is a status, not an exception.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "rampart/model/actm.h"
+
+namespace rampart::model {
+
+class RunDiagramCalibration {
+ public:
+  struct Options {
+    double congested_speed_fraction = 0.6;  ///< a sample is congested below this fraction of u_top
+    double jam_density_veh_per_m = 1.0 / 7.5;  ///< rho_m per lane (SUMO's car length plus gap)
+    double min_wave_speed_m_per_s = 1.0;     ///< bounds of the fitted w_c
+    double max_wave_speed_m_per_s = 10.0;
+    int min_samples = 3;  ///< discharge or congested samples needed to use them
+
+    /// False with a message naming the field when a value is impossible.
+    bool IsValid(std::string* error) const;
+  };
+
+  enum class Status {
+    kSuccess,           ///< v_f, C and w_c from the samples (the sources say which rule)
+    kInsufficientData,  ///< fewer than min_samples free samples: nothing calibrated
+  };
+
+  struct Summary {
+    Status status = Status::kInsufficientData;
+    std::string message = "Calibrate was not called.";
+    FundamentalDiagram diagram;  ///< per lane; rho_c = C / v_f, rho_m from the options
+    double top_speed_m_per_s = 0.0;  ///< u_top
+    int num_samples = 0, num_free = 0, num_congested = 0, num_discharge = 0;
+    int num_wave = 0;  ///< congested samples above rho_c used for w_c
+    std::string free_flow_source, capacity_source, wave_source;
+
+    [[nodiscard]] bool is_success() const { return status == Status::kSuccess; }
+    std::string BriefReport() const;
+  };
+
+  /// `density` and `flow` are rows x windows of equal size; non-finite or non-positive
+  /// densities are skipped. `row_weights` (size rows, > 0) empty means 1 per row;
+  /// `mainline_rows` < 0 means every row is a mainline cell. Throws std::invalid_argument
+  /// on different sizes or invalid options.
+  static Summary Calibrate(const Eigen::Ref<const Eigen::MatrixXd>& density,
+                           const Eigen::Ref<const Eigen::MatrixXd>& flow, const Options& options,
+                           const Eigen::VectorXd& row_weights = {}, int mainline_rows = -1);
+};
+
+std::string ToString(RunDiagramCalibration::Status status);
+
+}  // namespace rampart::model

@@ -1,0 +1,165 @@
+// The imported corridor's diagram from its own edge data (include/rampart/sumo/run_diagram.h).
+#include "rampart/sumo/run_diagram.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace rampart::model {
+namespace {
+
+// The median of a non-empty vector (the mean of the two middle values when even).
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+}  // namespace
+
+std::string ToString(RunDiagramCalibration::Status status) {
+  switch (status) {
+    case RunDiagramCalibration::Status::kSuccess:
+      return "Success";
+    case RunDiagramCalibration::Status::kInsufficientData:
+      return "InsufficientData";
+  }
+  return "Unknown";
+}
+
+bool RunDiagramCalibration::Options::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& e) {
+    if (error) *error = e;
+    return false;
+  };
+  if (!(congested_speed_fraction > 0.0 && congested_speed_fraction < 1.0))
+    return fail(fmt::format("congested_speed_fraction: expected in (0, 1), got {}", congested_speed_fraction));
+  if (!(jam_density_veh_per_m > 0.0) || !std::isfinite(jam_density_veh_per_m))
+    return fail(fmt::format("jam_density_veh_per_m: expected > 0, got {}", jam_density_veh_per_m));
+  if (!(min_wave_speed_m_per_s > 0.0 && min_wave_speed_m_per_s <= max_wave_speed_m_per_s) ||
+      !std::isfinite(max_wave_speed_m_per_s))
+    return fail(fmt::format("min_wave_speed_m_per_s, max_wave_speed_m_per_s: expected 0 < min <= max, got {} and {}",
+                            min_wave_speed_m_per_s, max_wave_speed_m_per_s));
+  if (min_samples < 1) return fail(fmt::format("min_samples: expected >= 1, got {}", min_samples));
+  return true;
+}
+
+std::string RunDiagramCalibration::Summary::BriefReport() const {
+  if (!is_success()) return message;
+  return fmt::format(
+      "v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s per lane ({}), w_c = {:.2f} m/s ({}); {} samples: {} free, {} "
+      "congested, {} discharging",
+      diagram.free_flow_speed, free_flow_source, diagram.Capacity(), capacity_source, diagram.congestion_wave_speed,
+      wave_source, num_samples, num_free, num_congested, num_discharge);
+}
+
+RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref<const Eigen::MatrixXd>& density,
+                                                                const Eigen::Ref<const Eigen::MatrixXd>& flow,
+                                                                const Options& options,
+                                                                const Eigen::VectorXd& row_weights, int mainline_rows) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("RunDiagramCalibration: " + error);
+  if (density.rows() != flow.rows() || density.cols() != flow.cols())
+    throw std::invalid_argument(fmt::format("RunDiagramCalibration: density is {} x {} but flow is {} x {}",
+                                            density.rows(), density.cols(), flow.rows(), flow.cols()));
+  const int rows = static_cast<int>(density.rows()), windows = static_cast<int>(density.cols());
+  if (row_weights.size() != 0 && (row_weights.size() != rows || !(row_weights.array() > 0.0).all()))
+    throw std::invalid_argument(fmt::format("RunDiagramCalibration: expected {} positive row weights, got {}", rows,
+                                            row_weights.size()));
+  if (mainline_rows > rows)
+    throw std::invalid_argument(fmt::format("RunDiagramCalibration: {} mainline rows of {}", mainline_rows, rows));
+  const int cells = mainline_rows < 0 ? rows : mainline_rows;
+  auto weight = [&](int i) { return row_weights.size() ? row_weights[i] : 1.0; };
+  Summary s;
+  auto usable = [&](int i, int k) {
+    return std::isfinite(density(i, k)) && density(i, k) > 0.0 && std::isfinite(flow(i, k)) && flow(i, k) >= 0.0;
+  };
+  std::vector<double> speeds;
+  for (int i = 0; i < cells; ++i)
+    for (int k = 0; k < windows; ++k)
+      if (usable(i, k)) speeds.push_back(flow(i, k) / density(i, k));
+  s.num_samples = static_cast<int>(speeds.size());
+  if (s.num_samples == 0) {
+    s.message = "no samples with a positive density";
+    return s;
+  }
+  std::sort(speeds.begin(), speeds.end());
+  s.top_speed_m_per_s = speeds[std::min(speeds.size() - 1, static_cast<size_t>(0.9 * speeds.size()))];
+  // 1 free, 2 congested, 0 unusable. A ramp (its speed limit is not the mainline's) is
+  // congested below the fraction of its own top speed.
+  Eigen::MatrixXi kind = Eigen::MatrixXi::Zero(rows, windows);
+  for (int i = 0; i < rows; ++i) {
+    double top = s.top_speed_m_per_s;
+    if (i >= cells) {
+      std::vector<double> u;
+      for (int k = 0; k < windows; ++k)
+        if (usable(i, k)) u.push_back(flow(i, k) / density(i, k));
+      std::sort(u.begin(), u.end());
+      top = u.empty() ? 0.0 : u[std::min(u.size() - 1, static_cast<size_t>(0.9 * u.size()))];
+    }
+    for (int k = 0; k < windows; ++k)
+      if (usable(i, k)) kind(i, k) = flow(i, k) / density(i, k) < options.congested_speed_fraction * top ? 2 : 1;
+  }
+
+  double sum_q = 0.0, sum_rho = 0.0, max_free_flow = 0.0;
+  std::vector<double> discharge;
+  int ramp_free = 0;
+  for (int i = 0; i < rows; ++i)
+    for (int k = 0; k < windows; ++k) {
+      if (kind(i, k) != 1) continue;
+      sum_q += weight(i) * flow(i, k);
+      sum_rho += weight(i) * density(i, k);
+      if (i >= cells) {
+        ++ramp_free;
+        continue;
+      }
+      ++s.num_free;
+      max_free_flow = std::max(max_free_flow, flow(i, k));
+      if (i > 0 && kind(i - 1, k) == 2) discharge.push_back(flow(i, k));
+    }
+  for (int i = 0; i < cells; ++i)
+    for (int k = 0; k < windows; ++k) s.num_congested += kind(i, k) == 2;
+  s.num_discharge = static_cast<int>(discharge.size());
+  if (s.num_free < options.min_samples || !(sum_q > 0.0)) {
+    s.message = fmt::format("{} free-flow samples with traffic, fewer than the {} needed", s.num_free, options.min_samples);
+    return s;
+  }
+  FundamentalDiagram& fd = s.diagram;
+  fd.free_flow_speed = sum_q / sum_rho;
+  s.free_flow_source = fmt::format("sum a q / sum a rho over {} free-flow samples{}", s.num_free + ramp_free,
+                                   ramp_free ? fmt::format(", {} of them on ramps", ramp_free) : std::string());
+  double capacity = max_free_flow;
+  s.capacity_source = fmt::format("no queue discharge seen: the largest free flow of {} samples", s.num_free);
+  if (s.num_discharge >= options.min_samples) {
+    capacity = MedianOf(discharge);
+    s.capacity_source = fmt::format("the median discharge flow below a queue, {} samples", s.num_discharge);
+  }
+  fd.jam_density = options.jam_density_veh_per_m;
+  fd.critical_density = std::min(capacity / fd.free_flow_speed, 0.5 * fd.jam_density);
+  if (fd.critical_density < capacity / fd.free_flow_speed)
+    s.capacity_source += fmt::format(", cut to v_f rho_m / 2");
+  std::vector<double> waves;
+  for (int i = 0; i < cells; ++i)
+    for (int k = 0; k < windows; ++k)
+      if (kind(i, k) == 2 && density(i, k) > fd.critical_density && density(i, k) < fd.jam_density)
+        waves.push_back(flow(i, k) / (fd.jam_density - density(i, k)));
+  s.num_wave = static_cast<int>(waves.size());
+  double w = fd.Capacity() / (fd.jam_density - fd.critical_density);
+  s.wave_source = fmt::format("continuous triangle (only {} congested samples above rho_c)", s.num_wave);
+  if (s.num_wave >= options.min_samples) {
+    w = MedianOf(waves);
+    s.wave_source = fmt::format("the median of q / (rho_m - rho) over {} congested samples", s.num_wave);
+  }
+  const double clamped = std::clamp(w, options.min_wave_speed_m_per_s, options.max_wave_speed_m_per_s);
+  if (clamped != w) s.wave_source += fmt::format(", {:.2f} m/s clamped to [{}, {}]", w, options.min_wave_speed_m_per_s,
+                                                 options.max_wave_speed_m_per_s);
+  fd.congestion_wave_speed = clamped;
+  s.status = Status::kSuccess;
+  s.message = "calibrated from the run's samples";
+  return s;
+}
+
+}  // namespace rampart::model
