@@ -1,12 +1,15 @@
 // `rampart layout`: choose K sensor sites out of a candidate set, objective certified
-// coverage then mu, with the witness lower bound, greedy backward and forward, and a
-// local search with swaps; every evaluation goes through the sweep runner (threads or
-// MPI ranks). docs/sweeps.md "Layout planning".
+// coverage, mu or the observer's estimation RMSE on the protocol's training run, with
+// the witness lower bound, greedy backward and forward, and a local search with swaps;
+// every evaluation goes through the sweep runner (threads or MPI ranks). docs/sweeps.md
+// "Layout planning".
 //
 // Certified coverage of a layout: the largest share, over the given regions on which the
 // layout certifies, of the scenario's own simulated steps whose state lies in the region
 // (the region-based certificate; 0 when it certifies on none). mu is the certificate's
-// on that region. A layout is better when its coverage is larger, then its mu smaller.
+// on that region. Objective coverage: larger coverage, then smaller mu; mu: certified,
+// then smaller mu, then larger coverage; rmse: certified, then the smaller training-run
+// RMSE of the gain (the certified region whose gain estimates best), then coverage, mu.
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -33,6 +36,7 @@
 #include "rampart/design/witness.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
+#include "rampart/model/protocol_run.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/figures.h"
 #include "rampart/sweep/sweep.h"
@@ -55,6 +59,7 @@ struct LayoutCliOptions {
   std::string methods = "witness,backward,forward,swap";
   int swap_evaluations = 60;
   std::string out_dir = "layout-output";
+  std::string objective = "coverage";
   SweepRunOptions run;
 };
 
@@ -63,15 +68,25 @@ struct Evaluation {
   std::string method;
   double coverage = 0.0;
   double mu = -1.0;          ///< < 0: certified on no region
-  std::string region;        ///< the region of the coverage
+  double rmse = -1.0;        ///< objective rmse: the observer's on the training run (< 0: none)
+  std::string region;        ///< the region of the coverage (and of mu, rmse)
   std::vector<std::string> statuses;  ///< per region
 };
 
-bool Better(const Evaluation& a, const Evaluation& b) {
-  if (a.coverage != b.coverage) return a.coverage > b.coverage;
+bool Better(const Evaluation& a, const Evaluation& b, const std::string& objective) {
+  if (objective == "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
   if ((a.mu >= 0) != (b.mu >= 0)) return a.mu >= 0;
+  if (objective == "rmse" && a.rmse != b.rmse) return a.rmse >= 0 && (b.rmse < 0 || a.rmse < b.rmse);
+  if (objective != "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
   if (a.mu != b.mu) return a.mu < b.mu;
   return a.layout < b.layout;
+}
+
+// Whether region r of a layout (mu, rmse, share) replaces the one chosen so far.
+bool BetterRegion(const Evaluation& e, double share, double mu, double rmse, const std::string& objective) {
+  if (e.mu < 0) return true;
+  if (objective == "rmse" && rmse != e.rmse) return rmse < e.rmse;
+  return share > e.coverage || (share == e.coverage && mu < e.mu);
 }
 
 class Planner {
@@ -85,6 +100,7 @@ class Planner {
   int Run();
 
  private:
+  bool Better(const Evaluation& a, const Evaluation& b) const { return cli::Better(a, b, o_.objective); }
   std::string Tokens(const Layout& l) const {
     std::string s;
     for (int j : l) s += (s.empty() ? "" : ",") + design::StateToken(net(), j);
@@ -148,6 +164,9 @@ void Planner::Prepare() {
     start = comma + 1;
   }
   if (region_specs_.empty()) throw InputError("--regions", "", "at least one region (full, uncongested or a file)");
+  if (o_.objective == "rmse" && !context_.scenario.estimation.present)
+    throw InputError("--objective", "", "a scenario with an estimation section (rmse scores on its training run)",
+                     context_.scenario.source);
   const model::ActmModel model(net());
   const model::Simulation sim = model::Simulate(context_.scenario);
   for (const std::string& r : region_specs_) {
@@ -193,7 +212,9 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
   if (!fresh.empty()) {
     sweep::SweepSpec spec;
     spec.source = "layout";
-    spec.task = sweep::SweepTask::kCertify;
+    // Objective rmse: each certified gain is scored on the protocol's training run.
+    spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
+    spec.estimate.run = "training";
     spec.design.find_witnesses = false;
     for (const Layout& l : fresh)
       for (const std::string& r : region_specs_) {
@@ -227,10 +248,13 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
         e.statuses.push_back(status == "error" ? "error: " + row["message"].get<std::string>() : status);
         if (status != "certified") continue;
         const double mu = row["mu"].get<double>();
-        // The largest share among the certified regions, then the smallest mu.
-        if (e.mu < 0 || shares_[r] > e.coverage || (shares_[r] == e.coverage && mu < e.mu)) {
+        const double rmse = row.contains("rmse") && row["rmse"].is_number() ? row["rmse"].get<double>() : -1.0;
+        // The largest share among the certified regions, then the smallest mu (objective
+        // rmse: the region whose gain estimates best).
+        if (BetterRegion(e, shares_[r], mu, rmse, o_.objective)) {
           e.coverage = shares_[r];
           e.mu = mu;
+          e.rmse = rmse;
           e.region = region_specs_[r];
         }
       }
@@ -370,8 +394,13 @@ void Planner::Swaps() {
 
 std::string Planner::Report() {
   std::string out;
-  out += fmt::format("layout planning: scenario '{}', {} candidate site(s), K in [{}, {}], formulation {}, alpha {}\n",
-                     context_.scenario.name, candidates_.size(), k_min_, k_max_, o_.formulation, o_.alpha);
+  out += fmt::format("layout planning: scenario '{}', {} candidate site(s), K in [{}, {}], formulation {}, alpha {}, "
+                     "objective {}\n",
+                     context_.scenario.name, candidates_.size(), k_min_, k_max_, o_.formulation, o_.alpha, o_.objective);
+  if (o_.objective == "rmse")
+    out += fmt::format("  rmse: the certified observer's RMSE (paper's definition) on the protocol's training run "
+                       "(seed {}), the layout's new sites at their kind's longest period\n",
+                       context_.scenario.estimation.training_seed);
   for (size_t r = 0; r < region_specs_.size(); ++r)
     out += fmt::format("  region {}: {:.1f}% of the scenario's {} simulated steps inside\n", region_specs_[r],
                        100.0 * shares_[r], context_.scenario.steps + 1);
@@ -380,7 +409,9 @@ std::string Planner::Report() {
   out += fmt::format("  {} layouts evaluated ({} certify runs) in {} sweep batches, {:.1f} s in the runner\n",
                      seen_.size(), seen_.size() * region_specs_.size(), batches_, sweep_seconds_);
   // Best per K, then the Pareto front (fewer sensors against coverage and mu).
-  out += "\n  K  best coverage  mu        region        method    layout\n";
+  const bool rmse = o_.objective == "rmse";
+  out += rmse ? "\n  K  best coverage  mu        rmse      region        method    layout\n"
+              : "\n  K  best coverage  mu        region        method    layout\n";
   Evaluation best_so_far;
   best_so_far.mu = -1;
   bool have = false;
@@ -394,17 +425,20 @@ std::string Planner::Report() {
       best_so_far = *best;
       have = true;
     }
-    out += fmt::format("  {:>2} {:>9.1f}%  {:<9} {:<13} {:<9} {}{}\n", k, 100.0 * best->coverage,
-                       best->mu >= 0 ? fmt::format("{:.5f}", best->mu) : "-", best->region.empty() ? "-" : best->region,
-                       best->method, Tokens(best->layout), front ? "  <- front" : "");
+    out += fmt::format("  {:>2} {:>9.1f}%  {:<9} {}{:<13} {:<9} {}{}\n", k, 100.0 * best->coverage,
+                       best->mu >= 0 ? fmt::format("{:.5f}", best->mu) : "-",
+                       !rmse ? "" : fmt::format("{:<9} ", best->rmse >= 0 ? fmt::format("{:.5f}", best->rmse) : "-"),
+                       best->region.empty() ? "-" : best->region, best->method, Tokens(best->layout),
+                       front ? "  <- front" : "");
   }
   // Where the scenario's own layout sits.
   Layout own = context_.scenario.sensors.StateIndices(net());
   std::sort(own.begin(), own.end());
   if (seen_.count(own)) {
     const Evaluation& e = seen_.at(own);
-    out += fmt::format("\n  the scenario's own layout ({} sensors: {}): coverage {:.1f}%, mu {}\n", own.size(), Tokens(own),
-                       100.0 * e.coverage, e.mu >= 0 ? fmt::format("{:.5f}", e.mu) : "not certified");
+    out += fmt::format("\n  the scenario's own layout ({} sensors: {}): coverage {:.1f}%, mu {}{}\n", own.size(), Tokens(own),
+                       100.0 * e.coverage, e.mu >= 0 ? fmt::format("{:.5f}", e.mu) : "not certified",
+                       rmse && e.rmse >= 0 ? fmt::format(", training RMSE {:.5f}", e.rmse) : "");
   }
   // The proof where the witness bound meets the greedy.
   for (const auto& [r, forced] : forced_) {
@@ -432,25 +466,27 @@ std::string Planner::Report() {
 void Planner::WriteOutputs(const std::string& report) {
   std::filesystem::create_directories(o_.out_dir);
   const std::filesystem::path dir = o_.out_dir;
-  std::string csv = "layout,num_sensors,method,coverage,mu,region";
+  std::string csv = "layout,num_sensors,method,coverage,mu,rmse,region";
   for (const std::string& r : region_specs_) csv += ",status " + std::filesystem::path(r).filename().string();
   csv += "\n";
   for (const Layout& l : order_) {
     const Evaluation& e = seen_.at(l);
-    csv += fmt::format("\"{}\",{},{},{:.6f},{},{}", Tokens(l), l.size(), e.method, e.coverage,
-                       e.mu >= 0 ? fmt::format("{:.8g}", e.mu) : "", e.region);
+    csv += fmt::format("\"{}\",{},{},{:.6f},{},{},{}", Tokens(l), l.size(), e.method, e.coverage,
+                       e.mu >= 0 ? fmt::format("{:.8g}", e.mu) : "", e.rmse >= 0 ? fmt::format("{:.8g}", e.rmse) : "",
+                       e.region);
     for (const std::string& s : e.statuses) csv += ",\"" + s.substr(0, s.find('"')) + "\"";
     csv += "\n";
   }
   model::WriteFileAtomically(dir / "evaluations.csv", csv);
-  std::string front = "num_sensors,coverage,mu,layout\n";
+  std::string front = "num_sensors,coverage,mu,rmse,layout\n";
   const Evaluation* winner = nullptr;
   for (int k = k_min_; k <= k_max_; ++k) {
     const Evaluation* best = nullptr;
     for (const auto& [l, e] : seen_)
       if (static_cast<int>(l.size()) == k && (!best || Better(e, *best))) best = &e;
     if (!best || best->mu < 0) continue;
-    front += fmt::format("{},{:.6f},{:.8g},\"{}\"\n", k, best->coverage, best->mu, Tokens(best->layout));
+    front += fmt::format("{},{:.6f},{:.8g},{},\"{}\"\n", k, best->coverage, best->mu,
+                         best->rmse >= 0 ? fmt::format("{:.8g}", best->rmse) : "", Tokens(best->layout));
     if (!winner || Better(*best, *winner)) winner = best;
   }
   model::WriteFileAtomically(dir / "front.csv", front);
@@ -461,7 +497,9 @@ void Planner::WriteOutputs(const std::string& report) {
       "set y2tics\nset ytics nomirror\nset grid\nset key top right\n"
       "set title 'Best certified layout per K (rampart layout)'\n"
       "plot 'front.csv' skip 1 using 1:3 with linespoints lw 2 title 'mu', \\\n"
-      "     'front.csv' skip 1 using 1:($2*100) axes x1y2 with linespoints lw 2 title 'coverage'\n";
+      "     'front.csv' skip 1 using 1:($2*100) axes x1y2 with linespoints lw 2 title 'coverage'" +
+      std::string(o_.objective == "rmse" ? ", \\\n     'front.csv' skip 1 using 1:4 with linespoints lw 2 title 'training RMSE'\n"
+                                         : "\n");
   model::WriteFileAtomically(dir / "front.gp", gp);
   const std::string gnuplot = verify::FindOnPath("gnuplot");
   if (!gnuplot.empty()) {
@@ -484,6 +522,9 @@ void Planner::WriteOutputs(const std::string& report) {
   scenario["sensors"]["sections"] = one_based(layout.sections);
   scenario["sensors"]["on_ramps"] = one_based(layout.on_ramps);
   scenario["sensors"]["off_ramps"] = one_based(layout.off_ramps);
+  // One protocol period per sensor: kept sites keep theirs, new ones take their kind's.
+  if (scenario.contains("estimation") && scenario["estimation"].contains("sensor_periods_s"))
+    scenario["estimation"]["sensor_periods_s"] = model::WithSensorLayout(context_.scenario, layout).estimation.sensor_periods_s;
   model::WriteFileAtomically(dir / "winner_scenario.json", scenario.dump(2) + "\n");
   design::DesignRequest request;
   request.sensors = layout;
@@ -494,9 +535,10 @@ void Planner::WriteOutputs(const std::string& report) {
   const design::DesignOutcome outcome = design::RunDesign(context_, request);
   if (outcome.summary.is_certified()) {
     design::WriteGainFile(outcome.gains, (dir / "winner_gains.json").string());
-    std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f} on {}: {}/winner_scenario.json, "
+    std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f}{} on {}: {}/winner_scenario.json, "
                              "{}/winner_gains.json\n",
                              winner->layout.size(), Tokens(winner->layout), 100.0 * winner->coverage, winner->mu,
+                             winner->rmse >= 0 ? fmt::format(", training RMSE {:.5f}", winner->rmse) : "",
                              winner->region, dir.string(), dir.string());
   }
 }
@@ -528,7 +570,8 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
   CLI::App* sub = app.add_subcommand(
       "layout",
       "Choose K sensor sites out of candidate sites (sections, on-ramps, off-ramps): objective certified coverage "
-      "(share of the scenario's simulated steps inside the largest given region the layout certifies on), then mu. "
+      "(share of the scenario's simulated steps inside the largest given region the layout certifies on), then mu; "
+      "or mu; or the certified observer's RMSE on the scenario's estimation training run. "
       "Witness lower bound, greedy backward and forward, swaps; every evaluation runs through the sweep runner "
       "(threads, or MPI ranks under mpirun/srun). Writes every evaluated layout, the best per K and the Pareto front "
       "(CSV, gnuplot PNG), and the winner as a scenario and a certified gain file. Exit 0, 2 bad input.");
@@ -547,6 +590,10 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
   sub->add_option("--swap-evaluations", o->swap_evaluations, "layouts the swap search may evaluate in all (default 60)")
       ->check(CLI::Range(0, 100000000));
   sub->add_option("--out-dir", o->out_dir, "output folder (default layout-output)");
+  sub->add_option("--objective", o->objective,
+                  "coverage (default: certified coverage, then mu) | mu (certified, then mu) | rmse (certified, then the "
+                  "observer's RMSE on the scenario's estimation training run; needs an estimation section)")
+      ->check(CLI::IsMember({"coverage", "mu", "rmse"}));
   AddSweepRunOptions(sub, &o->run);
   sub->callback([o, &result]() {
     ParallelSession session;

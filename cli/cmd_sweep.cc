@@ -53,7 +53,8 @@ void RegisterSweep(CLI::App& app, CommandResult& result) {
   CLI::App* sub = app.add_subcommand(
       "sweep",
       "Run the items of a sweep spec (a grid or list of layout, region, alpha, formulation, scenario, seed; task "
-      "certify, design or verify shards) and write one row per item to a CSV or JSON-lines file. Threads by "
+      "certify, design, verify shards, or estimate: the certified observer's RMSE on a protocol run) and write one "
+      "row per item to a CSV or JSON-lines file. Threads by "
       "default; under mpirun/srun the items are handed out over the ranks, rank 0 writes. Restartable: rerun the "
       "same command and finished items are skipped. Exit 0 all items ran, 1 some item failed (status error, see "
       "its row) or the time limit stopped the sweep, 2 bad spec (nothing run).");

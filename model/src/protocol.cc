@@ -58,6 +58,35 @@ SensorSchedule ScheduleOf(const Scenario& scenario) {
   return s;
 }
 
+Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout) {
+  layout.Validate(scenario.network, "layout");
+  Scenario out = scenario;
+  out.sensors = layout;
+  const std::vector<double>& old = scenario.estimation.sensor_periods_s;
+  if (old.empty()) return out;
+  // Period of each site of the old layout, and the longest per kind, in C's row order
+  // (sections, on-ramps, off-ramps).
+  const SensorLayout& own = scenario.sensors;
+  const std::vector<const std::vector<int>*> old_kinds = {&own.sections, &own.on_ramps, &own.off_ramps};
+  const std::vector<const std::vector<int>*> new_kinds = {&layout.sections, &layout.on_ramps, &layout.off_ramps};
+  const double longest = *std::max_element(old.begin(), old.end());
+  std::vector<double> periods;
+  size_t offset = 0;
+  for (size_t kind = 0; kind < 3; ++kind) {
+    const std::vector<int>& sites = *old_kinds[kind];
+    double kind_longest = 0.0;
+    for (size_t i = 0; i < sites.size(); ++i) kind_longest = std::max(kind_longest, old[offset + i]);
+    for (int site : *new_kinds[kind]) {
+      const auto it = std::find(sites.begin(), sites.end(), site);
+      periods.push_back(it != sites.end() ? old[offset + (it - sites.begin())]
+                                          : (sites.empty() ? longest : kind_longest));
+    }
+    offset += sites.size();
+  }
+  out.estimation.sensor_periods_s = periods;
+  return out;
+}
+
 ProtocolRun SimulateProtocol(const Scenario& scenario_in, std::uint64_t seed, bool paper_setting) {
   Scenario scenario = scenario_in;
   scenario.seed = seed;

@@ -143,6 +143,38 @@ void ReadVerifyBlock(const SpecReader& r, const Json& v, VerifyCampaign* c) {
   if (v.contains("no_projection")) c->no_projection = r.Bool(v["no_projection"], "verify.no_projection");
 }
 
+const std::vector<std::string> kEstimatorKeys = {"observer", "open_loop", "interpolation", "hold_upstream",
+                                                "asm",      "ukf_paper", "ukf_tuned",     "enkf"};
+
+void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions* e) {
+  r.AllowOnly(v, "estimate", {"run", "estimators", "projection"});
+  if (v.contains("run")) {
+    e->run = r.String(v["run"], "estimate.run");
+    if (e->run != "test" && e->run != "training") r.Fail("estimate.run", "expected test or training, got " + v["run"].dump());
+  }
+  if (v.contains("estimators")) {
+    const Json& list = v["estimators"];
+    if (!list.is_array() || list.empty()) r.Fail("estimate.estimators", "expected a non-empty array of estimator names");
+    e->estimators = {"observer"};
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string field = fmt::format("estimate.estimators[{}]", i);
+      const std::string k = r.String(list[i], field);
+      if (std::find(kEstimatorKeys.begin(), kEstimatorKeys.end(), k) == kEstimatorKeys.end())
+        r.Fail(field, "expected one of observer, open_loop, interpolation, hold_upstream, asm, ukf_paper, ukf_tuned, "
+                      "enkf, got " + list[i].dump());
+      if (std::find(e->estimators.begin(), e->estimators.end(), k) != e->estimators.end()) {
+        if (k == "observer") continue;
+        r.Fail(field, "an estimator named once, got " + list[i].dump() + " again");
+      }
+      // Scored on the training run, a filter tuned on that run would be judged in sample.
+      if (e->run == "training" && (k == "ukf_tuned" || k == "enkf"))
+        r.Fail(field, "with run \"training\", no filter tuned on that run (ukf_tuned, enkf), got " + list[i].dump());
+      e->estimators.push_back(k);
+    }
+  }
+  if (v.contains("projection")) e->projection = r.Bool(v["projection"], "estimate.projection");
+}
+
 }  // namespace
 
 std::string ToString(SweepTask task) {
@@ -150,12 +182,13 @@ std::string ToString(SweepTask task) {
     case SweepTask::kCertify: return "certify";
     case SweepTask::kDesign: return "design";
     case SweepTask::kVerify: return "verify";
+    case SweepTask::kEstimate: return "estimate";
   }
   return "unknown";
 }
 
 bool FromString(const std::string& text, SweepTask* task) {
-  for (SweepTask t : {SweepTask::kCertify, SweepTask::kDesign, SweepTask::kVerify})
+  for (SweepTask t : {SweepTask::kCertify, SweepTask::kDesign, SweepTask::kVerify, SweepTask::kEstimate})
     if (ToString(t) == text) {
       *task = t;
       return true;
@@ -179,8 +212,17 @@ std::vector<std::string> SweepSpec::Columns() const {
             "worst_step", "violations", "runs_with_violation", "covered_steps", "uncovered_steps",
             "runs_left_region", "runs_true_state_left", "uncovered_worst_ratio", "uncovered_violations",
             "projected_steps", "projection_expansions", "message", "seconds"};
-  return {"item", "key",        "status",    "scenario",  "layout", "num_sensors", "region",  "formulation",
-          "alpha", "seed",      "mu",        "witnesses", "gain_file", "message",  "seconds"};
+  std::vector<std::string> columns = {"item",  "key",  "status", "scenario",  "layout",   "num_sensors", "region",
+                                      "formulation", "alpha", "seed", "mu", "witnesses", "gain_file"};
+  if (task == SweepTask::kEstimate) {
+    for (const char* c : {"run", "run_seed", "rmse", "sections_rmse", "free_rmse", "congested_rmse", "mae"})
+      columns.push_back(c);
+    for (const std::string& k : estimate.estimators)
+      if (k != "observer") columns.push_back("rmse_" + k);
+  }
+  columns.push_back("message");
+  columns.push_back("seconds");
+  return columns;
 }
 
 SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
@@ -191,12 +233,17 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
   } catch (const Json::parse_error& e) {
     throw InputError(source, "", std::string("expected a JSON object: ") + e.what());
   }
-  r.AllowOnly(j, "", {"task", "seed", "output", "gains_dir", "defaults", "grid", "items", "design", "verify"});
+  r.AllowOnly(j, "",
+              {"task", "seed", "output", "gains_dir", "defaults", "grid", "items", "design", "verify", "estimate"});
   SweepSpec spec;
   spec.source = source;
-  if (!j.contains("task")) r.Fail("task", "expected certify, design or verify");
+  if (!j.contains("task")) r.Fail("task", "expected certify, design, verify or estimate");
   if (!FromString(r.String(j["task"], "task"), &spec.task))
-    r.Fail("task", "expected certify, design or verify, got " + j["task"].dump());
+    r.Fail("task", "expected certify, design, verify or estimate, got " + j["task"].dump());
+  if (j.contains("estimate")) {
+    if (spec.task != SweepTask::kEstimate) r.Fail("estimate", "only for task estimate");
+    ReadEstimateBlock(r, j["estimate"], &spec.estimate);
+  }
   if (j.contains("seed")) spec.seed = static_cast<uint64_t>(r.Integer(j["seed"], "seed", 0, INT64_MAX));
   if (j.contains("output")) spec.output = r.OutputPath(j["output"], "output");
   if (j.contains("gains_dir")) {
@@ -274,6 +321,11 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
     item.index = static_cast<int>(i);
     // The item's seed: given, or derived from the spec seed and the item's index.
     if (!expanded[i].second) item.seed = RunSeed(spec.seed, static_cast<int>(i));
+    if (spec.task == SweepTask::kEstimate) {
+      // Part of the key: a results file of other estimate options is another sweep's.
+      item.campaign = fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
+      for (const std::string& k : spec.estimate.estimators) item.campaign += k + ",";
+    }
     spec.items.push_back(item);
   }
   return spec;

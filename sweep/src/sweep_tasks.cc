@@ -1,4 +1,4 @@
-// Sweep items: certify, design and verify shards, each one row (docs/sweeps.md).
+// Sweep items: certify, design, verify shards and estimates, each one row (docs/sweeps.md).
 #include <chrono>
 #include <filesystem>
 
@@ -8,7 +8,9 @@
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
 #include "rampart/model/input_error.h"
+#include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "rampart/verify/estimation_study.h"
 #include "rampart/sweep/sweep.h"
 
 namespace rampart::sweep {
@@ -36,15 +38,19 @@ std::string FirstLine(const std::string& text) {
   return end == std::string::npos ? text : text.substr(0, end);
 }
 
-void RunDesignItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
+design::DesignContext ContextOf(const SweepItem& item) {
+  return design::MakeDesignContext(item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario));
+}
+
+// Certify or design one item into its row; returns the outcome (gains when certified).
+design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item, const design::DesignContext& context,
+                                    Row* row) {
   (*row)["scenario"] = item.scenario.empty() ? "(paper case study)" : item.scenario;
   (*row)["region"] = item.region;
   (*row)["formulation"] = item.formulation;
   (*row)["alpha"] = item.alpha;
   (*row)["seed"] = item.seed;
   (*row)["layout"] = item.layout;
-  const design::DesignContext context =
-      design::MakeDesignContext(item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario));
   design::DesignRequest request;
   const model::Network& net = context.scenario.network;
   if (!item.layout.empty()) request.sensors = design::ParseSensorList(item.layout, net);
@@ -80,10 +86,52 @@ void RunDesignItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
       design::WriteGainFile(out.gains, path);
       (*row)["gain_file"] = path;
     }
-    return;
+    return out;
   }
   (*row)["status"] = out.summary.status == design::DesignStatus::kSolverFailed ? "failed" : "refuted";
   (*row)["message"] = FirstLine(out.refutation.empty() ? out.summary.message : out.refutation);
+  return out;
+}
+
+// Certify the item, then score its observer (and the estimators asked for) on a run of
+// the scenario's estimation protocol with the item's layout (docs/sweeps.md, "Estimate").
+void RunEstimateItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
+  const design::DesignContext context = ContextOf(item);
+  const design::DesignOutcome out = RunDesignItem(spec, item, context, row);
+  if (!out.summary.is_certified()) return;
+  const model::Scenario scenario = model::WithSensorLayout(context.scenario, out.layout);
+  if (!scenario.estimation.present)
+    throw InputError(item.scenario.empty() ? "(paper case study)" : item.scenario, "estimation",
+                     "an estimation section (task estimate scores on the protocol's runs)");
+  const SweepEstimateOptions& e = spec.estimate;
+  verify::EstimationStudyOptions o;
+  o.estimators = e.estimators;
+  o.projection = e.projection;
+  std::vector<verify::EstimatorResult> results;
+  if (e.run == "training") {
+    const model::ActmModel model(scenario.network);
+    const model::ProtocolRun run = model::SimulateProtocol(scenario, scenario.estimation.training_seed);
+    const verify::SensorGeometry g = verify::GeometryOf(scenario, run.schedule, false);
+    const Eigen::VectorXd x0 = o.initial_density_fraction * scenario.network.CriticalDensities();
+    results = verify::RunEstimators(model, g, run.estimator_inputs, run.readings, run.truth.states, &out.gains, x0, o,
+                                    nullptr, nullptr);
+    (*row)["run_seed"] = scenario.estimation.training_seed;
+  } else {
+    results = verify::RunEstimationStudy(scenario, &out.gains, o).results;
+    (*row)["run_seed"] = scenario.seed;
+  }
+  (*row)["run"] = e.run;
+  for (const verify::EstimatorResult& r : results) {
+    if (r.key != "observer") {
+      (*row)["rmse_" + r.key] = r.metrics.rmse;
+      continue;
+    }
+    (*row)["rmse"] = r.metrics.rmse;
+    (*row)["sections_rmse"] = r.metrics.sections_rmse;
+    (*row)["free_rmse"] = r.metrics.free_rmse;
+    (*row)["congested_rmse"] = r.metrics.congested_rmse;
+    (*row)["mae"] = r.metrics.mae;
+  }
 }
 
 model::Scenario ScenarioOf(const design::GainFile& gains, const std::string& path) {
@@ -172,8 +220,10 @@ nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item
       row["projected_steps"] = s.projected_steps;
       row["projection_expansions"] = s.projection_expansions;
       row["message"] = s.message;
+    } else if (spec.task == SweepTask::kEstimate) {
+      RunEstimateItem(spec, item, &row);
     } else {
-      RunDesignItem(spec, item, &row);
+      RunDesignItem(spec, item, ContextOf(item), &row);
     }
   } catch (const std::exception& e) {
     // A failing item is a row, never the end of the sweep.

@@ -7,6 +7,22 @@
 using namespace rampart::testing;
 using namespace rampart::testing::sweep;
 
+namespace {
+
+// Each (spec, field): `rampart sweep` exits 2 naming the field, and writes no results.
+void ExpectRefusedBeforeAnyWork(Sandbox& box, const std::vector<std::pair<std::string, std::string>>& cases) {
+  for (const auto& [spec, field] : cases) {
+    WriteText(box.dir / "bad.json", spec);
+    const auto r = box.Run("sweep bad.json");
+    BOOST_TEST(r.exit_code == 2, spec << ": " << r.err);
+    BOOST_TEST(Contains(r.err, "field '" + field + "'"), spec << ": " << r.err);
+    BOOST_TEST(!box.Exists("r.csv"));
+    BOOST_TEST(!box.Exists("r.txt"));
+  }
+}
+
+}  // namespace
+
 BOOST_AUTO_TEST_SUITE(sweep_test)
 
 BOOST_AUTO_TEST_CASE(same_rows_with_one_or_two_threads_and_failing_item_in_its_row) {
@@ -80,14 +96,7 @@ BOOST_AUTO_TEST_CASE(bad_specs_exit_2_naming_the_field_before_any_work) {
       {R"({"task": "certify", "output": "r.csv"})", "grid"},
       {R"({"task": "verify", "output": "r.csv", "verify": {"gains": "nope.json"}})", "verify.gains"},
   };
-  for (const auto& [spec, field] : cases) {
-    WriteText(box.dir / "bad.json", spec);
-    const auto r = box.Run("sweep bad.json");
-    BOOST_TEST(r.exit_code == 2, spec << ": " << r.err);
-    BOOST_TEST(Contains(r.err, "field '" + field + "'"), spec << ": " << r.err);
-    BOOST_TEST(!box.Exists("r.csv"));
-    BOOST_TEST(!box.Exists("r.txt"));
-  }
+  ExpectRefusedBeforeAnyWork(box, cases);
 }
 
 BOOST_AUTO_TEST_CASE(sharded_verify_equals_one_run_and_mpi_equals_threads) {
@@ -125,6 +134,124 @@ BOOST_AUTO_TEST_CASE(layout_witness_bound_meets_backward_greedy) {
   BOOST_TEST(Contains(front, "\n5,1.000000,"), front);
   BOOST_TEST(box.Exists("lay/winner_gains.json"));
   BOOST_TEST(Contains(ReadText(box.dir / "lay/winner_scenario.json"), "\"on_ramps\": [\n      1\n    ]"));
+}
+
+// kScenario with an estimation protocol (training seed 2, test seed 1).
+static std::string ProtocolScenario() {
+  std::string s = kScenario;
+  const std::string at = R"("steps": 200, "seed": 1,)";
+  s.replace(s.find(at), at.size(), std::string(at) + R"( "estimation": {"inputs": "measured",
+    "demand_noise_relative": 0.1, "demand_bias_relative": 0.05, "split_ratios": "nominal",
+    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
+    "sensor_periods_s": [20, 20, 30, 60], "training_seed": 2},)");
+  return s;
+}
+
+BOOST_AUTO_TEST_CASE(estimate_items_score_certified_layouts_and_refuted_ones_have_no_estimate) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", ProtocolScenario());
+  WriteText(box.dir / "spec.json", R"({"task": "estimate", "output": "est.jsonl",
+    "defaults": {"scenario": "small.json", "region": "uncongested"}, "design": {"find_witnesses": false},
+    "estimate": {"run": "training", "estimators": ["open_loop", "interpolation"]},
+    "grid": {"layout": ["s1,s2,s3,on1,off1", "s2,on1"]}})");
+  const auto r = box.Run("sweep spec.json --threads 1");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  std::istringstream in(ReadText(box.dir / "est.jsonl"));
+  std::vector<nlohmann::json> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(nlohmann::json::parse(line));
+  BOOST_TEST_REQUIRE(rows.size() == 2u);
+  const nlohmann::json& all = rows[0];
+  BOOST_TEST(all["status"] == "certified", all.dump());
+  BOOST_TEST(all["run"] == "training");
+  BOOST_TEST(all["run_seed"] == 2);
+  BOOST_TEST(all["rmse"].get<double>() > 0.0);
+  BOOST_TEST(all["free_rmse"].get<double>() >= 0.0);
+  BOOST_TEST(all["rmse_open_loop"].is_number());
+  BOOST_TEST(all["rmse_interpolation"].is_number());
+  // On the test run, an item with the scenario's own layout scores what `rampart
+  // compare` scores for the same certified gain on the same protocol.
+  WriteText(box.dir / "test.json", R"({"task": "estimate", "output": "test.jsonl",
+    "defaults": {"scenario": "small.json", "region": "uncongested"}, "design": {"find_witnesses": false},
+    "items": [{"layout": "s1,s3,on1,off1"}]})");
+  const auto t = box.Run("sweep test.json --threads 1");
+  BOOST_TEST_REQUIRE(t.exit_code == 0, t.out + t.err);
+  const nlohmann::json test = nlohmann::json::parse(ReadText(box.dir / "test.jsonl"));
+  BOOST_TEST_REQUIRE(test["status"] == "certified", test.dump());
+  BOOST_TEST(test["run"] == "test");
+  BOOST_TEST(test["run_seed"] == 1);
+  const auto g = box.Run("certify --scenario small.json --region uncongested --out g.json");
+  BOOST_TEST_REQUIRE(g.exit_code == 0, g.out + g.err);
+  const auto c = box.Run("compare --gains g.json --scenario small.json --estimators observer --json c.json");
+  BOOST_TEST_REQUIRE(c.exit_code == 0, c.out + c.err);
+  const nlohmann::json study = nlohmann::json::parse(ReadText(box.dir / "c.json"));
+  BOOST_TEST(study["test_seed"] == 1);
+  BOOST_TEST(study["estimators"][0]["key"] == "observer");
+  BOOST_TEST(study["estimators"][0]["rmse"].get<double>() == test["rmse"].get<double>(),
+             boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(test["rmse"].get<double>() != all["rmse"].get<double>());  // another run
+  // A layout without the unmeasured states' sensors: refuted or certified, a refuted
+  // row carries no estimate.
+  if (rows[1]["status"] != "certified") BOOST_TEST(rows[1]["rmse"].is_null(), rows[1].dump());
+}
+
+BOOST_AUTO_TEST_CASE(bad_estimate_specs_exit_2_naming_the_field) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", ProtocolScenario());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"task": "certify", "output": "r.csv", "estimate": {}, "items": [{"layout": "s1"}]})", "estimate"},
+      {R"({"task": "estimate", "output": "r.csv", "estimate": {"run": "train"}, "items": [{"layout": "s1"}]})",
+       "estimate.run"},
+      {R"({"task": "estimate", "output": "r.csv", "estimate": {"run": "training", "estimators": ["ukf_tuned"]},
+           "items": [{"layout": "s1"}]})", "estimate.estimators[0]"},
+      {R"({"task": "estimate", "output": "r.csv", "estimate": {"estimators": ["kalman"]}, "items": [{"layout": "s1"}]})",
+       "estimate.estimators[0]"},
+      {R"({"task": "estimate", "output": "r.csv", "estimate": {"seeds": 3}, "items": [{"layout": "s1"}]})",
+       "estimate.seeds"},
+  };
+  ExpectRefusedBeforeAnyWork(box, cases);
+  // A scenario without an estimation section: the item's row is an error, the sweep exits 1.
+  WriteText(box.dir / "plain.json", kScenario);
+  WriteText(box.dir / "noprot.json", R"({"task": "estimate", "output": "r.csv",
+    "design": {"find_witnesses": false},
+    "items": [{"scenario": "plain.json", "layout": "s1,s2,s3,on1,off1", "region": "uncongested"}]})");
+  const auto r = box.Run("sweep noprot.json --threads 1");
+  BOOST_TEST(r.exit_code == 1, r.out + r.err);
+  BOOST_TEST(Contains(ReadText(box.dir / "r.csv"), "estimation section"));
+}
+
+BOOST_AUTO_TEST_CASE(layout_by_training_rmse_writes_a_winner_that_loads) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", ProtocolScenario());
+  const auto r = box.Run(
+      "layout --scenario small.json --regions uncongested --objective rmse --methods backward --k-min 4 --out-dir lay --quiet");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  BOOST_TEST(Contains(r.out, "objective rmse"), r.out);
+  BOOST_TEST(Contains(r.out, "training run (seed 2)"), r.out);
+  const std::string front = ReadText(box.dir / "lay/front.csv");
+  BOOST_TEST(Contains(front, "num_sensors,coverage,mu,rmse,layout\n4,"), front);
+  // The front's RMSE column is filled for every certified K.
+  std::istringstream in(front);
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  for (; std::getline(in, line); ++rows) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    BOOST_TEST_REQUIRE(cells.size() >= 4u, line);
+    BOOST_TEST(std::stod(cells[3]) > 0.0, line);
+  }
+  BOOST_TEST(rows >= 1);
+  // The winner's scenario has one period per sensor and runs as written.
+  BOOST_TEST_REQUIRE(box.Exists("lay/winner_scenario.json"));
+  const auto sim = box.Run("compare --gains lay/winner_gains.json --scenario lay/winner_scenario.json --estimators observer,interpolation");
+  BOOST_TEST(sim.exit_code == 0, sim.out + sim.err);
+  // rmse needs a protocol: exit 2 naming the option.
+  WriteText(box.dir / "plain.json", kScenario);
+  const auto bad = box.Run("layout --scenario plain.json --objective rmse --out-dir lay2 --quiet");
+  BOOST_TEST(bad.exit_code == 2, bad.out + bad.err);
+  BOOST_TEST(Contains(bad.err, "--objective"), bad.err);
+  BOOST_TEST(!box.Exists("lay2"));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

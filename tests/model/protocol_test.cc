@@ -92,4 +92,32 @@ BOOST_AUTO_TEST_CASE(estimators_never_see_the_true_inputs_and_readings_are_causa
   BOOST_TEST((paper.estimator_inputs.u - sim.inputs.u).cwiseAbs().maxCoeff() == 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(a_new_layout_keeps_its_sites_periods_and_gives_new_sites_their_kinds_longest) {
+  // Sensors: section 2 (20 s), on-ramp 1 (30 s), off-ramp 1 (60 s).
+  json j = Base();
+  j["sensors"]["sections"] = {1, 2};
+  j["estimation"]["sensor_periods_s"] = {10, 20, 30, 60};
+  const rm::Scenario s = rm::ParseScenario(j.dump(), "s.json");
+  rm::SensorLayout layout;
+  layout.sections = {1, 2};  // section 2 kept (20 s), section 3 new: the sections' longest, 20 s
+  layout.off_ramps = {0};    // kept: 60 s
+  const rm::Scenario t = rm::WithSensorLayout(s, layout);
+  BOOST_TEST(t.sensors.NumSensors() == 3);
+  BOOST_TEST(t.estimation.sensor_periods_s == (std::vector<double>{20, 20, 60}), boost::test_tools::per_element());
+  // No sensor of a kind in the scenario: the longest of all.
+  j["sensors"]["on_ramps"] = json::array();
+  j["estimation"]["sensor_periods_s"] = {10, 20, 60};
+  const rm::Scenario u = rm::ParseScenario(j.dump(), "s.json");
+  rm::SensorLayout ramps;
+  ramps.on_ramps = {0};
+  BOOST_TEST(rm::WithSensorLayout(u, ramps).estimation.sensor_periods_s == std::vector<double>{60});
+  // The protocol runs with it (one period per sensor).
+  const rm::ProtocolRun run = rm::SimulateProtocol(t, 4);
+  BOOST_TEST(run.readings.rows() == 3);
+  // A layout the network does not have is refused.
+  rm::SensorLayout bad;
+  bad.sections = {7};
+  BOOST_CHECK_THROW(rm::WithSensorLayout(s, bad), rampart::InputError);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

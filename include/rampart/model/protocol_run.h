@@ -26,6 +26,14 @@ struct ProtocolRun {
 /// The schedule of a scenario's sensors (every step when the protocol gives no periods).
 SensorSchedule ScheduleOf(const Scenario& scenario);
 
+/// The scenario with another sensor layout (layout planning, sweeps). A sensor of the
+/// scenario's own layout keeps its protocol period; a new site takes the longest period
+/// among the scenario's sensors of its kind (sections, on-ramps, off-ramps), or the
+/// longest of all when the scenario has none of that kind (docs/decisions.md, "Sensor
+/// periods of a new layout"). `json_text` is kept: it describes the original scenario.
+/// Throws rampart::InputError for an invalid layout.
+Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout);
+
 /// Runs the scenario's protocol with `seed`. Without an estimation section (or with
 /// `paper_setting`), the paper's run: Simulate(scenario) with that seed, estimator
 /// inputs = true inputs, readings[k] = y[k] (used at step k, no aggregation).

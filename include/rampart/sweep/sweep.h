@@ -1,4 +1,4 @@
-// `rampart sweep`: many independent evaluations (certify, design, verify shards) from
+// `rampart sweep`: many independent evaluations (certify, design, verify shards, estimates) from
 // one JSON spec, one result row per item (docs/sweeps.md, docs/file-formats.md
 // "sweep spec", "sweep results").
 //
@@ -31,7 +31,7 @@
 
 namespace rampart::sweep {
 
-enum class SweepTask { kCertify, kDesign, kVerify };
+enum class SweepTask { kCertify, kDesign, kVerify, kEstimate };
 std::string ToString(SweepTask task);
 bool FromString(const std::string& text, SweepTask* task);
 
@@ -73,6 +73,17 @@ struct SweepDesignOptions {
   bool search = false;                ///< NLopt search over alpha (design)
 };
 
+/// The "estimate" block: each certified item's observer (and the estimators named) on
+/// a run of the scenario's estimation protocol, with the item's layout.
+struct SweepEstimateOptions {
+  /// "test": the scenario's seed, the tuned UKF / EnKF tuned on the training run;
+  /// "training": the protocol's training seed (for choosing layouts; no tuned filters).
+  std::string run = "test";
+  /// EstimationStudyOptions keys; "observer" is always run and first.
+  std::vector<std::string> estimators = {"observer"};
+  bool projection = false;  ///< the observer's P-norm projection onto [0, rho_m]
+};
+
 struct SweepSpec {
   std::string source;                 ///< spec file path (messages)
   SweepTask task = SweepTask::kCertify;
@@ -81,6 +92,7 @@ struct SweepSpec {
   std::string gains_dir;              ///< design: certified gain files go here
   SweepDesignOptions design;
   VerifyCampaign verify;
+  SweepEstimateOptions estimate;
   std::vector<SweepItem> items;
   /// The result columns of the task, in order.
   std::vector<std::string> Columns() const;
