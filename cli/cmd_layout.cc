@@ -33,6 +33,7 @@
 #include "rampart/design/certify.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/noise_weights.h"
 #include "rampart/design/witness.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -60,6 +61,8 @@ struct LayoutCliOptions {
   int swap_evaluations = 60;
   std::string out_dir = "layout-output";
   std::string objective = "coverage";
+  std::string weights_from;  ///< "protocol": every design weighted by its layout's training run
+  int weights_horizon = 0;
   SweepRunOptions run;
 };
 
@@ -164,6 +167,9 @@ void Planner::Prepare() {
     start = comma + 1;
   }
   if (region_specs_.empty()) throw InputError("--regions", "", "at least one region (full, uncongested or a file)");
+  if (!o_.weights_from.empty() && !context_.scenario.estimation.present)
+    throw InputError("--weights-from", "", "a scenario with an estimation section (the weights come from its training run)",
+                     context_.scenario.source);
   if (o_.objective == "rmse" && !context_.scenario.estimation.present)
     throw InputError("--objective", "", "a scenario with an estimation section (rmse scores on its training run)",
                      context_.scenario.source);
@@ -216,6 +222,8 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
     spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
     spec.estimate.run = "training";
     spec.design.find_witnesses = false;
+    spec.design.weights_from = o_.weights_from;
+    spec.design.weights_horizon = o_.weights_horizon;
     for (const Layout& l : fresh)
       for (const std::string& r : region_specs_) {
         sweep::SweepItem item;
@@ -401,6 +409,8 @@ std::string Planner::Report() {
     out += fmt::format("  rmse: the certified observer's RMSE (paper's definition) on the protocol's training run "
                        "(seed {}), the layout's new sites at their kind's longest period\n",
                        context_.scenario.estimation.training_seed);
+  if (!o_.weights_from.empty())
+    out += "  designs weighted by each layout's model and reading errors on the training run (--weights-from protocol)\n";
   for (size_t r = 0; r < region_specs_.size(); ++r)
     out += fmt::format("  region {}: {:.1f}% of the scenario's {} simulated steps inside\n", region_specs_[r],
                        100.0 * shares_[r], context_.scenario.steps + 1);
@@ -510,29 +520,33 @@ void Planner::WriteOutputs(const std::string& report) {
     std::cout << "no certified layout in [" << k_min_ << ", " << k_max_ << "]: no winner written\n";
     return;
   }
-  // The winner: a scenario with its sensors and a certified gain file.
-  nlohmann::ordered_json scenario = nlohmann::ordered_json::parse(context_.scenario.json_text);
-  model::SensorLayout layout = design::ParseSensorList(Tokens(winner->layout), net());
+  // The winner: a scenario with its sensors (and one protocol period per sensor: kept
+  // sites keep theirs, new ones take their kind's) and a certified gain file.
+  const model::SensorLayout layout = design::ParseSensorList(Tokens(winner->layout), net());
+  const model::Scenario own = model::WithSensorLayout(context_.scenario, layout);
+  nlohmann::ordered_json scenario = nlohmann::ordered_json::parse(own.json_text);
   scenario["name"] = context_.scenario.name + "_layout";
-  // Scenario files count from 1 (docs/file-formats.md), SensorLayout from 0.
-  const auto one_based = [](std::vector<int> v) {
-    for (int& i : v) ++i;
-    return v;
-  };
-  scenario["sensors"]["sections"] = one_based(layout.sections);
-  scenario["sensors"]["on_ramps"] = one_based(layout.on_ramps);
-  scenario["sensors"]["off_ramps"] = one_based(layout.off_ramps);
-  // One protocol period per sensor: kept sites keep theirs, new ones take their kind's.
-  if (scenario.contains("estimation") && scenario["estimation"].contains("sensor_periods_s"))
-    scenario["estimation"]["sensor_periods_s"] = model::WithSensorLayout(context_.scenario, layout).estimation.sensor_periods_s;
   model::WriteFileAtomically(dir / "winner_scenario.json", scenario.dump(2) + "\n");
+  // Weighted, the gain is designed on the winner's scenario (its weights are its sensors').
+  const bool weighted = !o_.weights_from.empty();
+  const design::DesignContext winner_context = weighted ? design::MakeDesignContext(own) : context_;
   design::DesignRequest request;
-  request.sensors = layout;
-  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), context_);
+  if (weighted) {
+    design::NoiseWeightOptions wo;
+    wo.horizon_steps = o_.weights_horizon;
+    if (wo.horizon_steps == 0) {
+      const std::vector<int> periods = model::ScheduleOf(own).period_steps;
+      wo.horizon_steps = periods.empty() ? 1 : *std::max_element(periods.begin(), periods.end());
+    }
+    request.problem.weights = design::NoiseWeightsFromProtocol(own, wo);
+  } else {
+    request.sensors = layout;
+  }
+  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), winner_context);
   (void)design::FromString(o_.formulation, &request.design.formulation);
   request.design.alpha = o_.alpha;
   request.find_witnesses = false;
-  const design::DesignOutcome outcome = design::RunDesign(context_, request);
+  const design::DesignOutcome outcome = design::RunDesign(winner_context, request);
   if (outcome.summary.is_certified()) {
     design::WriteGainFile(outcome.gains, (dir / "winner_gains.json").string());
     std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f}{} on {}: {}/winner_scenario.json, "
@@ -594,6 +608,13 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
                   "coverage (default: certified coverage, then mu) | mu (certified, then mu) | rmse (certified, then the "
                   "observer's RMSE on the scenario's estimation training run; needs an estimation section)")
       ->check(CLI::IsMember({"coverage", "mu", "rmse"}));
+  sub->add_option("--weights-from", o->weights_from,
+                  "protocol: weight every design's Bw, Dw by its layout's errors on the scenario's estimation training "
+                  "run (as `rampart design --weights-from protocol`), so rmse ranks the gains that would be deployed")
+      ->check(CLI::IsMember({"protocol"}));
+  sub->add_option("--weights-horizon", o->weights_horizon,
+                  "with --weights-from: model-error horizon H [steps] (default: the layout's longest sensor period)")
+      ->check(CLI::Range(0, 100000));
   AddSweepRunOptions(sub, &o->run);
   sub->callback([o, &result]() {
     ParallelSession session;

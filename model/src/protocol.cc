@@ -2,6 +2,7 @@
 #include "rampart/model/protocol_run.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -63,7 +64,27 @@ Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout) 
   Scenario out = scenario;
   out.sensors = layout;
   const std::vector<double>& old = scenario.estimation.sensor_periods_s;
-  if (old.empty()) return out;
+  if (!old.empty()) out.estimation.sensor_periods_s = PeriodsOfLayout(scenario, layout);
+  // The scenario's text with the layout: files count from 1 (docs/file-formats.md).
+  if (!scenario.json_text.empty()) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(scenario.json_text);
+    const auto one_based = [](std::vector<int> v) {
+      for (int& i : v) ++i;
+      return v;
+    };
+    nlohmann::ordered_json& sensors = j["sensors"];
+    sensors["sections"] = one_based(layout.sections);
+    sensors["on_ramps"] = one_based(layout.on_ramps);
+    sensors["off_ramps"] = one_based(layout.off_ramps);
+    if (!old.empty()) j["estimation"]["sensor_periods_s"] = out.estimation.sensor_periods_s;
+    out.json_text = j.dump(2) + "\n";
+  }
+  return out;
+}
+
+std::vector<double> PeriodsOfLayout(const Scenario& scenario, const SensorLayout& layout) {
+  const std::vector<double>& old = scenario.estimation.sensor_periods_s;
+  if (old.empty()) return {};
   // Period of each site of the old layout, and the longest per kind, in C's row order
   // (sections, on-ramps, off-ramps).
   const SensorLayout& own = scenario.sensors;
@@ -83,8 +104,7 @@ Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout) 
     }
     offset += sites.size();
   }
-  out.estimation.sensor_periods_s = periods;
-  return out;
+  return periods;
 }
 
 ProtocolRun SimulateProtocol(const Scenario& scenario_in, std::uint64_t seed, bool paper_setting) {

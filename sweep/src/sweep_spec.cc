@@ -252,7 +252,8 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
   }
   if (j.contains("design")) {
     const Json& d = j["design"];
-    r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search"});
+    r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search",
+                              "weights_from", "weights_horizon"});
     if (d.contains("mu1")) spec.design.mu1 = r.Number(d["mu1"], "design.mu1");
     if (d.contains("z_scale")) spec.design.z_scale = r.Number(d["z_scale"], "design.z_scale");
     if (d.contains("margin_factor")) spec.design.margin_factor = r.Number(d["margin_factor"], "design.margin_factor");
@@ -260,6 +261,13 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
       spec.design.witness_samples = static_cast<int>(r.Integer(d["witness_samples"], "design.witness_samples", 1, 100000000));
     if (d.contains("find_witnesses")) spec.design.find_witnesses = r.Bool(d["find_witnesses"], "design.find_witnesses");
     if (d.contains("search")) spec.design.search = r.Bool(d["search"], "design.search");
+    if (d.contains("weights_from")) {
+      spec.design.weights_from = r.String(d["weights_from"], "design.weights_from");
+      if (spec.design.weights_from != "protocol")
+        r.Fail("design.weights_from", "expected \"protocol\" (the scenario's training run), got " + d["weights_from"].dump());
+    }
+    if (d.contains("weights_horizon"))
+      spec.design.weights_horizon = static_cast<int>(r.Integer(d["weights_horizon"], "design.weights_horizon", 0, 100000));
     if (!(spec.design.mu1 > 0)) r.Fail("design.mu1", "expected a number > 0");
   }
 
@@ -321,9 +329,11 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
     item.index = static_cast<int>(i);
     // The item's seed: given, or derived from the spec seed and the item's index.
     if (!expanded[i].second) item.seed = RunSeed(spec.seed, static_cast<int>(i));
+    if (!spec.design.weights_from.empty())
+      item.campaign = fmt::format("weights={};H={};", spec.design.weights_from, spec.design.weights_horizon);
     if (spec.task == SweepTask::kEstimate) {
       // Part of the key: a results file of other estimate options is another sweep's.
-      item.campaign = fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
+      item.campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
       for (const std::string& k : spec.estimate.estimators) item.campaign += k + ",";
     }
     spec.items.push_back(item);

@@ -1,4 +1,5 @@
 // Sweep items: certify, design, verify shards and estimates, each one row (docs/sweeps.md).
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -7,6 +8,7 @@
 #include "rampart/design/certify.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/noise_weights.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
@@ -38,8 +40,13 @@ std::string FirstLine(const std::string& text) {
   return end == std::string::npos ? text : text.substr(0, end);
 }
 
-design::DesignContext ContextOf(const SweepItem& item) {
-  return design::MakeDesignContext(item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario));
+design::DesignContext ContextOf(const SweepSpec& spec, const SweepItem& item) {
+  model::Scenario s = item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario);
+  // Weighted designs: the layout becomes the scenario's own, since the weights, and the
+  // recheck that derives them again, are those of the scenario's sensors.
+  if (!spec.design.weights_from.empty() && !item.layout.empty())
+    s = model::WithSensorLayout(s, design::ParseSensorList(item.layout, s.network));
+  return design::MakeDesignContext(s);
 }
 
 // Certify or design one item into its row; returns the outcome (gains when certified).
@@ -53,7 +60,17 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   (*row)["layout"] = item.layout;
   design::DesignRequest request;
   const model::Network& net = context.scenario.network;
-  if (!item.layout.empty()) request.sensors = design::ParseSensorList(item.layout, net);
+  if (!item.layout.empty() && spec.design.weights_from.empty())
+    request.sensors = design::ParseSensorList(item.layout, net);
+  if (spec.design.weights_from == "protocol") {
+    design::NoiseWeightOptions wo;
+    wo.horizon_steps = spec.design.weights_horizon;
+    if (wo.horizon_steps == 0 && context.scenario.estimation.present) {
+      const std::vector<int> periods = model::ScheduleOf(context.scenario).period_steps;
+      wo.horizon_steps = periods.empty() ? 1 : *std::max_element(periods.begin(), periods.end());
+    }
+    request.problem.weights = design::NoiseWeightsFromProtocol(context.scenario, wo);
+  }
   request.region = design::MakeRegionForProfile(item.region, model::ActmModel(net), context);
   request.problem.z_scale = spec.design.z_scale;
   if (!design::FromString(item.formulation, &request.design.formulation))
@@ -96,7 +113,7 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
 // Certify the item, then score its observer (and the estimators asked for) on a run of
 // the scenario's estimation protocol with the item's layout (docs/sweeps.md, "Estimate").
 void RunEstimateItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
-  const design::DesignContext context = ContextOf(item);
+  const design::DesignContext context = ContextOf(spec, item);
   const design::DesignOutcome out = RunDesignItem(spec, item, context, row);
   if (!out.summary.is_certified()) return;
   const model::Scenario scenario = model::WithSensorLayout(context.scenario, out.layout);
@@ -223,7 +240,7 @@ nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item
     } else if (spec.task == SweepTask::kEstimate) {
       RunEstimateItem(spec, item, &row);
     } else {
-      RunDesignItem(spec, item, ContextOf(item), &row);
+      RunDesignItem(spec, item, ContextOf(spec, item), &row);
     }
   } catch (const std::exception& e) {
     // A failing item is a row, never the end of the sweep.

@@ -207,6 +207,8 @@ BOOST_AUTO_TEST_CASE(bad_estimate_specs_exit_2_naming_the_field) {
        "estimate.estimators[0]"},
       {R"({"task": "estimate", "output": "r.csv", "estimate": {"seeds": 3}, "items": [{"layout": "s1"}]})",
        "estimate.seeds"},
+      {R"({"task": "estimate", "output": "r.csv", "design": {"weights_from": "train/"}, "items": [{"layout": "s1"}]})",
+       "design.weights_from"},
   };
   ExpectRefusedBeforeAnyWork(box, cases);
   // A scenario without an estimation section: the item's row is an error, the sweep exits 1.
@@ -246,6 +248,15 @@ BOOST_AUTO_TEST_CASE(layout_by_training_rmse_writes_a_winner_that_loads) {
   BOOST_TEST_REQUIRE(box.Exists("lay/winner_scenario.json"));
   const auto sim = box.Run("compare --gains lay/winner_gains.json --scenario lay/winner_scenario.json --estimators observer,interpolation");
   BOOST_TEST(sim.exit_code == 0, sim.out + sim.err);
+  // Weighted by each layout's training run: the winner's gain file rechecks from the file
+  // alone (its scenario's own sensors are the layout, so the weights are derived again).
+  const auto w = box.Run("layout --scenario small.json --regions uncongested --objective rmse --weights-from protocol "
+                         "--methods backward --k-min 4 --out-dir layw --quiet");
+  BOOST_TEST_REQUIRE(w.exit_code == 0, w.out + w.err);
+  BOOST_TEST(Contains(w.out, "--weights-from protocol"), w.out);
+  const auto check = box.Run("check-gains layw/winner_gains.json");
+  BOOST_TEST(check.exit_code == 0, check.out + check.err);
+  BOOST_TEST(Contains(ReadText(box.dir / "layw/winner_gains.json"), "noise_weights"));
   // rmse needs a protocol: exit 2 naming the option.
   WriteText(box.dir / "plain.json", kScenario);
   const auto bad = box.Run("layout --scenario plain.json --objective rmse --out-dir lay2 --quiet");

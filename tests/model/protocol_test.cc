@@ -111,6 +111,11 @@ BOOST_AUTO_TEST_CASE(a_new_layout_keeps_its_sites_periods_and_gives_new_sites_th
   rm::SensorLayout ramps;
   ramps.on_ramps = {0};
   BOOST_TEST(rm::WithSensorLayout(u, ramps).estimation.sensor_periods_s == std::vector<double>{60});
+  // The scenario's text says the same: parsed again, its own sensors are the layout.
+  const rm::Scenario again = rm::ParseScenario(t.json_text, "t.json");
+  BOOST_TEST(again.sensors.StateIndices(again.network) == t.sensors.StateIndices(t.network),
+             boost::test_tools::per_element());
+  BOOST_TEST(again.estimation.sensor_periods_s == t.estimation.sensor_periods_s, boost::test_tools::per_element());
   // The protocol runs with it (one period per sensor).
   const rm::ProtocolRun run = rm::SimulateProtocol(t, 4);
   BOOST_TEST(run.readings.rows() == 3);

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 #include "rampart/model/multirate.h"
 #include "rampart/model/profiles.h"
@@ -30,9 +31,12 @@ SensorSchedule ScheduleOf(const Scenario& scenario);
 /// scenario's own layout keeps its protocol period; a new site takes the longest period
 /// among the scenario's sensors of its kind (sections, on-ramps, off-ramps), or the
 /// longest of all when the scenario has none of that kind (docs/decisions.md, "Sensor
-/// periods of a new layout"). `json_text` is kept: it describes the original scenario.
+/// periods of a new layout"). `json_text` is rewritten to match (sensors and periods), so
+/// a gain file designed on the result embeds a scenario whose own sensors are the layout.
 /// Throws rampart::InputError for an invalid layout.
 Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout);
+/// The protocol periods WithSensorLayout gives `layout` (empty when the scenario has none).
+std::vector<double> PeriodsOfLayout(const Scenario& scenario, const SensorLayout& layout);
 
 /// Runs the scenario's protocol with `seed`. Without an estimation section (or with
 /// `paper_setting`), the paper's run: Simulate(scenario) with that seed, estimator

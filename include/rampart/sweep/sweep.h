@@ -71,6 +71,10 @@ struct SweepDesignOptions {
   int witness_samples = 20000;
   bool find_witnesses = true;
   bool search = false;                ///< NLopt search over alpha (design)
+  /// "protocol": Bw, Dw weighted by the item's layout on the scenario's training run
+  /// (`rampart design --weights-from protocol`); empty: unweighted.
+  std::string weights_from;
+  int weights_horizon = 0;            ///< H [steps]; 0: the layout's longest sensor period
 };
 
 /// The "estimate" block: each certified item's observer (and the estimators named) on
