@@ -2,6 +2,7 @@
 #include "rampart/model/protocol_run.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -56,6 +57,54 @@ SensorSchedule ScheduleOf(const Scenario& scenario) {
                                   "estimation.sensor_periods_s");
   s.Validate(p, scenario.source, "estimation.sensor_periods_s");
   return s;
+}
+
+Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout) {
+  layout.Validate(scenario.network, "layout");
+  Scenario out = scenario;
+  out.sensors = layout;
+  const std::vector<double>& old = scenario.estimation.sensor_periods_s;
+  if (!old.empty()) out.estimation.sensor_periods_s = PeriodsOfLayout(scenario, layout);
+  // The scenario's text with the layout: files count from 1 (docs/file-formats.md).
+  if (!scenario.json_text.empty()) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(scenario.json_text);
+    const auto one_based = [](std::vector<int> v) {
+      for (int& i : v) ++i;
+      return v;
+    };
+    nlohmann::ordered_json& sensors = j["sensors"];
+    sensors["sections"] = one_based(layout.sections);
+    sensors["on_ramps"] = one_based(layout.on_ramps);
+    sensors["off_ramps"] = one_based(layout.off_ramps);
+    if (!old.empty()) j["estimation"]["sensor_periods_s"] = out.estimation.sensor_periods_s;
+    out.json_text = j.dump(2) + "\n";
+  }
+  return out;
+}
+
+std::vector<double> PeriodsOfLayout(const Scenario& scenario, const SensorLayout& layout) {
+  const std::vector<double>& old = scenario.estimation.sensor_periods_s;
+  if (old.empty()) return {};
+  // Period of each site of the old layout, and the longest per kind, in C's row order
+  // (sections, on-ramps, off-ramps).
+  const SensorLayout& own = scenario.sensors;
+  const std::vector<const std::vector<int>*> old_kinds = {&own.sections, &own.on_ramps, &own.off_ramps};
+  const std::vector<const std::vector<int>*> new_kinds = {&layout.sections, &layout.on_ramps, &layout.off_ramps};
+  const double longest = *std::max_element(old.begin(), old.end());
+  std::vector<double> periods;
+  size_t offset = 0;
+  for (size_t kind = 0; kind < 3; ++kind) {
+    const std::vector<int>& sites = *old_kinds[kind];
+    double kind_longest = 0.0;
+    for (size_t i = 0; i < sites.size(); ++i) kind_longest = std::max(kind_longest, old[offset + i]);
+    for (int site : *new_kinds[kind]) {
+      const auto it = std::find(sites.begin(), sites.end(), site);
+      periods.push_back(it != sites.end() ? old[offset + (it - sites.begin())]
+                                          : (sites.empty() ? longest : kind_longest));
+    }
+    offset += sites.size();
+  }
+  return periods;
 }
 
 ProtocolRun SimulateProtocol(const Scenario& scenario_in, std::uint64_t seed, bool paper_setting) {
