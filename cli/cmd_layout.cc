@@ -115,6 +115,14 @@ class Planner {
   std::vector<Evaluation> Evaluate(const std::vector<Layout>& layouts, const std::string& method);
   const Evaluation* Best(const std::vector<Evaluation>& evals) const;
   void WitnessBound();
+  /// The states with a witness in region r that layout l does not measure.
+  Layout UnmeasuredForced(const Layout& l, const std::string& r) const {
+    Layout out;
+    const auto it = forced_.find(r);
+    if (it == forced_.end()) return out;
+    std::set_difference(it->second.begin(), it->second.end(), l.begin(), l.end(), std::back_inserter(out));
+    return out;
+  }
   void Backward();
   void Forward();
   void Swaps();
@@ -139,6 +147,7 @@ class Planner {
   std::vector<std::string> notes_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   int batches_ = 0;
+  int certify_runs_ = 0;
   double sweep_seconds_ = 0.0;
 };
 
@@ -224,8 +233,15 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
     spec.design.find_witnesses = false;
     spec.design.weights_from = o_.weights_from;
     spec.design.weights_horizon = o_.weights_horizon;
-    for (const Layout& l : fresh)
-      for (const std::string& r : region_specs_) {
+    // A layout that leaves a state with a decoupling witness in region r unmeasured
+    // cannot certify on r (docs/lmi-derivations.md, "Witnesses"): no certify run.
+    std::vector<std::vector<int>> item_of(fresh.size(), std::vector<int>(region_specs_.size(), -1));
+    for (size_t f = 0; f < fresh.size(); ++f)
+      for (size_t q = 0; q < region_specs_.size(); ++q) {
+        const Layout& l = fresh[f];
+        const std::string& r = region_specs_[q];
+        if (!UnmeasuredForced(l, r).empty()) continue;
+        item_of[f][q] = static_cast<int>(spec.items.size());
         sweep::SweepItem item;
         item.index = static_cast<int>(spec.items.size());
         item.scenario = o_.scenario;
@@ -238,20 +254,28 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
       }
     SweepRunOptions run = o_.run;
     run.max_time_seconds = 0.0;  // a batch always completes; the limit is checked between batches
-    const SweepOutcome outcome = RunSweepOnSession(session_, spec, "", run);
-    ++batches_;
-    sweep_seconds_ += outcome.seconds;
-    std::string text;
-    if (session_.is_root()) text = nlohmann::ordered_json(outcome.rows).dump();
-    session_.Broadcast(&text);
-    const auto rows = nlohmann::ordered_json::parse(text);
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    if (!spec.items.empty()) {
+      const SweepOutcome outcome = RunSweepOnSession(session_, spec, "", run);
+      ++batches_;
+      sweep_seconds_ += outcome.seconds;
+      std::string text;
+      if (session_.is_root()) text = nlohmann::ordered_json(outcome.rows).dump();
+      session_.Broadcast(&text);
+      rows = nlohmann::ordered_json::parse(text);
+    }
+    certify_runs_ += static_cast<int>(spec.items.size());
     const size_t nr = region_specs_.size();
     for (size_t f = 0; f < fresh.size(); ++f) {
       Evaluation e;
       e.layout = fresh[f];
       e.method = method;
       for (size_t r = 0; r < nr; ++r) {
-        const auto& row = rows.at(f * nr + r);
+        if (item_of[f][r] < 0) {
+          e.statuses.push_back("witness: " + Tokens(UnmeasuredForced(fresh[f], region_specs_[r])) + " unmeasured");
+          continue;
+        }
+        const auto& row = rows.at(item_of[f][r]);
         const std::string status = row["status"].get<std::string>();
         e.statuses.push_back(status == "error" ? "error: " + row["message"].get<std::string>() : status);
         if (status != "certified") continue;
@@ -340,13 +364,24 @@ void Planner::Backward() {
 }
 
 void Planner::Forward() {
-  // Start from the forced states of the largest-share region that the candidates can serve.
+  // Start from the best certified layout of size k_min seen so far (the scenario's own,
+  // when k_min is its size), so that every K up to k_max gets a layout; else from the
+  // forced states of the largest-share region that the candidates can serve.
   Layout current = must_;
-  size_t pick = 0;
-  for (size_t r = 0; r < region_specs_.size(); ++r)
-    if (shares_[r] > shares_[pick]) pick = r;
-  for (int j : forced_.count(region_specs_[pick]) ? forced_[region_specs_[pick]] : Layout{})
-    if (std::binary_search(candidates_.begin(), candidates_.end(), j)) current.push_back(j);
+  const Evaluation* start = nullptr;
+  for (const auto& [l, e] : seen_)
+    if (static_cast<int>(l.size()) == k_min_ && e.mu >= 0 && std::includes(l.begin(), l.end(), must_.begin(), must_.end()) &&
+        (!start || Better(e, *start)))
+      start = &e;
+  if (start) {
+    current = start->layout;
+  } else {
+    size_t pick = 0;
+    for (size_t r = 0; r < region_specs_.size(); ++r)
+      if (shares_[r] > shares_[pick]) pick = r;
+    for (int j : forced_.count(region_specs_[pick]) ? forced_[region_specs_[pick]] : Layout{})
+      if (std::binary_search(candidates_.begin(), candidates_.end(), j)) current.push_back(j);
+  }
   std::sort(current.begin(), current.end());
   current.erase(std::unique(current.begin(), current.end()), current.end());
   if (!current.empty()) Evaluate({current}, "forward");
@@ -416,8 +451,10 @@ std::string Planner::Report() {
                        100.0 * shares_[r], context_.scenario.steps + 1);
   for (const auto& [r, note] : witness_notes_) out += "  witness bound: " + note + "\n";
   for (const std::string& n : notes_) out += "  " + n + "\n";
-  out += fmt::format("  {} layouts evaluated ({} certify runs) in {} sweep batches, {:.1f} s in the runner\n",
-                     seen_.size(), seen_.size() * region_specs_.size(), batches_, sweep_seconds_);
+  out += fmt::format("  {} layouts evaluated ({} certify runs; {} (layout, region) pairs settled by the witness bound) in {} "
+                     "sweep batches, {:.1f} s in the runner\n",
+                     seen_.size(), certify_runs_, seen_.size() * region_specs_.size() - certify_runs_, batches_,
+                     sweep_seconds_);
   // Best per K, then the Pareto front (fewer sensors against coverage and mu).
   const bool rmse = o_.objective == "rmse";
   out += rmse ? "\n  K  best coverage  mu        rmse      region        method    layout\n"

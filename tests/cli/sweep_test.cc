@@ -129,6 +129,9 @@ BOOST_AUTO_TEST_CASE(layout_witness_bound_meets_backward_greedy) {
   BOOST_TEST(Contains(r.out, "5 forced state(s) (s1,s2,s3,on1,off1), lower bound K >= 5"), r.out);
   BOOST_TEST(Contains(r.out, "5 is the minimum"), r.out);
   BOOST_TEST(Contains(r.out, "6 layouts evaluated"), r.out);  // all 5, then the five 4-sensor ones
+  // Each 4-sensor layout leaves a forced state unmeasured: settled without a certify run.
+  BOOST_TEST(Contains(r.out, "(1 certify runs; 5 (layout, region) pairs settled by the witness bound)"), r.out);
+  BOOST_TEST(Contains(ReadText(box.dir / "lay/evaluations.csv"), "witness: "));
   const std::string front = ReadText(box.dir / "lay/front.csv");
   BOOST_TEST(CountLines(front) == 2, front);  // header + K = 5
   BOOST_TEST(Contains(front, "\n5,1.000000,"), front);
