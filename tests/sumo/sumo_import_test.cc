@@ -180,15 +180,15 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
     // an override wins over the calibration.
     rm::SumoImportOptions g = o;
     g.calibrate_diagram = false;
-    fs::create_directory(d.path / "guessed");
-    const rm::SumoImportSummary sg = rm::ImportSumo(g, d.path / "guessed");
+    fs::create_directory(d.dir / "guessed");
+    const rm::SumoImportSummary sg = rm::ImportSumo(g, d.dir / "guessed");
     BOOST_TEST(sg.diagram_source == "guessed");
     BOOST_TEST(sg.vehicle_count_relative_error > s.vehicle_count_relative_error + 0.05);
     g = o;
     g.capacity_veh_per_s_per_lane = 0.45;
-    fs::create_directory(d.path / "override");
-    rm::ImportSumo(g, d.path / "override");
-    const rm::Scenario so = rm::LoadScenario((d.path / "override" / "scenario.json").string());
+    fs::create_directory(d.dir / "override");
+    rm::ImportSumo(g, d.dir / "override");
+    const rm::Scenario so = rm::LoadScenario((d.dir / "override" / "scenario.json").string());
     BOOST_TEST(so.network.fd.Capacity() == 0.45, boost::test_tools::tolerance(1e-9));
   }
   for (const char* f : {"states.csv", "truth.csv", "measurements.csv", "inputs.csv", "fd_samples.csv", "import.json"})
