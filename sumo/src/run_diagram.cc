@@ -156,7 +156,14 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
   const double clamped = std::clamp(w, options.min_wave_speed_m_per_s, options.max_wave_speed_m_per_s);
   if (clamped != w) s.wave_source += fmt::format(", {:.2f} m/s clamped to [{}, {}]", w, options.min_wave_speed_m_per_s,
                                                  options.max_wave_speed_m_per_s);
-  fd.congestion_wave_speed = clamped;
+  // A wave slower than the continuous triangle's would make the supply at rho_c,
+  // w_c (rho_m - rho_c), smaller than the capacity: every queue would discharge below
+  // the capacity just measured (measured on the weave: 18.5 % count error, 6.0 % without).
+  const double continuous = fd.Capacity() / (fd.jam_density - fd.critical_density);
+  fd.congestion_wave_speed = std::max(clamped, continuous);
+  if (clamped < continuous)
+    s.wave_source += fmt::format(", {:.2f} m/s raised to the continuous triangle's {:.2f} m/s (supply at rho_c = capacity)",
+                                 clamped, continuous);
   s.status = Status::kSuccess;
   s.message = "calibrated from the run's samples";
   return s;

@@ -77,11 +77,23 @@ BOOST_AUTO_TEST_CASE(free_flow_speed_keeps_the_vehicle_count) {
 BOOST_AUTO_TEST_CASE(wave_speed_is_clamped_and_bad_input_refused) {
   Samples s = QueueBehindCellFour();
   rm::RunDiagramCalibration::Options o;
-  o.max_wave_speed_m_per_s = 3.0;  // below the samples' 5.49 m/s
+  o.min_wave_speed_m_per_s = 7.0;  // above the samples' 5.49 m/s
+  o.max_wave_speed_m_per_s = 8.0;
   const auto r = rm::RunDiagramCalibration::Calibrate(s.density, s.flow, o);
   BOOST_REQUIRE(r.is_success());
-  BOOST_TEST(r.diagram.congestion_wave_speed == 3.0);
+  BOOST_TEST(r.diagram.congestion_wave_speed == 7.0);
   BOOST_TEST(r.wave_source.find("clamped") != std::string::npos);
+  // A wave below the continuous triangle's (queued samples denser than the triangle's)
+  // is raised to it, so that the supply at rho_c stays the capacity.
+  for (int k = 10; k < 20; ++k)
+    for (int i = 0; i < 3; ++i) {
+      s.flow(i, k) = 0.2;
+      s.density(i, k) = kJam - 0.2 / 3.0;  // on a 3 m/s wave
+    }
+  const auto slow = rm::RunDiagramCalibration::Calibrate(s.density, s.flow, {});
+  BOOST_REQUIRE(slow.is_success());
+  BOOST_TEST(slow.diagram.congestion_wave_speed == kWave, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(slow.wave_source.find("raised to the continuous") != std::string::npos);
   // Too few samples is a status; wrong sizes and impossible options throw.
   const auto empty = rm::RunDiagramCalibration::Calibrate(Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(2, 2), {});
   BOOST_TEST(!empty.is_success());

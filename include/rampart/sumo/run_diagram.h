@@ -16,8 +16,9 @@
 //         min_samples of them, the largest free flow (no queue was seen: a lower bound);
 //   w_c = the median over the congested samples above rho_c = C / v_f of
 //         q / (rho_m - rho) (the wave through the jam point rho_m), clamped to
-//         [min_wave_speed, max_wave_speed]; with fewer than min_samples of them,
-//         w_c = C / (rho_m - rho_c) (a continuous triangle).
+//         [min_wave_speed, max_wave_speed], and raised to C / (rho_m - rho_c) when
+//         below it (so that the supply at rho_c is the capacity); with fewer than
+//         min_samples of them, w_c = C / (rho_m - rho_c) (a continuous triangle).
 // A fit that cannot be made (too few samples) is a status, not an exception.
 #pragma once
 
