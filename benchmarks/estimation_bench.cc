@@ -26,6 +26,7 @@
 #include "rampart/model/multirate.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/verify/estimation_study.h"
 #include "rampart/verify/replay.h"
 
@@ -86,8 +87,7 @@ int main(int argc, char** argv) {
       request.region = rd::MakeRegionForProfile(gains.region.name, rm::ActmModel(scenario.network), context);
       rd::FromString(gains.formulation, &request.design.formulation);
       rd::NoiseWeightOptions wo;
-      const std::vector<int> periods = rm::ScheduleOf(scenario).period_steps;
-      wo.horizon_steps = *std::max_element(periods.begin(), periods.end());
+      wo.horizon_steps = rm::ProtocolWeightsHorizon(scenario);
       request.problem.weights = rd::NoiseWeightsFromProtocol(scenario, wo);
       std::cout << "  " << request.problem.weights.Report(scenario.network);
       const rd::DesignOutcome weighted = rd::RunDesign(context, request);

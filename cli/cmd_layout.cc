@@ -39,6 +39,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/simulator.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/verify/figures.h"
 #include "rampart/sweep/sweep.h"
 #include "sweep_cli.h"
@@ -570,11 +571,7 @@ void Planner::WriteOutputs(const std::string& report) {
   design::DesignRequest request;
   if (weighted) {
     design::NoiseWeightOptions wo;
-    wo.horizon_steps = o_.weights_horizon;
-    if (wo.horizon_steps == 0) {
-      const std::vector<int> periods = model::ScheduleOf(own).period_steps;
-      wo.horizon_steps = periods.empty() ? 1 : *std::max_element(periods.begin(), periods.end());
-    }
+    wo.horizon_steps = o_.weights_horizon > 0 ? o_.weights_horizon : model::ProtocolWeightsHorizon(own);
     request.problem.weights = design::NoiseWeightsFromProtocol(own, wo);
   } else {
     request.sensors = layout;

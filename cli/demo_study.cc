@@ -15,6 +15,7 @@
 #include "rampart/design/gain_recheck.h"
 #include "rampart/model/output.h"
 #include "rampart/model/protocol_run.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
 
@@ -177,8 +178,7 @@ void StudyEstimation(StudyState& s, const model::Scenario& scenario, const Study
     request.region = design::MakeRegionForProfile("uncongested", model::ActmModel(scenario.network), context);
     request.design.formulation = design::Formulation::kMultiplier;
     design::NoiseWeightOptions wo;
-    const std::vector<int> periods = model::ScheduleOf(scenario).period_steps;
-    wo.horizon_steps = *std::max_element(periods.begin(), periods.end());
+    wo.horizon_steps = model::ProtocolWeightsHorizon(scenario);
     request.problem.weights = design::NoiseWeightsFromProtocol(scenario, wo);
     design::DesignOutcome outcome = design::RunDesign(context, request);
     if (outcome.summary.is_certified() && design::RecheckGains(outcome.gains, scenario).is_certified()) {

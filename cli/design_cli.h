@@ -17,6 +17,7 @@
 #include "rampart/model/multirate.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/sdp/sdpa_io.h"
 #include "rampart/verify/replay.h"
 #include "sensor_periods.h"
@@ -155,12 +156,11 @@ inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const de
     throw InputError("--weights-from", "", "the scenario's own sensors (no --sensors: the training readings are theirs)",
                      "--sensors " + o.sensors);
   const model::Scenario& s = c.scenario;
-  auto longest = [](const std::vector<int>& periods) { return *std::max_element(periods.begin(), periods.end()); };
   if (o.weights_from == "protocol") {
     if (!o.weights_periods.empty())
       throw InputError("--weights-periods", "", "only with a training directory (the protocol has its own periods)",
                        "--weights-from protocol");
-    if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = longest(model::ScheduleOf(s).period_steps);
+    if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = model::ProtocolWeightsHorizon(s);
     return design::NoiseWeightsFromProtocol(s, wo);
   }
   namespace fs = std::filesystem;
@@ -175,7 +175,8 @@ inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const de
   verify::MeasurementSeries m =
       verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
   const model::SensorSchedule schedule = ApplySensorPeriods(o.weights_periods, p, net.time_step, "--weights-periods", &m);
-  if (wo.horizon_steps == 0) wo.horizon_steps = longest(schedule.period_steps);
+  if (wo.horizon_steps == 0)
+    wo.horizon_steps = *std::max_element(schedule.period_steps.begin(), schedule.period_steps.end());
   const int K = m.last_step;
   const model::InputProfile inputs =
       verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, K, s.split_ratio, s.xi);

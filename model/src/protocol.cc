@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "rampart/model/input_error.h"
+#include "rampart/model/one_based.h"
 #include "rampart/model/random.h"
 #include "rampart/model/scenario.h"
 #include "rampart/io/enum_names.h"
@@ -66,14 +67,10 @@ Scenario WithSensorLayout(const Scenario& scenario, const SensorLayout& layout) 
   // The scenario's text with the layout: files count from 1 (docs/file-formats.md).
   if (!scenario.json_text.empty()) {
     nlohmann::ordered_json j = nlohmann::ordered_json::parse(scenario.json_text);
-    const auto one_based = [](std::vector<int> v) {
-      for (int& i : v) ++i;
-      return v;
-    };
     nlohmann::ordered_json& sensors = j["sensors"];
-    sensors["sections"] = one_based(layout.sections);
-    sensors["on_ramps"] = one_based(layout.on_ramps);
-    sensors["off_ramps"] = one_based(layout.off_ramps);
+    sensors["sections"] = OneBased(layout.sections);
+    sensors["on_ramps"] = OneBased(layout.on_ramps);
+    sensors["off_ramps"] = OneBased(layout.off_ramps);
     if (!old.empty()) j["estimation"]["sensor_periods_s"] = out.estimation.sensor_periods_s;
     out.json_text = j.dump(2) + "\n";
   }

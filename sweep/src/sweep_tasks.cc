@@ -12,6 +12,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/verify/estimation_study.h"
 #include "rampart/sweep/sweep.h"
 
@@ -65,10 +66,8 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   if (spec.design.weights_from == "protocol") {
     design::NoiseWeightOptions wo;
     wo.horizon_steps = spec.design.weights_horizon;
-    if (wo.horizon_steps == 0 && context.scenario.estimation.present) {
-      const std::vector<int> periods = model::ScheduleOf(context.scenario).period_steps;
-      wo.horizon_steps = periods.empty() ? 1 : *std::max_element(periods.begin(), periods.end());
-    }
+    if (wo.horizon_steps == 0 && context.scenario.estimation.present)
+      wo.horizon_steps = model::ProtocolWeightsHorizon(context.scenario);
     request.problem.weights = design::NoiseWeightsFromProtocol(context.scenario, wo);
   }
   request.region = design::MakeRegionForProfile(item.region, model::ActmModel(net), context);
