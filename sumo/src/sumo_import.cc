@@ -58,11 +58,14 @@ bool SumoImportOptions::IsValid(std::string* error) const {
                          {split_period_s, "--split-period"}, {calibration_period_s, "--calibration-period"},
                          {jam_density_veh_per_m, "--jam-density"}})
     if (!(v > 0.0) || !std::isfinite(v)) return fail(fmt::format("{}: expected a positive number, got {}", name, v));
-  // Unset (<= 0) or a positive override; NaN and infinity are refused.
-  for (auto [v, name] : {std::pair{free_flow_speed_m_per_s, "--free-flow-speed"},
-                         {capacity_veh_per_s_per_lane, "--capacity"},
-                         {congestion_wave_speed_m_per_s, "--congestion-wave-speed"}})
-    if (!std::isfinite(v)) return fail(fmt::format("{}: expected a positive number, got {}", name, v));
+  // Unset, or a positive finite override: a given 0, negative, NaN or infinity is refused,
+  // never read as "unset" (which would calibrate silently instead).
+  for (auto [v, name, unit] : {std::tuple{free_flow_speed_m_per_s, "--free-flow-speed", "m/s"},
+                               {capacity_veh_per_s_per_lane, "--capacity", "veh/s per lane"},
+                               {congestion_wave_speed_m_per_s, "--congestion-wave-speed", "m/s"}})
+    if (v && (!(*v > 0.0) || !std::isfinite(*v)))
+      return fail(fmt::format("{}: expected a positive finite number in {} (or leave it out to calibrate), got {}",
+                              name, unit, *v));
   if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));
   if (!OnGrid(split_period_s, time_step_s) || !OnGrid(calibration_period_s, time_step_s))
     return fail(fmt::format("--split-period and --calibration-period: expected multiples of T = {} s", time_step_s));
@@ -97,7 +100,7 @@ void SumoImportRun::GuessFreeFlowSpeed() {
   // light traffic, below a quarter of the guessed critical density), else the speed limit.
   vf_guess = c.free_flow_speed;
   vf_source = "the mainline's largest speed limit";
-  if (!ed.empty() && o.free_flow_speed_m_per_s <= 0) {
+  if (!ed.empty() && !o.free_flow_speed_m_per_s) {
     const double light = 0.25 * SumoImportOptions::kGuessedCapacity / c.free_flow_speed;
     double seconds = 0.0, metres = 0.0;
     for (const EdgeInterval& iv : ed)
@@ -176,15 +179,15 @@ void SumoImportRun::BuildNetwork() {
   }
   nw.upstream_queue = true;
   // The diagram: calibrated from the run (CalibrateDiagram) or guessed, each value
-  // overridden by its option when that is > 0.
+  // overridden by its option when that is given.
   const bool cal = calibration.is_success();
   summary.diagram_source = cal ? "calibrated" : "guessed";
   double vf = cal ? calibration.diagram.free_flow_speed : vf_guess;
   std::string vf_from = cal ? calibration.free_flow_source : vf_source;
   double capacity = cal ? calibration.diagram.Capacity() : SumoImportOptions::kGuessedCapacity;
   std::string cap_from = cal ? calibration.capacity_source : "a guess for SUMO's default car";
-  if (o.free_flow_speed_m_per_s > 0) std::tie(vf, vf_from) = std::pair{o.free_flow_speed_m_per_s, "--free-flow-speed"};
-  if (o.capacity_veh_per_s_per_lane > 0) std::tie(capacity, cap_from) = std::pair{o.capacity_veh_per_s_per_lane, "--capacity"};
+  if (o.free_flow_speed_m_per_s) std::tie(vf, vf_from) = std::pair{*o.free_flow_speed_m_per_s, "--free-flow-speed"};
+  if (o.capacity_veh_per_s_per_lane) std::tie(capacity, cap_from) = std::pair{*o.capacity_veh_per_s_per_lane, "--capacity"};
   nw.fd.free_flow_speed = vf;
   nw.fd.jam_density = o.jam_density_veh_per_m;
   nw.fd.critical_density = capacity / vf;
@@ -193,10 +196,10 @@ void SumoImportRun::BuildNetwork() {
                      fmt::format("{}", capacity));
   double wc = capacity / (nw.fd.jam_density - nw.fd.critical_density);
   std::string wc_from = "a continuous triangle through the capacity and rho_m";
-  if (cal && o.capacity_veh_per_s_per_lane <= 0 && o.free_flow_speed_m_per_s <= 0)
+  if (cal && !o.capacity_veh_per_s_per_lane && !o.free_flow_speed_m_per_s)
     std::tie(wc, wc_from) = std::pair{calibration.diagram.congestion_wave_speed, calibration.wave_source};
-  if (o.congestion_wave_speed_m_per_s > 0)
-    std::tie(wc, wc_from) = std::pair{o.congestion_wave_speed_m_per_s, "--congestion-wave-speed"};
+  if (o.congestion_wave_speed_m_per_s)
+    std::tie(wc, wc_from) = std::pair{*o.congestion_wave_speed_m_per_s, "--congestion-wave-speed"};
   nw.fd.congestion_wave_speed = wc;
   summary.guessed.push_back(fmt::format(
       "fundamental diagram per lane ({}): v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s ({}), rho_m = {:.4f} veh/m ({}), "

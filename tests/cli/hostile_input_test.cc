@@ -138,6 +138,15 @@ BOOST_AUTO_TEST_CASE(absurd_values_refused_with_the_limit) {
   WriteText(box.dir / "wide.json", R"({"upper": {"sections": 1e300}})");
   ExpectRefused(box, "lipschitz --scenario small.json --region wide.json",
                 {"wide.json", "field 'upper.sections'", "a density in [0, rho_m]"});
+  // A diagram override of `import sumo` that is 0, negative, NaN or infinite (0 and
+  // negative values were read as "unset" and calibrated silently).
+  WriteText(box.dir / "net.net.xml", "<net/>");
+  ExpectRefused(box, "import sumo --net net.net.xml --free-flow-speed 0 --out o",
+                {"--free-flow-speed", "a positive finite number in m/s", "got 0"});
+  ExpectRefused(box, "import sumo --net net.net.xml --capacity -0.5 --out o", {"--capacity", "got -0.5"});
+  ExpectRefused(box, "import sumo --net net.net.xml --congestion-wave-speed nan --out o",
+                {"--congestion-wave-speed", "got nan"});
+  ExpectRefused(box, "import sumo --net net.net.xml --free-flow-speed inf --out o", {"--free-flow-speed", "got inf"});
   BOOST_TEST(!box.Exists("o"));
   BOOST_TEST(!box.Exists("est"));
 }

@@ -10,7 +10,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "rampart/model/input_error.h"
@@ -227,6 +229,30 @@ BOOST_AUTO_TEST_CASE(ring_has_no_mainline) {
     <edge id="bc" from="b" to="c" numLanes="1" speed="20"/><edge id="ca" from="c" to="a" numLanes="1" speed="20"/></edges>)");
   BOOST_REQUIRE(Netconvert(d, false));
   ExpectRefused(Options(d), d.dir / "out", {"net.net.xml", "mainline"});
+}
+
+// A diagram override that is given must be positive and finite: 0 and negative values were
+// read as "unset" and silently calibrated instead. Refused before anything is read or written.
+BOOST_AUTO_TEST_CASE(diagram_overrides_must_be_positive_and_finite) {
+  ScratchDir d("import_overrides");
+  d.Write("net.net.xml", "<net/>");
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  int k = 0;
+  for (double bad : {0.0, -1.0, nan, inf})
+    for (const char* option : {"--free-flow-speed", "--capacity", "--congestion-wave-speed"}) {
+      rm::SumoImportOptions o = Options(d);
+      std::optional<double>& v = option == std::string("--free-flow-speed") ? o.free_flow_speed_m_per_s
+                                 : option == std::string("--capacity")      ? o.capacity_veh_per_s_per_lane
+                                                                            : o.congestion_wave_speed_m_per_s;
+      v = bad;
+      std::string error;
+      BOOST_TEST(!o.IsValid(&error), option << " = " << bad << " accepted");
+      BOOST_TEST(error.find(option) != std::string::npos, error);
+      ExpectRefused(o, d.dir / ("out" + std::to_string(k++)), {option, "a positive finite number"});
+      v = 0.5;  // a positive override is valid
+      BOOST_TEST(o.IsValid(&error), error);
+    }
+  BOOST_TEST(Options(d).IsValid(nullptr));  // unset: calibrated or guessed
 }
 
 BOOST_AUTO_TEST_SUITE_END()

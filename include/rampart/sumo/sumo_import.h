@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,11 +32,12 @@ struct SumoImportOptions {
   /// Fundamental diagram per lane. With edge data and `calibrate_diagram`, v_f, the
   /// capacity and w_c are calibrated from the run's own samples (RunDiagramCalibration,
   /// docs/sumo.md); otherwise guessed: v_f from the network or light traffic, capacity
-  /// kGuessedCapacity, w_c from a continuous triangle. A value > 0 here overrides either.
+  /// kGuessedCapacity, w_c from a continuous triangle. A value given here overrides
+  /// either; a given value must be positive and finite (IsValid), unset means "not given".
   bool calibrate_diagram = true;
-  double free_flow_speed_m_per_s = -1.0;
-  double capacity_veh_per_s_per_lane = -1.0;
-  double congestion_wave_speed_m_per_s = -1.0;
+  std::optional<double> free_flow_speed_m_per_s;
+  std::optional<double> capacity_veh_per_s_per_lane;
+  std::optional<double> congestion_wave_speed_m_per_s;
   double jam_density_veh_per_m = 1.0 / 7.5;  ///< SUMO's default car: 5 m plus a 2.5 m gap
   static constexpr double kGuessedCapacity = 0.5;  ///< veh/s per lane, without data
 
