@@ -18,6 +18,12 @@ double MedianOf(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+// The 0.9 quantile of a non-empty vector (the top speed u_top of docs/sumo.md).
+double TopQuantileOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(0.9 * v.size()))];
+}
+
 }  // namespace
 
 std::string ToString(RunDiagramCalibration::Status status) {
@@ -86,8 +92,7 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
     s.message = "no samples with a positive density";
     return s;
   }
-  std::sort(speeds.begin(), speeds.end());
-  s.top_speed_m_per_s = speeds[std::min(speeds.size() - 1, static_cast<size_t>(0.9 * speeds.size()))];
+  s.top_speed_m_per_s = TopQuantileOf(speeds);
   // 1 free, 2 congested, 0 unusable. A ramp (its speed limit is not the mainline's) is
   // congested below the fraction of its own top speed.
   Eigen::MatrixXi kind = Eigen::MatrixXi::Zero(rows, windows);
@@ -97,8 +102,7 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
       std::vector<double> u;
       for (int k = 0; k < windows; ++k)
         if (usable(i, k)) u.push_back(flow(i, k) / density(i, k));
-      std::sort(u.begin(), u.end());
-      top = u.empty() ? 0.0 : u[std::min(u.size() - 1, static_cast<size_t>(0.9 * u.size()))];
+      top = u.empty() ? 0.0 : TopQuantileOf(u);
     }
     for (int k = 0; k < windows; ++k)
       if (usable(i, k)) kind(i, k) = flow(i, k) / density(i, k) < options.congested_speed_fraction * top ? 2 : 1;
@@ -167,6 +171,46 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
   s.status = Status::kSuccess;
   s.message = "calibrated from the run's samples";
   return s;
+}
+
+std::vector<RunDiagramCalibration::MergeShare> RunDiagramCalibration::CalibrateMergeShares(
+    const Eigen::Ref<const Eigen::MatrixXd>& density, const Eigen::Ref<const Eigen::MatrixXd>& flow,
+    const FundamentalDiagram& diagram, const std::vector<MergeRows>& ramps, const Options& options) {
+  // r = xi a min(rho_m - rho, C / w_c) whenever the ramp is above rho_c (docs/model.md, eq. 8).
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("CalibrateMergeShares: " + error);
+  if (density.rows() != flow.rows() || density.cols() != flow.cols())
+    throw std::invalid_argument("CalibrateMergeShares: density and flow of different sizes");
+  const double rho_m = diagram.jam_density, rho_c = diagram.critical_density, wc = diagram.congestion_wave_speed;
+  std::vector<MergeShare> shares;
+  for (const MergeRows& r : ramps) {
+    if (r.ramp_row < 0 || r.ramp_row >= density.rows() || r.merge_row < 0 || r.merge_row >= density.rows() ||
+        !(r.merge_lanes > 0.0))
+      throw std::invalid_argument(fmt::format("CalibrateMergeShares: rows {} and {} of {}, {} lanes", r.ramp_row,
+                                              r.merge_row, density.rows(), r.merge_lanes));
+    std::vector<double> xi;
+    for (int k = 0; k < density.cols(); ++k) {
+      const double ramp = density(r.ramp_row, k), q = flow(r.ramp_row, k), rho = density(r.merge_row, k);
+      if (!std::isfinite(ramp) || !std::isfinite(q) || !std::isfinite(rho) || !(ramp > rho_c)) continue;
+      const double room = r.merge_lanes * std::min(rho_m - rho, diagram.Capacity() / wc);
+      if (room > 0.0) xi.push_back(std::max(q, 0.0) / room);
+    }
+    MergeShare m;
+    m.num_queued = static_cast<int>(xi.size());
+    if (m.num_queued < options.min_samples) {
+      m.source = fmt::format("the ramp held a queue (density above rho_c) in {} windows, fewer than the {} needed",
+                             m.num_queued, options.min_samples);
+    } else {
+      const double median = MedianOf(xi);
+      m.calibrated = true;
+      m.xi_m_per_s = std::clamp(median, 0.0, wc);
+      m.source = fmt::format("the median of q_ramp / (a min(rho_m - rho, C / w_c)) over {} windows with a queue on "
+                             "the ramp{}",
+                             m.num_queued, median > wc ? fmt::format(", {:.2f} m/s cut to w_c", median) : std::string());
+    }
+    shares.push_back(m);
+  }
+  return shares;
 }
 
 }  // namespace rampart::model

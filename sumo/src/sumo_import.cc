@@ -155,6 +155,8 @@ void SumoImportRun::CalibrateDiagram() {
   RunDiagramCalibration::Options co;
   co.jam_density_veh_per_m = o.jam_density_veh_per_m;
   calibration = RunDiagramCalibration::Calibrate(rho, q, co, weights, N);
+  sample_density = rho;
+  sample_flow = q;
   if (!calibration.is_success())
     summary.warnings.push_back("the diagram could not be calibrated from the edge data (" + calibration.message +
                                "): guessed");
@@ -225,6 +227,24 @@ void SumoImportRun::BuildNetwork() {
     for (const std::string& e : c.off[l].edges) state_pieces[N + NI + l].push_back({e, 1.0});
 
   t0 = ed.empty() ? 0.0 : ed.front().begin;
+}
+
+void SumoImportRun::CalibrateMergeShares() {
+  // xi per on-ramp from the windows in which the ramp held a queue (RunDiagramCalibration::
+  // CalibrateMergeShares); the default w_c / 2 where it never queued or without calibration.
+  xi = Eigen::VectorXd::Constant(NI, DefaultXi(nw));
+  if (!calibration.is_success() || NI == 0) return;
+  std::vector<RunDiagramCalibration::MergeRows> rows;
+  for (int j = 0; j < NI; ++j) rows.push_back({N + j, c.on[j].section, nw.Lanes(c.on[j].section)});
+  RunDiagramCalibration::Options co;
+  co.jam_density_veh_per_m = o.jam_density_veh_per_m;
+  merge_shares = RunDiagramCalibration::CalibrateMergeShares(sample_density, sample_flow, nw.fd, rows, co);
+  for (int j = 0; j < NI; ++j) {
+    const RunDiagramCalibration::MergeShare& m = merge_shares[j];
+    if (m.calibrated) xi[j] = m.xi_m_per_s;
+    summary.guessed.push_back(fmt::format("merge share of {}: xi = {:.3f} m/s ({})", nw.StateName(N + j), xi[j],
+                                          m.calibrated ? m.source : m.source + ": the default w_c / 2"));
+  }
 }
 
 void SumoImportRun::ReadDetectorDefinitions() {
@@ -419,7 +439,7 @@ void SumoImportRun::CountEdgeData() {
   distance = Eigen::MatrixXd::Zero(n, K);
   profile.u = Eigen::MatrixXd::Zero(nw.NumInputs(), K);
   profile.beta = Eigen::MatrixXd::Zero(NO, K);
-  profile.xi = Eigen::MatrixXd::Constant(NI, K, DefaultXi(nw));
+  profile.xi = xi.replicate(1, K);
   profile.u.row(1).setConstant(nw.fd.free_flow_speed * nw.CriticalDensity(N - 1));
   for (int l = 0; l < NO; ++l) profile.u.row(2 + NI + l).setConstant(nw.fd.Capacity());
   summary.guessed.push_back("f_out = the capacity of the last cell and fcheck = the off-ramps' capacity (free exits)");
@@ -608,6 +628,7 @@ SumoImportSummary ImportSumo(const SumoImportOptions& o, const fs::path& out_dir
   run.GuessFreeFlowSpeed();
   run.CalibrateDiagram();
   run.BuildNetwork();
+  run.CalibrateMergeShares();
   run.ReadDetectorDefinitions();
   run.MapDetectorsToStates();
   run.ReadDetectorOutputs();

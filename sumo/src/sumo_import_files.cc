@@ -95,6 +95,7 @@ void SumoImportRun::WriteScenarioFile() {
   sc["description"] = "imported from " + o.net_path + " by rampart import sumo";
   sc["network"] = net_j;
   if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
+  if (NI) sc["on_ramp_xi_m_per_s"] = std::vector<double>(xi.data(), xi.data() + NI);
   ordered_json sens;
   sens["sections"] = OneBased(layout.sections);
   sens["on_ramps"] = OneBased(layout.on_ramps);
@@ -164,6 +165,18 @@ void SumoImportRun::WriteImportReport() {
                               {"congested", calibration.num_congested},
                               {"discharging", calibration.num_discharge}};
   rep["diagram"] = diagram;
+  ordered_json shares = ordered_json::array();
+  for (int j = 0; j < NI; ++j) {
+    const bool cal = j < static_cast<int>(merge_shares.size()) && merge_shares[j].calibrated;
+    shares.push_back({{"on_ramp", j + 1},
+                      {"section", nw.on_ramp_sections[j] + 1},
+                      {"xi_m_per_s", xi[j]},
+                      {"source", cal ? "calibrated" : "default"},
+                      {"queued_windows", j < static_cast<int>(merge_shares.size()) ? merge_shares[j].num_queued : 0},
+                      {"rule", j < static_cast<int>(merge_shares.size()) ? merge_shares[j].source
+                                                                          : std::string("no calibration: w_c / 2")}});
+  }
+  rep["merge_shares"] = shares;
   if (summary.has_truth) {
     ordered_json per_state = ordered_json::array();
     for (int j = 0; j < n; ++j)

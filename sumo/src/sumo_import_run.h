@@ -28,6 +28,7 @@ struct SumoImportRun {
   void GuessFreeFlowSpeed();
   void CalibrateDiagram();
   void BuildNetwork();
+  void CalibrateMergeShares();
   void ReadDetectorDefinitions();
   void MapDetectorsToStates();
   void ReadDetectorOutputs();
@@ -56,6 +57,11 @@ struct SumoImportRun {
   double vf_guess = 0.0;
   std::string vf_source;
   RunDiagramCalibration::Summary calibration;  // status kInsufficientData unless calibrated
+  // The per-lane Edie samples of the calibration (rows: cells, on-ramps, off-ramps).
+  Eigen::MatrixXd sample_density, sample_flow;
+  // The merge share xi per on-ramp: calibrated from the samples or DefaultXi.
+  std::vector<RunDiagramCalibration::MergeShare> merge_shares;
+  Eigen::VectorXd xi;
   // The network of the scenario and which edges (pieces) each of its n states holds.
   Network nw;
   int n = 0;

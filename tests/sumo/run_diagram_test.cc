@@ -4,8 +4,10 @@
 #include "rampart/sumo/run_diagram.h"
 
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace rm = rampart::model;
 
@@ -101,6 +103,42 @@ BOOST_AUTO_TEST_CASE(wave_speed_is_clamped_and_bad_input_refused) {
   BOOST_CHECK_THROW(rm::RunDiagramCalibration::Calibrate(s.density, s.flow.leftCols(3), {}), std::invalid_argument);
   o.congested_speed_fraction = 1.5;
   BOOST_CHECK_THROW(rm::RunDiagramCalibration::Calibrate(s.density, s.flow, o), std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(merge_share_from_the_windows_with_a_queue_on_the_ramp) {
+  // The reference diagram; a two-lane merge cell (row 0), an on-ramp that queues in the
+  // last six of twelve windows (row 1) and one that never does (row 2). In the queued
+  // windows the ramp's flow is the model's merge r = xi a min(rho_m - rho, C / w_c)
+  // (docs/model.md, eq. 8) with xi = 1.3 m/s, at merge densities on both sides of the kink.
+  rm::FundamentalDiagram fd;
+  fd.free_flow_speed = kVf;
+  fd.critical_density = kCapacity / kVf;
+  fd.jam_density = kJam;
+  fd.congestion_wave_speed = kWave;
+  constexpr double kXi = 1.3, kLanes = 2.0;
+  Eigen::MatrixXd rho = Eigen::MatrixXd::Constant(3, 12, 0.01), q = Eigen::MatrixXd::Constant(3, 12, 0.2);
+  const double merge_density[6] = {0.02, 0.03, 0.05, 0.07, 0.09, 0.11};
+  for (int k = 6; k < 12; ++k) {
+    rho(0, k) = merge_density[k - 6];
+    rho(1, k) = 0.08;  // above rho_c = 0.024: a queue on the ramp
+    q(1, k) = kXi * kLanes * std::min(kJam - rho(0, k), kCapacity / kWave);
+  }
+  const std::vector<rm::RunDiagramCalibration::MergeRows> rows = {{1, 0, kLanes}, {2, 0, kLanes}};
+  const auto shares = rm::RunDiagramCalibration::CalibrateMergeShares(rho, q, fd, rows, {});
+  BOOST_REQUIRE(shares.size() == 2u);
+  BOOST_TEST(shares[0].calibrated);
+  BOOST_TEST(shares[0].num_queued == 6);
+  BOOST_TEST(shares[0].xi_m_per_s == kXi, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(!shares[1].calibrated);  // never queued: xi is not seen by the data
+  BOOST_TEST(shares[1].num_queued == 0);
+  // A ramp that merges more than any xi <= w_c allows is cut to w_c; a jammed ramp that
+  // merges nothing gives xi = 0; rows out of range throw.
+  q.row(1).tail(6) *= 10.0;
+  BOOST_TEST(rm::RunDiagramCalibration::CalibrateMergeShares(rho, q, fd, rows, {})[0].xi_m_per_s == kWave);
+  q.row(1).tail(6).setZero();
+  BOOST_TEST(rm::RunDiagramCalibration::CalibrateMergeShares(rho, q, fd, rows, {})[0].xi_m_per_s == 0.0);
+  BOOST_CHECK_THROW(rm::RunDiagramCalibration::CalibrateMergeShares(rho, q, fd, {{3, 0, kLanes}}, {}),
+                    std::invalid_argument);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "rampart/model/actm.h"
 
@@ -59,6 +60,36 @@ class RunDiagramCalibration {
     [[nodiscard]] bool is_success() const { return status == Status::kSuccess; }
     std::string BriefReport() const;
   };
+
+  /// The merge share xi of one on-ramp (calibrated or not, and from how many windows).
+  struct MergeShare {
+    bool calibrated = false;  ///< false: the ramp never queued; keep the default xi
+    double xi_m_per_s = 0.0;  ///< in [0, w_c] when calibrated
+    int num_queued = 0;       ///< windows in which the ramp held a queue
+    std::string source;
+  };
+
+  /// One on-ramp of the sample matrices: its row, the row of the cell it merges into and
+  /// that cell's lanes.
+  struct MergeRows {
+    int ramp_row = 0, merge_row = 0;
+    double merge_lanes = 1.0;
+  };
+
+  /// The merge share xi of each on-ramp from the same per-lane samples (docs/sumo.md,
+  /// "Importing a SUMO network"). The ACTM's merge flow (docs/model.md, eq. 8) is
+  /// r = min(v_f rhohat, xi a (rho_m - rho), (xi / w_c) a C) with rho the merge cell's
+  /// per-lane density and a its lanes. In a window in which the ramp's density is above
+  /// rho_c (a queue on the ramp: v_f rhohat > C >= the merge cap) the model's merge is
+  /// set by xi, r = xi a min(rho_m - rho, C / w_c), so each such window gives
+  /// xi_k = q_ramp / (a min(rho_m - rho, C / w_c)); xi is their median, clamped to
+  /// [0, w_c]. With fewer than options.min_samples such windows the ramp never queued
+  /// (xi is then not seen by the data) and the share is not calibrated. `diagram` is the
+  /// network's per-lane diagram. Throws std::invalid_argument on rows out of range.
+  static std::vector<MergeShare> CalibrateMergeShares(const Eigen::Ref<const Eigen::MatrixXd>& density,
+                                                      const Eigen::Ref<const Eigen::MatrixXd>& flow,
+                                                      const FundamentalDiagram& diagram,
+                                                      const std::vector<MergeRows>& ramps, const Options& options);
 
   /// `density` and `flow` are rows x windows of equal size; non-finite or non-positive
   /// densities are skipped. `row_weights` (size rows, > 0) empty means 1 per row;
