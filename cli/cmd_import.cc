@@ -59,7 +59,7 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   s->add_option("--calibration-period", io.calibration_period_s, "Edie window of fd_samples.csv in s (default 60)");
   s->add_option("--noise-variance", io.noise_variance, "sensor noise variance of the scenario (default 1e-4)");
   s->add_option("--diagram", o->diagram,
-                "calibrated (default: v_f, capacity and w_c from the edge data's samples) or guessed")
+                "calibrated (default: v_f, capacity, w_c and each queued on-ramp's xi from the edge data's samples) or guessed")
       ->check(CLI::IsMember({"calibrated", "guessed"}));
   s->add_option("--free-flow-speed", io.free_flow_speed_m_per_s,
                 "v_f in m/s (default: calibrated, else light-traffic speed or speed limit)");

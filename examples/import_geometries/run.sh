@@ -7,7 +7,7 @@
 #      off-ramps), exported and run by `rampart sumo run` for 1800 s;
 #   3. weave.*: two lanes at 33 m/s, an on-ramp and an off-ramp 400 m apart (a short
 #      weave), a long on-ramp 1900 m further with a peak that queues behind its merge.
-# Each import is run with the calibrated diagram (the default) and the guessed one.
+# Each import is run with the calibrated diagram and merge shares (the default) and the guessed ones.
 # Needs netconvert and sumo for 2 and 3. Usage: examples/import_geometries/run.sh [OUT]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

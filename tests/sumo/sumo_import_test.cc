@@ -172,10 +172,11 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   BOOST_TEST(s.num_sensors == 2);
   BOOST_TEST(s.has_truth);
   BOOST_TEST(s.sumo_vehicles_mean > 10.0);
-  // Measured 0.145 with the diagram calibrated from this run (0.32 with the guessed one):
+  // Measured 0.106 with the diagram and the on-ramp's merge share calibrated from this run
+  // (the ramp queues; 0.145 with the default xi = w_c / 2, 0.32 with the guessed diagram):
   // the 2 % target is missed on this short one-lane run (docs/sumo.md, "Vehicle count").
   BOOST_TEST(s.diagram_source == "calibrated");
-  BOOST_TEST(s.vehicle_count_relative_error < 0.25);
+  BOOST_TEST(s.vehicle_count_relative_error < 0.13);
   BOOST_TEST(s.sumo_state_vehicles_mean.size() == 14u);
   {
     // The guessed diagram (capacity 0.5 veh/s per lane) counts worse on the same run;
@@ -198,6 +199,18 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   const rm::Scenario sc = rm::LoadScenario((d.dir / "out" / "scenario.json").string());
   BOOST_TEST(sc.steps == 599);
   BOOST_TEST(sc.sensors.NumSensors() == 2);
+  // The merge share of the one on-ramp (it queues in 6 windows) is calibrated, reported,
+  // and is the one the scenario and its inputs carry.
+  std::ifstream report(d.dir / "out" / "import.json");
+  const nlohmann::json rep = nlohmann::json::parse(report);
+  BOOST_REQUIRE(rep.at("merge_shares").size() == 1u);
+  const double xi = rep["merge_shares"][0].at("xi_m_per_s").get<double>();
+  BOOST_TEST_MESSAGE("merge share: " << rep["merge_shares"][0].dump());
+  BOOST_TEST(sc.xi.size() == 1u);
+  BOOST_TEST(sc.xi[0] == xi, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(sc.BuildInputProfile().xi(0, 0) == xi, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(rep["merge_shares"][0].at("source") == "calibrated");
+  BOOST_TEST(xi < sc.network.fd.congestion_wave_speed / 2.0);  // below the default: SUMO's merge lets less in
 
   // Bad input: periods that are not multiples of T, named with the file and the element.
   o.time_step_s = 7.0;

@@ -31,7 +31,8 @@ struct SumoImportOptions {
   double noise_variance = 1e-4;         ///< the scenario's r [(veh/m)^2] (a guess, reported)
   /// Fundamental diagram per lane. With edge data and `calibrate_diagram`, v_f, the
   /// capacity and w_c are calibrated from the run's own samples (RunDiagramCalibration,
-  /// docs/sumo.md); otherwise guessed: v_f from the network or light traffic, capacity
+  /// docs/sumo.md), and so is the merge share xi of each on-ramp that held a queue
+  /// (RunDiagramCalibration::CalibrateMergeShares; the others keep w_c / 2); otherwise guessed: v_f from the network or light traffic, capacity
   /// kGuessedCapacity, w_c from a continuous triangle. A value given here overrides
   /// either; a given value must be positive and finite (IsValid), unset means "not given".
   bool calibrate_diagram = true;
