@@ -5,6 +5,17 @@ set(RAMPART_TEST_ENV
   "RAMPART_CLI=$<TARGET_FILE:rampart>"
   "RAMPART_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
+# Test cases labelled `heavy` (*boost::unit_test::label("heavy")) repeat, at a larger
+# size or count, code paths that lighter cases of the same file already run. A build
+# configured with -DRAMPART_TEST_EXCLUDE_LABEL=heavy leaves them out of every CTest
+# entry; the sanitizer stage does so (docs/reliability.md, "Sanitizer build in CI").
+set(RAMPART_TEST_EXCLUDE_LABEL "" CACHE STRING
+  "Boost.Test label whose cases CTest does not run (empty: run every case)")
+set(RAMPART_TEST_FILTER)
+if(RAMPART_TEST_EXCLUDE_LABEL)
+  set(RAMPART_TEST_FILTER "--run_test=!@${RAMPART_TEST_EXCLUDE_LABEL}")
+endif()
+
 function(rampart_add_test_folder folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   if(NOT sources)
@@ -21,7 +32,8 @@ function(rampart_add_test_folder folder)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   foreach(src ${sources})
     get_filename_component(stem ${src} NAME_WE)
-    add_test(NAME ${folder}.${stem} COMMAND ${exe} --run_test=${stem} --log_level=test_suite)
+    add_test(NAME ${folder}.${stem} COMMAND ${exe} --run_test=${stem} ${RAMPART_TEST_FILTER}
+             --log_level=test_suite)
     set_tests_properties(${folder}.${stem} PROPERTIES ENVIRONMENT "${RAMPART_TEST_ENV}")
   endforeach()
 endfunction()

@@ -6,8 +6,9 @@
 # and the libFuzzer harnesses (tools/fuzz.sh uses this build too). It builds only the
 # libraries, the unit tests of the folders in RAMPART_SAN_TESTS (the readers and the
 # numerical core; not the CLI and its end-to-end tests) and the harnesses in
-# RAMPART_SAN_FUZZ, then runs those unit tests and each harness for RAMPART_FUZZ_SECONDS
-# (5) seconds from its seed corpus.
+# RAMPART_SAN_FUZZ, then runs those unit tests, without their cases labelled `heavy`
+# (larger repeats of lighter cases; tests/CMakeLists.txt), and each harness for
+# RAMPART_FUZZ_SECONDS (5) seconds from its seed corpus.
 #   bash tools/sanitize.sh               build and run
 #   bash tools/sanitize.sh --configure   only configure build-san/ (for tools/fuzz.sh)
 set -euo pipefail
@@ -24,7 +25,7 @@ if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja > /dev/null; then
 fi
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DRAMPART_FUZZ=ON \
-  -DRAMPART_BUILD_BENCHMARKS=OFF -DRAMPART_WITH_MPI=OFF \
+  -DRAMPART_BUILD_BENCHMARKS=OFF -DRAMPART_WITH_MPI=OFF -DRAMPART_TEST_EXCLUDE_LABEL=heavy \
   -DRAMPART_FUZZ_SECONDS="${RAMPART_FUZZ_SECONDS:-5}" -DRAMPART_FUZZ_RUNS="${RAMPART_FUZZ_RUNS:--1}" > /dev/null
 [ "${1:-}" = "--configure" ] && exit 0
 targets=()

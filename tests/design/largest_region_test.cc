@@ -21,12 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-rd::DesignContext LargestRegionContext() {
-  return rd::MakeDesignContext(rm::ParseScenario(rampart::testing::ThreeCellsScenarioJson(), "largest_region_test"));
-}
-
 struct LargestRegionCase {
-  rd::DesignContext context = LargestRegionContext();
+  rd::DesignContext context = rampart::testing::ThreeCellsContext("largest_region_test");
   rm::ActmModel model{context.scenario.network};
   rd::DesignRequest request;
   rd::LargestRegionSummary summary;

@@ -20,10 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
-rd::DesignContext Context() {
-  return rd::MakeDesignContext(rm::ParseScenario(rampart::testing::ThreeCellsScenarioJson(), "switched_test"));
-}
+rd::DesignContext Context() { return rampart::testing::ThreeCellsContext("switched_test"); }
 
 rd::DesignRequest Request() {
   rd::DesignRequest r;

@@ -1,6 +1,10 @@
 // The N = 3 network of small_network.h as a scenario (one sensor, on section 3), for the
-// tests that go through RunDesign (switched certificates: design and verify tests).
+// tests that go through RunDesign (switched certificates, largest regions: design and
+// verify tests), and its design context.
 #pragma once
+
+#include "rampart/design/context.h"
+#include "rampart/model/scenario.h"
 
 namespace rampart::testing {
 
@@ -16,6 +20,11 @@ inline const char* ThreeCellsScenarioJson() {
   "steps": 200,
   "inputs": {"generator": {}}
 })";
+}
+
+/// The design context of ThreeCellsScenarioJson(); `origin` names it in error messages.
+inline design::DesignContext ThreeCellsContext(const char* origin) {
+  return design::MakeDesignContext(model::ParseScenario(ThreeCellsScenarioJson(), origin));
 }
 
 }  // namespace rampart::testing

@@ -400,7 +400,7 @@ BOOST_AUTO_TEST_CASE(regime_affine_form_and_inequalities) {
 
 // The enclosure contains every sampled Jacobian in its box; its spectral-norm bound
 // is >= the exact 2-norm of the max-abs matrix (Eigen SVD) and >= every sample's.
-BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_jacobians) {
+BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_jacobians, *boost::unit_test::label("heavy")) {
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 12; ++trial) {
     const rm::Network net =

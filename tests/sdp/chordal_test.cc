@@ -129,7 +129,7 @@ BOOST_AUTO_TEST_CASE(infeasible_keeps_verdict) {
 
 // SDPLIB mcp100 (max-cut relaxation of a sparse graph), read in place when present: the
 // converted problem reaches the dense solve's objective.
-BOOST_AUTO_TEST_CASE(sdplib_mcp100_forced) {
+BOOST_AUTO_TEST_CASE(sdplib_mcp100_forced, *boost::unit_test::label("heavy")) {
   const char* dir = std::getenv("RAMPART_SDPLIB_DIR");
   const std::string path = std::string(dir ? dir : "") + "/mcp100.dat-s";
   if (!dir || !std::filesystem::exists(path)) {

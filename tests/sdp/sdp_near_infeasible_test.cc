@@ -225,7 +225,7 @@ BOOST_AUTO_TEST_CASE(dual_ray_margin_guard) {
 // (largest bound 2.4e-7 against 1e-5; docs/sdp-solver.md). With the phase-1 ray cleanup
 // 97 of the 99 runs whose phase 1 gave t* > 0 with a residual above 1e-8 are certified:
 // 17362 PrimalInfeasible, 144 InsufficientProgress, 0 NumericalError, the rest unchanged.
-BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent) {
+BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent, *boost::unit_test::label("heavy")) {
   std::mt19937 gen(12345);
   std::normal_distribution<double> normal(0.0, 1.0);
   int counts[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};

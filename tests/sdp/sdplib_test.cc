@@ -103,7 +103,7 @@ BOOST_AUTO_TEST_CASE(hinf) {
     if (std::string(r.name).rfind("hinf", 0) == 0) CheckSolved(r);
   }
 }
-BOOST_AUTO_TEST_CASE(truss_theta_qap_gpp_mcp_arch) {
+BOOST_AUTO_TEST_CASE(truss_theta_qap_gpp_mcp_arch, *boost::unit_test::label("heavy")) {
   for (const Reference& r : kReferences) {
     const std::string n = r.name;
     if (n.rfind("control", 0) != 0 && n.rfind("hinf", 0) != 0) CheckSolved(r);
