@@ -2,7 +2,7 @@
 // "Sparse path").
 #include "chordal.h"
 
-#include <suitesparse/cholmod.h>
+#include "supernodal.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -54,28 +54,14 @@ bool BuildCliqueTree(int n, const std::vector<std::pair<int, int>>& upper, Cliqu
   std::vector<int> next(count.begin(), count.end() - 1);
   for (const auto& [i, j] : upper) rows[next[j]++] = i;
 
-  cholmod_common common;
-  cholmod_start(&common);
-  common.print = 0;
-  common.error_handler = nullptr;
-  common.supernodal = CHOLMOD_SUPERNODAL;
-  common.nmethods = 1;
-  common.method[0].ordering = CHOLMOD_AMD;
-  cholmod_sparse* a = cholmod_allocate_sparse(n, n, upper.size(), 1, 1, 1, CHOLMOD_PATTERN, &common);
-  bool ok = a != nullptr;
-  cholmod_factor* l = nullptr;
+  SupernodalPattern pattern;
+  bool ok = AnalyseSupernodal(n, count, rows, /*amd_only=*/true, &pattern);
   if (ok) {
-    std::copy(count.begin(), count.end(), static_cast<int*>(a->p));
-    std::copy(rows.begin(), rows.end(), static_cast<int*>(a->i));
-    l = cholmod_analyze(a, &common);
-    ok = l != nullptr && l->is_super;
-  }
-  if (ok) {
-    const int nsuper = static_cast<int>(l->nsuper);
-    const int* super = static_cast<const int*>(l->super);
-    const int* pi = static_cast<const int*>(l->pi);
-    const int* s = static_cast<const int*>(l->s);
-    const int* perm = static_cast<const int*>(l->Perm);
+    const int nsuper = static_cast<int>(pattern.super.size()) - 1;
+    const int* super = pattern.super.data();
+    const int* pi = pattern.row_start.data();
+    const int* s = pattern.rows.data();
+    const int* perm = pattern.perm.data();
     std::vector<int> super_of(n);
     for (int k = 0; k < nsuper; ++k)
       for (int c = super[k]; c < super[k + 1]; ++c) super_of[c] = k;
@@ -107,9 +93,6 @@ bool BuildCliqueTree(int n, const std::vector<std::pair<int, int>>& upper, Cliqu
       for (int v : tree->separators[k]) ok = ok && LocalIndex(tree->cliques[tree->parent[k]], v) >= 0;
     }
   }
-  cholmod_free_factor(&l, &common);
-  cholmod_free_sparse(&a, &common);
-  cholmod_finish(&common);
   return ok;
 }
 

@@ -1,7 +1,7 @@
 // Schur complement formation and factorisation (schur.h, docs/sdp-solver.md).
 #include "schur.h"
 
-#include <suitesparse/cholmod.h>
+#include "supernodal.h"
 
 #include <algorithm>
 #include <cmath>
@@ -115,59 +115,24 @@ double ConstraintStructure::MDensity() const {
   return (2.0 * static_cast<double>(row_index.size()) - m) / (m * m);
 }
 
-/// CHOLMOD factorisation of the upper pattern, analysed once.
-class SchurFactorizer {
- public:
-  SchurFactorizer(int m, const std::vector<int>& column_start, const std::vector<int>& row_index)
-      : m_(m) {
-    cholmod_start(&common_);
-    common_.print = 0;
-    common_.error_handler = nullptr;
-    A_ = cholmod_allocate_sparse(m, m, row_index.size(), 1, 1, 1, CHOLMOD_REAL, &common_);
-    if (A_ == nullptr) throw std::runtime_error("CHOLMOD: cannot allocate the Schur matrix");
-    std::copy(column_start.begin(), column_start.end(), static_cast<int*>(A_->p));
-    std::copy(row_index.begin(), row_index.end(), static_cast<int*>(A_->i));
-    std::fill_n(static_cast<double*>(A_->x), row_index.size(), 0.0);
-    L_ = cholmod_analyze(A_, &common_);
-    B_ = cholmod_allocate_dense(m, 1, m, CHOLMOD_REAL, &common_);
-    if (L_ == nullptr || B_ == nullptr) throw std::runtime_error("CHOLMOD: analysis failed");
-  }
-  ~SchurFactorizer() {
-    cholmod_free_dense(&X_, &common_);
-    cholmod_free_dense(&Y_, &common_);
-    cholmod_free_dense(&E_, &common_);
-    cholmod_free_dense(&B_, &common_);
-    cholmod_free_factor(&L_, &common_);
-    cholmod_free_sparse(&A_, &common_);
-    cholmod_finish(&common_);
-  }
-  bool Factor(const std::vector<double>& values) {
-    std::copy(values.begin(), values.end(), static_cast<double*>(A_->x));
-    const int ok = cholmod_factorize(A_, L_, &common_);
-    return ok && common_.status == CHOLMOD_OK && static_cast<int>(L_->minor) == m_;
-  }
-  void Solve(double* rhs) {
-    std::copy_n(rhs, m_, static_cast<double*>(B_->x));
-    cholmod_solve2(CHOLMOD_A, L_, B_, nullptr, &X_, nullptr, &Y_, &E_, &common_);
-    std::copy_n(static_cast<const double*>(X_->x), m_, rhs);
-  }
-
- private:
-  int m_;
-  cholmod_common common_;
-  cholmod_sparse* A_ = nullptr;
-  cholmod_factor* L_ = nullptr;
-  cholmod_dense* B_ = nullptr;
-  cholmod_dense* X_ = nullptr;
-  cholmod_dense* Y_ = nullptr;
-  cholmod_dense* E_ = nullptr;
-};
-
 namespace {
 
-SchurFactorization Resolve(SchurFactorization requested, int m, double density) {
-  if (requested != SchurFactorization::kAutomatic) return requested;
-  return (m >= 100 && density < 0.10) ? SchurFactorization::kSparseCholmod : SchurFactorization::kDenseCholesky;
+// M is sparse enough for the supernodal factorisation when a tenth of it is filled, or
+// when a quarter of it is and the analysis predicts at most a quarter of the dense
+// Cholesky's m^3 / 3 operations (the converted problems of the sparse path).
+constexpr double kSparseDensity = 0.10, kAnalysedDensity = 0.25, kSparseFlopFraction = 0.25;
+
+std::unique_ptr<SupernodalCholesky> MakeSupernodal(SchurFactorization requested, const ConstraintStructure& s,
+                                                   int m, double density) {
+  if (requested == SchurFactorization::kDenseCholesky) return nullptr;
+  if (requested == SchurFactorization::kAutomatic && !(m >= 100 && density < kAnalysedDensity)) return nullptr;
+  auto f = std::make_unique<SupernodalCholesky>(m, s.column_start, s.row_index);
+  const double dense_flops = static_cast<double>(m) * m * m / 3.0;
+  if (requested == SchurFactorization::kAutomatic && density >= kSparseDensity &&
+      f->factor_flops() > kSparseFlopFraction * dense_flops) {
+    return nullptr;
+  }
+  return f;
 }
 
 }  // namespace
@@ -177,8 +142,9 @@ SchurFactorization Resolve(SchurFactorization requested, int m, double density) 
 SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requested)
     : structure_(problem),
       m_(problem.num_variables()),
-      used_(Resolve(requested, m_, structure_.MDensity())),
       density_(structure_.MDensity()),
+      supernodal_(MakeSupernodal(requested, structure_, m_, density_)),
+      used_(supernodal_ ? SchurFactorization::kSparseCholmod : SchurFactorization::kDenseCholesky),
       llt_(used_ == SchurFactorization::kDenseCholesky ? m_ : 0),
       ldlt_(used_ == SchurFactorization::kDenseCholesky ? m_ : 0) {
   if (used_ == SchurFactorization::kDenseCholesky) {
@@ -186,7 +152,6 @@ SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requ
   } else {
     values_.assign(structure_.row_index.size(), 0.0);
     column_ = VectorXd::Zero(m_);
-    cholmod_ = std::make_unique<SchurFactorizer>(m_, structure_.column_start, structure_.row_index);
   }
   original_diagonal_ = VectorXd::Zero(m_);
   rhs_copy_ = VectorXd::Zero(m_);
@@ -299,7 +264,7 @@ bool SchurComplement::Factor(int* retries) {
         if (ok) return true;
       }
     } else {
-      ok = cholmod_->Factor(values_);
+      ok = supernodal_->Factor(values_);
     }
     if (ok) {
       regularized_ = attempt > 0;
@@ -341,7 +306,7 @@ void SchurComplement::SolveOnce(VectorXd* rhs) {
       llt_.solveInPlace(*rhs);
     }
   } else {
-    cholmod_->Solve(rhs->data());
+    supernodal_->Solve(rhs->data());
   }
 }
 

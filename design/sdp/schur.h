@@ -57,7 +57,7 @@ struct ConstraintStructure {
   double MDensity() const;  ///< fraction of non-zeros of M (both triangles)
 };
 
-class SchurFactorizer;
+class SupernodalCholesky;
 
 /// Forms and factors M. All workspaces are allocated in the constructor.
 class SchurComplement {
@@ -82,8 +82,10 @@ class SchurComplement {
  private:
   const ConstraintStructure structure_;
   const int m_;
-  SchurFactorization used_;
-  double density_ = 1.0;
+  const double density_;
+  // Sparse path: the supernodal factorisation (supernodal.h), null on the dense path.
+  std::unique_ptr<SupernodalCholesky> supernodal_;
+  const SchurFactorization used_;
   // Dense path.
   Eigen::MatrixXd M_;
   Eigen::LLT<Eigen::MatrixXd, Eigen::Upper> llt_;
@@ -92,7 +94,6 @@ class SchurComplement {
   // Sparse path: values of the upper pattern, scatter column.
   std::vector<double> values_;
   Eigen::VectorXd column_;
-  std::unique_ptr<SchurFactorizer> cholmod_;
   // Per dense block workspaces: rows S of A (|S| x n), rows S of F_j B, and G (n x n).
   std::vector<Eigen::MatrixXd> a_rows_, t_rows_, g_;
   Eigen::VectorXd original_diagonal_, rhs_copy_, residual_;
