@@ -64,6 +64,8 @@ struct LayoutCliOptions {
   std::string objective = "coverage";
   std::string weights_from;  ///< "protocol": every design weighted by its layout's training run
   int weights_horizon = 0;
+  int p_bandwidth = -1;  ///< structured designs (rampart design --p-bandwidth), -1: dense P
+  int gain_radius = -1;  ///< local gains (rampart design --gain-radius), -1: dense gains
   SweepRunOptions run;
 };
 
@@ -219,6 +221,9 @@ void Planner::Prepare() {
   if (k_min_ > k_max_ || k_min_ < static_cast<int>(must_.size()))
     throw InputError("--k-min", "", fmt::format("must-keep size {} <= k-min <= k-max {}", must_.size(), k_max_),
                      std::to_string(k_min_));
+  if (o_.gain_radius >= 0 && o_.formulation == "printed")
+    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
+                     "printed");
 }
 
 std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, const std::string& method) {
@@ -234,6 +239,8 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
     spec.design.find_witnesses = false;
     spec.design.weights_from = o_.weights_from;
     spec.design.weights_horizon = o_.weights_horizon;
+    spec.design.p_bandwidth = o_.p_bandwidth;
+    spec.design.gain_radius = o_.gain_radius;
     // A layout that leaves a state with a decoupling witness in region r unmeasured
     // cannot certify on r (docs/lmi-derivations.md, "Witnesses"): no certify run.
     std::vector<std::vector<int>> item_of(fresh.size(), std::vector<int>(region_specs_.size(), -1));
@@ -579,6 +586,8 @@ void Planner::WriteOutputs(const std::string& report) {
   request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), winner_context);
   (void)design::FromString(o_.formulation, &request.design.formulation);
   request.design.alpha = o_.alpha;
+  request.problem.p_bandwidth_cells = o_.p_bandwidth;
+  request.problem.gain_radius_cells = o_.gain_radius;
   request.find_witnesses = false;
   const design::DesignOutcome outcome = design::RunDesign(winner_context, request);
   if (outcome.summary.is_certified()) {
@@ -649,6 +658,7 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
   sub->add_option("--weights-horizon", o->weights_horizon,
                   "with --weights-from: model-error horizon H [steps] (default: the layout's longest sensor period)")
       ->check(CLI::Range(0, 100000));
+  AddStructureOptions(sub, &o->p_bandwidth, &o->gain_radius);
   AddSweepRunOptions(sub, &o->run);
   sub->callback([o, &result]() {
     ParallelSession session;

@@ -62,6 +62,18 @@ struct DesignCliOptions {
   std::string largest_region;                 ///< certify --largest-region: the region file written
 };
 
+/// --p-bandwidth and --gain-radius (structured designs; -1, dense, when not given), for
+/// design, certify and layout.
+inline void AddStructureOptions(CLI::App* cmd, int* p_bandwidth, int* gain_radius) {
+  cmd->add_option("--p-bandwidth", *p_bandwidth,
+                  "structured P: P_ab = 0 unless states a and b are at most CELLS cells apart (default dense)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--gain-radius", *gain_radius,
+                  "local gains: sensor k corrects only states within CELLS cells of its own (dilated LMI 1; "
+                  "derived or multiplier; default dense)")
+      ->check(CLI::Range(0, 1000000));
+}
+
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--scenario", o->scenario, "scenario JSON file (default: the paper's case study)");
   cmd->add_option("--formulation", o->formulation,
@@ -89,13 +101,7 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--out", o->out, "gain file (JSON), written only when certified");
   cmd->add_option("--mat", o->mat, "the same gain file as MATLAB v5 .mat");
   cmd->add_option("--export-sdpa", o->export_sdpa, "write the SDP solved (SDPA .dat-s) for csdp, SDPA, MOSEK");
-  cmd->add_option("--p-bandwidth", o->p_bandwidth,
-                  "structured P: P_ab = 0 unless states a and b are at most CELLS cells apart (default dense)")
-      ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--gain-radius", o->gain_radius,
-                  "local gains: sensor k corrects only states within CELLS cells of its own (dilated LMI 1; "
-                  "derived or multiplier; default dense)")
-      ->check(CLI::Range(0, 1000000));
+  AddStructureOptions(cmd, &o->p_bandwidth, &o->gain_radius);
   cmd->add_option("--class", o->classes,
                   "switched: a further regime class (full | uncongested | region file), repeatable; class 1 is "
                   "--region at --alpha");

@@ -253,7 +253,7 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
   if (j.contains("design")) {
     const Json& d = j["design"];
     r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search",
-                              "weights_from", "weights_horizon"});
+                              "weights_from", "weights_horizon", "p_bandwidth", "gain_radius"});
     if (d.contains("mu1")) spec.design.mu1 = r.Number(d["mu1"], "design.mu1");
     if (d.contains("z_scale")) spec.design.z_scale = r.Number(d["z_scale"], "design.z_scale");
     if (d.contains("margin_factor")) spec.design.margin_factor = r.Number(d["margin_factor"], "design.margin_factor");
@@ -268,6 +268,10 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
     }
     if (d.contains("weights_horizon"))
       spec.design.weights_horizon = static_cast<int>(r.Integer(d["weights_horizon"], "design.weights_horizon", 0, 100000));
+    if (d.contains("p_bandwidth"))
+      spec.design.p_bandwidth = static_cast<int>(r.Integer(d["p_bandwidth"], "design.p_bandwidth", 0, 1000000));
+    if (d.contains("gain_radius"))
+      spec.design.gain_radius = static_cast<int>(r.Integer(d["gain_radius"], "design.gain_radius", 0, 1000000));
     if (!(spec.design.mu1 > 0)) r.Fail("design.mu1", "expected a number > 0");
   }
 

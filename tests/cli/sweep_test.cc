@@ -2,6 +2,9 @@
 // rows whatever the thread count, resume after a kill, a failing item reported in its
 // row, bad specs refused (exit 2, naming the field) before any work, shards that add up
 // to one unsharded verification. The MPI runs are in sweep_mpi_test.cc.
+#include <cmath>
+#include <cstdio>
+
 #include "sweep_fixture.h"
 
 using namespace rampart::testing;
@@ -195,6 +198,43 @@ BOOST_AUTO_TEST_CASE(estimate_items_score_certified_layouts_and_refuted_ones_hav
   // A layout without the unmeasured states' sensors: refuted or certified, a refuted
   // row carries no estimate.
   if (rows[1]["status"] != "certified") BOOST_TEST(rows[1]["rmse"].is_null(), rows[1].dump());
+}
+
+// design.p_bandwidth / gain_radius: a sweep item is the structured design `rampart
+// certify --p-bandwidth --gain-radius` makes (the same mu), not the dense one; layout
+// takes the same options; a radius with the printed LMI or a negative one is refused.
+BOOST_AUTO_TEST_CASE(structured_items_are_the_structured_design) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", kScenario);
+  const std::string layout = "s1,s2,s3,on1,off1";
+  WriteText(box.dir / "spec.json", R"({"task": "certify", "output": "r.jsonl",
+    "defaults": {"scenario": "small.json", "region": "uncongested", "layout": ")" + layout + R"("},
+    "design": {"find_witnesses": false, "p_bandwidth": 0, "gain_radius": 0}, "items": [{}]})");
+  const auto r = box.Run("sweep spec.json --threads 1 --quiet");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  const nlohmann::json row = nlohmann::json::parse(ReadText(box.dir / "r.jsonl"));
+  BOOST_TEST_REQUIRE(row["status"] == "certified", row.dump());
+  const auto mu_of = [&](const std::string& options) {
+    const auto c = box.Run("certify --scenario small.json --region uncongested --sensors " + layout + " " + options +
+                           " --out g.json");
+    BOOST_TEST_REQUIRE(c.exit_code == 0, c.out + c.err);
+    return nlohmann::json::parse(ReadText(box.dir / "g.json"))["mu"].get<double>();
+  };
+  const double structured = mu_of("--p-bandwidth 0 --gain-radius 0");
+  BOOST_TEST(row["mu"].get<double>() == structured, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(std::fabs(mu_of("") - structured) > 1e-6 * structured, "the structure must change mu");
+  const auto lay = box.Run("layout --scenario small.json --regions uncongested --methods backward --k-min 5 "
+                           "--p-bandwidth 0 --gain-radius 0 --out-dir lay --quiet");
+  BOOST_TEST_REQUIRE(lay.exit_code == 0, lay.out + lay.err);
+  char mu_text[32];
+  std::snprintf(mu_text, sizeof mu_text, "mu %.5f", structured);
+  BOOST_TEST(Contains(lay.out, mu_text), lay.out);
+  const auto printed = box.Run("layout --scenario small.json --formulation printed --gain-radius 1 --out-dir p --quiet");
+  BOOST_TEST(printed.exit_code == 2, printed.out + printed.err);
+  BOOST_TEST(Contains(printed.err, "--gain-radius"), printed.err);
+  BOOST_TEST(!box.Exists("p"));
+  ExpectRefusedBeforeAnyWork(box, {{R"({"task": "certify", "output": "r.csv", "design": {"gain_radius": -1},
+                                        "items": [{"layout": "s1"}]})", "design.gain_radius"}});
 }
 
 BOOST_AUTO_TEST_CASE(bad_estimate_specs_exit_2_naming_the_field) {

@@ -75,6 +75,10 @@ struct SweepDesignOptions {
   /// (`rampart design --weights-from protocol`); empty: unweighted.
   std::string weights_from;
   int weights_horizon = 0;            ///< H [steps]; 0: the layout's longest sensor period
+  /// Structured designs (`rampart design --p-bandwidth / --gain-radius`): P banded to this
+  /// many cells, gains local to this many cells of each sensor; -1: dense.
+  int p_bandwidth = -1;
+  int gain_radius = -1;
 };
 
 /// The "estimate" block: each certified item's observer (and the estimators named) on
