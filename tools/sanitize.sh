@@ -15,7 +15,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${RAMPART_SAN_BUILD_DIR:-$here/build-san}"
 jobs="${RAMPART_JOBS:-$(nproc)}"
-tests="${RAMPART_SAN_TESTS:-io model sdp}"
+tests="${RAMPART_SAN_TESTS:-io model sdp sumo}"
 fuzz="${RAMPART_SAN_FUZZ:-scenario region gain_file sdpa csv sumo measurement}"
 "$here/tools/install-deps.sh" > /dev/null  # clang and libclang-rt-14-dev on a fresh machine
 start=$SECONDS
