@@ -205,11 +205,17 @@ void AddBranchesActiveOverProfile(const model::Region& region, const model::Actm
                                   const DesignContext& context, std::vector<std::vector<bool>>* table) {
   std::vector<std::vector<bool>>& uni = *table;
   model::StepInputs step = context.inputs;
+  model::MinGraph graph;  // built at the first step, then refreshed (UpdateMinGraph)
   for (int k = 0; k < context.profile.NumSteps(); ++k) {
     step.u = context.profile.u.col(k);
     step.beta = context.profile.beta.col(k);
     step.xi = context.profile.xi.col(k);
-    const model::JacobianEnclosure enc = model.EncloseJacobian(region, step);
+    if (k == 0) {
+      graph = model.BuildMinGraph(step);
+    } else {
+      model.UpdateMinGraph(step, &graph);
+    }
+    const model::JacobianEnclosure enc = model.EncloseJacobian(region, graph, /*jacobian_bounds=*/false);
     if (enc.region_empty) continue;
     for (size_t j = 0; j < uni.size(); ++j)
       for (size_t b = 0; b < uni[j].size(); ++b) uni[j][b] = uni[j][b] || enc.possibly_active[j][b];

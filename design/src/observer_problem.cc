@@ -248,12 +248,13 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
   double lower = 0.0;
   int inside = 0;
   VectorXd x(n);
+  const model::MinGraph graph = m.BuildMinGraph(inputs);
   for (int s = 0; s < options.lipschitz_samples; ++s) {
     for (int k = 0; k < n; ++k) {
       std::uniform_real_distribution<double> u(region.lower(k), region.upper(k));
       x(k) = u(rng);
     }
-    if (!m.InRegion(region, x, inputs)) continue;
+    if (!m.InRegion(region, x, graph)) continue;
     ++inside;
     lower = std::max(lower, SpectralNorm(m.Jacobian(x, inputs)));
   }

@@ -83,7 +83,10 @@ using SparseIntervalVector = std::map<int, Interval>;
 
 bool ActmModel::InRegion(const Region& region, const Eigen::Ref<const Eigen::VectorXd>& x,
                          const StepInputs& inputs) const {
-  const MinGraph g = BuildMinGraph(inputs);
+  return InRegion(region, x, BuildMinGraph(inputs));
+}
+
+bool ActmModel::InRegion(const Region& region, const Eigen::Ref<const Eigen::VectorXd>& x, const MinGraph& g) const {
   CheckRegion(region, g, num_states());
   for (int k = 0; k < num_states(); ++k)
     if (x[k] < region.lower[k] || x[k] > region.upper[k]) return false;
@@ -101,7 +104,10 @@ bool ActmModel::InRegion(const Region& region, const Eigen::Ref<const Eigen::Vec
 // bound is <= the smallest upper bound of the other branches and the region allows
 // it; a node's gradient lies in the hull of its possibly-active branch gradients.
 JacobianEnclosure ActmModel::EncloseJacobian(const Region& region, const StepInputs& inputs) const {
-  const MinGraph g = BuildMinGraph(inputs);
+  return EncloseJacobian(region, BuildMinGraph(inputs));
+}
+
+JacobianEnclosure ActmModel::EncloseJacobian(const Region& region, const MinGraph& g, bool jacobian_bounds) const {
   const int n = num_states();
   CheckRegion(region, g, n);
   const int nn = g.NumNodes();
@@ -155,6 +161,7 @@ JacobianEnclosure ActmModel::EncloseJacobian(const Region& region, const StepInp
       break;
     }
     value[j] = node_value;
+    if (!jacobian_bounds) continue;
     // Gradient hull over the possibly-active branches (a missing entry is 0).
     bool first = true;
     SparseIntervalVector hull;
@@ -190,6 +197,7 @@ JacobianEnclosure ActmModel::EncloseJacobian(const Region& region, const StepInp
     }
     grad[j] = std::move(hull);
   }
+  if (!jacobian_bounds) return out;
   out.lower = Eigen::MatrixXd::Zero(n, n);
   out.upper = Eigen::MatrixXd::Zero(n, n);
   if (out.region_empty) return out;

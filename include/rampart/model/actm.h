@@ -290,6 +290,10 @@ class ActmModel {
 
   /// Entry-wise Jacobian enclosure over a region (box and allowed branches).
   JacobianEnclosure EncloseJacobian(const Region& region, const StepInputs& inputs) const;
+  /// The same on a graph of this network at the step's inputs (BuildMinGraph or
+  /// UpdateMinGraph, so that a loop over steps builds it once). With jacobian_bounds
+  /// false only region_empty and possibly_active are computed (lower, upper left empty).
+  JacobianEnclosure EncloseJacobian(const Region& region, const MinGraph& graph, bool jacobian_bounds = true) const;
 
   /// Regions: the full box [0, rho_m]^n with all branches; the uncongested region
   /// (every node on its free-flow branch, branch 0, densities in [0, rho_c]). The
@@ -300,6 +304,8 @@ class ActmModel {
   /// True when x is in the region's box and every node's active branch is allowed.
   bool InRegion(const Region& region, const Eigen::Ref<const Eigen::VectorXd>& x,
                 const StepInputs& inputs) const;
+  /// The same on a graph of this network at the step's inputs (built once for many x).
+  bool InRegion(const Region& region, const Eigen::Ref<const Eigen::VectorXd>& x, const MinGraph& graph) const;
 
  private:
   // The hand-written kernel: writes the flow term (T/l)(in - out) of every state
