@@ -22,6 +22,7 @@
 #include "rampart/design/context.h"
 #include "rampart/design/design.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/problem_data.h"
 #include "rampart/design/gain_recheck.h"
 #include "rampart/model/scenario.h"
 
@@ -71,17 +72,8 @@ rd::GainFile MakeGains(const rm::Scenario& scenario) {
   po.lipschitz_samples = 0;
   rd::ProblemInfo info;
   const rd::ObserverProblem d = rd::MakeObserverProblem(model, context.inputs, C, g.region, po, &info);
-  g.A = d.A;
-  g.C = d.C;
-  g.Bw = d.Bw;
-  g.Dw = d.Dw;
-  g.Z = d.Z;
+  rd::StoreProblemData(d, true, &g);
   g.a_source = info.a_source;
-  g.a_eff = d.structure.a_eff;
-  g.d_free = d.structure.d_free;
-  g.branch_a = d.structure.branch_a;
-  g.branch_b = d.structure.branch_b;
-  g.multiplier_names = d.structure.names;
   g.multipliers = Eigen::VectorXd::Zero(d.structure.num_free());
   g.P = Eigen::MatrixXd::Identity(n, n);
   g.L = Eigen::MatrixXd::Zero(n, C.rows());

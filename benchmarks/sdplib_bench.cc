@@ -103,12 +103,19 @@ std::string Absolute(const std::string& file) {
   return std::filesystem::absolute(file).string();
 }
 
-Result RunCsdp(const std::string& file) {
+// Runs a peer solver's command line in a scratch directory: a Result with its time, and
+// its output in *out.
+Result RunPeer(const std::string& command, std::string* out) {
   Result r;
   const ScratchDirectory dir;
-  const std::string out = RunCommand("/usr/bin/csdp '" + Absolute(file) + "'", dir.path(), &r.seconds);
-  std::string g;
+  *out = RunCommand(command, dir.path(), &r.seconds);
   r.ran = true;
+  return r;
+}
+
+Result RunCsdp(const std::string& file) {
+  std::string out, g;
+  Result r = RunPeer("/usr/bin/csdp '" + Absolute(file) + "'", &out);
   // CSDP's primal is our dual (max tr(F_0 Y)); same sign.
   if (Search(out, R"(Dual objective value:\s*(\S+))", &g)) r.objective = std::stod(g);
   const std::string it = LastMatch(out, R"(Iter:\s*(\d+))");
@@ -122,12 +129,8 @@ Result RunCsdp(const std::string& file) {
 }
 
 Result RunSdpa(const std::string& file) {
-  Result r;
-  const ScratchDirectory dir;
-  const std::string out =
-      RunCommand("/usr/bin/sdpa -ds '" + Absolute(file) + "' -o sdpa.out", dir.path(), &r.seconds);
-  std::string g;
-  r.ran = true;
+  std::string out, g;
+  Result r = RunPeer("/usr/bin/sdpa -ds '" + Absolute(file) + "' -o sdpa.out", &out);
   if (Search(out, R"(objValPrimal\s*=\s*(\S+))", &g)) r.objective = std::stod(g);
   if (Search(out, R"(Iteration\s*=\s*(\d+))", &g)) r.iterations = std::stoi(g);
   if (Search(out, R"(phase\.value\s*=\s*(\S+))", &g)) r.status = g;
@@ -135,11 +138,8 @@ Result RunSdpa(const std::string& file) {
 }
 
 Result RunDsdp(const std::string& file) {
-  Result r;
-  const ScratchDirectory dir;
-  const std::string out = RunCommand("/usr/bin/dsdp5 '" + Absolute(file) + "'", dir.path(), &r.seconds);
-  std::string g;
-  r.ran = true;
+  std::string out, g;
+  Result r = RunPeer("/usr/bin/dsdp5 '" + Absolute(file) + "'", &out);
   // DSDP maximises -c'x: its "DSDP Solution" is -(our primal objective).
   if (Search(out, R"(DSDP Solution:\s*(\S+))", &g)) r.objective = -std::stod(g);
   const std::string it = LastMatch(out, R"(\n\s*(\d+)\s+-?\d\.\d+e[+-]\d+)");

@@ -14,6 +14,10 @@ function(rampart_add_test_folder folder)
   add_executable(${exe} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cc ${sources})
   target_link_libraries(${exe} PRIVATE ${ARGN} Boost::unit_test_framework)
   target_compile_definitions(${exe} PRIVATE BOOST_TEST_DYN_LINK)
+  # Cases set options with designated initializers ({.runs = 40, .seed = 11}); the members
+  # they leave out keep their defaults, which GCC's -Wextra reports for members without a
+  # default member initializer (vectors, nested structs). Intended here.
+  target_compile_options(${exe} PRIVATE -Wno-missing-field-initializers)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   foreach(src ${sources})
     get_filename_component(stem ${src} NAME_WE)

@@ -1,7 +1,8 @@
-// The three-section scenario with an estimation protocol that the protocol and
-// noise-weight tests start from (tests/model/protocol_test.cc, tests/design/noise_weights_test.cc):
-// three sections, on-ramp at 2, off-ramp at 3; sensors: section 2, on-ramp 1, off-ramp 1.
-// A test patches what it needs.
+// The three-section scenario with an estimation protocol that the protocol, noise-weight
+// and baseline tests start from (tests/model/protocol_test.cc, tests/design/noise_weights_test.cc,
+// tests/verify/baselines_test.cc): three sections, on-ramp at 2, off-ramp at 3; sensors:
+// section 2, on-ramp 1, off-ramp 1. A test patches what it needs. Its two-lane variant is
+// the replay and SUMO tests' scenario (tests/verify/replay_test.cc, tests/sumo/sumo_test.cc).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,22 @@ inline nlohmann::json ThreeCellsProtocolScenario() {
     "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
     "sensor_periods_s": [20, 30, 60], "training_seed": 4}
 })");
+}
+
+/// The same corridor with two lanes per section, no estimation protocol and no initial
+/// state, reading noise as a variance (1e-3), and `steps` steps of a steady demand of
+/// 0.8 veh/s (2880 veh/h) on the mainline and 0.15 veh/s on the on-ramp.
+inline nlohmann::json ThreeCellsTwoLaneScenario(int steps) {
+  nlohmann::json j = ThreeCellsProtocolScenario();
+  j.erase("estimation");
+  j.erase("initial_state");
+  j["format_version"] = 1;
+  j["network"]["lanes"] = {2, 2, 2};
+  j["sensors"].erase("noise_std_veh_per_m");
+  j["sensors"]["noise_variance"] = 0.001;
+  j["steps"] = steps;
+  j["inputs"]["generator"] = {{"mainline_demand_veh_per_s", 0.8}, {"on_ramp_demand_veh_per_s", 0.15}};
+  return j;
 }
 
 }  // namespace rampart::testing

@@ -11,6 +11,7 @@
 
 #include "reporting.h"
 #include "rampart/sdp/solver.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::sdp {
 namespace internal {
@@ -32,77 +33,41 @@ const char* LogHeader() {
 using internal::FormatLogRow;
 using internal::LogHeader;
 
-namespace {
+constexpr io::EnumName<SolverStatus> kSolverStatusNames[] = {
+    {SolverStatus::kNotRun, "NotRun"}, {SolverStatus::kSolved, "Solved"},
+    {SolverStatus::kAlmostSolved, "AlmostSolved"}, {SolverStatus::kPrimalInfeasible, "PrimalInfeasible"},
+    {SolverStatus::kDualInfeasible, "DualInfeasible"}, {SolverStatus::kMaxIterations, "MaxIterations"},
+    {SolverStatus::kMaxTime, "MaxTime"}, {SolverStatus::kNumericalError, "NumericalError"},
+    {SolverStatus::kInsufficientProgress, "InsufficientProgress"}};
 
-/// The value among `values` whose ToString is `name`; false (out unchanged) when none is.
-template <typename Enum>
-bool FindByName(const std::string& name, std::initializer_list<Enum> values, Enum* out) {
-  for (Enum value : values) {
-    if (ToString(value) == name) {
-      *out = value;
-      return true;
-    }
-  }
-  return false;
-}
+std::string ToString(SolverStatus status) { return io::NameOf(status, kSolverStatusNames, "Unknown"); }
 
-}  // namespace
+bool FromString(const std::string& name, SolverStatus* status) { return io::ValueOf(name, kSolverStatusNames, status); }
 
-std::string ToString(SolverStatus status) {
-  switch (status) {
-    case SolverStatus::kNotRun: return "NotRun";
-    case SolverStatus::kSolved: return "Solved";
-    case SolverStatus::kAlmostSolved: return "AlmostSolved";
-    case SolverStatus::kPrimalInfeasible: return "PrimalInfeasible";
-    case SolverStatus::kDualInfeasible: return "DualInfeasible";
-    case SolverStatus::kMaxIterations: return "MaxIterations";
-    case SolverStatus::kMaxTime: return "MaxTime";
-    case SolverStatus::kNumericalError: return "NumericalError";
-    case SolverStatus::kInsufficientProgress: return "InsufficientProgress";
-  }
-  return "Unknown";
-}
+constexpr io::EnumName<SchurFactorization> kSchurFactorizationNames[] = {
+    {SchurFactorization::kAutomatic, "automatic"},
+    {SchurFactorization::kDenseCholesky, "dense Cholesky (Eigen)"},
+    {SchurFactorization::kSparseCholmod, "sparse Cholesky (CHOLMOD)"}};
 
-bool FromString(const std::string& name, SolverStatus* status) {
-  using S = SolverStatus;
-  return FindByName(name,
-                    {S::kNotRun, S::kSolved, S::kAlmostSolved, S::kPrimalInfeasible,
-                     S::kDualInfeasible, S::kMaxIterations, S::kMaxTime, S::kNumericalError,
-                     S::kInsufficientProgress},
-                    status);
-}
+std::string ToString(SchurFactorization f) { return io::NameOf(f, kSchurFactorizationNames); }
 
-std::string ToString(SchurFactorization f) {
-  switch (f) {
-    case SchurFactorization::kAutomatic: return "automatic";
-    case SchurFactorization::kDenseCholesky: return "dense Cholesky (Eigen)";
-    case SchurFactorization::kSparseCholmod: return "sparse Cholesky (CHOLMOD)";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<SearchDirection> kSearchDirectionNames[] = {{SearchDirection::kHkm, "HKM"},
+                                                                   {SearchDirection::kNt, "NT"}};
 
-std::string ToString(SearchDirection d) {
-  return d == SearchDirection::kHkm ? "HKM" : "NT";
-}
+std::string ToString(SearchDirection d) { return io::NameOf(d, kSearchDirectionNames); }
 
 bool FromString(const std::string& name, SearchDirection* direction) {
   std::string upper;
   for (char ch : name) upper += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-  return FindByName(upper, {SearchDirection::kHkm, SearchDirection::kNt}, direction);
+  return io::ValueOf(upper, kSearchDirectionNames, direction);
 }
 
-std::string ToString(ChordalMode mode) {
-  switch (mode) {
-    case ChordalMode::kAutomatic: return "auto";
-    case ChordalMode::kOff: return "off";
-    case ChordalMode::kOn: return "on";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<ChordalMode> kChordalModeNames[] = {
+    {ChordalMode::kAutomatic, "auto"}, {ChordalMode::kOff, "off"}, {ChordalMode::kOn, "on"}};
 
-bool FromString(const std::string& name, ChordalMode* mode) {
-  return FindByName(name, {ChordalMode::kAutomatic, ChordalMode::kOff, ChordalMode::kOn}, mode);
-}
+std::string ToString(ChordalMode mode) { return io::NameOf(mode, kChordalModeNames); }
+
+bool FromString(const std::string& name, ChordalMode* mode) { return io::ValueOf(name, kChordalModeNames, mode); }
 
 std::string SolverSummary::BriefReport() const {
   return fmt::format(

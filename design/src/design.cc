@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "design_detail.h"
+#include "rampart/design/problem_data.h"
 #include "rampart/model/input_error.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::design {
 namespace {
@@ -29,16 +31,12 @@ double Seconds(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-std::string ToString(DesignStatus s) {
-  switch (s) {
-    case DesignStatus::kNotRun: return "NotRun";
-    case DesignStatus::kCertified: return "Certified";
-    case DesignStatus::kInfeasible: return "Infeasible";
-    case DesignStatus::kRecheckFailed: return "RecheckFailed";
-    case DesignStatus::kSolverFailed: return "SolverFailed";
-  }
-  return "Unknown";
-}
+constexpr io::EnumName<DesignStatus> kDesignStatusNames[] = {
+    {DesignStatus::kNotRun, "NotRun"}, {DesignStatus::kCertified, "Certified"},
+    {DesignStatus::kInfeasible, "Infeasible"}, {DesignStatus::kRecheckFailed, "RecheckFailed"},
+    {DesignStatus::kSolverFailed, "SolverFailed"}};
+
+std::string ToString(DesignStatus s) { return io::NameOf(s, kDesignStatusNames, "Unknown"); }
 
 bool DesignOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& e) {
@@ -92,11 +90,7 @@ void FillGains(const ObserverProblem& d, Formulation f, double alpha, const Matr
   g->P = P;
   g->L = L_given ? *L_given : MatrixXd(P.ldlt().solve(Y_in));
   g->Y = P * g->L;
-  g->A = d.A;
-  g->C = d.C;
-  g->Bw = d.Bw;
-  g->Dw = d.Dw;
-  g->Z = d.Z;
+  StoreProblemData(d, f == Formulation::kMultiplier, g);
   g->alpha = alpha;
   g->mu0 = mu0;
   g->mu1 = mu1;
@@ -106,13 +100,6 @@ void FillGains(const ObserverProblem& d, Formulation f, double alpha, const Matr
   g->gamma = f == Formulation::kMultiplier ? 0.0 : d.gamma;
   g->epsilon = f == Formulation::kMultiplier ? 0.0 : std::max(0.0, eps);
   g->multipliers = f == Formulation::kMultiplier ? VectorXd(tau.cwiseMax(0.0)) : VectorXd();
-  if (f == Formulation::kMultiplier) {
-    g->a_eff = d.structure.a_eff;
-    g->d_free = d.structure.d_free;
-    g->branch_a = d.structure.branch_a;
-    g->branch_b = d.structure.branch_b;
-    g->multiplier_names = d.structure.names;
-  }
   g->certificate.margin_factor = margin_factor;
   g->certificate = RecheckCertificate(*g);
 }

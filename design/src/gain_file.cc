@@ -11,6 +11,8 @@
 
 #include "certificate_detail.h"
 #include "design_detail.h"
+#include "problem_copy.h"
+#include "rampart/design/problem_data.h"
 #include "rampart/design/switched.h"
 #include "rampart/design/theorem_one.h"
 #include "rampart/model/output.h"
@@ -98,6 +100,12 @@ std::string StoredGainProblem(const GainFile& g) {
   return "";
 }
 
+void StoreProblemData(const ObserverProblem& d, bool with_structure, GainFile* g) {
+  g->A = d.A;
+  detail::CopyOutputAndDisturbanceMatrices(d, g);
+  if (with_structure) detail::StoreStructure(d.structure, g);
+}
+
 Certificate RecheckCertificate(const GainFile& g, RecheckMethod method) {
   if (g.formulation == "switched") return RecheckSwitchedCertificate(g);
   Certificate cert;
@@ -114,16 +122,10 @@ Certificate RecheckCertificate(const GainFile& g, RecheckMethod method) {
     return fail("mu differs from sqrt(mu0 mu1 + mu2)");
   ObserverProblem d;
   d.A = g.A;
-  d.C = g.C;
-  d.Bw = g.Bw;
-  d.Dw = g.Dw;
-  d.Z = g.Z;
+  detail::CopyOutputAndDisturbanceMatrices(g, &d);
   d.gamma = g.gamma;
   if (f == Formulation::kMultiplier) {
-    d.structure.a_eff = g.a_eff;
-    d.structure.d_free = g.d_free;
-    d.structure.branch_a = g.branch_a;
-    d.structure.branch_b = g.branch_b;
+    d.structure = detail::StoredStructureOf(g);
     if (g.multipliers.size() != g.d_free.cols()) return fail("one multiplier per free min node expected");
     if (g.multipliers.size() > 0 && g.multipliers.minCoeff() < 0.0) return fail("a negative multiplier");
   }

@@ -1,5 +1,6 @@
 // The LMI modelling layer (include/rampart/design/lmi.h, docs/lmi-derivations.md).
 #include "rampart/design/lmi.h"
+#include "rampart/io/enum_names.h"
 
 #include <algorithm>
 #include <cmath>
@@ -134,14 +135,10 @@ void Merge(std::vector<Triplet>* t) {
 
 }  // namespace
 
-std::string ToString(VariableKind kind) {
-  switch (kind) {
-    case VariableKind::kSymmetric: return "symmetric";
-    case VariableKind::kFull: return "full";
-    case VariableKind::kScalar: return "scalar";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<VariableKind> kVariableKindNames[] = {
+    {VariableKind::kSymmetric, "symmetric"}, {VariableKind::kFull, "full"}, {VariableKind::kScalar, "scalar"}};
+
+std::string ToString(VariableKind kind) { return io::NameOf(kind, kVariableKindNames); }
 
 int NumCoordinates(const Variable& v) {
   if (v.pattern) return static_cast<int>(v.pattern->size());
@@ -374,40 +371,44 @@ Variable LmiProgram::Register(const std::string& name, const Variable& v) {
 Variable LmiProgram::AddSymmetric(const std::string& name, int n) {
   return Add(name, VariableKind::kSymmetric, n, n);
 }
-Variable LmiProgram::AddSymmetricPattern(const std::string& name, int n,
-                                         std::vector<std::pair<int, int>> upper) {
-  std::sort(upper.begin(), upper.end());
-  for (size_t k = 0; k < upper.size(); ++k) {
-    const auto [i, j] = upper[k];
-    Require(0 <= i && i <= j && j < n, fmt::format("{}: pattern entry ({}, {}) not in the upper triangle", name, i, j));
-    Require(k == 0 || upper[k - 1] != upper[k], fmt::format("{}: pattern entry ({}, {}) repeated", name, i, j));
-  }
-  Require(!upper.empty(), name + ": empty pattern");
-  Variable v;
-  v.id = static_cast<int>(variables_.size());
-  v.kind = VariableKind::kSymmetric;
-  v.rows = n;
-  v.cols = n;
-  v.pattern = std::make_shared<const std::vector<std::pair<int, int>>>(std::move(upper));
-  return Register(name, v);
-}
+namespace {
 
-Variable LmiProgram::AddFullPattern(const std::string& name, int rows, int cols,
-                                    std::vector<std::pair<int, int>> entries) {
+/// Variable number `id` of shape rows x cols whose free entries are `entries`, sorted and
+/// checked: no repeats, none empty, each accepted by `in_shape` (else "`name`: pattern
+/// entry (i, j) `not_in_shape`").
+template <class InShape>
+Variable PatternVariable(const std::string& name, int id, VariableKind kind, int rows, int cols,
+                         std::vector<std::pair<int, int>> entries, const InShape& in_shape, const char* not_in_shape) {
   std::sort(entries.begin(), entries.end());
   for (size_t k = 0; k < entries.size(); ++k) {
     const auto [i, j] = entries[k];
-    Require(0 <= i && i < rows && 0 <= j && j < cols, fmt::format("{}: pattern entry ({}, {}) out of range", name, i, j));
+    Require(in_shape(i, j), fmt::format("{}: pattern entry ({}, {}) {}", name, i, j, not_in_shape));
     Require(k == 0 || entries[k - 1] != entries[k], fmt::format("{}: pattern entry ({}, {}) repeated", name, i, j));
   }
   Require(!entries.empty(), name + ": empty pattern");
   Variable v;
-  v.id = static_cast<int>(variables_.size());
-  v.kind = VariableKind::kFull;
+  v.id = id;
+  v.kind = kind;
   v.rows = rows;
   v.cols = cols;
   v.pattern = std::make_shared<const std::vector<std::pair<int, int>>>(std::move(entries));
-  return Register(name, v);
+  return v;
+}
+
+}  // namespace
+
+Variable LmiProgram::AddSymmetricPattern(const std::string& name, int n,
+                                         std::vector<std::pair<int, int>> upper) {
+  const auto upper_triangle = [n](int i, int j) { return 0 <= i && i <= j && j < n; };
+  return Register(name, PatternVariable(name, static_cast<int>(variables_.size()), VariableKind::kSymmetric, n, n,
+                                        std::move(upper), upper_triangle, "not in the upper triangle"));
+}
+
+Variable LmiProgram::AddFullPattern(const std::string& name, int rows, int cols,
+                                    std::vector<std::pair<int, int>> entries) {
+  const auto in_range = [rows, cols](int i, int j) { return 0 <= i && i < rows && 0 <= j && j < cols; };
+  return Register(name, PatternVariable(name, static_cast<int>(variables_.size()), VariableKind::kFull, rows, cols,
+                                        std::move(entries), in_range, "out of range"));
 }
 
 Variable LmiProgram::AddFull(const std::string& name, int rows, int cols) {

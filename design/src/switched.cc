@@ -15,6 +15,7 @@
 
 #include "certificate_detail.h"
 #include "design_detail.h"
+#include "problem_copy.h"
 #include "rampart/design/lmi.h"
 #include "rampart/design/sdp_backend.h"
 #include "rampart/design/theorem_one.h"
@@ -40,26 +41,31 @@ double MinEigenvalue(const MatrixXd& m) {
   return es.eigenvalues().minCoeff();
 }
 
+/// The verdict of a solve whose solution is not usable: kInfeasible with its dual ray checked
+/// on its own (`infeasible` says what is infeasible), kSolverFailed otherwise (`prefix`
+/// starts the message). False, and `s` unchanged, when the solution is usable.
+bool SetUnusableSolveOutcome(const sdp::Problem& problem, const sdp::Solution& sol, const std::string& solver_name,
+                             const std::string& infeasible, const std::string& prefix, DesignSummary* s) {
+  if (s->solver.status == sdp::SolverStatus::kPrimalInfeasible) {
+    s->status = DesignStatus::kInfeasible;
+    s->ray = CheckInfeasibilityRay(problem, sol.Y);
+    s->message = fmt::format("{}: the solver ({}) returned a dual ray, checked on its own: {}", infeasible, solver_name,
+                             s->ray.Report());
+    return true;
+  }
+  if (sdp::IsSolutionUsable(s->solver.status)) return false;
+  s->status = DesignStatus::kSolverFailed;
+  s->message = prefix + "the SDP solver reached no conclusion: " + s->solver.message;
+  return true;
+}
+
 ObserverProblem ClassProblem(const ObserverProblem& base, const MultiplierStructure& s) {
   ObserverProblem d;
   d.A = MatrixXd::Identity(base.n(), base.n());  // unused by the multiplier LMI
-  d.C = base.C;
-  d.Bw = base.Bw;
-  d.Dw = base.Dw;
-  d.Z = base.Z;
+  detail::CopyOutputAndDisturbanceMatrices(base, &d);
   d.gamma = 0.0;
   d.structure = s;
   return d;
-}
-
-MultiplierStructure StoredStructure(const RegimeClass& c) {
-  MultiplierStructure s;
-  s.a_eff = c.a_eff;
-  s.d_free = c.d_free;
-  s.branch_a = c.branch_a;
-  s.branch_b = c.branch_b;
-  s.names = c.multiplier_names;
-  return s;
 }
 
 bool SameMatrix(const MatrixXd& a, const MatrixXd& b) {
@@ -140,10 +146,7 @@ void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClass
   g.L = g.P.ldlt().solve(ns.Y * s);
   g.Y = g.P * g.L;
   g.A = MatrixXd::Identity(n, n);
-  g.C = base.C;
-  g.Bw = base.Bw;
-  g.Dw = base.Dw;
-  g.Z = base.Z;
+  detail::CopyOutputAndDisturbanceMatrices(base, &g);
   g.mu1 = options.mu1;
   g.mu2 = 0.0;
   for (size_t c = 0; c < classes.size(); ++c) {
@@ -154,12 +157,7 @@ void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClass
     if (layout.grouped) rc.beta_groups = ns.beta_groups[c] * s;
     rc.alpha = ns.rates[c];
     rc.multipliers = ns.tau[c] * s;
-    const MultiplierStructure& st = classes[c].structure;
-    rc.a_eff = st.a_eff;
-    rc.d_free = st.d_free;
-    rc.branch_a = st.branch_a;
-    rc.branch_b = st.branch_b;
-    rc.multiplier_names = st.names;
+    detail::StoreStructure(classes[c].structure, &rc);
     g.classes.push_back(std::move(rc));
   }
   if (layout.grouped) {
@@ -370,19 +368,11 @@ DesignSummary SolveSwitched(const ObserverProblem& base, const std::vector<Switc
     auto backend = SdpBackend::Create(options.backend);
     sdp::Solution attempt_sol;
     attempt.solver = backend->Solve(attempt_compiled.problem, &attempt_sol);
-    const bool solved = sdp::IsSolutionUsable(attempt.solver.status);
-    if (pass > 0 && !solved) break;  // keep the previous pass (its solution is certified below)
-    if (attempt.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
-      attempt.status = DesignStatus::kInfeasible;
-      attempt.ray = CheckInfeasibilityRay(attempt_compiled.problem, attempt_sol.Y);
-      attempt.message = fmt::format(
-          "the LMIs of the switched certificate ({} classes) are infeasible: the solver ({}) returned a dual ray, "
-          "checked on its own: {}",
-          classes.size(), backend->name(), attempt.ray.Report());
-    } else if (!solved) {
-      attempt.status = DesignStatus::kSolverFailed;
-      attempt.message = "the SDP solver reached no conclusion: " + attempt.solver.message;
-    }
+    // A later pass that fails keeps the previous pass (its solution is certified below).
+    if (pass > 0 && !sdp::IsSolutionUsable(attempt.solver.status)) break;
+    SetUnusableSolveOutcome(attempt_compiled.problem, attempt_sol, backend->name(),
+                            fmt::format("the LMIs of the switched certificate ({} classes) are infeasible", classes.size()),
+                            "", &attempt);
     summary = attempt;
     compiled = std::move(attempt_compiled);
     sol = std::move(attempt_sol);
@@ -472,22 +462,13 @@ DesignSummary SolveSwitchedForGain(const ObserverProblem& base, const std::vecto
     auto backend = SdpBackend::Create(options.backend);
     sdp::Solution sol;
     summary.solver = backend->Solve(compiled.problem, &sol);
-    const bool solved = sdp::IsSolutionUsable(summary.solver.status);
-    if (summary.solver.status == sdp::SolverStatus::kPrimalInfeasible) {
-      summary.status = DesignStatus::kInfeasible;
-      summary.ray = CheckInfeasibilityRay(compiled.problem, sol.Y);
-      summary.message = fmt::format(
-          "class {} '{}': no multipliers make the given gain's P, L satisfy the class LMI at alpha = {}: the solver "
-          "({}) returned a dual ray, checked on its own: {}",
-          c + 1, classes[c].region.name, classes[c].alpha, backend->name(), summary.ray.Report());
+    const std::string label = fmt::format("class {} '{}'", c + 1, classes[c].region.name);
+    if (SetUnusableSolveOutcome(
+            compiled.problem, sol, backend->name(),
+            fmt::format("{}: no multipliers make the given gain's P, L satisfy the class LMI at alpha = {}", label,
+                        classes[c].alpha),
+            label + ": ", &summary))
       break;
-    }
-    if (!solved) {
-      summary.status = DesignStatus::kSolverFailed;
-      summary.message = fmt::format("class {} '{}': the SDP solver reached no conclusion: {}", c + 1,
-                                    classes[c].region.name, summary.solver.message);
-      break;
-    }
     const double g_value = growth ? compiled.Value(gamma, sol.x)(0, 0) : 0.0;
     ns.rates.push_back(classes[c].alpha - g_value);
     if (layout.grouped) {
@@ -534,7 +515,7 @@ Certificate RecheckSwitchedCertificate(const GainFile& g) {
     return fail(std::string("the branch geometry cannot be derived from the file's scenario: ") + e.what());
   }
   for (size_t c = 0; c < g.classes.size(); ++c) {
-    const MultiplierStructure stored = StoredStructure(g.classes[c]);
+    const MultiplierStructure stored = detail::StoredStructureOf(g.classes[c]);
     const MultiplierStructure& d = derived[c];
     if (!SameMatrix(stored.a_eff, d.a_eff) || !SameMatrix(stored.d_free, d.d_free) ||
         !SameMatrix(stored.branch_a, d.branch_a) || !SameMatrix(stored.branch_b, d.branch_b))
@@ -573,10 +554,7 @@ Certificate RecheckSwitchedCertificate(const GainFile& g, const std::vector<Mult
   cert.holds = cert.p_min_eigenvalue > 0.0;
   ObserverProblem base;
   base.A = MatrixXd::Identity(n, n);
-  base.C = g.C;
-  base.Bw = g.Bw;
-  base.Dw = g.Dw;
-  base.Z = g.Z;
+  detail::CopyOutputAndDisturbanceMatrices(g, &base);
   if (base.Bw.rows() != n || base.Dw.rows() != g.C.rows() || base.Dw.cols() != base.Bw.cols() || base.Z.cols() != n)
     return fail("inconsistent sizes of Bw, Dw, Z");
   const int q = static_cast<int>(g.Bw.cols());

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::design {
 namespace {
@@ -12,6 +13,44 @@ namespace {
 using Eigen::MatrixXd;
 
 MatrixXd Identity(int n) { return MatrixXd::Identity(n, n); }
+
+/// LMI 1 of the multiplier formulation, docs/lmi-derivations.md, "multiplier",
+/// xi = [e; dv; w], dv the free min increments:
+///   [ (alpha-1)P - S_ee + extra   *             *            *   ]
+///   [ -S_ve                     -S_vv           *            *   ]  <= 0,
+///   [ 0                           0       minus_w_block      *   ]
+///   [ Pm A_eff - Y C            Pm D_free      Phi          last ]
+/// with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k; Pm = P and
+/// last = -P, or Pm = G and last = P - G - G' when dilated. `extra_ee` is empty or n x n.
+BlockLmi MultiplierBlocks(const ObserverProblem& d, double alpha, const AffineExpr& P, const AffineExpr& Pm,
+                          const AffineExpr& Y, const AffineExpr& Phi, const AffineExpr& last,
+                          const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
+                          const AffineExpr& extra_ee) {
+  const int n = d.n(), q = d.q();
+  const MultiplierStructure& s = d.structure;
+  const int F = s.num_free();
+  BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
+  AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
+  for (int k = 0; k < F; ++k) {
+    const MatrixXd Q = s.Quadratic(k);
+    s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
+    s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
+    s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
+  }
+  AffineExpr ee = (alpha - 1.0) * P - s_ee;
+  if (extra_ee.rows() == n) ee += extra_ee;
+  lmi.Set(0, 0, ee);
+  if (F > 0) {
+    lmi.Set(1, 0, -s_ve);
+    lmi.Set(1, 1, -s_vv);
+    lmi.Set(3, 1, Pm * s.d_free);
+  }
+  lmi.Set(2, 2, minus_w_block);
+  lmi.Set(3, 0, Pm * s.a_eff - Y * d.C);
+  lmi.Set(3, 2, Phi);
+  lmi.Set(3, 3, last);
+  return lmi;
+}
 
 /// LMI 1, the decrease condition V[k+1] - (1 - alpha) V[k] - alpha mu0 |w|^2 <= 0 after
 /// the S-procedure and a Schur complement. `alpha_mu0` is the (w, w) block
@@ -64,35 +103,8 @@ BlockLmi DecreaseLmi(const ObserverProblem& d, Formulation f, double alpha, cons
       lmi.Set(3, 3, last);
       return lmi;
     }
-    case Formulation::kMultiplier: {
-      // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:
-      //   [ (alpha-1)P - S_ee        *             *            *  ]
-      //   [ -S_ve                  -S_vv           *            *  ]  <= 0,
-      //   [ 0                        0       -alpha mu0 I       *  ]
-      //   [ P A_eff - Y C          P D_free       Phi          -P  ]
-      // with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k.
-      const MultiplierStructure& s = d.structure;
-      const int F = s.num_free();
-      BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
-      AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
-      for (int k = 0; k < F; ++k) {
-        const MatrixXd Q = s.Quadratic(k);
-        s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
-        s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
-        s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
-      }
-      lmi.Set(0, 0, (alpha - 1.0) * P - s_ee);
-      if (F > 0) {
-        lmi.Set(1, 0, -s_ve);
-        lmi.Set(1, 1, -s_vv);
-        lmi.Set(3, 1, Pm * s.d_free);
-      }
-      lmi.Set(2, 2, minus_alpha_mu0_I);
-      lmi.Set(3, 0, Pm * s.a_eff - Y * d.C);
-      lmi.Set(3, 2, Phi);
-      lmi.Set(3, 3, last);
-      return lmi;
-    }
+    case Formulation::kMultiplier:
+      return MultiplierBlocks(d, alpha, P, Pm, Y, Phi, last, tau, minus_alpha_mu0_I, AffineExpr());
   }
   throw std::logic_error("unknown formulation");
 }
@@ -163,56 +175,17 @@ void AddSigns(TheoremOneProgram* t, Formulation f) {
 BlockLmi MultiplierDecreaseLmi(const ObserverProblem& d, double alpha, const AffineExpr& P, const AffineExpr& Y,
                                const std::vector<Variable>& tau, const AffineExpr& minus_w_block,
                                const AffineExpr& extra_ee) {
-  // docs/lmi-derivations.md, "multiplier", xi = [e; dv; w], dv the free min increments:
-  //   [ (alpha-1)P - S_ee + extra   *             *            *  ]
-  //   [ -S_ve                     -S_vv           *            *  ]  <= 0,
-  //   [ 0                           0       minus_w_block      *  ]
-  //   [ P A_eff - Y C             P D_free       Phi          -P  ]
-  // with S = sum_k tau_k Q_k, Q_k = sym(a_k' b_k) the branch constraint of node k.
-  const int n = d.n(), q = d.q();
-  const MultiplierStructure& s = d.structure;
-  const int F = s.num_free();
-  const AffineExpr Phi = P * d.Bw - Y * d.Dw;
-  BlockLmi lmi("decrease (LMI 1, multiplier)", {n, F, q, n});
-  AffineExpr s_ee(n, n), s_ve(F, n), s_vv(F, F);
-  for (int k = 0; k < F; ++k) {
-    const Eigen::MatrixXd Q = s.Quadratic(k);
-    s_ee += AffineExpr::ScalarTimes(tau[k], Q.topLeftCorner(n, n));
-    s_ve += AffineExpr::ScalarTimes(tau[k], Q.bottomLeftCorner(F, n));
-    s_vv += AffineExpr::ScalarTimes(tau[k], Q.bottomRightCorner(F, F));
-  }
-  AffineExpr ee = (alpha - 1.0) * P - s_ee;
-  if (extra_ee.rows() == n) ee += extra_ee;
-  lmi.Set(0, 0, ee);
-  if (F > 0) {
-    lmi.Set(1, 0, -s_ve);
-    lmi.Set(1, 1, -s_vv);
-    lmi.Set(3, 1, P * s.d_free);
-  }
-  lmi.Set(2, 2, minus_w_block);
-  lmi.Set(3, 0, P * s.a_eff - Y * d.C);
-  lmi.Set(3, 2, Phi);
-  lmi.Set(3, 3, -P);
-  return lmi;
+  // docs/lmi-derivations.md, "multiplier" (MultiplierBlocks, with Pm = P and last = -P).
+  return MultiplierBlocks(d, alpha, P, P, Y, P * d.Bw - Y * d.Dw, -P, tau, minus_w_block, extra_ee);
 }
 
-std::string ToString(Formulation f) {
-  switch (f) {
-    case Formulation::kPrinted: return "printed";
-    case Formulation::kDerived: return "derived";
-    case Formulation::kMultiplier: return "multiplier";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<Formulation> kFormulationNames[] = {
+    {Formulation::kPrinted, "printed"}, {Formulation::kDerived, "derived"},
+    {Formulation::kMultiplier, "multiplier"}};
 
-bool FromString(const std::string& name, Formulation* f) {
-  for (Formulation g : {Formulation::kPrinted, Formulation::kDerived, Formulation::kMultiplier})
-    if (ToString(g) == name) {
-      *f = g;
-      return true;
-    }
-  return false;
-}
+std::string ToString(Formulation f) { return io::NameOf(f, kFormulationNames); }
+
+bool FromString(const std::string& name, Formulation* f) { return io::ValueOf(name, kFormulationNames, f); }
 
 Eigen::MatrixXd MultiplierStructure::Quadratic(int k) const {
   const Eigen::VectorXd a = branch_a.row(k).transpose(), b = branch_b.row(k).transpose();
@@ -242,18 +215,41 @@ void ObserverProblem::Validate(Formulation f) const {
   }
 }
 
-TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, double alpha,
-                                  double solve_margin_factor) {
+namespace {
+
+/// What both builders open with: the checked data, the common variables (AddCommon), then
+/// the builder's own scalar (`first`: mu0' or mu1) and mu2, in that order (it fixes the
+/// SDP's variable order).
+TheoremOneProgram StartTheoremOne(const ObserverProblem& d, Formulation f, double alpha, bool normalised,
+                                  double mu0) {
   d.Validate(f);
   TheoremOneProgram t;
   t.formulation = f;
-  t.normalised = true;
+  t.normalised = normalised;
   t.alpha = alpha;
+  t.mu0 = mu0;
   AddCommon(&t, d, f);
-  t.mu0_var = t.program.AddScalar("mu0'");
+  Variable& first = normalised ? t.mu0_var : t.mu1;
+  first = t.program.AddScalar(normalised ? "mu0'" : "mu1");
   t.mu2 = t.program.AddScalar("mu2");
-  const int q = d.q(), nz = static_cast<int>(d.Z.rows());
-  BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(q),
+  return t;
+}
+
+/// What both builders close with: the decrease and output LMIs, the margin scale's LMI and
+/// the signs.
+void AddTheoremOneLmis(TheoremOneProgram* t, Formulation f, BlockLmi decrease, BlockLmi output) {
+  t->program.AddLmi(std::move(decrease));
+  t->program.AddLmi(std::move(output));
+  if (t->margin_lmi) t->program.AddLmi(std::move(*t->margin_lmi));
+  AddSigns(t, f);
+}
+
+}  // namespace
+
+TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, double alpha,
+                                  double solve_margin_factor) {
+  TheoremOneProgram t = StartTheoremOne(d, f, alpha, true, 0.0);
+  BlockLmi decrease = DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, -alpha * t.mu0_var * Identity(d.q()),
                                   t.dilated ? &t.G : nullptr);
   AddMarginScale(&t, d, solve_margin_factor);
   decrease.AddToWhole(Margin(t, decrease.size(), solve_margin_factor));
@@ -263,11 +259,7 @@ TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, doubl
   BlockLmi output("output (LMI 2, Schur form at mu1 = 1)", {d.n()});
   output.Set(0, 0, AffineExpr::Constant(d.Z.transpose() * d.Z) - AffineExpr(t.P) +
                        Margin(t, d.n(), solve_margin_factor));
-  (void)nz;
-  t.program.AddLmi(std::move(decrease));
-  t.program.AddLmi(std::move(output));
-  if (t.margin_lmi) t.program.AddLmi(std::move(*t.margin_lmi));
-  AddSigns(&t, f);
+  AddTheoremOneLmis(&t, f, std::move(decrease), std::move(output));
   t.program.AddNonnegative(t.mu2);
   t.program.AddObjective(t.mu0_var, 1.0);  // mu^2 = mu0' + mu2
   t.program.AddObjective(t.mu2, 1.0);
@@ -276,26 +268,15 @@ TheoremOneProgram BuildNormalised(const ObserverProblem& d, Formulation f, doubl
 
 TheoremOneProgram BuildFixedMu0(const ObserverProblem& d, Formulation f, double alpha, double mu0,
                                 double solve_margin_factor) {
-  d.Validate(f);
-  TheoremOneProgram t;
-  t.formulation = f;
-  t.normalised = false;
-  t.alpha = alpha;
-  t.mu0 = mu0;
-  AddCommon(&t, d, f);
-  t.mu1 = t.program.AddScalar("mu1");
-  t.mu2 = t.program.AddScalar("mu2");
-  const int q = d.q(), nz = static_cast<int>(d.Z.rows());
+  TheoremOneProgram t = StartTheoremOne(d, f, alpha, false, mu0);
   BlockLmi decrease =
-      DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(q, -alpha * mu0),
+      DecreaseLmi(d, f, alpha, t.P, t.Y, t.eps, t.tau, AffineExpr::Identity(d.q(), -alpha * mu0),
                   t.dilated ? &t.G : nullptr);
   AddMarginScale(&t, d, solve_margin_factor);
+  const int nz = static_cast<int>(d.Z.rows());
   BlockLmi output = OutputLmi(d, t.P, t.mu2, -(t.mu1 * Identity(nz)), Margin(t, d.n(), solve_margin_factor));
   if (solve_margin_factor > 0.0) decrease.AddToWhole(Margin(t, decrease.size(), solve_margin_factor));
-  t.program.AddLmi(std::move(decrease));
-  t.program.AddLmi(std::move(output));
-  if (t.margin_lmi) t.program.AddLmi(std::move(*t.margin_lmi));
-  AddSigns(&t, f);
+  AddTheoremOneLmis(&t, f, std::move(decrease), std::move(output));
   t.program.AddObjective(t.mu1, mu0);  // mu0 mu1 + mu2
   t.program.AddObjective(t.mu2, 1.0);
   return t;

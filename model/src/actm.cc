@@ -13,6 +13,7 @@
 
 #include "actm_detail.h"
 #include "rampart/model/input_error.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::model {
 namespace {
@@ -30,25 +31,13 @@ inline double Min3(double a, double b, double c) { return std::min(a, std::min(b
 
 }  // namespace
 
-std::string ToString(BranchKind kind) {
-  switch (kind) {
-    case BranchKind::kFreeFlowDemand:
-      return "free-flow demand";
-    case BranchKind::kCapacity:
-      return "capacity";
-    case BranchKind::kCongestedSupply:
-      return "congested supply";
-    case BranchKind::kDownstreamSupply:
-      return "downstream supply";
-    case BranchKind::kInput:
-      return "input";
-    case BranchKind::kMergeShare:
-      return "merge share";
-    case BranchKind::kMergeCap:
-      return "merge cap";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<BranchKind> kBranchKindNames[] = {
+    {BranchKind::kFreeFlowDemand, "free-flow demand"}, {BranchKind::kCapacity, "capacity"},
+    {BranchKind::kCongestedSupply, "congested supply"}, {BranchKind::kDownstreamSupply, "downstream supply"},
+    {BranchKind::kInput, "input"}, {BranchKind::kMergeShare, "merge share"},
+    {BranchKind::kMergeCap, "merge cap"}};
+
+std::string ToString(BranchKind kind) { return io::NameOf(kind, kBranchKindNames); }
 
 // ---------------------------------------------------------------------------
 // Network

@@ -18,6 +18,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/limits.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::model {
 namespace {
@@ -74,14 +75,12 @@ Candidate Solve(const PrefixSums& s, int k, double rho_c) {
 
 }  // namespace
 
-std::string ToString(TriangularDiagramFit::Status status) {
-  switch (status) {
-    case TriangularDiagramFit::Status::kSuccess: return "success";
-    case TriangularDiagramFit::Status::kInsufficientData: return "insufficient_data";
-    case TriangularDiagramFit::Status::kNoCongestedBranch: return "no_congested_branch";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<TriangularDiagramFit::Status> kFitStatusNames[] = {
+    {TriangularDiagramFit::Status::kSuccess, "success"},
+    {TriangularDiagramFit::Status::kInsufficientData, "insufficient_data"},
+    {TriangularDiagramFit::Status::kNoCongestedBranch, "no_congested_branch"}};
+
+std::string ToString(TriangularDiagramFit::Status status) { return io::NameOf(status, kFitStatusNames); }
 
 double TriangularFlow(const FundamentalDiagram& fd, double density) {
   return std::max(0.0, std::min(fd.free_flow_speed * density,
@@ -89,18 +88,16 @@ double TriangularFlow(const FundamentalDiagram& fd, double density) {
 }
 
 bool TriangularDiagramFit::Options::IsValid(std::string* error) const {
-  if (min_samples_per_branch < 1) {
-    if (error) *error = fmt::format("min_samples_per_branch: expected >= 1, got {}", min_samples_per_branch);
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
     return false;
-  }
-  if (refinement_iterations < 0) {
-    if (error) *error = fmt::format("refinement_iterations: expected >= 0, got {}", refinement_iterations);
-    return false;
-  }
-  if (!std::isfinite(max_density)) {
-    if (error) *error = "max_density: expected a finite number";
-    return false;
-  }
+  };
+  if (min_samples_per_branch < 1)
+    return fail(
+        fmt::format("min_samples_per_branch: expected >= 1, got {}", min_samples_per_branch));
+  if (refinement_iterations < 0)
+    return fail(fmt::format("refinement_iterations: expected >= 0, got {}", refinement_iterations));
+  if (!std::isfinite(max_density)) return fail("max_density: expected a finite number");
   return true;
 }
 

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "rampart/model/input_error.h"
+#include "rampart/io/enum_names.h"
+#include "rampart/model/one_based.h"
 
 namespace rampart::model {
 
@@ -15,13 +17,6 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kSource = "corridor";
-
-// 1-based numbers of a 0-based list.
-json OneBased(const std::vector<int>& indices) {
-  json out = json::array();
-  for (int i : indices) out.push_back(i + 1);
-  return out;
-}
 
 // The sensor layout the rules of the spec give (0-based).
 void RuleSensors(const CorridorSpec& spec, int num_ramps, std::vector<int>* sections,
@@ -50,24 +45,14 @@ void RuleSensors(const CorridorSpec& spec, int num_ramps, std::vector<int>* sect
 
 }  // namespace
 
-std::string ToString(RampSensors sensors) {
-  switch (sensors) {
-    case RampSensors::kAll:
-      return "all";
-    case RampSensors::kAlternate:
-      return "alternate";
-    case RampSensors::kOnRamps:
-      return "on-ramps";
-    case RampSensors::kNone:
-      return "none";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<RampSensors> kRampSensorsNames[] = {
+    {RampSensors::kAll, "all"}, {RampSensors::kAlternate, "alternate"}, {RampSensors::kOnRamps, "on-ramps"},
+    {RampSensors::kNone, "none"}};
+
+std::string ToString(RampSensors sensors) { return io::NameOf(sensors, kRampSensorsNames); }
 
 RampSensors ParseRampSensors(const std::string& text, const std::string& field) {
-  for (RampSensors s :
-       {RampSensors::kAll, RampSensors::kAlternate, RampSensors::kOnRamps, RampSensors::kNone})
-    if (text == ToString(s)) return s;
+  if (RampSensors s; io::ValueOf(text, kRampSensorsNames, &s)) return s;
   throw InputError(field, "", "one of all, alternate, on-ramps, none", "'" + text + "'");
 }
 

@@ -12,6 +12,7 @@
 
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
+#include "rampart/model/one_based.h"
 #include "rampart/model/output.h"
 
 namespace rampart::model {
@@ -254,14 +255,9 @@ std::string StationMeasurementCsv(const Network& net, int K, const std::string& 
 nlohmann::ordered_json StationScenarioJson(const Scenario& scenario, const SensorLayout& layout) {
   nlohmann::ordered_json sc = nlohmann::ordered_json::parse(scenario.json_text);
   nlohmann::ordered_json sens = sc["sensors"];
-  auto one_based = [](const std::vector<int>& v) {
-    std::vector<int> r;
-    for (int x : v) r.push_back(x + 1);
-    return r;
-  };
-  sens["sections"] = one_based(layout.sections);
-  sens["on_ramps"] = one_based(layout.on_ramps);
-  sens["off_ramps"] = one_based(layout.off_ramps);
+  sens["sections"] = OneBased(layout.sections);
+  sens["on_ramps"] = OneBased(layout.on_ramps);
+  sens["off_ramps"] = OneBased(layout.off_ramps);
   sc["sensors"] = sens;
   // The sensor layout changed: per-sensor periods of an estimation protocol no longer fit.
   if (sc.contains("estimation") && sc["estimation"].contains("sensor_periods_s"))

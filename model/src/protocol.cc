@@ -9,6 +9,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/random.h"
 #include "rampart/model/scenario.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::model {
 namespace {
@@ -34,14 +35,11 @@ class BoundedAr1 {
 
 }  // namespace
 
-std::string ToString(InputKnowledge k) {
-  switch (k) {
-    case InputKnowledge::kTrue: return "true";
-    case InputKnowledge::kMeasured: return "measured";
-    case InputKnowledge::kNominal: return "nominal";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<InputKnowledge> kInputKnowledgeNames[] = {
+    {InputKnowledge::kTrue, "true"}, {InputKnowledge::kMeasured, "measured"},
+    {InputKnowledge::kNominal, "nominal"}};
+
+std::string ToString(InputKnowledge k) { return io::NameOf(k, kInputKnowledgeNames); }
 
 std::string ToString(SplitKnowledge k) { return k == SplitKnowledge::kKnown ? "known" : "nominal"; }
 

@@ -19,6 +19,23 @@
 namespace rampart::model {
 namespace {
 
+// The edgeData output that records the ground truth (truth.add.xml); {} is the period T [s].
+constexpr const char* kTruthEdgeDataXml =
+    "<additional>\n  <edgeData id=\"truth\" file=\"edgedata.xml\" period=\"{:.6g}\" withInternal=\"false\" "
+    "excludeEmpty=\"false\" writeAttributes=\"sampledSeconds departed arrived entered left speed\"/>\n"
+    "</additional>\n";
+
+// The SUMO configuration (sim.sumocfg); {} are the end time [s], the step length [s] and the seed.
+constexpr const char* kSumoConfigXml =
+    "<configuration>\n  <input>\n    <net-file value=\"net.net.xml\"/>\n"
+    "    <route-files value=\"demand.rou.xml\"/>\n"
+    "    <additional-files value=\"detectors.add.xml,truth.add.xml\"/>\n  </input>\n"
+    "  <time>\n    <begin value=\"0\"/>\n    <end value=\"{:.6g}\"/>\n    <step-length value=\"{:.6g}\"/>\n  </time>\n"
+    "  <processing>\n    <time-to-teleport value=\"-1\"/>\n  </processing>\n"
+    "  <random_number>\n    <seed value=\"{}\"/>\n  </random_number>\n"
+    "  <report>\n    <no-step-log value=\"true\"/>\n    <no-warnings value=\"false\"/>\n  </report>\n"
+    "</configuration>\n";
+
 namespace fs = std::filesystem;
 
 bool IsExportPeriodMultiple(double period, double step) {
@@ -266,12 +283,7 @@ void SumoExportRun::WriteDetectors() {
   }
   det += "</additional>\n";
   WriteFileAtomically(dir / "detectors.add.xml", det);
-  WriteFileAtomically(
-      dir / "truth.add.xml",
-      fmt::format("<additional>\n  <edgeData id=\"truth\" file=\"edgedata.xml\" period=\"{:.6g}\" withInternal=\"false\" "
-                  "excludeEmpty=\"false\" writeAttributes=\"sampledSeconds departed arrived entered left speed\"/>\n"
-                  "</additional>\n",
-                  T));
+  WriteFileAtomically(dir / "truth.add.xml", fmt::format(kTruthEdgeDataXml, T));
 }
 
 void SumoExportRun::WriteDemand() {
@@ -316,17 +328,7 @@ void SumoExportRun::WriteDemand() {
   rou += "</routes>\n";
   // SUMO wants flows sorted by begin time; they are (period-major order).
   WriteFileAtomically(dir / "demand.rou.xml", rou);
-  WriteFileAtomically(
-      dir / "sim.sumocfg",
-      fmt::format("<configuration>\n  <input>\n    <net-file value=\"net.net.xml\"/>\n"
-                  "    <route-files value=\"demand.rou.xml\"/>\n"
-                  "    <additional-files value=\"detectors.add.xml,truth.add.xml\"/>\n  </input>\n"
-                  "  <time>\n    <begin value=\"0\"/>\n    <end value=\"{:.6g}\"/>\n    <step-length value=\"{:.6g}\"/>\n  </time>\n"
-                  "  <processing>\n    <time-to-teleport value=\"-1\"/>\n  </processing>\n"
-                  "  <random_number>\n    <seed value=\"{}\"/>\n  </random_number>\n"
-                  "  <report>\n    <no-step-log value=\"true\"/>\n    <no-warnings value=\"false\"/>\n  </report>\n"
-                  "</configuration>\n",
-                  K * T, T, options.sumo_seed));
+  WriteFileAtomically(dir / "sim.sumocfg", fmt::format(kSumoConfigXml, K * T, T, options.sumo_seed));
 }
 
 void SumoExportRun::WriteBridge() {

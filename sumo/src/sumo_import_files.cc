@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "rampart/model/one_based.h"
 #include "rampart/model/output.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/simulator.h"
@@ -77,13 +78,8 @@ void SumoImportRun::WriteScenarioFile() {
   net_j["congestion_wave_speed_m_per_s"] = nw.fd.congestion_wave_speed;
   net_j["critical_density_veh_per_m"] = nw.fd.critical_density;
   net_j["jam_density_veh_per_m"] = nw.fd.jam_density;
-  auto one_based = [](const std::vector<int>& v) {
-    std::vector<int> o1;
-    for (int x : v) o1.push_back(x + 1);
-    return o1;
-  };
-  net_j["on_ramp_sections"] = one_based(nw.on_ramp_sections);
-  net_j["off_ramp_sections"] = one_based(nw.off_ramp_sections);
+  net_j["on_ramp_sections"] = OneBased(nw.on_ramp_sections);
+  net_j["off_ramp_sections"] = OneBased(nw.off_ramp_sections);
   net_j["lanes"] = nw.lanes;
   if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
   if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
@@ -95,9 +91,9 @@ void SumoImportRun::WriteScenarioFile() {
   sc["network"] = net_j;
   if (NO) sc["split_ratio"] = std::vector<double>(split_ratio.data(), split_ratio.data() + NO);
   ordered_json sens;
-  sens["sections"] = one_based(layout.sections);
-  sens["on_ramps"] = one_based(layout.on_ramps);
-  sens["off_ramps"] = one_based(layout.off_ramps);
+  sens["sections"] = OneBased(layout.sections);
+  sens["on_ramps"] = OneBased(layout.on_ramps);
+  sens["off_ramps"] = OneBased(layout.off_ramps);
   sens["noise_variance"] = o.noise_variance;
   sc["sensors"] = sens;
   sc["steps"] = K - 1;

@@ -11,6 +11,7 @@
 
 #include "rampart/model/input_error.h"
 #include "rampart/sweep/sweep.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::sweep {
 
@@ -145,23 +146,12 @@ void ReadVerifyBlock(const SpecReader& r, const Json& v, VerifyCampaign* c) {
 
 }  // namespace
 
-std::string ToString(SweepTask task) {
-  switch (task) {
-    case SweepTask::kCertify: return "certify";
-    case SweepTask::kDesign: return "design";
-    case SweepTask::kVerify: return "verify";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<SweepTask> kSweepTaskNames[] = {
+    {SweepTask::kCertify, "certify"}, {SweepTask::kDesign, "design"}, {SweepTask::kVerify, "verify"}};
 
-bool FromString(const std::string& text, SweepTask* task) {
-  for (SweepTask t : {SweepTask::kCertify, SweepTask::kDesign, SweepTask::kVerify})
-    if (ToString(t) == text) {
-      *task = t;
-      return true;
-    }
-  return false;
-}
+std::string ToString(SweepTask task) { return io::NameOf(task, kSweepTaskNames); }
+
+bool FromString(const std::string& text, SweepTask* task) { return io::ValueOf(text, kSweepTaskNames, task); }
 
 std::string SweepItem::Canonical() const {
   return fmt::format("scenario={};layout={};region={};formulation={};alpha={:.17g};seed={};first_run={};runs={};{}",

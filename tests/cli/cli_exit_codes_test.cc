@@ -55,8 +55,7 @@ BOOST_AUTO_TEST_CASE(lipschitz) {
   Sandbox box;
   WriteSmallScenario(box);
   const std::string quick = " --samples 200 --local-starts 1 --local-evaluations 50";
-  CliResult r = box.Run("lipschitz --scenario small.json --region uncongested --json l.json" + quick);
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "lipschitz --scenario small.json --region uncongested --json l.json" + quick);
   BOOST_TEST(box.Exists("l.json"));
   fs::remove(box.dir / "l.json");
   // gamma = 0.01 is below the sampled lower bound on the full box: unsound, exit 3.
@@ -129,10 +128,9 @@ BOOST_AUTO_TEST_CASE(estimate) {
   Sandbox box;
   MakeGains(box);
   BOOST_TEST_REQUIRE(box.Run("simulate --scenario small.json --steps 60 --out sim").exit_code == 0);
-  CliResult r = box.Run(
-      "estimate --gains gains.json --measurements sim/measurements.csv --inputs sim/inputs.csv "
-      "--truth sim/states.csv --out est --quiet");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box,
+                      "estimate --gains gains.json --measurements sim/measurements.csv --inputs sim/inputs.csv "
+                      "--truth sim/states.csv --out est --quiet");
   BOOST_TEST(box.Exists("est/estimates_observer.csv"));
   BOOST_TEST(box.Exists("est/estimates_ukf.csv"));
   const json summary = json::parse(ReadText(box.dir / "est/summary.json"));
@@ -195,8 +193,7 @@ BOOST_AUTO_TEST_CASE(sumo) {
     BOOST_TEST_MESSAGE("netconvert (Debian package sumo) is not installed: skipping sumo export and run");
     return;
   }
-  CliResult r = box.Run("sumo export --scenario small.json --steps 120 --out sx --quiet");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "sumo export --scenario small.json --steps 120 --out sx --quiet");
   BOOST_TEST(box.Exists("sx/sim.sumocfg"));
   BOOST_TEST(box.Exists("sx/bridge.json"));
   // An export that SUMO has not run: convert names the missing output file.
@@ -228,8 +225,7 @@ BOOST_AUTO_TEST_CASE(calibrate) {
     csv += std::to_string(rho) + "," + std::to_string(std::min(28.8889 * rho, 6.6667 * (0.1333 - rho))) + "\n";
   }
   WriteText(box.dir / "fd.csv", csv);
-  CliResult r = box.Run("calibrate --data fd.csv --out cal --quiet");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "calibrate --data fd.csv --out cal --quiet");
   json fit = json::parse(ReadText(box.dir / "cal/fit.json"));
   BOOST_TEST(fit["num_dropped"].get<int>() == 0);
   // Exact data: the fitted v_f is the generating 28.8889 m/s to the CSV's 6 decimals.
@@ -260,8 +256,7 @@ BOOST_AUTO_TEST_CASE(calibrate) {
 BOOST_AUTO_TEST_CASE(compare) {
   Sandbox box;
   MakeGains(box);
-  CliResult r = box.Run("compare --gains gains.json --json c.json");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "compare --gains gains.json --json c.json");
   // The small scenario has no estimation section: the paper's setting, labelled.
   BOOST_TEST(Contains(r.out, "paper reproduction"));
   BOOST_TEST(Contains(r.out, "UKF, Q and R tuned"));

@@ -85,6 +85,13 @@ struct Sandbox {
   bool Exists(const std::string& name) const { return std::filesystem::exists(dir / name); }
 };
 
+/// Runs `args` and stops the case unless it exits 0.
+inline CliResult RunOk(const Sandbox& box, const std::string& args) {
+  CliResult r = box.Run(args);
+  BOOST_TEST_REQUIRE(r.exit_code == 0, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
+  return r;
+}
+
 /// Runs `args`, expects exit 2, every `parts` in stderr, and `entries` sandbox entries.
 inline void ExpectBadInput(const Sandbox& box, const std::string& args, std::initializer_list<const char*> parts,
                            int entries) {

@@ -37,6 +37,17 @@ void Scale(json& m, double factor) {
 
 void Zero(json& m) { Scale(m, 0.0); }
 
+/// Writes each tampered copy of the sandbox's gain file and checks what check-gains says.
+void CheckTamperings(const Sandbox& box, const std::vector<Tampering>& tamperings) {
+  for (const Tampering& t : tamperings) {
+    const std::string file = t.name + ".json";
+    WriteEditedGains(box, file, t.edit);
+    const CliResult r = box.Run("check-gains " + file);
+    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
+    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
+  }
+}
+
 /// The embedded scenario with `sections` sections and no ramps (the gain file's matrices
 /// are for 5 states: 3 sections and 2 ramps).
 void SwapScenario(json& g, int sections) {
@@ -216,13 +227,7 @@ BOOST_AUTO_TEST_CASE(tampered_noise_weights_are_refused) {
        },
        3, "Bw["},
   };
-  for (const Tampering& t : tamperings) {
-    const std::string file = t.name + ".json";
-    WriteEditedGains(box, file, t.edit);
-    r = box.Run("check-gains " + file);
-    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
-    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
-  }
+  CheckTamperings(box, tamperings);
   // Bad input to the design: no estimation section, --weights-periods with the protocol, a missing directory.
   WriteSmallScenario(box);
   for (const std::string& args :
@@ -264,13 +269,7 @@ BOOST_AUTO_TEST_CASE(grouped_disturbance_file_is_rechecked_and_tampering_refused
       {"mode_unknown", [](json& g) { g["disturbance_groups"]["mode"] = "per-cell"; }, 2, "disturbance groups"},
       {"groups_dropped", [](json& g) { g.erase("disturbance_groups"); }, 2, "beta_groups"},
   };
-  for (const Tampering& t : tamperings) {
-    const std::string file = t.name + ".json";
-    WriteEditedGains(box, file, t.edit);
-    r = box.Run("check-gains " + file);
-    BOOST_TEST(r.exit_code == t.exit_code, t.name << ": exit " << r.exit_code << "\n" << r.out << r.err);
-    BOOST_TEST(Contains(r.out + r.err, t.expected), t.name << ": no '" << t.expected << "' in\n" << r.out << r.err);
-  }
+  CheckTamperings(box, tamperings);
   // Groups without the switched formulation: bad input, no file.
   r = box.Run("certify --scenario small.json --formulation multiplier --region uncongested --disturbance-groups "
               "per-channel --out bad.json");

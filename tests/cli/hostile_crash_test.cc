@@ -101,8 +101,7 @@ BOOST_AUTO_TEST_SUITE(hostile_crash_test)
 BOOST_AUTO_TEST_CASE(sumo_convert) {
   Sandbox box;
   WriteSumoDir(box, "good", Bridge(), EdgeData());
-  CliResult r = box.Run("sumo convert --sumo-dir good --out cv --quiet");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "sumo convert --sumo-dir good --out cv --quiet");
   // 2 s in a 1 s step on a 200 m cell: 2 vehicles / 200 m.
   BOOST_TEST(rampart::testing::Contains(ReadText(box.dir / "cv/states.csv"), "0,0,0.01,0.01,0.01,0.01,0.01"));
   fs::remove_all(box.dir / "cv");

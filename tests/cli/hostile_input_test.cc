@@ -10,7 +10,7 @@
 #include <string>
 
 #include "cli/cli_sandbox.h"
-#include "cli/small_scenario.h"
+#include "cli/small_gains.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -19,6 +19,7 @@ using rampart::testing::Contains;
 using rampart::testing::kSmallScenario;
 using rampart::testing::ReadText;
 using rampart::testing::Sandbox;
+using rampart::testing::WriteSmallScenario;
 using rampart::testing::WriteText;
 
 namespace {
@@ -28,6 +29,19 @@ void ExpectRefused(const Sandbox& box, const std::string& args, std::initializer
   const CliResult r = box.Run(args);
   BOOST_TEST(r.exit_code == 2, args << ": exit " << r.exit_code << "\nstderr: " << r.err);
   for (const char* part : parts) BOOST_TEST(Contains(r.err, part), args << ": stderr lacks '" << part << "': " << r.err);
+}
+
+/// None of `names` exists in the sandbox (a refused command left nothing behind).
+void ExpectAbsent(const Sandbox& box, std::initializer_list<const char*> names) {
+  for (const char* name : names) BOOST_TEST(!box.Exists(name), name << " left behind");
+}
+
+/// Writes `text` as the region file `name` and expects `lipschitz` on small.json to refuse it
+/// with every `parts` in stderr.
+void ExpectRegionRefused(const Sandbox& box, const std::string& name, const std::string& text,
+                         std::initializer_list<const char*> parts) {
+  WriteText(box.dir / name, text);
+  ExpectRefused(box, "lipschitz --scenario small.json --region " + name, parts);
 }
 
 /// The small scenario after `edit`, written as `name`.
@@ -65,8 +79,7 @@ BOOST_AUTO_TEST_CASE(out_never_deletes_user_files) {
   BOOST_TEST(ReadText(box.dir / "userdir/thesis.tex") == "\\documentclass{article}");
   // What rampart wrote itself it may replace, with or without a trailing '/'; once the
   // user adds a file there, it may not.
-  CliResult r = box.Run("simulate --steps 20 --out sim/");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "simulate --steps 20 --out sim/");
   BOOST_TEST(fs::exists(box.dir / "sim/.rampart-manifest"));
   r = box.Run("simulate --steps 30 --out sim");
   BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
@@ -89,27 +102,24 @@ BOOST_AUTO_TEST_CASE(parser_errors_exit_2_with_the_field) {
   WriteText(box.dir / "deep.json", std::string(20'000'000, '['));
   ExpectRefused(box, "simulate --scenario deep.json --out o", {"deep.json", "depth limit"});
   // A sensor number beyond 64 bits (it leaked "failure: stoi").
-  WriteText(box.dir / "small.json", kSmallScenario);
+  WriteSmallScenario(box);
   ExpectRefused(box, "design --scenario small.json --sensors s99999999999999999999 --out g.json",
                 {"--sensors", "s99999999999999999999", "a section in 1..3"});
   // The same overflow in a region file (it leaked a json.exception with exit 1).
-  WriteText(box.dir / "region_overflow.json", R"({"upper": 1e999})");
-  ExpectRefused(box, "lipschitz --scenario small.json --region region_overflow.json",
-                {"region_overflow.json", "field 'upper'", "range of a double"});
-  BOOST_TEST(!box.Exists("o"));
-  BOOST_TEST(!box.Exists("g.json"));
+  ExpectRegionRefused(box, "region_overflow.json", R"({"upper": 1e999})",
+                      {"region_overflow.json", "field 'upper'", "range of a double"});
+  ExpectAbsent(box, {"o", "g.json"});
 }
 
 BOOST_AUTO_TEST_CASE(absurd_values_refused_with_the_limit) {
   Sandbox box;
-  WriteText(box.dir / "small.json", kSmallScenario);
+  WriteSmallScenario(box);
   // steps = 1e8 was inside the documented range and failed with bad_alloc.
   WriteEditedScenario(box, "long.json", [](json& j) { j["steps"] = 100000000; });
   ExpectRefused(box, "simulate --scenario long.json --out o", {"long.json", "field 'steps'", "horizon limit"});
   ExpectRefused(box, "simulate --scenario small.json --steps 100000000 --out o", {"--steps", "horizon limit"});
   // f_in = 1e308 in an input profile.
-  CliResult r = box.Run("simulate --scenario small.json --steps 10 --out sim --quiet");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, "simulate --scenario small.json --steps 10 --out sim --quiet");
   std::string inputs = ReadText(box.dir / "sim/inputs.csv");
   const size_t row = inputs.find('\n') + 1;
   const size_t f_in = inputs.find(',', inputs.find(',', row) + 1) + 1;
@@ -133,18 +143,15 @@ BOOST_AUTO_TEST_CASE(absurd_values_refused_with_the_limit) {
   ExpectRefused(box, "estimate --scenario small.json --filter ukf --measurements sim/measurements.csv --truth shifted.csv --out est",
                 {"shifted.csv", "line 2, column 'step'", "expected step 0 (time_s / T), got 7"});
   // Region files: an unknown key (a typo), a bound of 1e300.
-  WriteText(box.dir / "typo.json", R"({"uppr": 0.02})");
-  ExpectRefused(box, "lipschitz --scenario small.json --region typo.json", {"typo.json", "field 'uppr'", "known fields"});
-  WriteText(box.dir / "wide.json", R"({"upper": {"sections": 1e300}})");
-  ExpectRefused(box, "lipschitz --scenario small.json --region wide.json",
-                {"wide.json", "field 'upper.sections'", "a density in [0, rho_m]"});
-  BOOST_TEST(!box.Exists("o"));
-  BOOST_TEST(!box.Exists("est"));
+  ExpectRegionRefused(box, "typo.json", R"({"uppr": 0.02})", {"typo.json", "field 'uppr'", "known fields"});
+  ExpectRegionRefused(box, "wide.json", R"({"upper": {"sections": 1e300}})",
+                      {"wide.json", "field 'upper.sections'", "a density in [0, rho_m]"});
+  ExpectAbsent(box, {"o", "est"});
 }
 
 BOOST_AUTO_TEST_CASE(outputs_checked_up_front_and_all_or_nothing) {
   Sandbox box;
-  WriteText(box.dir / "small.json", kSmallScenario);
+  WriteSmallScenario(box);
   const std::string design = "design --scenario small.json --formulation multiplier --region uncongested";
   // The .mat over the JSON gain file (it silently overwrote it), a directory as .mat (it
   // wrote g.json, then failed), '.', a trailing '/', a missing folder: refused before the solve.
@@ -156,8 +163,7 @@ BOOST_AUTO_TEST_CASE(outputs_checked_up_front_and_all_or_nothing) {
   ExpectRefused(box, design + " --out no/such/g.json", {"missing parent directory"});
   BOOST_TEST(!box.Exists("g.json"));
   // Both written together when certified.
-  CliResult r = box.Run(design + " --out g.json --mat g.mat");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  CliResult r = RunOk(box, design + " --out g.json --mat g.mat");
   BOOST_TEST(box.Exists("g.json"));
   BOOST_TEST(box.Exists("g.mat"));
   BOOST_TEST(box.Entries() == 4);  // small.json, matdir, g.json, g.mat: no temporary left

@@ -18,8 +18,7 @@ BOOST_AUTO_TEST_SUITE(scenario_cli_test)
 
 BOOST_AUTO_TEST_CASE(corridor_file_loads_and_simulates) {
   Sandbox box;
-  const auto r = box.Run("scenario corridor --sections 100 --ramp-every 3 --sensor-every 4 --out c.json");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  const auto r = RunOk(box, "scenario corridor --sections 100 --ramp-every 3 --sensor-every 4 --out c.json");
   BOOST_TEST(Contains(r.out, "n = 166 states"), r.out);
   const rampart::model::Scenario s = rampart::model::LoadScenario((box.dir / "c.json").string());
   BOOST_TEST(s.network.NumStates() == 166);
@@ -30,8 +29,7 @@ BOOST_AUTO_TEST_CASE(corridor_file_loads_and_simulates) {
 
 BOOST_AUTO_TEST_CASE(paper_preset) {
   Sandbox box;
-  const auto r = box.Run("scenario corridor --preset paper --out p.json");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  const auto r = RunOk(box, "scenario corridor --preset paper --out p.json");
   const rampart::model::Scenario s = rampart::model::LoadScenario((box.dir / "p.json").string());
   const rampart::model::Scenario d = rampart::model::DefaultScenario();
   BOOST_TEST(s.sensors.NumSensors() == d.sensors.NumSensors());

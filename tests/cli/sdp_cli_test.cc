@@ -41,6 +41,14 @@ fs::path Write(const std::string& name, const std::string& text) {
   return p;
 }
 
+/// `rampart sdp FILE ARGS` on `text` written as `name` (removed afterwards).
+Run SolveText(const std::string& name, const std::string& text, const std::string& args) {
+  const fs::path p = Write(name, text);
+  const Run r = RunCli("sdp " + p.string() + " " + args);
+  fs::remove(p);
+  return r;
+}
+
 // min x1 + x2 s.t. [[x1, 1], [1, x2]] >= 0: optimum 2 at x = (1, 1) (x1 x2 >= 1).
 const char* kTwoByTwo = "2\n1\n2\n1 1\n0 1 1 2 -1\n1 1 1 1 1\n2 1 2 2 1\n";
 // [[x, 1], [1, -x]] >= 0 is infeasible (determinant -x^2 - 1 < 0).
@@ -51,9 +59,7 @@ const char* kInfeasible = "1\n1\n2\n1\n0 1 1 2 -1\n1 1 1 1 1\n1 1 2 2 -1\n";
 BOOST_AUTO_TEST_SUITE(sdp_cli_test)
 
 BOOST_AUTO_TEST_CASE(json_summary_and_exit_zero) {
-  const fs::path p = Write("ok.dat-s", kTwoByTwo);
-  const Run r = RunCli("sdp " + p.string() + " --json");
-  fs::remove(p);
+  const Run r = SolveText("ok.dat-s", kTwoByTwo, "--json");
   BOOST_TEST(r.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   BOOST_TEST(j.at("status").get<std::string>() == "Solved");
@@ -66,17 +72,13 @@ BOOST_AUTO_TEST_CASE(json_summary_and_exit_zero) {
 }
 
 BOOST_AUTO_TEST_CASE(nt_direction_option) {
-  const fs::path p = Write("nt.dat-s", kTwoByTwo);
-  const Run r = RunCli("sdp " + p.string() + " --json --direction nt --tolerance 1e-7");
-  fs::remove(p);
+  const Run r = SolveText("nt.dat-s", kTwoByTwo, "--json --direction nt --tolerance 1e-7");
   BOOST_TEST(r.exit_code == 0);
   BOOST_TEST(nlohmann::json::parse(r.out).at("direction").get<std::string>() == "NT");
 }
 
 BOOST_AUTO_TEST_CASE(infeasible_exits_three) {
-  const fs::path p = Write("inf.dat-s", kInfeasible);
-  const Run r = RunCli("sdp " + p.string() + " --json");
-  fs::remove(p);
+  const Run r = SolveText("inf.dat-s", kInfeasible, "--json");
   BOOST_TEST(r.exit_code == 3);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   BOOST_TEST(j.at("status").get<std::string>() == "PrimalInfeasible");

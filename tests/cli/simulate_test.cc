@@ -46,8 +46,7 @@ BOOST_AUTO_TEST_SUITE(simulate_test)
 
 BOOST_AUTO_TEST_CASE(writes_plottable_outputs) {
   Sandbox box;
-  const RunResult r = box.Run("simulate --steps 200 --out out");
-  BOOST_TEST_REQUIRE(r.exit_code == 0, r.err);
+  const RunResult r = RunOk(box, "simulate --steps 200 --out out");
   const std::string states = ReadText(box.dir / "out/states.csv");
   BOOST_TEST(CountNewlines(states) == 202);  // header + x[0..200]
   BOOST_TEST(states.rfind("step,time_s,rho_1,", 0) == 0u);

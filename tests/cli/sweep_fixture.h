@@ -88,6 +88,21 @@ inline int KillWhenLines(const Sandbox& box, const std::string& command, const s
   return CountLines(ReadText(box.dir / results));
 }
 
+/// The verify run both sharded-verify cases compare (threads and outputs appended).
+inline constexpr const char* kShardedVerify = "verify --gains gains.json --runs 30 --steps 120 --seed 3 --no-episodes ";
+
+/// Certifies gains.json for kScenario in `box`, runs kShardedVerify once on 2 threads into
+/// whole.json and returns that report's totals (the case stops when either fails).
+inline nlohmann::json CertifyAndVerifyWhole(const Sandbox& box) {
+  WriteText(box.dir / "small.json", kScenario);
+  const auto design =
+      box.Run("certify --scenario small.json --sensors s1,s2,s3,on1,off1 --region uncongested --out gains.json");
+  BOOST_TEST_REQUIRE(design.exit_code == 0, design.out + design.err);
+  const auto whole = box.Run(std::string(kShardedVerify) + "--threads 2 --json whole.json");
+  BOOST_TEST_REQUIRE(whole.exit_code == 0, whole.out + whole.err);
+  return Totals(ReadText(box.dir / "whole.json"));
+}
+
 inline std::string Quoted(const std::string& s) { return "'" + s + "'"; }
 
 inline bool HaveMpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }

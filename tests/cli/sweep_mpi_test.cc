@@ -14,15 +14,8 @@ BOOST_AUTO_TEST_CASE(mpirun_two_ranks_equals_threads) {
     return;
   }
   Sandbox box;
-  WriteText(box.dir / "small.json", kScenario);
-  const auto design =
-      box.Run("certify --scenario small.json --sensors s1,s2,s3,on1,off1 --region uncongested --out gains.json");
-  BOOST_TEST_REQUIRE(design.exit_code == 0, design.out + design.err);
-  const std::string common = "verify --gains gains.json --runs 30 --steps 120 --seed 3 --no-episodes ";
-  const auto whole = box.Run(common + "--threads 2 --json whole.json");
-  BOOST_TEST_REQUIRE(whole.exit_code == 0, whole.out + whole.err);
-  const nlohmann::json a = Totals(ReadText(box.dir / "whole.json"));
-  const auto mpi_verify = RunCommand(box, std::string(kMpirun) + Quoted(Cli()) + " " + common +
+  const nlohmann::json a = CertifyAndVerifyWhole(box);
+  const auto mpi_verify = RunCommand(box, std::string(kMpirun) + Quoted(Cli()) + " " + kShardedVerify +
                                   "--shard-runs 7 --json mpi.json");
   BOOST_TEST_REQUIRE(mpi_verify.exit_code == 0, mpi_verify.out + mpi_verify.err);
   BOOST_TEST(a.dump() == Totals(ReadText(box.dir / "mpi.json")).dump());

@@ -92,18 +92,12 @@ BOOST_AUTO_TEST_CASE(bad_specs_exit_2_naming_the_field_before_any_work) {
 
 BOOST_AUTO_TEST_CASE(sharded_verify_equals_one_run_and_mpi_equals_threads) {
   Sandbox box;
-  WriteText(box.dir / "small.json", kScenario);
-  const auto design =
-      box.Run("certify --scenario small.json --sensors s1,s2,s3,on1,off1 --region uncongested --out gains.json");
-  BOOST_TEST_REQUIRE(design.exit_code == 0, design.out + design.err);
-  const std::string common = "verify --gains gains.json --runs 30 --steps 120 --seed 3 --no-episodes ";
-  const auto whole = box.Run(common + "--threads 2 --json whole.json");
-  const auto sharded = box.Run(common + "--shard-runs 7 --threads 2 --json sharded.json --results shards.jsonl");
-  BOOST_TEST_REQUIRE(whole.exit_code == 0, whole.out + whole.err);
+  const nlohmann::json a = CertifyAndVerifyWhole(box);
+  const auto sharded = box.Run(std::string(kShardedVerify) +
+                               "--shard-runs 7 --threads 2 --json sharded.json --results shards.jsonl");
   BOOST_TEST_REQUIRE(sharded.exit_code == 0, sharded.out + sharded.err);
   BOOST_TEST(CountLines(ReadText(box.dir / "shards.jsonl")) == 5);  // 7+7+7+7+2 runs
   // The report's totals are the same; only the per-run records and the timing differ.
-  const nlohmann::json a = Totals(ReadText(box.dir / "whole.json"));
   BOOST_TEST(a.dump() == Totals(ReadText(box.dir / "sharded.json")).dump());
   BOOST_TEST(a["covered_steps"].get<long>() > 0);
   BOOST_TEST(a["options"]["runs"].get<int>() == 30);

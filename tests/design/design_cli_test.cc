@@ -12,6 +12,8 @@
 #include <boost/test/unit_test.hpp>
 #include <nlohmann/json.hpp>
 
+#include "../scratch_dir.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -43,12 +45,7 @@ Run Cli(const std::string& args, const fs::path& dir) {
 /// The external solver when installed (a cross-check of our own), else ours.
 std::string Backend() { return std::system("test -x /usr/bin/csdp") == 0 ? " --backend csdp" : ""; }
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rampart-design-cli-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using rampart::testing::ScratchDir;
 
 }  // namespace
 
@@ -56,18 +53,19 @@ BOOST_AUTO_TEST_SUITE(design_cli_test)
 
 // docs/paper-notes.md section 3: the paper's case study with A = I (13 sensors, 30 states) has no gain.
 BOOST_AUTO_TEST_CASE(infeasible_design_writes_no_file_and_exits_3) {
-  const fs::path dir = TempDir("infeasible");
+  const ScratchDir scratch("design_cli_infeasible");
+  const fs::path& dir = scratch.dir;
   const fs::path gains = dir / "gains.json";
   const Run r = Cli("design --formulation derived --witness-samples 2000 --out '" + gains.string() + "'", dir);
   BOOST_CHECK_MESSAGE(r.code == 3, r.out);
   BOOST_CHECK(!fs::exists(gains));
   BOOST_CHECK_MESSAGE(r.out.find("A = I") != std::string::npos, r.out);
   BOOST_CHECK_MESSAGE(r.out.find("no gain file written") != std::string::npos, r.out);
-  fs::remove_all(dir);
 }
 
 BOOST_AUTO_TEST_CASE(certified_design_checks_and_tampering_fails) {
-  const fs::path dir = TempDir("certified");
+  const ScratchDir scratch("design_cli_certified");
+  const fs::path& dir = scratch.dir;
   const fs::path gains = dir / "gains.json";
   const Run r = Cli("certify --region uncongested" + Backend() + " --out '" + gains.string() + "'", dir);
   BOOST_REQUIRE_MESSAGE(r.code == 0, r.out);
@@ -89,11 +87,11 @@ BOOST_AUTO_TEST_CASE(certified_design_checks_and_tampering_fails) {
   // L changed alone no longer matches the stored Y = P L: refused before the LMIs.
   BOOST_CHECK_MESSAGE(bad.out.find("MISMATCH: Y[") != std::string::npos, bad.out);
   BOOST_CHECK(bad.out.find("certificate REFUSED") != std::string::npos);
-  fs::remove_all(dir);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
-  const fs::path dir = TempDir("bad");
+  const ScratchDir scratch("design_cli_bad");
+  const fs::path& dir = scratch.dir;
   const Run missing = Cli("check-gains '" + (dir / "nope.json").string() + "'", dir);
   BOOST_CHECK_MESSAGE(missing.code == 2, missing.out);
   std::ofstream(dir / "broken.json") << "{\"format\": \"something else\"}";
@@ -103,7 +101,6 @@ BOOST_AUTO_TEST_CASE(bad_input_exits_2) {
   BOOST_CHECK_MESSAGE(sensors.code == 2, sensors.out);
   BOOST_CHECK(sensors.out.find("s99") != std::string::npos);
   BOOST_CHECK(!fs::exists(dir / "g.json"));
-  fs::remove_all(dir);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -13,10 +13,8 @@ BOOST_AUTO_TEST_SUITE(envelope_test)
 
 // Reference: the bound at each beta alone. The envelope's bound (hull of the enclosures)
 // is at least the larger of the two, and the nominal-only bound is the smaller one.
-BOOST_AUTO_TEST_CASE(gamma_covers_every_split_ratio) {
-  const rm::Network net = rampart::testing::SmallNetwork();
-  const rm::ActmModel model(net);
-  rm::StepInputs low = rampart::testing::SmallInputs(net), high = low;
+BOOST_FIXTURE_TEST_CASE(gamma_covers_every_split_ratio, rampart::testing::SmallNetworkSetup) {
+  rm::StepInputs low = inputs, high = low;
   high.beta[0] = 0.9;
   const rm::Region region = model.FullRegion();
   const Eigen::MatrixXd C = rd::SensorMatrix(5, {2});

@@ -15,10 +15,8 @@ namespace rm = rampart::model;
 
 BOOST_AUTO_TEST_SUITE(search_test)
 
-BOOST_AUTO_TEST_CASE(search_improves_on_fixed_constants_and_mu0_is_flat) {
-  const rm::Network net = rampart::testing::SmallNetwork();
-  const rm::ActmModel model(net);
-  const rm::StepInputs in = rampart::testing::SmallInputs(net);
+BOOST_FIXTURE_TEST_CASE(search_improves_on_fixed_constants_and_mu0_is_flat, rampart::testing::SmallNetworkSetup) {
+  const rm::StepInputs& in = inputs;
   const rm::Region region = rd::MakeRegion("uncongested", model, in);
   rd::ProblemOptions po;
   po.lipschitz_samples = 50;

@@ -1,5 +1,5 @@
-// Helpers for the io layer's tests: a scratch directory removed at the end of the
-// scope, and the message of the InputError a call throws.
+// Helpers for the io layer's tests: the shared scratch directory (../scratch_dir.h), and
+// the message of the InputError a call throws.
 #pragma once
 
 #include <unistd.h>
@@ -12,25 +12,9 @@
 #include <string>
 
 #include "rampart/io/input_error.h"
+#include "../scratch_dir.h"
 
 namespace rampart::testing {
-
-struct ScratchDir {
-  std::filesystem::path dir;
-  explicit ScratchDir(const std::string& tag) {
-    static int counter = 0;
-    dir = std::filesystem::temp_directory_path() /
-          ("rampart_io_test_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-};
 
 inline void Write(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);

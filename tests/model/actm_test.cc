@@ -42,6 +42,12 @@ rm::Network RandomNetwork(std::mt19937_64& rng, int num_sections, bool random_la
   return net;
 }
 
+/// The network of trial `trial` of a randomized case: the paper's first, then random ones
+/// of 1 .. max_sections sections.
+rm::Network TrialNetwork(std::mt19937_64& rng, int trial, int max_sections, bool random_lanes = false) {
+  return trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % max_sections, random_lanes);
+}
+
 // Admissible inputs: u in [0, v_f rho_c], beta in [0, 1] (with exact 0 and 1 now
 // and then), xi in [0, w_c].
 rm::StepInputs RandomInputs(std::mt19937_64& rng, const rm::Network& net) {
@@ -162,8 +168,7 @@ BOOST_AUTO_TEST_CASE(network_validation_names_the_field) {
 BOOST_AUTO_TEST_CASE(vehicle_conservation) {
   std::mt19937_64 rng(20261214);
   for (int trial = 0; trial < 40; ++trial) {
-    const rm::Network net =
-        trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 15, trial % 3 == 0);
+    const rm::Network net = TrialNetwork(rng, trial, 15, trial % 3 == 0);
     const rm::ActmModel model(net);
     Eigen::VectorXd x = RandomState(rng, net, 0.8);
     Eigen::VectorXd next(x.size());
@@ -285,8 +290,7 @@ BOOST_AUTO_TEST_CASE(congestion_wave_travels_upstream_at_wc) {
 BOOST_AUTO_TEST_CASE(min_graph_equals_evaluate_f) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 300; ++trial) {
-    const rm::Network net =
-        trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 9, trial % 4 == 0);
+    const rm::Network net = TrialNetwork(rng, trial, 9, trial % 4 == 0);
     const rm::ActmModel model(net);
     const rm::StepInputs in = RandomInputs(rng, net);
     const rm::MinGraph g = model.BuildMinGraph(in);
@@ -308,7 +312,7 @@ BOOST_AUTO_TEST_CASE(min_graph_equals_evaluate_f) {
 BOOST_AUTO_TEST_CASE(update_min_graph_equals_build) {
   std::mt19937_64 rng(29);
   for (int trial = 0; trial < 50; ++trial) {
-    const rm::Network net = trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 9);
+    const rm::Network net = TrialNetwork(rng, trial, 9);
     const rm::ActmModel model(net);
     rm::MinGraph g = model.BuildMinGraph(RandomInputs(rng, net));
     for (int k = 0; k < 10; ++k) {
@@ -369,7 +373,7 @@ BOOST_AUTO_TEST_CASE(jacobian_matches_finite_differences) {
 BOOST_AUTO_TEST_CASE(regime_affine_form_and_inequalities) {
   std::mt19937_64 rng(13);
   for (int trial = 0; trial < 100; ++trial) {
-    const rm::Network net = trial == 0 ? PaperNetwork() : RandomNetwork(rng, 1 + trial % 8);
+    const rm::Network net = TrialNetwork(rng, trial, 8);
     const rm::ActmModel model(net);
     const rm::StepInputs in = RandomInputs(rng, net);
     const Eigen::VectorXd x = RandomState(rng, net);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
 
 #include <unistd.h>
 
@@ -21,12 +22,18 @@ namespace {
 // The reference diagram the synthetic data is made from (the values are chosen to be
 // SUMO-like, not the paper's): rho_c = w_c rho_m / (v_f + w_c) = 5 * 0.15 / 30 = 0.025.
 rm::FundamentalDiagram Reference() {
-  rm::FundamentalDiagram fd;
-  fd.free_flow_speed = 25.0;
-  fd.congestion_wave_speed = 5.0;
-  fd.jam_density = 0.15;
-  fd.critical_density = 0.025;
-  return fd;
+  return {.free_flow_speed = 25.0, .congestion_wave_speed = 5.0, .critical_density = 0.025, .jam_density = 0.15};
+}
+
+/// What ReadFlowDensityCsv says when it refuses `path` (the case fails when it accepts it).
+std::string FlowDensityRefusal(const fs::path& path) {
+  try {
+    rm::ReadFlowDensityCsv(path.string());
+  } catch (const rampart::InputError& e) {
+    return e.what();
+  }
+  BOOST_FAIL("no error for " << path);
+  return "";
 }
 
 void Synthetic(int K, double noise_std, std::uint64_t seed, Eigen::VectorXd* rho, Eigen::VectorXd* q) {
@@ -121,19 +128,9 @@ BOOST_AUTO_TEST_CASE(csv_units_and_lanes) {
   BOOST_TEST(s.flow[0] == 0.5, boost::test_tools::tolerance(1e-15));
   BOOST_TEST(std::isnan(s.density[1]));
   { std::ofstream(dir / "b.csv") << "density,flow\n1,2\n"; }
-  try {
-    rm::ReadFlowDensityCsv((dir / "b.csv").string());
-    BOOST_FAIL("no error for missing unit columns");
-  } catch (const rampart::InputError& e) {
-    BOOST_TEST(std::string(e.what()).find("density_veh_per_m or density_veh_per_km") != std::string::npos);
-  }
+  BOOST_TEST(FlowDensityRefusal(dir / "b.csv").find("density_veh_per_m or density_veh_per_km") != std::string::npos);
   { std::ofstream(dir / "c.csv") << "density_veh_per_m,flow_veh_per_s\n0.01,abc\n"; }
-  try {
-    rm::ReadFlowDensityCsv((dir / "c.csv").string());
-    BOOST_FAIL("no error for a non-number");
-  } catch (const rampart::InputError& e) {
-    BOOST_TEST(std::string(e.what()).find("line 2, column 'flow_veh_per_s'") != std::string::npos);
-  }
+  BOOST_TEST(FlowDensityRefusal(dir / "c.csv").find("line 2, column 'flow_veh_per_s'") != std::string::npos);
   fs::remove_all(dir);
 }
 

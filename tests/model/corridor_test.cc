@@ -44,11 +44,7 @@ BOOST_AUTO_TEST_CASE(paper_preset_is_the_case_study) {
 
 // N = 100, ramps at sections 3, 6, ..., 99 (33 pairs): n = 166, the example.
 BOOST_AUTO_TEST_CASE(rules_give_the_documented_layout) {
-  rm::CorridorSpec spec;
-  spec.num_sections = 100;
-  spec.ramp_every = 3;
-  spec.sensor_every = 4;
-  const rm::Scenario s = rm::GenerateCorridor(spec);
+  const rm::Scenario s = rm::GenerateCorridor({.num_sections = 100, .ramp_every = 3, .sensor_every = 4});
   BOOST_TEST(s.network.NumStates() == 166);
   BOOST_TEST(s.network.on_ramp_sections.front() == 2);
   BOOST_TEST(s.network.on_ramp_sections.back() == 98);
@@ -66,13 +62,8 @@ BOOST_AUTO_TEST_CASE(rules_give_the_documented_layout) {
 }
 
 BOOST_AUTO_TEST_CASE(lane_drop_and_simulation) {
-  rm::CorridorSpec spec;
-  spec.num_sections = 12;
-  spec.ramp_every = 4;
-  spec.lanes = 3;
-  spec.lane_drop_section = 9;
-  spec.steps = 400;
-  const rm::Scenario s = rm::GenerateCorridor(spec);
+  const rm::Scenario s =
+      rm::GenerateCorridor({.num_sections = 12, .ramp_every = 4, .lanes = 3, .lane_drop_section = 9, .steps = 400});
   BOOST_TEST_REQUIRE(s.network.lanes.size() == 12u);
   BOOST_TEST(s.network.lanes[7] == 3);
   BOOST_TEST(s.network.lanes[8] == 2);

@@ -14,6 +14,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/simulator.h"
+#include "../scratch_dir.h"
 
 namespace rm = rampart::model;
 namespace fs = std::filesystem;
@@ -45,12 +46,18 @@ bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-fs::path TempDir(const std::string& tag) {
-  fs::path p = fs::temp_directory_path() /
-               ("rampart_scenario_test_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
+using rampart::testing::ScratchDir;
+
+/// What building the input profile of the scenario file `path` is refused with (the case
+/// fails when it is accepted).
+std::string InputProfileError(const fs::path& path) {
+  try {
+    rm::LoadScenario(path.string()).BuildInputProfile();
+  } catch (const rampart::InputError& e) {
+    return e.what();
+  }
+  BOOST_FAIL("input profile of " << path << " accepted");
+  return "";
 }
 
 }  // namespace
@@ -158,7 +165,8 @@ BOOST_AUTO_TEST_CASE(profile_csv_round_trip) {
   s.steps = 400;
   const rm::InputProfile p = s.BuildInputProfile();
   BOOST_TEST(p.NumSteps() == 400);
-  const fs::path dir = TempDir("csv");
+  const ScratchDir scratch("scenario_csv");
+  const fs::path& dir = scratch.dir;
   rm::WriteFileAtomically(dir / "profile.csv", rm::InputProfileToCsv(s.network, p));
   json j = json::parse(rm::DefaultScenarioJson());
   j["inputs"] = {{"csv", "profile.csv"}};
@@ -173,12 +181,7 @@ BOOST_AUTO_TEST_CASE(profile_csv_round_trip) {
   // Too few rows, a bad value, an unknown column.
   j["steps"] = 401;
   rm::WriteFileAtomically(dir / "scenario.json", j.dump(2));
-  try {
-    rm::LoadScenario((dir / "scenario.json").string()).BuildInputProfile();
-    BOOST_FAIL("short CSV accepted");
-  } catch (const rampart::InputError& e) {
-    BOOST_TEST(Contains(e.what(), "at least 401 data rows"));
-  }
+  BOOST_TEST(Contains(InputProfileError(dir / "scenario.json"), "at least 401 data rows"));
   std::string text = rm::InputProfileToCsv(s.network, p);
   const size_t second_line = text.find('\n') + 1;
   const size_t comma = text.find(',', text.find(',', second_line) + 1);  // after step,time_s
@@ -186,14 +189,9 @@ BOOST_AUTO_TEST_CASE(profile_csv_round_trip) {
   rm::WriteFileAtomically(dir / "profile.csv", text);
   j["steps"] = 400;
   rm::WriteFileAtomically(dir / "scenario.json", j.dump(2));
-  try {
-    rm::LoadScenario((dir / "scenario.json").string()).BuildInputProfile();
-    BOOST_FAIL("NaN in CSV accepted");
-  } catch (const rampart::InputError& e) {
-    BOOST_TEST(Contains(e.what(), "f_in (line 2)"));
-    BOOST_TEST(Contains(e.what(), "'NaN'"));
-  }
-  fs::remove_all(dir);
+  const std::string nan = InputProfileError(dir / "scenario.json");
+  BOOST_TEST(Contains(nan, "f_in (line 2)"));
+  BOOST_TEST(Contains(nan, "'NaN'"));
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
@@ -261,7 +259,8 @@ BOOST_AUTO_TEST_CASE(lanes_are_carried) {
 }
 
 BOOST_AUTO_TEST_CASE(atomic_directory_leaves_nothing_on_error) {
-  const fs::path dir = TempDir("atomic");
+  const ScratchDir scratch("scenario_atomic");
+  const fs::path& dir = scratch.dir;
   const fs::path out = dir / "out";
   BOOST_CHECK_THROW(rm::WriteDirectoryAtomically(out,
                                                  [](const fs::path& d) {
@@ -274,7 +273,6 @@ BOOST_AUTO_TEST_CASE(atomic_directory_leaves_nothing_on_error) {
   rm::WriteDirectoryAtomically(
       out, [](const fs::path& d) { rm::WriteFileAtomically(d / "a.txt", "a"); });
   BOOST_TEST(ReadText(out / "a.txt") == "a");
-  fs::remove_all(dir);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -50,13 +50,24 @@ sdp::Problem BandedProblem(int n, unsigned seed, bool infeasible) {
 
 double Relative(double a, double b) { return std::abs(a - b) / (1.0 + std::abs(a) + std::abs(b)); }
 
+/// One problem solved without, then with the chordal conversion.
+struct DenseAndChordal {
+  sdp::Solution dense_solution, chordal_solution;
+  sdp::SolverSummary dense, chordal;
+  explicit DenseAndChordal(const sdp::Problem& p) {
+    sdp::SolverOptions off, on;
+    off.chordal = sdp::ChordalMode::kOff;
+    on.chordal = sdp::ChordalMode::kOn;
+    dense = sdp::Solve(p, off, &dense_solution);
+    chordal = sdp::Solve(p, on, &chordal_solution);
+  }
+};
+
 void CheckSame(const sdp::Problem& p, const std::string& what, double tolerance) {
-  sdp::SolverOptions dense, chordal;
-  dense.chordal = sdp::ChordalMode::kOff;
-  chordal.chordal = sdp::ChordalMode::kOn;
-  sdp::Solution sd, sc;
-  const sdp::SolverSummary a = sdp::Solve(p, dense, &sd);
-  const sdp::SolverSummary b = sdp::Solve(p, chordal, &sc);
+  const DenseAndChordal both(p);
+  const sdp::SolverSummary& a = both.dense;
+  const sdp::SolverSummary& b = both.chordal;
+  const sdp::Solution& sc = both.chordal_solution;
   BOOST_TEST_MESSAGE(what << " dense: " << a.BriefReport() << "\n" << what << " chordal: " << b.BriefReport()
                           << " " << b.sparse_path);
   BOOST_TEST(!a.chordal_used);
@@ -110,16 +121,10 @@ BOOST_AUTO_TEST_CASE(automatic_keeps_small_and_dense_blocks) {
 }
 
 BOOST_AUTO_TEST_CASE(infeasible_keeps_verdict) {
-  const sdp::Problem p = BandedProblem(40, 3, true);
-  sdp::SolverOptions dense, chordal;
-  dense.chordal = sdp::ChordalMode::kOff;
-  chordal.chordal = sdp::ChordalMode::kOn;
-  sdp::Solution sd, sc;
-  const sdp::SolverSummary a = sdp::Solve(p, dense, &sd);
-  const sdp::SolverSummary b = sdp::Solve(p, chordal, &sc);
-  BOOST_TEST_MESSAGE("dense: " << a.BriefReport() << "\nchordal: " << b.BriefReport());
-  BOOST_TEST(b.chordal_used);
-  BOOST_TEST(a.status == b.status);
+  const DenseAndChordal both(BandedProblem(40, 3, true));
+  BOOST_TEST_MESSAGE("dense: " << both.dense.BriefReport() << "\nchordal: " << both.chordal.BriefReport());
+  BOOST_TEST(both.chordal.chordal_used);
+  BOOST_TEST(both.dense.status == both.chordal.status);
 }
 
 // SDPLIB mcp100 (max-cut relaxation of a sparse graph), read in place when present: the

@@ -26,6 +26,19 @@ void Add(sdp::Problem* p, int matrix, int block, int row, int col, double value)
 constexpr sdp::BlockStructure Sym(int n) { return {sdp::BlockType::kSymmetric, n}; }
 constexpr sdp::BlockStructure Diag(int n) { return {sdp::BlockType::kDiagonal, n}; }
 
+/// min c'x s.t. x1 >= 1, x2 >= 2, x1 + x2 >= 4, as one diagonal block.
+sdp::Problem BoundedLp(std::vector<double> c) {
+  sdp::Problem p = MakeProblem({Diag(3)}, std::move(c));
+  Add(&p, 0, 0, 0, 0, 1.0);
+  Add(&p, 0, 0, 1, 1, 2.0);
+  Add(&p, 0, 0, 2, 2, 4.0);
+  Add(&p, 1, 0, 0, 0, 1.0);
+  Add(&p, 1, 0, 2, 2, 1.0);
+  Add(&p, 2, 0, 1, 1, 1.0);
+  Add(&p, 2, 0, 2, 2, 1.0);
+  return p;
+}
+
 // The analytic optima are exact; the solver stops at relative gap 1e-8, so the
 // objectives agree to ~1e-7 relative.
 constexpr double kObjectiveTolerance = 1e-7;
@@ -38,14 +51,7 @@ BOOST_AUTO_TEST_SUITE(sdp_analytic_test)
 // The vertex (2, 2) is optimal: value 6. Dual: max y1 + 2 y2 + 4 y3 s.t. y1 + y3 = 1,
 // y2 + y3 = 2, y >= 0, i.e. 5 + y3 with y3 <= 1: value 6 at y = (0, 1, 1). Unique x.
 BOOST_AUTO_TEST_CASE(lp_only) {
-  sdp::Problem p = MakeProblem({Diag(3)}, {1.0, 2.0});
-  Add(&p, 0, 0, 0, 0, 1.0);
-  Add(&p, 0, 0, 1, 1, 2.0);
-  Add(&p, 0, 0, 2, 2, 4.0);
-  Add(&p, 1, 0, 0, 0, 1.0);
-  Add(&p, 1, 0, 2, 2, 1.0);
-  Add(&p, 2, 0, 1, 1, 1.0);
-  Add(&p, 2, 0, 2, 2, 1.0);
+  const sdp::Problem p = BoundedLp({1.0, 2.0});
   sdp::Solution s;
   const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
   BOOST_TEST_MESSAGE(summary.BriefReport());
@@ -101,14 +107,7 @@ BOOST_AUTO_TEST_CASE(two_by_two_sdp_both_directions) {
 // segment x1 + x2 = 4, 1 <= x1 <= 2 is optimal (value 4); the dual y = (0, 0, 1) is
 // unique. The interior-point method converges to the analytic centre of the face.
 BOOST_AUTO_TEST_CASE(degenerate_lp_with_optimal_face) {
-  sdp::Problem p = MakeProblem({Diag(3)}, {1.0, 1.0});
-  Add(&p, 0, 0, 0, 0, 1.0);
-  Add(&p, 0, 0, 1, 1, 2.0);
-  Add(&p, 0, 0, 2, 2, 4.0);
-  Add(&p, 1, 0, 0, 0, 1.0);
-  Add(&p, 1, 0, 2, 2, 1.0);
-  Add(&p, 2, 0, 1, 1, 1.0);
-  Add(&p, 2, 0, 2, 2, 1.0);
+  const sdp::Problem p = BoundedLp({1.0, 1.0});
   sdp::Solution s;
   const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
   BOOST_TEST(summary.status == sdp::SolverStatus::kSolved);

@@ -53,12 +53,21 @@ const Reference kReferences[] = {
     {"mcp100", 2.261574e+02, 7, 1e-6, true},    {"arch0", 5.66517e-01, 6, 1e-6, true},
 };
 
+/// An SDPLIB file read in place and solved with the default options.
+struct SolvedSdplibFile {
+  sdp::Problem p;
+  sdp::Solution s;
+  sdp::SolverSummary summary;
+  explicit SolvedSdplibFile(const std::string& name)
+      : p(sdp::ReadSdpa(SdplibDir() + "/" + name + ".dat-s")), summary(sdp::Solve(p, sdp::SolverOptions{}, &s)) {
+    BOOST_TEST_MESSAGE(name << ": " << summary.BriefReport());
+  }
+};
+
 void CheckSolved(const Reference& r) {
   if (!Available(r.name)) return;
-  const sdp::Problem p = sdp::ReadSdpa(SdplibDir() + "/" + r.name + ".dat-s");
-  sdp::Solution s;
-  const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
-  BOOST_TEST_MESSAGE(r.name << ": " << summary.BriefReport());
+  const SolvedSdplibFile solved(r.name);
+  const sdp::SolverSummary& summary = solved.summary;
   // Allowed error: the stated relative tolerance plus half a unit in the last printed
   // digit of the reference (the table's own rounding).
   const double half_unit =
@@ -105,10 +114,7 @@ BOOST_AUTO_TEST_CASE(truss_theta_qap_gpp_mcp_arch) {
 // infeasible" in its own convention, where our primal is its dual).
 BOOST_AUTO_TEST_CASE(infp1_primal_infeasible) {
   if (!Available("infp1")) return;
-  const sdp::Problem p = sdp::ReadSdpa(SdplibDir() + "/infp1.dat-s");
-  sdp::Solution s;
-  const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
-  BOOST_TEST_MESSAGE("infp1: " << summary.BriefReport());
+  const auto& [p, s, summary] = SolvedSdplibFile("infp1");
   BOOST_TEST(summary.status == sdp::SolverStatus::kPrimalInfeasible);
   BOOST_TEST(summary.certificate_residual <= 1e-8);
   // Detected in the main run by the projected-ray test (docs/sdp-solver.md), without the
@@ -133,10 +139,7 @@ BOOST_AUTO_TEST_CASE(infp1_primal_infeasible) {
 // infd1: no Y >= 0 with tr(F_i Y) = c_i; the ray x has sum F_i x_i >= 0 and c'x = -1.
 BOOST_AUTO_TEST_CASE(infd1_dual_infeasible) {
   if (!Available("infd1")) return;
-  const sdp::Problem p = sdp::ReadSdpa(SdplibDir() + "/infd1.dat-s");
-  sdp::Solution s;
-  const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
-  BOOST_TEST_MESSAGE("infd1: " << summary.BriefReport());
+  const auto& [p, s, summary] = SolvedSdplibFile("infd1");
   BOOST_TEST(summary.status == sdp::SolverStatus::kDualInfeasible);
   BOOST_TEST(summary.iterations <= 40);
   BOOST_TEST(std::fabs(p.c.dot(s.x) + 1.0) < 1e-10);

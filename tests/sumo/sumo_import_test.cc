@@ -16,6 +16,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
+#include "../scratch_dir.h"
 
 namespace fs = std::filesystem;
 namespace rm = rampart::model;
@@ -28,20 +29,11 @@ bool HaveSumo() {
   return true;
 }
 
-struct Dir {
-  fs::path path;
-  explicit Dir(const std::string& tag)
-      : path(fs::temp_directory_path() / ("rampart_import_" + tag + "_" + std::to_string(getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() { fs::remove_all(path); }
-  void Write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
-};
+using rampart::testing::ScratchDir;
 
 // netconvert from plain nodes and edges; true on success.
 bool Netconvert(const Dir& d, bool ramps_guess) {
-  const std::string cmd = "cd '" + d.path.string() +
+  const std::string cmd = "cd '" + d.dir.string() +
                           "' && netconvert --node-files n.nod.xml --edge-files e.edg.xml --no-turnarounds true" +
                           (ramps_guess ? " --ramps.guess true" : "") + " -o net.net.xml > nc.log 2>&1";
   return std::system(cmd.c_str()) == 0;
@@ -49,7 +41,7 @@ bool Netconvert(const Dir& d, bool ramps_guess) {
 
 rm::SumoImportOptions Options(const Dir& d) {
   rm::SumoImportOptions o;
-  o.net_path = (d.path / "net.net.xml").string();
+  o.net_path = (d.dir / "net.net.xml").string();
   return o;
 }
 
@@ -85,12 +77,12 @@ BOOST_AUTO_TEST_CASE(lane_drop_and_auxiliary_lanes) {
   }
   const char* src = std::getenv("RAMPART_SOURCE_DIR");
   BOOST_REQUIRE(src);
-  Dir d("lanedrop");
+  ScratchDir d("import_lanedrop");
   const fs::path ex = fs::path(src) / "examples" / "bring_your_own";
-  fs::copy_file(ex / "corridor.nod.xml", d.path / "n.nod.xml");
-  fs::copy_file(ex / "corridor.edg.xml", d.path / "e.edg.xml");
+  fs::copy_file(ex / "corridor.nod.xml", d.dir / "n.nod.xml");
+  fs::copy_file(ex / "corridor.edg.xml", d.dir / "e.edg.xml");
   BOOST_REQUIRE(Netconvert(d, true));
-  const fs::path out = d.path / "out";
+  const fs::path out = d.dir / "out";
   fs::create_directory(out);
   const rm::SumoImportSummary s = rm::ImportSumo(Options(d), out);
   BOOST_TEST_MESSAGE(s.BriefReport());
@@ -120,14 +112,14 @@ BOOST_AUTO_TEST_CASE(long_edges_are_cut_into_cells) {
     BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
     return;
   }
-  Dir d("long");
+  ScratchDir d("import_long");
   d.Write("n.nod.xml", kStraightNodes);
   d.Write("e.edg.xml", kStraightEdges);
   BOOST_REQUIRE(Netconvert(d, false));
-  fs::create_directory(d.path / "out");
+  fs::create_directory(d.dir / "out");
   rm::SumoImportOptions o = Options(d);
   o.target_cell_length_m = 300.0;
-  const rm::SumoImportSummary s = rm::ImportSumo(o, d.path / "out");
+  const rm::SumoImportSummary s = rm::ImportSumo(o, d.dir / "out");
   BOOST_TEST(s.num_sections == 15);
   BOOST_TEST(s.num_off_ramps == 2);
   BOOST_TEST(s.num_on_ramps == 0);
@@ -135,11 +127,11 @@ BOOST_AUTO_TEST_CASE(long_edges_are_cut_into_cells) {
   for (const std::string& g : s.guessed) shared = shared || g.find("shared by length") != std::string::npos;
   BOOST_TEST(shared);
   o.mainline = {"A", "B", "C"};
-  fs::remove_all(d.path / "out");
-  fs::create_directory(d.path / "out");
-  BOOST_TEST(rm::ImportSumo(o, d.path / "out").num_sections == 15);
+  fs::remove_all(d.dir / "out");
+  fs::create_directory(d.dir / "out");
+  BOOST_TEST(rm::ImportSumo(o, d.dir / "out").num_sections == 15);
   o.mainline = {"A", "C"};  // not connected
-  ExpectRefused(o, d.path / "bad", {"--mainline", "'C'"});
+  ExpectRefused(o, d.dir / "bad", {"--mainline", "'C'"});
 }
 
 // Network 3: one lane, an on-ramp and an off-ramp, run in SUMO for 600 s with 30 s edge
@@ -150,7 +142,7 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
     BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
     return;
   }
-  Dir d("run");
+  ScratchDir d("import_run");
   d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="800" y="0"/>
     <node id="c" x="1600" y="0"/><node id="d" x="2400" y="0"/><node id="r" x="500" y="-150"/>
     <node id="x" x="1900" y="-150"/></nodes>)");
@@ -164,15 +156,15 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   d.Write("d.add.xml", R"(<additional><inductionLoop id="LB" lane="B_0" pos="400" period="30" file="loops.xml"/>
     <inductionLoop id="LR" lane="R_0" pos="100" period="60" file="loops.xml"/>
     <edgeData id="e" period="30" file="ed.xml" excludeEmpty="false"/></additional>)");
-  const std::string cmd = "cd '" + d.path.string() +
+  const std::string cmd = "cd '" + d.dir.string() +
                           "' && sumo -n net.net.xml -r r.rou.xml -a d.add.xml -b 0 -e 600 --time-to-teleport -1 "
                           "--seed 7 --no-step-log true > sumo.log 2>&1";
   BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
   rm::SumoImportOptions o = Options(d);
-  o.edgedata_path = (d.path / "ed.xml").string();
-  o.detectors_path = (d.path / "d.add.xml").string();
-  fs::create_directory(d.path / "out");
-  const rm::SumoImportSummary s = rm::ImportSumo(o, d.path / "out");
+  o.edgedata_path = (d.dir / "ed.xml").string();
+  o.detectors_path = (d.dir / "d.add.xml").string();
+  fs::create_directory(d.dir / "out");
+  const rm::SumoImportSummary s = rm::ImportSumo(o, d.dir / "out");
   BOOST_TEST_MESSAGE(s.BriefReport());
   BOOST_TEST(s.steps == 600);
   BOOST_TEST(s.num_sensors == 2);
@@ -180,8 +172,8 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   BOOST_TEST(s.sumo_vehicles_mean > 10.0);
   BOOST_TEST(s.vehicle_count_relative_error < 0.5);  // measured 0.32: the 2 % target is missed (docs/sumo.md)
   for (const char* f : {"states.csv", "truth.csv", "measurements.csv", "inputs.csv", "fd_samples.csv", "import.json"})
-    BOOST_TEST(fs::exists(d.path / "out" / f), f);
-  const rm::Scenario sc = rm::LoadScenario((d.path / "out" / "scenario.json").string());
+    BOOST_TEST(fs::exists(d.dir / "out" / f), f);
+  const rm::Scenario sc = rm::LoadScenario((d.dir / "out" / "scenario.json").string());
   BOOST_TEST(sc.steps == 599);
   BOOST_TEST(sc.sensors.NumSensors() == 2);
 
@@ -189,18 +181,18 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   o.time_step_s = 7.0;
   o.split_period_s = 7.0 * 40;
   o.calibration_period_s = 7.0 * 10;
-  ExpectRefused(o, d.path / "bad1", {"ed.xml", "<interval>", "multiples of T = 7"});
+  ExpectRefused(o, d.dir / "bad1", {"ed.xml", "<interval>", "multiples of T = 7"});
   // Detectors off every edge.
   o = Options(d);
-  o.edgedata_path = (d.path / "ed.xml").string();
+  o.edgedata_path = (d.dir / "ed.xml").string();
   d.Write("off.add.xml", R"(<additional><inductionLoop id="L9" lane="nowhere_0" pos="4" period="30" file="loops.xml"/></additional>)");
-  o.detectors_path = (d.path / "off.add.xml").string();
-  ExpectRefused(o, d.path / "bad2", {"off.add.xml", "L9", "not in the network"});
+  o.detectors_path = (d.dir / "off.add.xml").string();
+  ExpectRefused(o, d.dir / "bad2", {"off.add.xml", "L9", "not in the network"});
   // Overlapping stations: two loops on one lane of one cell.
   d.Write("two.add.xml", R"(<additional><inductionLoop id="L1" lane="B_0" pos="400" period="30" file="loops.xml"/>
     <inductionLoop id="L2" lane="B_0" pos="450" period="30" file="loops.xml"/></additional>)");
-  o.detectors_path = (d.path / "two.add.xml").string();
-  ExpectRefused(o, d.path / "bad3", {"two.add.xml", "L2", "overlapping stations"});
+  o.detectors_path = (d.dir / "two.add.xml").string();
+  ExpectRefused(o, d.dir / "bad3", {"two.add.xml", "L2", "overlapping stations"});
 }
 
 // No mainline: a ring has no edge without predecessors.
@@ -209,12 +201,12 @@ BOOST_AUTO_TEST_CASE(ring_has_no_mainline) {
     BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
     return;
   }
-  Dir d("ring");
+  ScratchDir d("import_ring");
   d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="500" y="0"/><node id="c" x="250" y="400"/></nodes>)");
   d.Write("e.edg.xml", R"(<edges><edge id="ab" from="a" to="b" numLanes="1" speed="20"/>
     <edge id="bc" from="b" to="c" numLanes="1" speed="20"/><edge id="ca" from="c" to="a" numLanes="1" speed="20"/></edges>)");
   BOOST_REQUIRE(Netconvert(d, false));
-  ExpectRefused(Options(d), d.path / "out", {"net.net.xml", "mainline"});
+  ExpectRefused(Options(d), d.dir / "out", {"net.net.xml", "mainline"});
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -15,6 +15,7 @@
 #include "rampart/model/csv_table.h"
 #include "rampart/model/scenario.h"
 #include "rampart/sumo/sumo.h"
+#include "../three_cells_protocol.h"
 
 namespace rm = rampart::model;
 namespace fs = std::filesystem;
@@ -27,19 +28,14 @@ bool Have(const char* program) {
 
 // Three sections of 200 m with two lanes, an on-ramp at section 2, an off-ramp at
 // section 3, sensors on section 2, the on-ramp and the off-ramp; 600 s of a steady
-// mainline demand of 0.8 veh/s (2880 veh/h) and 0.15 veh/s on the ramp.
-const char* kScenario = R"({
-  "format_version": 1, "name": "three_cells",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
-    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
-    "on_ramp_sections": [2], "off_ramp_sections": [3], "lanes": [2, 2, 2]},
-  "split_ratio": 0.2,
-  "sensors": {"sections": [2], "on_ramps": [1], "off_ramps": [1], "noise_variance": 0.001},
-  "steps": 600, "seed": 3,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.8, "on_ramp_demand_veh_per_s": 0.15,
-    "off_ramp_exit_capacity_veh_per_s": 1.0, "relative_variation": 0.0}}
-})";
+// mainline demand of 0.8 veh/s (2880 veh/h) and 0.15 veh/s on the ramp, the off-ramp's
+// exit open (1 veh/s), no demand variation.
+std::string SumoTestScenario() {
+  nlohmann::json j = rampart::testing::ThreeCellsTwoLaneScenario(600);
+  j["inputs"]["generator"]["off_ramp_exit_capacity_veh_per_s"] = 1.0;
+  j["inputs"]["generator"]["relative_variation"] = 0.0;
+  return j.dump();
+}
 
 double Column(const rm::CsvTable& t, const std::string& name, int row) {
   const int c = t.Column(name);
@@ -60,7 +56,7 @@ BOOST_AUTO_TEST_CASE(three_cell_run_conserves_vehicles) {
   fs::remove_all(dir);
   fs::create_directories(dir / "sumo");
   fs::create_directories(dir / "out");
-  const rm::Scenario scenario = rm::ParseScenario(kScenario, "three_cells.json");
+  const rm::Scenario scenario = rm::ParseScenario(SumoTestScenario(), "three_cells.json");
   rm::SumoExportOptions ex;
   ex.detector_period_seconds = 10.0;
   const rm::SumoExportSummary es = rm::ExportSumo(scenario, dir / "sumo", ex);

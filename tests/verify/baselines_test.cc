@@ -2,6 +2,7 @@
 // estimation_study.h): hand-computed references, causality, reproducibility, bad input.
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include <boost/test/unit_test.hpp>
 
@@ -9,6 +10,7 @@
 #include "rampart/model/scenario.h"
 #include "rampart/verify/baselines.h"
 #include "rampart/verify/estimation_study.h"
+#include "../three_cells_protocol.h"
 
 namespace rm = rampart::model;
 namespace rv = rampart::verify;
@@ -26,21 +28,21 @@ rm::Network Line() {
   return n;
 }
 
-const char* kScenario = R"({
-  "name": "three_cells",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
-    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
-    "on_ramp_sections": [2], "off_ramp_sections": [3]},
-  "split_ratio": 0.2,
-  "sensors": {"sections": [1, 3], "on_ramps": [1], "off_ramps": [1], "noise_variance": 1e-6},
-  "initial_state": {"sections_veh_per_m": 0.01},
-  "steps": 300, "seed": 3,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.3, "on_ramp_demand_veh_per_s": 0.05}},
-  "estimation": {"inputs": "measured", "demand_noise_relative": 0.1, "demand_bias_relative": 0.05,
-    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
-    "sensor_periods_s": 10, "training_seed": 4}
-})";
+/// The shared three-cell protocol scenario with sensors on sections 1 and 3 (noise variance
+/// 1e-6), 300 steps and a protocol of measured inputs, every sensor every 10 s.
+std::string BaselinesScenario() {
+  nlohmann::json j = rampart::testing::ThreeCellsProtocolScenario();
+  j["sensors"] = {{"sections", {1, 3}}, {"on_ramps", {1}}, {"off_ramps", {1}}, {"noise_variance", 1e-6}};
+  j["steps"] = 300;
+  j["estimation"] = {{"inputs", "measured"},
+                     {"demand_noise_relative", 0.1},
+                     {"demand_bias_relative", 0.05},
+                     {"process_disturbance_veh_per_m", 0.0002},
+                     {"measurement_noise_std_veh_per_m", 0.001},
+                     {"sensor_periods_s", 10},
+                     {"training_seed", 4}};
+  return j.dump();
+}
 
 }  // namespace
 
@@ -86,7 +88,7 @@ BOOST_AUTO_TEST_CASE(adaptive_smoothing_reproduces_a_uniform_field) {
 }
 
 BOOST_AUTO_TEST_CASE(enkf_is_seeded_and_checks_its_options) {
-  const rm::Scenario s = rm::ParseScenario(kScenario, "s.json");
+  const rm::Scenario s = rm::ParseScenario(BaselinesScenario(), "s.json");
   const rm::ActmModel model(s.network);
   const rm::ProtocolRun run = rm::SimulateProtocol(s, s.seed);
   const std::vector<int> states = s.sensors.StateIndices(s.network);
@@ -107,7 +109,7 @@ BOOST_AUTO_TEST_CASE(enkf_is_seeded_and_checks_its_options) {
 }
 
 BOOST_AUTO_TEST_CASE(study_metrics_split_and_seeds) {
-  const rm::Scenario s = rm::ParseScenario(kScenario, "s.json");
+  const rm::Scenario s = rm::ParseScenario(BaselinesScenario(), "s.json");
   rv::EstimationStudyOptions o;
   o.ukf_q_grid = {1e-6, 1e-5};
   o.ukf_r_grid = {1e-5};

@@ -85,13 +85,14 @@ design::GainFile BadGains(const model::ActmModel& m, const model::StepInputs& in
 /// near zero): estimates and, without the projection of the true state, true states
 /// are pushed out of [0, rho_m].
 verify::VerifyOptions LightTrafficLargeDisturbances() {
-  verify::VerifyOptions o;
-  o.runs = 16;
-  o.steps = 300;
-  o.disturbance_bound = 0.05;
-  o.demand_max_fraction = 0.1;
-  return o;
+  return {.runs = 16, .steps = 300, .disturbance_bound = 0.05, .demand_max_fraction = 0.1};
 }
+
+/// The small network at its nominal inputs, the setting of most cases below.
+struct SmallNetworkCase {
+  const model::ActmModel m{SmallNetwork()};
+  const model::StepInputs in = Nominal(m);
+};
 
 }  // namespace
 
@@ -106,16 +107,9 @@ BOOST_AUTO_TEST_CASE(bound_formula) {
   BOOST_CHECK_CLOSE(b.Evaluate(10, 3.0, 0.1), std::sqrt(12.0 * std::pow(0.95, 10) + 0.02), 1e-12);
 }
 
-BOOST_AUTO_TEST_CASE(passes_a_certified_gain) {
-  const model::ActmModel m(SmallNetwork());
-  const model::StepInputs in = Nominal(m);
-  const design::GainFile g = HandCertifiedGains(m, in);
-  verify::VerifyOptions o;
-  o.runs = 40;
-  o.steps = 400;
-  o.seed = 11;
-  o.disturbance_bound = 1e-3;
-  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+BOOST_FIXTURE_TEST_CASE(passes_a_certified_gain, SmallNetworkCase) {
+  const verify::VerifySummary s = verify::RunVerification(
+      m, HandCertifiedGains(m, in), in, {.runs = 40, .steps = 400, .seed = 11, .disturbance_bound = 1e-3});
   BOOST_TEST_MESSAGE(s.FullReport());
   BOOST_CHECK(!s.has_violation());
   BOOST_CHECK_EQUAL(s.violations, 0);
@@ -125,16 +119,9 @@ BOOST_AUTO_TEST_CASE(passes_a_certified_gain) {
   BOOST_CHECK_EQUAL(s.covered_steps + s.uncovered_steps, int64_t{40} * 401);
 }
 
-BOOST_AUTO_TEST_CASE(flags_a_gain_that_is_not_certified) {
-  const model::ActmModel m(SmallNetwork());
-  const model::StepInputs in = Nominal(m);
-  const design::GainFile g = BadGains(m, in);
-  verify::VerifyOptions o;
-  o.runs = 20;
-  o.steps = 200;
-  o.seed = 11;
-  o.disturbance_bound = 1e-3;
-  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+BOOST_FIXTURE_TEST_CASE(flags_a_gain_that_is_not_certified, SmallNetworkCase) {
+  const verify::VerifySummary s =
+      verify::RunVerification(m, BadGains(m, in), in, {.runs = 20, .steps = 200, .seed = 11, .disturbance_bound = 1e-3});
   BOOST_TEST_MESSAGE(s.BriefReport());
   BOOST_CHECK(s.has_violation());
   BOOST_CHECK_GT(s.violations, 0);
@@ -145,11 +132,9 @@ BOOST_AUTO_TEST_CASE(flags_a_gain_that_is_not_certified) {
   BOOST_CHECK_GE(s.worst_step, 1);
 }
 
-BOOST_AUTO_TEST_CASE(region_exits_are_counted_apart) {
+BOOST_FIXTURE_TEST_CASE(region_exits_are_counted_apart, SmallNetworkCase) {
   // A disturbance of 0.05 veh/m pushes low densities out of [0, rho_m]: those
   // runs leave the region, and their later steps are not held against the gain.
-  const model::ActmModel m(SmallNetwork());
-  const model::StepInputs in = Nominal(m);
   const design::GainFile g = HandCertifiedGains(m, in);
   const verify::VerifySummary s = verify::RunVerification(m, g, in, LightTrafficLargeDisturbances());
   BOOST_TEST_MESSAGE(s.BriefReport());
@@ -168,14 +153,12 @@ BOOST_AUTO_TEST_CASE(region_exits_are_counted_apart) {
   BOOST_CHECK_EQUAL(left, s.runs_left_region);
 }
 
-BOOST_AUTO_TEST_CASE(projected_observer_stays_in_the_box_and_keeps_the_bound) {
+BOOST_FIXTURE_TEST_CASE(projected_observer_stays_in_the_box_and_keeps_the_bound, SmallNetworkCase) {
   // The runs of region_exits_are_counted_apart (disturbances of 0.05 veh/m on light
   // traffic): the plain observer's estimate leaves [0, rho_m], the one projected in
   // the P-norm onto [0, rho_m] cannot, and the true state is clamped to the box, so
   // every step is covered; the certificate still holds on all of them (the projection
   // never increases V(x - xhat) towards a true state in the box).
-  const model::ActmModel m(SmallNetwork());
-  const model::StepInputs in = Nominal(m);
   const design::GainFile g = HandCertifiedGains(m, in);
   verify::VerifyOptions o = LightTrafficLargeDisturbances();
   const verify::VerifySummary plain = verify::RunVerification(m, g, in, o);
@@ -196,18 +179,11 @@ BOOST_AUTO_TEST_CASE(projected_observer_stays_in_the_box_and_keeps_the_bound) {
   BOOST_CHECK_THROW(verify::RunVerification(m, wide, in, o), std::invalid_argument);
 }
 
-BOOST_AUTO_TEST_CASE(same_seed_same_report_whatever_the_thread_count) {
-  const model::ActmModel m(SmallNetwork());
-  const model::StepInputs in = Nominal(m);
+BOOST_FIXTURE_TEST_CASE(same_seed_same_report_whatever_the_thread_count, SmallNetworkCase) {
   design::GainFile g = HandCertifiedGains(m, in);
   g.region = m.UncongestedRegion(in);  // exercises the graph-based region test too
-  verify::VerifyOptions o;
-  o.runs = 13;
-  o.steps = 250;
-  o.seed = 5;
-  o.demand_max_fraction = 0.3;
-  o.exit_capacity_min_fraction = 1.0;
-  o.threads = 1;
+  verify::VerifyOptions o{
+      .runs = 13, .steps = 250, .seed = 5, .threads = 1, .demand_max_fraction = 0.3, .exit_capacity_min_fraction = 1.0};
   const std::string one = verify::RunVerification(m, g, in, o).ToJson(false);
   o.threads = 2;
   const std::string two = verify::RunVerification(m, g, in, o).ToJson(false);

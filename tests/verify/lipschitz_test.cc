@@ -16,6 +16,13 @@ model::StepInputs NominalOf(const model::ActmModel& m, const model::Scenario* s 
             : Eigen::VectorXd::Constant(m.network().NumOnRamps(), m.network().fd.congestion_wave_speed / 2);
   return in;
 }
+
+/// The paper's case study at its nominal inputs.
+struct PaperCase {
+  const model::Scenario sc = model::DefaultScenario();
+  const model::ActmModel m{sc.network};
+  const model::StepInputs in = NominalOf(m, &sc);
+};
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(lipschitz_test)
@@ -27,10 +34,7 @@ BOOST_AUTO_TEST_CASE(single_section_in_free_flow_is_exact) {
   net.num_sections = 1;
   const model::ActmModel m(net);
   const model::StepInputs in = NominalOf(m);
-  verify::LipschitzOptions o;
-  o.samples = 500;
-  o.local_starts = 2;
-  o.local_max_evaluations = 200;
+  const verify::LipschitzOptions o{.samples = 500, .local_starts = 2, .local_max_evaluations = 200};
   const verify::LipschitzSummary s = verify::EstimateLipschitz(m, m.UncongestedRegion(in), in, o);
   BOOST_TEST_MESSAGE(s.FullReport(0.2));
   const double exact = 28.8889 / 200.0;
@@ -41,16 +45,10 @@ BOOST_AUTO_TEST_CASE(single_section_in_free_flow_is_exact) {
   BOOST_CHECK(s.Verdict(0.1) == verify::LipschitzVerdict::kUnsound);
 }
 
-BOOST_AUTO_TEST_CASE(paper_case_full_box_brackets_and_refutes_gamma_half) {
+BOOST_FIXTURE_TEST_CASE(paper_case_full_box_brackets_and_refutes_gamma_half, PaperCase) {
   // docs/paper-notes.md section 3: sampling |df/dx|_2 over the full box with xi = w_c / 2 gives
   // about 0.59, so the paper's gamma = 0.5 is not a Lipschitz constant there.
-  const model::Scenario sc = model::DefaultScenario();
-  const model::ActmModel m(sc.network);
-  const model::StepInputs in = NominalOf(m, &sc);
-  verify::LipschitzOptions o;
-  o.samples = 3000;
-  o.local_starts = 3;
-  o.local_max_evaluations = 1500;
+  const verify::LipschitzOptions o{.samples = 3000, .local_starts = 3, .local_max_evaluations = 1500};
   const verify::LipschitzSummary s = verify::EstimateLipschitz(m, m.FullRegion(), in, o);
   BOOST_TEST_MESSAGE(s.FullReport(0.5));
   BOOST_CHECK_LE(s.lower_bound, s.upper_bound);
@@ -70,14 +68,8 @@ BOOST_AUTO_TEST_CASE(paper_case_full_box_brackets_and_refutes_gamma_half) {
   BOOST_CHECK(m.InRegion(m.FullRegion(), s.witness_y, w));
 }
 
-BOOST_AUTO_TEST_CASE(same_seed_same_bracket) {
-  const model::Scenario sc = model::DefaultScenario();
-  const model::ActmModel m(sc.network);
-  const model::StepInputs in = NominalOf(m, &sc);
-  verify::LipschitzOptions o;
-  o.samples = 300;
-  o.local_starts = 1;
-  o.local_max_evaluations = 100;
+BOOST_FIXTURE_TEST_CASE(same_seed_same_bracket, PaperCase) {
+  const verify::LipschitzOptions o{.samples = 300, .local_starts = 1, .local_max_evaluations = 100};
   const auto a = verify::EstimateLipschitz(m, m.FullRegion(), in, o);
   const auto b = verify::EstimateLipschitz(m, m.FullRegion(), in, o);
   BOOST_CHECK_EQUAL(a.lower_bound, b.lower_bound);

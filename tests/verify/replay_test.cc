@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -13,6 +15,8 @@
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/verify/replay.h"
+#include "../scratch_dir.h"
+#include "../three_cells_protocol.h"
 
 namespace rm = rampart::model;
 namespace rv = rampart::verify;
@@ -20,35 +24,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag)
-      : path(fs::temp_directory_path() / ("rampart_replay_" + tag + "_" + std::to_string(getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+using rampart::testing::ScratchDir;
 
 // Three sections (two lanes each: jam density 0.3 veh/m), on-ramp at section 2, off-ramp
-// at section 3; sensors: section 2 (y1), on-ramp 1 (y2), off-ramp 1 (y3).
-const char* kReplayScenario = R"({
-  "format_version": 1, "name": "three_cells",
-  "network": {"num_sections": 3, "cell_length_m": 200, "time_step_s": 1,
-    "free_flow_speed_m_per_s": 25, "congestion_wave_speed_m_per_s": 5,
-    "critical_density_veh_per_m": 0.025, "jam_density_veh_per_m": 0.15,
-    "on_ramp_sections": [2], "off_ramp_sections": [3], "lanes": [2, 2, 2]},
-  "split_ratio": 0.2,
-  "sensors": {"sections": [2], "on_ramps": [1], "off_ramps": [1], "noise_variance": 0.001},
-  "steps": 20, "seed": 3,
-  "inputs": {"generator": {"mainline_demand_veh_per_s": 0.8, "on_ramp_demand_veh_per_s": 0.15}}
-})";
+// at section 3; sensors: section 2 (y1), on-ramp 1 (y2), off-ramp 1 (y3); 20 steps.
+rm::Scenario Small() {
+  return rm::ParseScenario(rampart::testing::ThreeCellsTwoLaneScenario(20).dump(), "three_cells.json");
+}
 
-rm::Scenario Small() { return rm::ParseScenario(kReplayScenario, "three_cells.json"); }
-
-std::string Write(const TempDir& d, const std::string& name, const std::string& text) {
-  std::ofstream(d.path / name) << text;
-  return (d.path / name).string();
+std::string Write(const ScratchDir& d, const std::string& name, const std::string& text) {
+  std::ofstream(d.dir / name) << text;
+  return (d.dir / name).string();
 }
 
 std::string ErrorOf(const std::string& path, const rm::Scenario& s, rv::MeasurementReadOptions o = {}) {
@@ -96,8 +82,8 @@ BOOST_AUTO_TEST_CASE(replay_of_simulate_files_is_bit_for_bit) {
   rm::Scenario scenario = rm::DefaultScenario();
   scenario.steps = 400;
   const rm::Simulation sim = rm::Simulate(scenario);
-  TempDir d("bits");
-  rm::WriteSimulationFiles(d.path, scenario, sim);
+  ScratchDir d("replay_bits");
+  rm::WriteSimulationFiles(d.dir, scenario, sim);
   const rm::Network& net = scenario.network;
   const rm::ActmModel model(net);
   const Eigen::MatrixXd C = scenario.sensors.OutputMatrix(net);
@@ -108,10 +94,10 @@ BOOST_AUTO_TEST_CASE(replay_of_simulate_files_is_bit_for_bit) {
   rv::MeasurementReadOptions ro;
   ro.range_check = false;  // the paper's noise (std 0.032 veh/m) makes small densities negative
   const rv::MeasurementSeries m =
-      rv::ReadMeasurementCsv((d.path / "measurements.csv").string(), net, scenario.sensors, ro);
+      rv::ReadMeasurementCsv((d.dir / "measurements.csv").string(), net, scenario.sensors, ro);
   BOOST_REQUIRE(m.last_step == 400);
   BOOST_TEST((m.y.array() == sim.measurements.array()).all());
-  const rm::InputProfile inputs = rv::ReadInputCsvWithUnits((d.path / "inputs.csv").string(), net, 400,
+  const rm::InputProfile inputs = rv::ReadInputCsvWithUnits((d.dir / "inputs.csv").string(), net, 400,
                                                             scenario.split_ratio, scenario.xi);
   BOOST_TEST((inputs.u.array() == sim.inputs.u.array()).all());
   const rv::ReplayRun run = rv::ReplayObserver(model, L, scenario.sensors.StateIndices(net), inputs, m.y, xhat0);
@@ -122,7 +108,7 @@ BOOST_AUTO_TEST_CASE(replay_of_simulate_files_is_bit_for_bit) {
 
   // With the range check on, the negative readings are skipped and counted.
   const rv::MeasurementSeries checked =
-      rv::ReadMeasurementCsv((d.path / "measurements.csv").string(), net, scenario.sensors, {});
+      rv::ReadMeasurementCsv((d.dir / "measurements.csv").string(), net, scenario.sensors, {});
   std::int64_t negative = 0;
   for (int i = 0; i < sim.measurements.rows(); ++i)
     for (int k = 0; k <= 400; ++k) negative += sim.measurements(i, k) < 0.0 || sim.measurements(i, k) > net.JamDensity(scenario.sensors.StateIndices(net)[i]);
@@ -169,7 +155,7 @@ BOOST_AUTO_TEST_CASE(skipped_sensor_means_its_column_of_L_is_not_applied) {
 
 BOOST_AUTO_TEST_CASE(dirty_data_is_counted) {
   const rm::Scenario s = Small();
-  TempDir d("dirty");
+  ScratchDir d("replay_dirty");
   // Row of step 2 missing; a NaN and an empty cell; an out-of-range reading (0.5 veh/m >
   // 0.3 veh/m jam density of two lanes); a flagged reading; no column for off-ramp 1.
   const std::string path = Write(d, "y.csv",
@@ -199,31 +185,30 @@ BOOST_AUTO_TEST_CASE(dirty_data_is_counted) {
 
 BOOST_AUTO_TEST_CASE(bad_files_are_errors_naming_the_row) {
   const rm::Scenario s = Small();
-  TempDir d("bad");
-  const std::string order = ErrorOf(Write(d, "a.csv", "time_s,section_2\n0,0.01\n2,0.01\n1,0.01\n"), s);
-  BOOST_TEST(Contains(order, "line 4"), order);
-  BOOST_TEST(Contains(order, "increasing time"), order);
-  const std::string dup = ErrorOf(Write(d, "b.csv", "time_s,section_2\n0,0.01\n0,0.01\n"), s);
-  BOOST_TEST(Contains(dup, "line 3"), dup);
-  const std::string grid = ErrorOf(Write(d, "c.csv", "time_s,section_2\n0,0.01\n1.5,0.01\n"), s);
-  BOOST_TEST(Contains(grid, "line 3, column 'time_s'"), grid);
-  BOOST_TEST(Contains(grid, "step grid"), grid);
-  const std::string unknown = ErrorOf(Write(d, "d.csv", "time_s,section_3\n0,0.01\n"), s);
-  BOOST_TEST(Contains(unknown, "column 'section_3'"), unknown);
-  BOOST_TEST(Contains(unknown, "a cell without a sensor"), unknown);
-  const std::string junk = ErrorOf(Write(d, "e.csv", "time_s,speed\n0,0.01\n"), s);
-  BOOST_TEST(Contains(junk, "an unknown column"), junk);
-  const std::string unit = ErrorOf(Write(d, "f.csv", "# units: section_2=veh/mile\ntime_s,section_2\n0,0.01\n"), s);
-  BOOST_TEST(Contains(unit, "units of 'section_2'"), unit);
-  const std::string no_time = ErrorOf(Write(d, "g.csv", "section_2\n0.01\n"), s);
-  BOOST_TEST(Contains(no_time, "'time_s' or 'step'"), no_time);
-  const std::string number = ErrorOf(Write(d, "h.csv", "time_s,section_2\n0,abc\n"), s);
-  BOOST_TEST(Contains(number, "line 2, column 'section_2'"), number);
+  ScratchDir d("replay_bad");
+  struct BadFile {
+    std::string text;
+    std::vector<std::string> expected;  ///< parts of the error message
+  };
+  const std::vector<BadFile> bad = {
+      {"time_s,section_2\n0,0.01\n2,0.01\n1,0.01\n", {"line 4", "increasing time"}},
+      {"time_s,section_2\n0,0.01\n0,0.01\n", {"line 3"}},
+      {"time_s,section_2\n0,0.01\n1.5,0.01\n", {"line 3, column 'time_s'", "step grid"}},
+      {"time_s,section_3\n0,0.01\n", {"column 'section_3'", "a cell without a sensor"}},
+      {"time_s,speed\n0,0.01\n", {"an unknown column"}},
+      {"# units: section_2=veh/mile\ntime_s,section_2\n0,0.01\n", {"units of 'section_2'"}},
+      {"section_2\n0.01\n", {"'time_s' or 'step'"}},
+      {"time_s,section_2\n0,abc\n", {"line 2, column 'section_2'"}},
+  };
+  for (size_t k = 0; k < bad.size(); ++k) {
+    const std::string error = ErrorOf(Write(d, "bad" + std::to_string(k) + ".csv", bad[k].text), s);
+    for (const std::string& part : bad[k].expected) BOOST_TEST(Contains(error, part), error);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(unit_variants) {
   const rm::Scenario s = Small();
-  TempDir d("units");
+  ScratchDir d("replay_units");
   rv::MeasurementReadOptions o;
   o.effective_vehicle_length_m = 5.0;
   // 30 veh/km = 0.03 veh/m; occupancy 10 % on a two-lane section with L_eff = 5 m:

@@ -56,24 +56,13 @@ const Fixture& Designed() {
 }
 
 verify::VerifyOptions Options() {
-  verify::VerifyOptions o;
-  o.runs = 24;
-  o.steps = 600;
-  o.seed = 5;
-  o.threads = 2;
-  o.input_mode = verify::InputMode::kUniform;  // exit capacities down to 0: queues
-  o.observer_projection = verify::ObserverProjection::kPhysicalBox;
-  return o;
+  // Uniform inputs: exit capacities down to 0, so queues form.
+  return {.runs = 24, .steps = 600, .seed = 5, .threads = 2, .input_mode = verify::InputMode::kUniform,
+          .observer_projection = verify::ObserverProjection::kPhysicalBox};
 }
 
 verify::CoverageOptions Coverage() {
-  verify::CoverageOptions o;
-  o.runs = 8;
-  o.steps = 200;
-  o.seed = 3;
-  o.threads = 2;
-  o.claim_level_veh_per_km = 60.0;
-  return o;
+  return {.runs = 8, .steps = 200, .seed = 3, .threads = 2, .claim_level_veh_per_km = 60.0};
 }
 
 }  // namespace

@@ -38,6 +38,26 @@ double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).norm() / std::max(b.norm(), 1e-300);
 }
 
+/// The largest gaps between the UKF and the reference Kalman filter over a run: state
+/// (max abs) and covariance (relative Frobenius), checked after every half step.
+struct FilterGap {
+  double x = 0.0, p = 0.0;
+  void Update(const UnscentedKalmanFilter& ukf, const KalmanFilter& kf) {
+    x = std::max(x, (ukf.state() - kf.x).cwiseAbs().maxCoeff());
+    p = std::max(p, RelativeDifference(ukf.covariance(), kf.P));
+  }
+  /// One step of both filters: correct with y, then predict (the UKF through `process`).
+  void Step(UnscentedKalmanFilter& ukf, KalmanFilter& kf, const Eigen::VectorXd& y,
+            const UnscentedKalmanFilter::ProcessFunction& process) {
+    ukf.Correct(y);
+    kf.Correct(y);
+    Update(ukf, kf);
+    ukf.Predict(process);
+    kf.Predict();
+    Update(ukf, kf);
+  }
+};
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(ukf_test)
@@ -92,23 +112,16 @@ BOOST_AUTO_TEST_CASE(linear_model_agrees_with_kalman_filter) {
     out.noalias() = A * x;
     out += b;
   };
-  double worst_x = 0.0, worst_p = 0.0;
+  FilterGap gap;
   for (int k = 0; k < 300; ++k) {
     Eigen::VectorXd y = C * x_true;
     for (int i = 0; i < p; ++i) y[i] += 0.03 * rng.Normal();
-    ukf.Correct(y);
-    kf.Correct(y);
-    worst_x = std::max(worst_x, (ukf.state() - kf.x).cwiseAbs().maxCoeff());
-    worst_p = std::max(worst_p, RelativeDifference(ukf.covariance(), kf.P));
-    ukf.Predict(process);
-    kf.Predict();
-    worst_x = std::max(worst_x, (ukf.state() - kf.x).cwiseAbs().maxCoeff());
-    worst_p = std::max(worst_p, RelativeDifference(ukf.covariance(), kf.P));
+    gap.Step(ukf, kf, y, process);
     x_true = A * x_true + b;
   }
-  BOOST_TEST_MESSAGE("linear n=6: max |x_ukf - x_kf| = " << worst_x << ", max rel P diff = " << worst_p);
-  BOOST_CHECK_LT(worst_x, 1e-8);
-  BOOST_CHECK_LT(worst_p, 1e-8);
+  BOOST_TEST_MESSAGE("linear n=6: max |x_ukf - x_kf| = " << gap.x << ", max rel P diff = " << gap.p);
+  BOOST_CHECK_LT(gap.x, 1e-8);
+  BOOST_CHECK_LT(gap.p, 1e-8);
   BOOST_CHECK_EQUAL(ukf.summary().cholesky_failures, 0);
   BOOST_CHECK_EQUAL(ukf.summary().clamped_components, 0);
 }
@@ -160,28 +173,21 @@ BOOST_AUTO_TEST_CASE(actm_free_flow_agrees_with_kalman_filter) {
     model.Step(x, in, out);
   };
   rampart::model::Random rng(3);
-  double worst_x = 0.0, worst_p = 0.0;
+  FilterGap gap;
   Eigen::VectorXd next(n);
   for (int k = 0; k < 500; ++k) {
     Eigen::VectorXd y = C * x_true;
     for (int i = 0; i < y.size(); ++i) y[i] += 1e-4 * rng.Normal();
-    ukf.Correct(y);
-    kf.Correct(y);
-    worst_x = std::max(worst_x, (ukf.state() - kf.x).cwiseAbs().maxCoeff());
-    worst_p = std::max(worst_p, RelativeDifference(ukf.covariance(), kf.P));
-    ukf.Predict(process);
-    kf.Predict();
-    worst_x = std::max(worst_x, (ukf.state() - kf.x).cwiseAbs().maxCoeff());
-    worst_p = std::max(worst_p, RelativeDifference(ukf.covariance(), kf.P));
+    gap.Step(ukf, kf, y, process);
     model.Step(x_true, in, next);
     x_true = next;
   }
-  BOOST_TEST_MESSAGE("ACTM free flow n=30: max |x_ukf - x_kf| = " << worst_x << ", max rel P diff = "
-                                                                   << worst_p << ", sigma points outside "
+  BOOST_TEST_MESSAGE("ACTM free flow n=30: max |x_ukf - x_kf| = " << gap.x << ", max rel P diff = "
+                                                                   << gap.p << ", sigma points outside "
                                                                    << outside);
   BOOST_REQUIRE_EQUAL(outside, 0);  // the premise: the model is affine on every sigma point
-  BOOST_CHECK_LT(worst_x, 1e-8);
-  BOOST_CHECK_LT(worst_p, 1e-8);
+  BOOST_CHECK_LT(gap.x, 1e-8);
+  BOOST_CHECK_LT(gap.p, 1e-8);
   BOOST_CHECK_EQUAL(ukf.summary().clamped_components, 0);
 }
 

@@ -40,12 +40,17 @@ std::vector<std::pair<int, int>> SectionDetectors(const model::Network& net, con
   return d;
 }
 
-// Shared driver of the two held-reading baselines: `section_value(latest_per_lane, i)`
-// gives section i's per-lane density from the latest per-lane reading of each sensor.
+// Shared driver of the two held-reading baselines (`name` for size errors): with the
+// section detectors `det` (the open loop when there are none), `section_value(det,
+// latest_per_lane, i)` gives section i's per-lane density from the latest per-lane reading
+// of each sensor.
 template <typename SectionRule>
-Eigen::MatrixXd HeldReadings(const model::Network& net, const SensorGeometry& g,
+Eigen::MatrixXd HeldReadings(const char* name, const model::Network& net, const SensorGeometry& g,
                              const Eigen::Ref<const Eigen::MatrixXd>& y, const Eigen::Ref<const Eigen::MatrixXd>& open_loop,
                              const Eigen::Ref<const Eigen::VectorXd>& x0, const SectionRule& section_value) {
+  CheckSizes(net, g, y, open_loop, x0, name);
+  const std::vector<std::pair<int, int>> det = SectionDetectors(net, g);
+  if (det.empty()) return open_loop;
   const int n = net.NumStates(), p = static_cast<int>(y.rows()), cols = static_cast<int>(y.cols());
   Eigen::VectorXd latest(p);
   for (int i = 0; i < p; ++i) latest[i] = x0[g.sensor_states[i]] / Lanes(net, g.sensor_states[i]);
@@ -58,12 +63,36 @@ Eigen::MatrixXd HeldReadings(const model::Network& net, const SensorGeometry& g,
     } else {
       for (int i = 0; i < p; ++i)
         if (!std::isnan(y(i, k - 1))) latest[i] = y(i, k - 1) / Lanes(net, g.sensor_states[i]);
-      for (int s = 0; s < net.num_sections; ++s) out(s, k) = net.Lanes(s) * section_value(latest, s);
+      for (int s = 0; s < net.num_sections; ++s) out(s, k) = net.Lanes(s) * section_value(det, latest, s);
       for (int j = net.num_sections; j < n; ++j)
         out(j, k) = sensor_of_state[j] >= 0 ? latest[sensor_of_state[j]] : open_loop(j, k);
     }
   }
   return out;
+}
+
+using Detectors = std::vector<std::pair<int, int>>;
+
+// Section s between two detectors: linear interpolation of their latest readings; before
+// the first or after the last detector, that detector's.
+double InterpolatedSection(const Detectors& det, const Eigen::VectorXd& latest, int s) {
+  if (s <= det.front().second) return latest[det.front().first];
+  if (s >= det.back().second) return latest[det.back().first];
+  size_t d = 1;
+  while (det[d].second < s) ++d;
+  const auto& lo = det[d - 1];
+  const auto& hi = det[d];
+  const double w = static_cast<double>(s - lo.second) / (hi.second - lo.second);
+  return (1.0 - w) * latest[lo.first] + w * latest[hi.first];
+}
+
+// Section s: the latest reading of the nearest detector upstream (the first detector's
+// when there is none).
+double UpstreamSection(const Detectors& det, const Eigen::VectorXd& latest, int s) {
+  int best = det.front().first;
+  for (const auto& d : det)
+    if (d.second <= s) best = d.first;
+  return latest[best];
 }
 
 }  // namespace
@@ -72,34 +101,14 @@ Eigen::MatrixXd InterpolateDetectors(const model::Network& net, const SensorGeom
                                      const Eigen::Ref<const Eigen::MatrixXd>& y,
                                      const Eigen::Ref<const Eigen::MatrixXd>& open_loop,
                                      const Eigen::Ref<const Eigen::VectorXd>& x0) {
-  CheckSizes(net, g, y, open_loop, x0, "InterpolateDetectors");
-  const auto det = SectionDetectors(net, g);
-  if (det.empty()) return open_loop;
-  return HeldReadings(net, g, y, open_loop, x0, [&](const Eigen::VectorXd& latest, int s) {
-    if (s <= det.front().second) return latest[det.front().first];
-    if (s >= det.back().second) return latest[det.back().first];
-    size_t d = 1;
-    while (det[d].second < s) ++d;
-    const auto& lo = det[d - 1];
-    const auto& hi = det[d];
-    const double w = static_cast<double>(s - lo.second) / (hi.second - lo.second);
-    return (1.0 - w) * latest[lo.first] + w * latest[hi.first];
-  });
+  return HeldReadings("InterpolateDetectors", net, g, y, open_loop, x0, InterpolatedSection);
 }
 
 Eigen::MatrixXd HoldUpstreamDetector(const model::Network& net, const SensorGeometry& g,
                                      const Eigen::Ref<const Eigen::MatrixXd>& y,
                                      const Eigen::Ref<const Eigen::MatrixXd>& open_loop,
                                      const Eigen::Ref<const Eigen::VectorXd>& x0) {
-  CheckSizes(net, g, y, open_loop, x0, "HoldUpstreamDetector");
-  const auto det = SectionDetectors(net, g);
-  if (det.empty()) return open_loop;
-  return HeldReadings(net, g, y, open_loop, x0, [&](const Eigen::VectorXd& latest, int s) {
-    int best = det.front().first;
-    for (const auto& d : det)
-      if (d.second <= s) best = d.first;
-    return latest[best];
-  });
+  return HeldReadings("HoldUpstreamDetector", net, g, y, open_loop, x0, UpstreamSection);
 }
 
 bool AdaptiveSmoothingOptions::IsValid(std::string* error) const {

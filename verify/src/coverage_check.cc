@@ -22,6 +22,7 @@
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
+#include "worker_threads.h"
 
 namespace rampart::verify {
 namespace {
@@ -316,26 +317,11 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
 }
 
 void CoverageCheckRun::RunAll() {
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, o.runs);
-  std::atomic<int> next_run{0};
-  std::vector<std::string> errors(threads);
-  auto work = [&](int thread) {
-    try {
-      std::unique_ptr<PNormBoxProjector> projector;
-      if (o.projection) projector = std::make_unique<PNormBoxProjector>(P, Eigen::VectorXd::Zero(n), jam);
-      for (int r; (r = next_run.fetch_add(1)) < o.runs;) RunOne(r, projector.get());
-    } catch (const std::exception& ex) {
-      errors[thread] = ex.what();
-      next_run.store(o.runs);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const std::string& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
+  detail::RunOnThreads(detail::WorkerThreads(o.threads, o.runs), o.runs, [&](int, std::atomic<int>& next_run) {
+    std::unique_ptr<PNormBoxProjector> projector;
+    if (o.projection) projector = std::make_unique<PNormBoxProjector>(P, Eigen::VectorXd::Zero(n), jam);
+    for (int r; (r = next_run.fetch_add(1)) < o.runs;) RunOne(r, projector.get());
+  });
 }
 
 void CoverageCheckRun::AddTotals() {

@@ -167,6 +167,19 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
       *progress << fmt::format("    {}: RMSE {:.4f}, {:.3f} us per step\n", r.name, r.metrics.rmse, r.microseconds_per_step);
     out.push_back(std::move(r));
   };
+  // One timed call of an estimator that returns its estimates.
+  auto add_timed = [&](EstimatorResult r, const auto& estimate) {
+    const auto begin = std::chrono::steady_clock::now();
+    r.estimates = estimate();
+    r.seconds = Seconds(begin);
+    add(std::move(r));
+  };
+  // A filter's replay, timed by the replay itself.
+  auto add_run = [&](EstimatorResult r, const auto& run) {
+    r.estimates = run.estimates;
+    r.seconds = run.seconds;
+    add(std::move(r));
+  };
   // Open loop: the observer's model with L = 0 (also the ramps' fallback below).
   // The cheap estimators run 5 times and report the fastest (on a loaded machine one
   // preemption is longer than their whole run); the filters run once.
@@ -201,30 +214,22 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
     r.seconds = open_seconds;
     add(std::move(r));
   }
-  if (o.Wants("interpolation")) {
-    EstimatorResult r{"interpolation", "linear interpolation", "latest reading per detector, per lane; ramps: own detector or open loop"};
-    start = std::chrono::steady_clock::now();
-    r.estimates = InterpolateDetectors(net, g, y, open.estimates, x0);
-    r.seconds = Seconds(start);
-    add(std::move(r));
-  }
-  if (o.Wants("hold_upstream")) {
-    EstimatorResult r{"hold_upstream", "hold upstream detector", "latest reading of the nearest detector upstream"};
-    start = std::chrono::steady_clock::now();
-    r.estimates = HoldUpstreamDetector(net, g, y, open.estimates, x0);
-    r.seconds = Seconds(start);
-    add(std::move(r));
-  }
+  if (o.Wants("interpolation"))
+    add_timed(
+        EstimatorResult{"interpolation", "linear interpolation",
+                        "latest reading per detector, per lane; ramps: own detector or open loop"},
+        [&] { return InterpolateDetectors(net, g, y, open.estimates, x0); });
+  if (o.Wants("hold_upstream"))
+    add_timed(EstimatorResult{"hold_upstream", "hold upstream detector",
+                              "latest reading of the nearest detector upstream"},
+              [&] { return HoldUpstreamDetector(net, g, y, open.estimates, x0); });
   if (o.Wants("asm")) {
     const AdaptiveSmoothingOptions& a = o.adaptive_smoothing;
     EstimatorResult r{"asm", "adaptive smoothing (causal)",
                       fmt::format("sigma {} m, tau {} s, c_free {:.1f} km/h, c_cong {:.1f} km/h, V_c {:.0f} km/h, dV {:.0f} km/h",
                                   a.sigma_m, a.tau_s, 3.6 * a.c_free_m_per_s, 3.6 * a.c_cong_m_per_s,
                                   3.6 * a.v_crossover_m_per_s, 3.6 * a.v_width_m_per_s)};
-    start = std::chrono::steady_clock::now();
-    r.estimates = AdaptiveSmoothing(net, g, y, open.estimates, x0, a);
-    r.seconds = Seconds(start);
-    add(std::move(r));
+    add_timed(std::move(r), [&] { return AdaptiveSmoothing(net, g, y, open.estimates, x0, a); });
   }
   if (o.Wants("ukf_paper")) {
     UnscentedKalmanFilter::Options uo = o.paper_ukf;
@@ -234,10 +239,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
                       fmt::format("alpha {}, beta {}, kappa {}, Q = {:.0e} I, R = {:.0e} I, P0 = {:.0e} I", uo.alpha,
                                   uo.beta, uo.kappa, uo.process_noise_variance, uo.measurement_noise_variance,
                                   uo.initial_covariance_variance)};
-    const ReplayRun run = ReplayUkf(model, uo, g.sensor_states, inputs, y, x0);
-    r.estimates = run.estimates;
-    r.seconds = run.seconds;
-    add(std::move(r));
+    add_run(std::move(r), ReplayUkf(model, uo, g.sensor_states, inputs, y, x0));
   }
   const double q = tuning ? tuning->best_q : o.enkf.process_noise_variance;
   const double rr = tuning ? tuning->best_r : o.enkf.measurement_noise_variance;
@@ -245,10 +247,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
     EstimatorResult r{"ukf_tuned", "UKF, Q and R tuned",
                       fmt::format("alpha 1, beta 2, kappa 0, Q = {:.0e} I, R = {:.0e} I, P0 = 1e-4 I ({})", q, rr,
                                   tuning ? "grid search on the training run" : "given")};
-    const ReplayRun run = ReplayUkf(model, StandardUkf(net, q, rr), g.sensor_states, inputs, y, x0);
-    r.estimates = run.estimates;
-    r.seconds = run.seconds;
-    add(std::move(r));
+    add_run(std::move(r), ReplayUkf(model, StandardUkf(net, q, rr), g.sensor_states, inputs, y, x0));
   }
   if (o.Wants("enkf")) {
     EnsembleKalmanOptions eo = o.enkf;
@@ -259,10 +258,7 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
     EstimatorResult r{"enkf", "EnKF",
                       fmt::format("{} members, inflation {}, Q = {:.0e} I, R = {:.0e} I, seed {}", eo.ensemble_size,
                                   eo.inflation, eo.process_noise_variance, eo.measurement_noise_variance, eo.seed)};
-    const EnsembleKalmanRun run = RunEnsembleKalman(model, eo, g.sensor_states, inputs, y, x0);
-    r.estimates = run.estimates;
-    r.seconds = run.seconds;
-    add(std::move(r));
+    add_run(std::move(r), RunEnsembleKalman(model, eo, g.sensor_states, inputs, y, x0));
   }
   return out;
 }

@@ -18,6 +18,7 @@
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
+#include "worker_threads.h"
 
 namespace rampart::verify {
 
@@ -511,48 +512,33 @@ VerifySummary RunVerification(const model::ActmModel& model, const model::GainFi
   std::vector<int> trace_index(options.runs, -1);
   for (size_t t = 0; t < options.trace_runs.size(); ++t) trace_index[options.trace_runs[t]] = static_cast<int>(t);
 
-  int threads = options.threads > 0 ? options.threads
-                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, options.runs);
+  const int threads = detail::WorkerThreads(options.threads, options.runs);
   s.threads_used = threads;
-  std::atomic<int> next{0};
-  std::vector<std::string> errors(threads);
-  auto work = [&](int t) {
-    try {
-      Worker wk;
-      wk.x.resize(n);
-      wk.xhat.resize(n);
-      wk.x_next.resize(n);
-      wk.xhat_next.resize(n);
-      wk.e.resize(n);
-      wk.z.resize(gains.Z.rows());
-      wk.w.resize(q);
-      wk.w_applied.resize(q);
-      wk.y.resize(p);
-      wk.innovation.resize(p);
-      wk.inputs = nominal;
-      wk.inputs.u.resize(model.num_inputs());
-      wk.hold_left.assign(model.num_inputs(), 0);
-      wk.xi.resize(n);
-      wk.diff.resize(n);
-      wk.p_diff.resize(n);
-      if (options.observer_projection != ObserverProjection::kNone)
-        wk.projector = std::make_unique<PNormBoxProjector>(gains.P, sh.projection_lower, sh.projection_upper);
-      for (int run; (run = next.fetch_add(1)) < options.runs;) {
-        RunTrace* trace = trace_index[run] >= 0 ? &s.traces[trace_index[run]] : nullptr;
-        RunOne(sh, wk, options.first_run + run, &s.runs[run], trace);
-      }
-    } catch (const std::exception& e) {
-      errors[t] = e.what();
-      next.store(options.runs);
+  detail::RunOnThreads(threads, options.runs, [&](int, std::atomic<int>& next) {
+    Worker wk;
+    wk.x.resize(n);
+    wk.xhat.resize(n);
+    wk.x_next.resize(n);
+    wk.xhat_next.resize(n);
+    wk.e.resize(n);
+    wk.z.resize(gains.Z.rows());
+    wk.w.resize(q);
+    wk.w_applied.resize(q);
+    wk.y.resize(p);
+    wk.innovation.resize(p);
+    wk.inputs = nominal;
+    wk.inputs.u.resize(model.num_inputs());
+    wk.hold_left.assign(model.num_inputs(), 0);
+    wk.xi.resize(n);
+    wk.diff.resize(n);
+    wk.p_diff.resize(n);
+    if (options.observer_projection != ObserverProjection::kNone)
+      wk.projector = std::make_unique<PNormBoxProjector>(gains.P, sh.projection_lower, sh.projection_upper);
+    for (int run; (run = next.fetch_add(1)) < options.runs;) {
+      RunTrace* trace = trace_index[run] >= 0 ? &s.traces[trace_index[run]] : nullptr;
+      RunOne(sh, wk, options.first_run + run, &s.runs[run], trace);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
+  });
 
   AddRunTotals(&s);
   s.SetVerdictMessage();

@@ -9,6 +9,7 @@
 
 #include "rampart/model/gain_file.h"
 #include "rampart/verify/linf_check.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::verify {
 
@@ -32,14 +33,11 @@ std::string ToString(DisturbanceKind kind) {
 
 std::string ToString(InputMode mode) { return mode == InputMode::kUniform ? "uniform" : "generator"; }
 
-std::string ToString(ObserverProjection projection) {
-  switch (projection) {
-    case ObserverProjection::kNone: return "none";
-    case ObserverProjection::kPhysicalBox: return "physical-box";
-    case ObserverProjection::kRegionBox: return "region-box";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<ObserverProjection> kObserverProjectionNames[] = {
+    {ObserverProjection::kNone, "none"}, {ObserverProjection::kPhysicalBox, "physical-box"},
+    {ObserverProjection::kRegionBox, "region-box"}};
+
+std::string ToString(ObserverProjection projection) { return io::NameOf(projection, kObserverProjectionNames); }
 
 bool VerifyOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {

@@ -19,6 +19,7 @@
 #include "rampart/model/limits.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
+#include "rampart/io/enum_names.h"
 
 namespace rampart::verify {
 namespace {
@@ -53,17 +54,12 @@ bool LooksLikeCell(const std::string& cell) {
 
 }  // namespace
 
-std::string ToString(SkipReason reason) {
-  switch (reason) {
-    case SkipReason::kUsed: return "used";
-    case SkipReason::kMissingValue: return "missing_value";
-    case SkipReason::kMissingColumn: return "missing_column";
-    case SkipReason::kOutOfRange: return "out_of_range";
-    case SkipReason::kFlagged: return "flagged";
-    case SkipReason::kNoRow: return "no_row";
-  }
-  return "unknown";
-}
+constexpr io::EnumName<SkipReason> kSkipReasonNames[] = {
+    {SkipReason::kUsed, "used"}, {SkipReason::kMissingValue, "missing_value"},
+    {SkipReason::kMissingColumn, "missing_column"}, {SkipReason::kOutOfRange, "out_of_range"},
+    {SkipReason::kFlagged, "flagged"}, {SkipReason::kNoRow, "no_row"}};
+
+std::string ToString(SkipReason reason) { return io::NameOf(reason, kSkipReasonNames); }
 
 std::vector<std::vector<std::int64_t>> MeasurementSeries::Counts() const {
   std::vector<std::vector<std::int64_t>> c(reason.rows(), std::vector<std::int64_t>(kNumSkipReasons, 0));

@@ -102,20 +102,14 @@ UnscentedKalmanFilter::UnscentedKalmanFilter(const Eigen::Ref<const Eigen::Matri
   spread_ = std::sqrt(n_plus_lambda);
   x_.setZero(n_);
   P_ = P0_;
-  chol_.setZero(n_, n_);
-  repair_.setZero(n_, n_);
-  repair_y_.setZero(p_, p_);
-  sigma_.setZero(n_, num_sigma);
-  propagated_.setZero(n_, num_sigma);
-  deviations_.setZero(n_, num_sigma);
-  weighted_.setZero(n_, num_sigma);
-  ysigma_.setZero(p_, num_sigma);
-  ydev_.setZero(p_, num_sigma);
-  pyy_.setZero(p_, p_);
+  // The workspace, allocated once here (no allocation in Correct and Predict), by shape.
+  for (Eigen::MatrixXd* m : {&chol_, &repair_}) m->setZero(n_, n_);
+  for (Eigen::MatrixXd* m : {&repair_y_, &pyy_}) m->setZero(p_, p_);
+  for (Eigen::MatrixXd* m : {&sigma_, &propagated_, &deviations_, &weighted_}) m->setZero(n_, num_sigma);
+  for (Eigen::MatrixXd* m : {&ysigma_, &ydev_}) m->setZero(p_, num_sigma);
   pxy_.setZero(n_, p_);
   gain_transposed_.setZero(p_, n_);
-  ymean_.setZero(p_);
-  innovation_.setZero(p_);
+  for (Eigen::VectorXd* v : {&ymean_, &innovation_}) v->setZero(p_);
   column_.setZero(n_);
 }
 
