@@ -44,7 +44,8 @@ BOOST_AUTO_TEST_CASE(paper_preset_is_the_case_study) {
 
 // N = 100, ramps at sections 3, 6, ..., 99 (33 pairs): n = 166, the example.
 BOOST_AUTO_TEST_CASE(rules_give_the_documented_layout) {
-  const rm::Scenario s = rm::GenerateCorridor({.num_sections = 100, .ramp_every = 3, .sensor_every = 4});
+  rm::CorridorSpec spec{.num_sections = 100, .ramp_every = 3, .sensor_every = 4};
+  const rm::Scenario s = rm::GenerateCorridor(spec);
   BOOST_TEST(s.network.NumStates() == 166);
   BOOST_TEST(s.network.on_ramp_sections.front() == 2);
   BOOST_TEST(s.network.on_ramp_sections.back() == 98);

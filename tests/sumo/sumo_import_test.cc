@@ -32,14 +32,14 @@ bool HaveSumo() {
 using rampart::testing::ScratchDir;
 
 // netconvert from plain nodes and edges; true on success.
-bool Netconvert(const Dir& d, bool ramps_guess) {
+bool Netconvert(const ScratchDir& d, bool ramps_guess) {
   const std::string cmd = "cd '" + d.dir.string() +
                           "' && netconvert --node-files n.nod.xml --edge-files e.edg.xml --no-turnarounds true" +
                           (ramps_guess ? " --ramps.guess true" : "") + " -o net.net.xml > nc.log 2>&1";
   return std::system(cmd.c_str()) == 0;
 }
 
-rm::SumoImportOptions Options(const Dir& d) {
+rm::SumoImportOptions Options(const ScratchDir& d) {
   rm::SumoImportOptions o;
   o.net_path = (d.dir / "net.net.xml").string();
   return o;
