@@ -33,11 +33,13 @@
 #include "rampart/design/certify.h"
 #include "rampart/design/context.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/noise_weights.h"
 #include "rampart/design/witness.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/simulator.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/verify/figures.h"
 #include "rampart/sweep/sweep.h"
 #include "sweep_cli.h"
@@ -60,6 +62,8 @@ struct LayoutCliOptions {
   int swap_evaluations = 60;
   std::string out_dir = "layout-output";
   std::string objective = "coverage";
+  std::string weights_from;  ///< "protocol": every design weighted by its layout's training run
+  int weights_horizon = 0;
   SweepRunOptions run;
 };
 
@@ -112,6 +116,14 @@ class Planner {
   std::vector<Evaluation> Evaluate(const std::vector<Layout>& layouts, const std::string& method);
   const Evaluation* Best(const std::vector<Evaluation>& evals) const;
   void WitnessBound();
+  /// The states with a witness in region r that layout l does not measure.
+  Layout UnmeasuredForced(const Layout& l, const std::string& r) const {
+    Layout out;
+    const auto it = forced_.find(r);
+    if (it == forced_.end()) return out;
+    std::set_difference(it->second.begin(), it->second.end(), l.begin(), l.end(), std::back_inserter(out));
+    return out;
+  }
   void Backward();
   void Forward();
   void Swaps();
@@ -136,6 +148,7 @@ class Planner {
   std::vector<std::string> notes_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   int batches_ = 0;
+  int certify_runs_ = 0;
   double sweep_seconds_ = 0.0;
 };
 
@@ -164,6 +177,9 @@ void Planner::Prepare() {
     start = comma + 1;
   }
   if (region_specs_.empty()) throw InputError("--regions", "", "at least one region (full, uncongested or a file)");
+  if (!o_.weights_from.empty() && !context_.scenario.estimation.present)
+    throw InputError("--weights-from", "", "a scenario with an estimation section (the weights come from its training run)",
+                     context_.scenario.source);
   if (o_.objective == "rmse" && !context_.scenario.estimation.present)
     throw InputError("--objective", "", "a scenario with an estimation section (rmse scores on its training run)",
                      context_.scenario.source);
@@ -216,8 +232,17 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
     spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
     spec.estimate.run = "training";
     spec.design.find_witnesses = false;
-    for (const Layout& l : fresh)
-      for (const std::string& r : region_specs_) {
+    spec.design.weights_from = o_.weights_from;
+    spec.design.weights_horizon = o_.weights_horizon;
+    // A layout that leaves a state with a decoupling witness in region r unmeasured
+    // cannot certify on r (docs/lmi-derivations.md, "Witnesses"): no certify run.
+    std::vector<std::vector<int>> item_of(fresh.size(), std::vector<int>(region_specs_.size(), -1));
+    for (size_t f = 0; f < fresh.size(); ++f)
+      for (size_t q = 0; q < region_specs_.size(); ++q) {
+        const Layout& l = fresh[f];
+        const std::string& r = region_specs_[q];
+        if (!UnmeasuredForced(l, r).empty()) continue;
+        item_of[f][q] = static_cast<int>(spec.items.size());
         sweep::SweepItem item;
         item.index = static_cast<int>(spec.items.size());
         item.scenario = o_.scenario;
@@ -230,20 +255,28 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
       }
     SweepRunOptions run = o_.run;
     run.max_time_seconds = 0.0;  // a batch always completes; the limit is checked between batches
-    const SweepOutcome outcome = RunSweepOnSession(session_, spec, "", run);
-    ++batches_;
-    sweep_seconds_ += outcome.seconds;
-    std::string text;
-    if (session_.is_root()) text = nlohmann::ordered_json(outcome.rows).dump();
-    session_.Broadcast(&text);
-    const auto rows = nlohmann::ordered_json::parse(text);
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    if (!spec.items.empty()) {
+      const SweepOutcome outcome = RunSweepOnSession(session_, spec, "", run);
+      ++batches_;
+      sweep_seconds_ += outcome.seconds;
+      std::string text;
+      if (session_.is_root()) text = nlohmann::ordered_json(outcome.rows).dump();
+      session_.Broadcast(&text);
+      rows = nlohmann::ordered_json::parse(text);
+    }
+    certify_runs_ += static_cast<int>(spec.items.size());
     const size_t nr = region_specs_.size();
     for (size_t f = 0; f < fresh.size(); ++f) {
       Evaluation e;
       e.layout = fresh[f];
       e.method = method;
       for (size_t r = 0; r < nr; ++r) {
-        const auto& row = rows.at(f * nr + r);
+        if (item_of[f][r] < 0) {
+          e.statuses.push_back("witness: " + Tokens(UnmeasuredForced(fresh[f], region_specs_[r])) + " unmeasured");
+          continue;
+        }
+        const auto& row = rows.at(item_of[f][r]);
         const std::string status = row["status"].get<std::string>();
         e.statuses.push_back(status == "error" ? "error: " + row["message"].get<std::string>() : status);
         if (status != "certified") continue;
@@ -332,13 +365,24 @@ void Planner::Backward() {
 }
 
 void Planner::Forward() {
-  // Start from the forced states of the largest-share region that the candidates can serve.
+  // Start from the best certified layout of size k_min seen so far (the scenario's own,
+  // when k_min is its size), so that every K up to k_max gets a layout; else from the
+  // forced states of the largest-share region that the candidates can serve.
   Layout current = must_;
-  size_t pick = 0;
-  for (size_t r = 0; r < region_specs_.size(); ++r)
-    if (shares_[r] > shares_[pick]) pick = r;
-  for (int j : forced_.count(region_specs_[pick]) ? forced_[region_specs_[pick]] : Layout{})
-    if (std::binary_search(candidates_.begin(), candidates_.end(), j)) current.push_back(j);
+  const Evaluation* start = nullptr;
+  for (const auto& [l, e] : seen_)
+    if (static_cast<int>(l.size()) == k_min_ && e.mu >= 0 && std::includes(l.begin(), l.end(), must_.begin(), must_.end()) &&
+        (!start || Better(e, *start)))
+      start = &e;
+  if (start) {
+    current = start->layout;
+  } else {
+    size_t pick = 0;
+    for (size_t r = 0; r < region_specs_.size(); ++r)
+      if (shares_[r] > shares_[pick]) pick = r;
+    for (int j : forced_.count(region_specs_[pick]) ? forced_[region_specs_[pick]] : Layout{})
+      if (std::binary_search(candidates_.begin(), candidates_.end(), j)) current.push_back(j);
+  }
   std::sort(current.begin(), current.end());
   current.erase(std::unique(current.begin(), current.end()), current.end());
   if (!current.empty()) Evaluate({current}, "forward");
@@ -401,13 +445,17 @@ std::string Planner::Report() {
     out += fmt::format("  rmse: the certified observer's RMSE (paper's definition) on the protocol's training run "
                        "(seed {}), the layout's new sites at their kind's longest period\n",
                        context_.scenario.estimation.training_seed);
+  if (!o_.weights_from.empty())
+    out += "  designs weighted by each layout's model and reading errors on the training run (--weights-from protocol)\n";
   for (size_t r = 0; r < region_specs_.size(); ++r)
     out += fmt::format("  region {}: {:.1f}% of the scenario's {} simulated steps inside\n", region_specs_[r],
                        100.0 * shares_[r], context_.scenario.steps + 1);
   for (const auto& [r, note] : witness_notes_) out += "  witness bound: " + note + "\n";
   for (const std::string& n : notes_) out += "  " + n + "\n";
-  out += fmt::format("  {} layouts evaluated ({} certify runs) in {} sweep batches, {:.1f} s in the runner\n",
-                     seen_.size(), seen_.size() * region_specs_.size(), batches_, sweep_seconds_);
+  out += fmt::format("  {} layouts evaluated ({} certify runs; {} (layout, region) pairs settled by the witness bound) in {} "
+                     "sweep batches, {:.1f} s in the runner\n",
+                     seen_.size(), certify_runs_, seen_.size() * region_specs_.size() - certify_runs_, batches_,
+                     sweep_seconds_);
   // Best per K, then the Pareto front (fewer sensors against coverage and mu).
   const bool rmse = o_.objective == "rmse";
   out += rmse ? "\n  K  best coverage  mu        rmse      region        method    layout\n"
@@ -510,29 +558,29 @@ void Planner::WriteOutputs(const std::string& report) {
     std::cout << "no certified layout in [" << k_min_ << ", " << k_max_ << "]: no winner written\n";
     return;
   }
-  // The winner: a scenario with its sensors and a certified gain file.
-  nlohmann::ordered_json scenario = nlohmann::ordered_json::parse(context_.scenario.json_text);
-  model::SensorLayout layout = design::ParseSensorList(Tokens(winner->layout), net());
+  // The winner: a scenario with its sensors (and one protocol period per sensor: kept
+  // sites keep theirs, new ones take their kind's) and a certified gain file.
+  const model::SensorLayout layout = design::ParseSensorList(Tokens(winner->layout), net());
+  const model::Scenario own = model::WithSensorLayout(context_.scenario, layout);
+  nlohmann::ordered_json scenario = nlohmann::ordered_json::parse(own.json_text);
   scenario["name"] = context_.scenario.name + "_layout";
-  // Scenario files count from 1 (docs/file-formats.md), SensorLayout from 0.
-  const auto one_based = [](std::vector<int> v) {
-    for (int& i : v) ++i;
-    return v;
-  };
-  scenario["sensors"]["sections"] = one_based(layout.sections);
-  scenario["sensors"]["on_ramps"] = one_based(layout.on_ramps);
-  scenario["sensors"]["off_ramps"] = one_based(layout.off_ramps);
-  // One protocol period per sensor: kept sites keep theirs, new ones take their kind's.
-  if (scenario.contains("estimation") && scenario["estimation"].contains("sensor_periods_s"))
-    scenario["estimation"]["sensor_periods_s"] = model::WithSensorLayout(context_.scenario, layout).estimation.sensor_periods_s;
   model::WriteFileAtomically(dir / "winner_scenario.json", scenario.dump(2) + "\n");
+  // Weighted, the gain is designed on the winner's scenario (its weights are its sensors').
+  const bool weighted = !o_.weights_from.empty();
+  const design::DesignContext winner_context = weighted ? design::MakeDesignContext(own) : context_;
   design::DesignRequest request;
-  request.sensors = layout;
-  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), context_);
+  if (weighted) {
+    design::NoiseWeightOptions wo;
+    wo.horizon_steps = o_.weights_horizon > 0 ? o_.weights_horizon : model::ProtocolWeightsHorizon(own);
+    request.problem.weights = design::NoiseWeightsFromProtocol(own, wo);
+  } else {
+    request.sensors = layout;
+  }
+  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), winner_context);
   (void)design::FromString(o_.formulation, &request.design.formulation);
   request.design.alpha = o_.alpha;
   request.find_witnesses = false;
-  const design::DesignOutcome outcome = design::RunDesign(context_, request);
+  const design::DesignOutcome outcome = design::RunDesign(winner_context, request);
   if (outcome.summary.is_certified()) {
     design::WriteGainFile(outcome.gains, (dir / "winner_gains.json").string());
     std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f}{} on {}: {}/winner_scenario.json, "
@@ -594,6 +642,13 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
                   "coverage (default: certified coverage, then mu) | mu (certified, then mu) | rmse (certified, then the "
                   "observer's RMSE on the scenario's estimation training run; needs an estimation section)")
       ->check(CLI::IsMember({"coverage", "mu", "rmse"}));
+  sub->add_option("--weights-from", o->weights_from,
+                  "protocol: weight every design's Bw, Dw by its layout's errors on the scenario's estimation training "
+                  "run (as `rampart design --weights-from protocol`), so rmse ranks the gains that would be deployed")
+      ->check(CLI::IsMember({"protocol"}));
+  sub->add_option("--weights-horizon", o->weights_horizon,
+                  "with --weights-from: model-error horizon H [steps] (default: the layout's longest sensor period)")
+      ->check(CLI::Range(0, 100000));
   AddSweepRunOptions(sub, &o->run);
   sub->callback([o, &result]() {
     ParallelSession session;

@@ -17,6 +17,7 @@
 #include "rampart/model/multirate.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
+#include "rampart/model/weights_horizon.h"
 #include "rampart/sdp/sdpa_io.h"
 #include "rampart/verify/replay.h"
 #include "sensor_periods.h"
@@ -58,6 +59,7 @@ struct DesignCliOptions {
   bool two_stage = false;                ///< switched: class 1's gain, then each class's rate
   std::string disturbance_groups = "single";  ///< switched: single | readings-process | per-channel
   std::string disturbance_scale = "protocol"; ///< grouped: the objective's channel scales
+  std::string largest_region;                 ///< certify --largest-region: the region file written
 };
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
@@ -154,12 +156,11 @@ inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const de
     throw InputError("--weights-from", "", "the scenario's own sensors (no --sensors: the training readings are theirs)",
                      "--sensors " + o.sensors);
   const model::Scenario& s = c.scenario;
-  auto longest = [](const std::vector<int>& periods) { return *std::max_element(periods.begin(), periods.end()); };
   if (o.weights_from == "protocol") {
     if (!o.weights_periods.empty())
       throw InputError("--weights-periods", "", "only with a training directory (the protocol has its own periods)",
                        "--weights-from protocol");
-    if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = longest(model::ScheduleOf(s).period_steps);
+    if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = model::ProtocolWeightsHorizon(s);
     return design::NoiseWeightsFromProtocol(s, wo);
   }
   namespace fs = std::filesystem;
@@ -174,7 +175,8 @@ inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const de
   verify::MeasurementSeries m =
       verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
   const model::SensorSchedule schedule = ApplySensorPeriods(o.weights_periods, p, net.time_step, "--weights-periods", &m);
-  if (wo.horizon_steps == 0) wo.horizon_steps = longest(schedule.period_steps);
+  if (wo.horizon_steps == 0)
+    wo.horizon_steps = *std::max_element(schedule.period_steps.begin(), schedule.period_steps.end());
   const int K = m.last_step;
   const model::InputProfile inputs =
       verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, K, s.split_ratio, s.xi);
@@ -255,7 +257,11 @@ inline void CheckDesignOutputs(const DesignCliOptions& o) {
   std::vector<std::filesystem::path> paths;
   std::vector<std::string> options;
   const std::pair<const std::string*, const char*> outputs[] = {
-      {&o.out, "--out"}, {&o.mat, "--mat"}, {&o.search_csv, "--search-csv"}, {&o.export_sdpa, "--export-sdpa"}};
+      {&o.out, "--out"},
+      {&o.mat, "--mat"},
+      {&o.search_csv, "--search-csv"},
+      {&o.export_sdpa, "--export-sdpa"},
+      {&o.largest_region, "--largest-region"}};
   for (const auto& [path, option] : outputs) {
     if (path->empty()) continue;
     paths.push_back(io::CheckOutputFile(*path, option));
@@ -266,8 +272,13 @@ inline void CheckDesignOutputs(const DesignCliOptions& o) {
 
 /// Prints the outcome, writes the requested files (one transaction: all or none),
 /// returns the exit code.
+/// `also` (path, option, contents) are further files written with the gain file, only when
+/// certified.
+struct ExtraOutput {
+  std::string path, option, contents;
+};
 inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions& o, const design::DesignContext& c,
-                         std::ostream& out) {
+                         std::ostream& out, const std::vector<ExtraOutput>& also = {}) {
   const model::Network& net = c.scenario.network;
   out << fmt::format("scenario: {} ({})\n", c.scenario.name, c.scenario.source);
   out << fmt::format("layout: {} sensors for {} states: {}\n", r.layout.NumSensors(), net.NumStates(),
@@ -327,6 +338,10 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
     if (!o.mat.empty()) {
       design::WriteGainMat(r.gains, outputs.StageFile(o.mat, "--mat").string());
       out << "wrote " << o.mat << "\n";
+    }
+    for (const ExtraOutput& e : also) {
+      outputs.StageFile(e.path, e.option, e.contents);
+      out << "wrote " << e.path << "\n";
     }
     outputs.Commit();
     return kExitSuccess;
