@@ -129,13 +129,13 @@ int main(int argc, char** argv) {
       s.num_states = model.num_states();
       s.num_sensors = p;
       s.steps = static_cast<int>(test.readings.cols()) - 1;
-      s.tuning = rv::TuneUkf(model, g, train.inputs, train.readings, train.truth, x0, o, &std::cerr);
-      s.results = rv::RunEstimators(model, g, test.inputs, test.readings, test.truth, &gains, x0, o, &s.tuning, &std::cerr);
+      s.tuning = rv::TuneUkf(model, g, {train.inputs, train.readings, train.truth, x0}, o, &std::cerr);
+      s.results = rv::RunEstimators(model, g, {test.inputs, test.readings, test.truth, x0}, &gains, o, &s.tuning, &std::cerr);
       std::cout << s.FullReport();
       PrintRatios(s.results);
       o.projection = true;
       o.estimators = {"observer"};
-      const auto projected = rv::RunEstimators(model, g, test.inputs, test.readings, test.truth, &gains, x0, o, nullptr, nullptr);
+      const auto projected = rv::RunEstimators(model, g, {test.inputs, test.readings, test.truth, x0}, &gains, o, nullptr, nullptr);
       std::cout << fmt::format("  with --projection: observer RMSE {:.4f}, free {:.4f}, congested {:.4f}\n",
                                projected[0].metrics.rmse, projected[0].metrics.free_rmse, projected[0].metrics.congested_rmse);
       return 0;

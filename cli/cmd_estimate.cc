@@ -143,8 +143,8 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
     verify::SensorGeometry g;
     g.sensor_states = states;
     for (int i = 0; i < p; ++i) g.reading_lag_s.push_back(0.5 * (schedule.period_steps[i] + 1) * net.time_step);
-    baselines = verify::RunEstimators(model, g, inputs, m.y, truth, want_observer ? &gains : nullptr, x0, so, nullptr,
-                                      nullptr);
+    baselines = verify::RunEstimators(model, g, {inputs, m.y, truth, x0}, want_observer ? &gains : nullptr, so,
+                                      nullptr, nullptr);
   }
   std::string summary =
       verify::ReplaySummaryJson(scenario, m, o.measurements, obs.get(), ukf.get(), obs_err.get(), ukf_err.get());

@@ -134,8 +134,8 @@ void RunEstimateItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
     const model::ProtocolRun run = model::SimulateProtocol(scenario, scenario.estimation.training_seed);
     const verify::SensorGeometry g = verify::GeometryOf(scenario, run.schedule, false);
     const Eigen::VectorXd x0 = o.initial_density_fraction * scenario.network.CriticalDensities();
-    results = verify::RunEstimators(model, g, run.estimator_inputs, run.readings, run.truth.states, &out.gains, x0, o,
-                                    nullptr, nullptr);
+    results = verify::RunEstimators(model, g, {run.estimator_inputs, run.readings, run.truth.states, x0}, &out.gains,
+                                    o, nullptr, nullptr);
     (*row)["run_seed"] = scenario.estimation.training_seed;
   } else {
     results = verify::RunEstimationStudy(scenario, &out.gains, o).results;

@@ -127,10 +127,12 @@ SensorGeometry GeometryOf(const model::Scenario& scenario, const model::SensorSc
   return g;
 }
 
-TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& g, const model::InputProfile& inputs,
-                     const Eigen::Ref<const Eigen::MatrixXd>& readings, const Eigen::Ref<const Eigen::MatrixXd>& truth,
-                     const Eigen::Ref<const Eigen::VectorXd>& x0, const EstimationStudyOptions& o,
-                     std::ostream* progress) {
+TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& g, const EstimatorData& data,
+                     const EstimationStudyOptions& o, std::ostream* progress) {
+  const model::InputProfile& inputs = data.inputs;
+  const Eigen::Ref<const Eigen::MatrixXd>& readings = data.readings;
+  const Eigen::Ref<const Eigen::MatrixXd>& truth = data.truth;
+  const Eigen::Ref<const Eigen::VectorXd>& x0 = data.x0;
   TuningRecord t;
   t.best_training_rmse = std::numeric_limits<double>::infinity();
   for (double q : o.ukf_q_grid)
@@ -151,12 +153,13 @@ TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& g, con
 }
 
 std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const SensorGeometry& g,
-                                           const model::InputProfile& inputs,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& y,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& truth,
-                                           const model::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                           const EstimatorData& data, const model::GainFile* gains,
                                            const EstimationStudyOptions& o, const TuningRecord* tuning,
                                            std::ostream* progress) {
+  const model::InputProfile& inputs = data.inputs;
+  const Eigen::Ref<const Eigen::MatrixXd>& y = data.readings;
+  const Eigen::Ref<const Eigen::MatrixXd>& truth = data.truth;
+  const Eigen::Ref<const Eigen::VectorXd>& x0 = data.x0;
   const model::Network& net = model.network();
   const int n = net.NumStates(), p = static_cast<int>(g.sensor_states.size()), K = static_cast<int>(y.cols()) - 1;
   std::vector<EstimatorResult> out;
@@ -308,8 +311,8 @@ EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const model:
   s.max_disturbance = test.max_disturbance;
   const SensorGeometry g = GeometryOf(scenario, test.schedule, paper);
   if (o.Wants("ukf_tuned") || o.Wants("enkf"))
-    s.tuning = TuneUkf(model, g, train.estimator_inputs, train.readings, train.truth.states, x0, o, progress);
-  s.results = RunEstimators(model, g, test.estimator_inputs, test.readings, test.truth.states, gains, x0, o,
+    s.tuning = TuneUkf(model, g, {train.estimator_inputs, train.readings, train.truth.states, x0}, o, progress);
+  s.results = RunEstimators(model, g, {test.estimator_inputs, test.readings, test.truth.states, x0}, gains, o,
                             (o.Wants("ukf_tuned") || o.Wants("enkf")) ? &s.tuning : nullptr, progress);
   s.truth = test.truth.states;
   return s;

@@ -97,22 +97,26 @@ struct EstimationStudy {
   std::string ToJson() const;
 };
 
-/// Every estimator on one set of data: `inputs` (what the estimators know), causal
-/// `readings` (p x (K + 1)), sensor geometry, `truth` (n x (K + 1)) for the metrics.
-/// `gains` may be null (no observer). `tuning` chooses the tuned UKF's Q and R (and the
-/// EnKF's); null means the tuned UKF and EnKF use options.enkf's variances.
+/// One run's data as the estimators see it: `inputs` (what they know), causal `readings`
+/// (p x (K + 1)), `truth` (n x (K + 1)) for the metrics, and the initial estimate `x0`.
+/// It refers to its data, which must outlive it (build it in the call).
+struct EstimatorData {
+  const model::InputProfile& inputs;
+  Eigen::Ref<const Eigen::MatrixXd> readings;
+  Eigen::Ref<const Eigen::MatrixXd> truth;
+  Eigen::Ref<const Eigen::VectorXd> x0;
+};
+
+/// Every estimator on one run's `data` with the sensor geometry. `gains` may be null (no
+/// observer). `tuning` chooses the tuned UKF's Q and R (and the EnKF's); null means the
+/// tuned UKF and EnKF use options.enkf's variances.
 std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const SensorGeometry& geometry,
-                                           const model::InputProfile& inputs,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& readings,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& truth,
-                                           const model::GainFile* gains, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                           const EstimatorData& data, const model::GainFile* gains,
                                            const EstimationStudyOptions& options, const TuningRecord* tuning,
                                            std::ostream* progress);
 
 /// Grid search of the UKF's (q, r) on a training run (the paper's RMSE against its truth).
-TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& geometry,
-                     const model::InputProfile& inputs, const Eigen::Ref<const Eigen::MatrixXd>& readings,
-                     const Eigen::Ref<const Eigen::MatrixXd>& truth, const Eigen::Ref<const Eigen::VectorXd>& x0,
+TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& geometry, const EstimatorData& data,
                      const EstimationStudyOptions& options, std::ostream* progress);
 
 /// The geometry of a scenario's sensors under its protocol (reading lags from periods).
