@@ -1,8 +1,8 @@
-// The three-section scenario with an estimation protocol that the protocol and
-// noise-weight tests start from (tests/model/protocol_test.cc, tests/design/noise_weights_test.cc):
-// three sections, on-ramp at 2, off-ramp at 3; sensors: section 2, on-ramp 1, off-ramp 1.
-// A test patches what it needs. Its two-lane variant is the SUMO tests' scenario
-// (tests/sumo/sumo_test.cc).
+// The three-section scenario with an estimation protocol that the protocol, noise-weight
+// and baseline tests start from (tests/model/protocol_test.cc, tests/design/noise_weights_test.cc,
+// tests/verify/baselines_test.cc): three sections, on-ramp at 2, off-ramp at 3; sensors:
+// section 2, on-ramp 1, off-ramp 1. A test patches what it needs. Its two-lane variant is
+// the replay and SUMO tests' scenario (tests/verify/replay_test.cc, tests/sumo/sumo_test.cc).
 #pragma once
 
 #include <nlohmann/json.hpp>
