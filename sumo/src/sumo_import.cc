@@ -235,7 +235,7 @@ void SumoImportRun::CalibrateMergeShares() {
   xi = Eigen::VectorXd::Constant(NI, DefaultXi(nw));
   if (!calibration.is_success() || NI == 0) return;
   std::vector<RunDiagramCalibration::MergeRows> rows;
-  for (int j = 0; j < NI; ++j) rows.push_back({N + j, c.on[j].section, nw.Lanes(c.on[j].section)});
+  for (int j = 0; j < NI; ++j) rows.push_back({N + j, c.on[j].section, static_cast<double>(nw.Lanes(c.on[j].section))});
   RunDiagramCalibration::Options co;
   co.jam_density_veh_per_m = o.jam_density_veh_per_m;
   merge_shares = RunDiagramCalibration::CalibrateMergeShares(sample_density, sample_flow, nw.fd, rows, co);
