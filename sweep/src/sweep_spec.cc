@@ -176,6 +176,21 @@ void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions*
   if (v.contains("projection")) e->projection = r.Bool(v["projection"], "estimate.projection");
 }
 
+// The spec's options that are part of every item's key besides the item's own fields: a
+// results file of other weights, structure or estimate options is another sweep's.
+std::string CampaignKey(const SweepSpec& spec) {
+  std::string campaign;
+  if (!spec.design.weights_from.empty())
+    campaign = fmt::format("weights={};H={};", spec.design.weights_from, spec.design.weights_horizon);
+  if (spec.design.p_bandwidth >= 0 || spec.design.gain_radius >= 0)
+    campaign += fmt::format("p_bandwidth={};gain_radius={};", spec.design.p_bandwidth, spec.design.gain_radius);
+  if (spec.task == SweepTask::kEstimate) {
+    campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
+    for (const std::string& k : spec.estimate.estimators) campaign += k + ",";
+  }
+  return campaign;
+}
+
 }  // namespace
 
 constexpr io::EnumName<SweepTask> kSweepTaskNames[] = {{SweepTask::kCertify, "certify"},
@@ -319,18 +334,16 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
     }
   }
   if (expanded.empty()) r.Fail("grid", "expected a grid or an items list (the spec has no item)");
+  const std::string campaign = CampaignKey(spec);
   for (size_t i = 0; i < expanded.size(); ++i) {
     SweepItem item = expanded[i].first;
     item.index = static_cast<int>(i);
     // The item's seed: given, or derived from the spec seed and the item's index.
     if (!expanded[i].second) item.seed = RunSeed(spec.seed, static_cast<int>(i));
-    if (!spec.design.weights_from.empty())
-      item.campaign = fmt::format("weights={};H={};", spec.design.weights_from, spec.design.weights_horizon);
-    if (spec.task == SweepTask::kEstimate) {
-      // Part of the key: a results file of other estimate options is another sweep's.
-      item.campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
-      for (const std::string& k : spec.estimate.estimators) item.campaign += k + ",";
-    }
+    item.campaign = campaign;
+    if (spec.design.gain_radius >= 0 && item.formulation == "printed")
+      r.Fail("design.gain_radius", "expected the derived or multiplier formulation (the printed LMI has no dilated "
+                                   "form), but item " + std::to_string(i) + " is printed");
     spec.items.push_back(item);
   }
   return spec;

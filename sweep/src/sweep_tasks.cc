@@ -76,9 +76,6 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   request.problem.gain_radius_cells = spec.design.gain_radius;
   if (!design::FromString(item.formulation, &request.design.formulation))
     throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
-  if (spec.design.gain_radius >= 0 && request.design.formulation == design::Formulation::kPrinted)
-    throw InputError(spec.source, "design.gain_radius",
-                     "formulation derived or multiplier (the printed LMI has no dilated form)", item.formulation);
   request.design.alpha = item.alpha;
   request.design.mu1 = spec.design.mu1;
   request.design.margin_factor = spec.design.margin_factor;

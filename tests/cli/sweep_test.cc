@@ -227,8 +227,17 @@ BOOST_AUTO_TEST_CASE(structured_items_are_the_structured_design) {
   BOOST_TEST(printed.exit_code == 2, printed.out + printed.err);
   BOOST_TEST(Contains(printed.err, "--gain-radius"), printed.err);
   BOOST_TEST(!box.Exists("p"));
+  // The structure is part of each item's key: the dense spec does not resume from the
+  // structured results file.
+  WriteText(box.dir / "dense.json", R"({"task": "certify", "output": "r.jsonl",
+    "defaults": {"scenario": "small.json", "region": "uncongested", "layout": ")" + layout + R"("},
+    "design": {"find_witnesses": false}, "items": [{}]})");
+  const auto dense = box.Run("sweep dense.json --threads 1 --quiet");
+  BOOST_TEST(dense.exit_code == 2, dense.out + dense.err);
   ExpectRefusedBeforeAnyWork(box, {{R"({"task": "certify", "output": "r.csv", "design": {"gain_radius": -1},
-                                        "items": [{"layout": "s1"}]})", "design.gain_radius"}});
+                                        "items": [{"layout": "s1"}]})", "design.gain_radius"},
+                                   {R"({"task": "certify", "output": "r.csv", "design": {"gain_radius": 1},
+                                        "items": [{"layout": "s1", "formulation": "printed"}]})", "design.gain_radius"}});
 }
 
 BOOST_AUTO_TEST_CASE(bad_estimate_specs_exit_2_naming_the_field) {
