@@ -28,5 +28,6 @@ void RegisterVerify(CLI::App& app, CommandResult& result);
 void RegisterCompare(CLI::App& app, CommandResult& result);
 void RegisterSweep(CLI::App& app, CommandResult& result);
 void RegisterLayout(CLI::App& app, CommandResult& result);
+void RegisterTuneObserver(CLI::App& app, CommandResult& result);
 
 }  // namespace rampart::cli

@@ -151,6 +151,40 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
 }
 
+/// A training run on disk (states.csv = truth, inputs.csv = the estimators' inputs,
+/// measurements.csv), read with the readers of `rampart estimate` (same range check), the
+/// readings aggregated causally over `periods_s` (empty: every step; `option` names them).
+struct TrainingDirectory {
+  verify::MeasurementSeries m;
+  model::SensorSchedule schedule;
+  model::InputProfile inputs;
+  Eigen::MatrixXd truth;  ///< n x (K + 1)
+  int steps = 0;          ///< K
+};
+inline TrainingDirectory ReadTrainingDirectory(const std::string& directory, const model::Scenario& s,
+                                               const std::vector<double>& periods_s, const std::string& option,
+                                               const std::string& dir_option) {
+  namespace fs = std::filesystem;
+  const fs::path dir = directory;
+  if (!fs::is_directory(dir))
+    throw InputError(dir_option, "", "a training directory", directory + " (not a directory)");
+  for (const char* f : {"states.csv", "inputs.csv", "measurements.csv"})
+    if (!fs::is_regular_file(dir / f))
+      throw InputError((dir / f).string(), "", "the training run's " + std::string(f), "no such file");
+  const model::Network& net = s.network;
+  TrainingDirectory t;
+  t.m = verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
+  t.schedule = ApplySensorPeriods(periods_s, s.sensors.NumSensors(), net.time_step, option, &t.m);
+  t.steps = t.m.last_step;
+  t.inputs = verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, t.steps, s.split_ratio, s.xi);
+  t.truth = verify::ReadStatesCsv((dir / "states.csv").string(), net);
+  if (t.truth.cols() < t.steps + 1)
+    throw InputError((dir / "states.csv").string(), "rows",
+                     fmt::format("at least {} states (steps 0..{})", t.steps + 1, t.steps), std::to_string(t.truth.cols()));
+  t.truth.conservativeResize(Eigen::NoChange, t.steps + 1);
+  return t;
+}
+
 /// The noise weights of --weights-from: the scenario's protocol training run, or a training
 /// directory read with the measurement readers of `rampart estimate` (same range check,
 /// same causal aggregation).
@@ -169,33 +203,14 @@ inline design::NoiseWeights LoadNoiseWeights(const DesignCliOptions& o, const de
     if (wo.horizon_steps == 0 && s.estimation.present) wo.horizon_steps = model::ProtocolWeightsHorizon(s);
     return design::NoiseWeightsFromProtocol(s, wo);
   }
-  namespace fs = std::filesystem;
-  const fs::path dir = o.weights_from;
-  if (!fs::is_directory(dir))
-    throw InputError("--weights-from", "", "protocol or a training directory", o.weights_from + " (not a directory)");
-  for (const char* f : {"states.csv", "inputs.csv", "measurements.csv"})
-    if (!fs::is_regular_file(dir / f))
-      throw InputError((dir / f).string(), "", "the training run's " + std::string(f), "no such file");
-  const model::Network& net = s.network;
-  const int p = s.sensors.NumSensors();
-  verify::MeasurementSeries m =
-      verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
-  const model::SensorSchedule schedule = ApplySensorPeriods(o.weights_periods, p, net.time_step, "--weights-periods", &m);
+  const TrainingDirectory t = ReadTrainingDirectory(o.weights_from, s, o.weights_periods, "--weights-periods", "--weights-from");
   if (wo.horizon_steps == 0)
-    wo.horizon_steps = *std::max_element(schedule.period_steps.begin(), schedule.period_steps.end());
-  const int K = m.last_step;
-  const model::InputProfile inputs =
-      verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, K, s.split_ratio, s.xi);
-  Eigen::MatrixXd truth = verify::ReadStatesCsv((dir / "states.csv").string(), net);
-  if (truth.cols() < K + 1)
-    throw InputError((dir / "states.csv").string(), "rows", fmt::format("at least {} states (steps 0..{})", K + 1, K),
-                     std::to_string(truth.cols()));
-  truth.conservativeResize(Eigen::NoChange, K + 1);
-  design::NoiseWeights w = design::EstimateNoiseWeights(model::ActmModel(net), inputs, truth, m.y,
-                                                        s.sensors.StateIndices(net), wo, dir.string());
+    wo.horizon_steps = *std::max_element(t.schedule.period_steps.begin(), t.schedule.period_steps.end());
+  design::NoiseWeights w = design::EstimateNoiseWeights(model::ActmModel(s.network), t.inputs, t.truth, t.m.y,
+                                                        s.sensors.StateIndices(s.network), wo, o.weights_from);
   w.source = "directory";
   w.directory = o.weights_from;
-  w.sensor_periods_steps = schedule.period_steps;
+  w.sensor_periods_steps = t.schedule.period_steps;
   return w;
 }
 

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   RegisterCompare(app, result);
   RegisterSweep(app, result);
   RegisterLayout(app, result);
+  RegisterTuneObserver(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -28,6 +28,23 @@ inline nlohmann::json ThreeCellsProtocolScenario() {
 })");
 }
 
+/// The protocol scenario with the paper's fundamental diagram, both ramps at section 2 and
+/// sensors at sections 1 and 3 and both ramps (five states, four sensors; periods 20, 20, 30
+/// and 60 s): the multiplier
+/// formulation certifies it on 'uncongested' in a fraction of a second
+/// (tests/design/noise_weights_test.cc, tests/verify/observer_tuning_test.cc,
+/// tests/cli/tune_observer_test.cc).
+inline nlohmann::json ThreeCellsPaperDiagramScenario() {
+  nlohmann::json j = ThreeCellsProtocolScenario();
+  j["network"].update({{"free_flow_speed_m_per_s", 28.8889}, {"congestion_wave_speed_m_per_s", 6.6667},
+                       {"critical_density_veh_per_m", 0.0249}, {"jam_density_veh_per_m", 0.1333},
+                       {"off_ramp_sections", {2}}});
+  j["split_ratio"] = 0.1;
+  j["sensors"]["sections"] = {1, 3};
+  j["estimation"]["sensor_periods_s"] = {20, 20, 30, 60};
+  return j;
+}
+
 /// The same corridor with two lanes per section, no estimation protocol and no initial
 /// state, reading noise as a variance (1e-3), and `steps` steps of a steady demand of
 /// 0.8 veh/s (2880 veh/h) on the mainline and 0.15 veh/s on the on-ramp.

@@ -204,6 +204,7 @@ json GainToJson(const GainFile& g) {
   j["solver_summary"] = summary.is_discarded() ? json(g.solver_summary_json) : summary;
   j["design_seconds"] = g.design_seconds;
   j["warnings"] = g.warnings;
+  if (!g.tuning_json.empty()) j["tuning"] = json::parse(g.tuning_json);
   json cert;
   json blocks = json::array();
   for (const Certificate::Block& b : g.certificate.blocks)
@@ -438,6 +439,10 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
   if (root.contains("design_seconds")) g.design_seconds = r.Number("design_seconds");
   if (root.contains("warnings")) g.warnings = root["warnings"].get<std::vector<std::string>>();
   if (root.contains("noise_weights")) g.noise_weights = ParseWeights(path, r.Get("noise_weights"), n, p);
+  if (root.contains("tuning")) {
+    if (!root["tuning"].is_object()) throw InputError(path, "tuning", "an object", root["tuning"].dump().substr(0, 40));
+    g.tuning_json = root["tuning"].dump();
+  }
   const json& cert = r.Get("certificate");
   const Reader rc{path, cert};
   g.certificate.margin_factor = rc.Number("margin_factor");

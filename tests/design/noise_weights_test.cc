@@ -24,12 +24,7 @@ namespace {
 // Three sections, on-ramp and off-ramp at 2; sensors: sections 1 and 3, both ramps: the
 // protocol tests' scenario with the paper's fundamental diagram, every sensor every step.
 json Base() {
-  json j = rampart::testing::ThreeCellsProtocolScenario();
-  j["network"].update({{"free_flow_speed_m_per_s", 28.8889}, {"congestion_wave_speed_m_per_s", 6.6667},
-                       {"critical_density_veh_per_m", 0.0249}, {"jam_density_veh_per_m", 0.1333},
-                       {"off_ramp_sections", {2}}});
-  j["split_ratio"] = 0.1;
-  j["sensors"]["sections"] = {1, 3};
+  json j = rampart::testing::ThreeCellsPaperDiagramScenario();
   j["initial_state"] = {{"sections_veh_per_m", 0.012}, {"on_ramps_veh_per_m", 0.002}, {"off_ramps_veh_per_m", 0.002}};
   j["steps"] = 300;
   j["seed"] = 1;

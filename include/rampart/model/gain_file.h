@@ -112,6 +112,10 @@ struct GainFile {
   /// for every w; the invariant level sum_g beta_g wbar_g^2 / alpha assumes |w_g| <= wbar_g.
   Eigen::VectorXd disturbance_scale;
   std::string disturbance_scale_source;   ///< e.g. "protocol training run (seed 7)" or "equal"
+  /// `rampart tune-observer`: the JSON object of the tuning that chose this design (its
+  /// training runs, grid, every candidate's scores and the selection), verbatim; empty when
+  /// the design was not tuned. Not part of the certificate.
+  std::string tuning_json;
 };
 
 /// The groups of the disturbance channels w = [w_process (n); w_readings (p)] (the layout of

@@ -1,0 +1,415 @@
+// `rampart tune-observer`: the observer's design knobs tuned on training data, as the UKF's
+// Q and R are (docs/decisions.md, "Tuning the observer on training runs"). Every candidate of
+// a small grid (weighted by the training run with a horizon H, or unweighted; a decay rate
+// alpha) is a certified design; each is scored by the paper's RMSE of its observer on every
+// training run, and the rule of verify/observer_tuning.h picks one. The gain file written
+// is that candidate's, with a "tuning" record of the runs, the grid and every score.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "design_cli.h"
+#include "rampart/cli/exit_codes.h"
+#include "rampart/verify/estimation_study.h"
+#include "rampart/verify/observer_tuning.h"
+
+namespace rampart::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::ordered_json;
+
+struct TuneObserverOptions {
+  DesignCliOptions design;  ///< the base design every candidate shares (formulation, region, A, ...)
+  std::vector<std::string> weights = {"1x", "2x", "0.5x", "none"};
+  std::vector<double> alphas = {0.05, 0.1};
+  std::vector<std::string> training_seeds;  ///< simulated runs of the scenario's protocol
+  std::vector<std::string> training_dirs;   ///< training runs on disk
+  std::vector<double> training_periods;     ///< their sensor periods [s]
+  int base_horizon = 0;                     ///< steps; 0: the longest sensor period
+  double time_limit = 0.0;                  ///< seconds; 0: none
+  std::string candidates_dir;               ///< every certified candidate's gain file
+};
+
+/// One cell of the grid.
+struct Candidate {
+  std::string weights;  ///< the token: "none", "Fx" or a number of steps
+  int horizon = 0;      ///< H [steps]; 0: unweighted
+  double alpha = 0.0;
+  std::string label;
+  std::string status = "not run (time limit)";
+  double mu = std::numeric_limits<double>::quiet_NaN();
+  double seconds = 0.0;
+  std::optional<design::GainFile> gains;
+  std::vector<double> rmse;  ///< per training run
+};
+
+/// One training run as the estimators see it.
+struct TrainingRun {
+  std::string name;
+  model::InputProfile inputs;
+  Eigen::MatrixXd readings, truth;
+  Eigen::VectorXd x0;
+  verify::SensorGeometry geometry;
+};
+
+bool IsFraction(const std::string& token, double* factor) {
+  if (token.size() < 2 || token.back() != 'x') return false;
+  try {
+    size_t used = 0;
+    *factor = std::stod(token.substr(0, token.size() - 1), &used);
+    return used == token.size() - 1 && std::isfinite(*factor) && *factor > 0.0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool IsSteps(const std::string& token, int* steps) {
+  if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 7) return false;
+  *steps = std::stoi(token);
+  return *steps > 0;
+}
+
+class TuneObserverRun {
+ public:
+  explicit TuneObserverRun(const TuneObserverOptions& o) : o_(o), start_(Clock::now()) {}
+  int Run() {
+    CheckOptions();
+    context_ = std::make_unique<design::DesignContext>(LoadContext(o_.design.scenario));
+    CheckTraining();
+    BuildGrid();
+    LoadTraining();
+    DesignAndScore();
+    return Select();
+  }
+
+ private:
+  // Stage 1: options that need no scenario; the output path before any work.
+  void CheckOptions() {
+    if (o_.design.out.empty()) throw InputError("--out", "", "the gain file to write", "none");
+    io::CheckOutputFile(o_.design.out, "--out");
+    if (!o_.candidates_dir.empty()) io::CheckOutputDirectory(o_.candidates_dir, "--candidates");
+    if (o_.weights.empty()) throw InputError("--weights", "", "at least one of none, Fx or a horizon in steps", "an empty grid");
+    if (o_.alphas.empty()) throw InputError("--alphas", "", "at least one decay rate in (0, 1)", "an empty grid");
+    for (double a : o_.alphas)
+      if (!(a > 0.0 && a < 1.0)) throw InputError("--alphas", "", "decay rates in (0, 1)", fmt::format("{}", a));
+    if (o_.training_seeds.empty() == o_.training_dirs.empty())
+      throw InputError("--training-seeds", "", "either --training-seeds (simulated runs of the scenario's protocol) or "
+                       "--training DIR (runs on disk), not both", o_.training_seeds.empty() ? "neither" : "both");
+    if (!o_.training_periods.empty() && o_.training_dirs.empty())
+      throw InputError("--training-periods", "", "only with --training DIR (the protocol has its own periods)", "");
+    for (double p : o_.training_periods)
+      if (!std::isfinite(p)) throw InputError("--training-periods", "", "finite periods [s]", fmt::format("{}", p));
+  }
+
+  // Stage 2: the training runs against the scenario: a protocol, seeds other than the test seed.
+  void CheckTraining() {
+    const model::Scenario& s = context_->scenario;
+    std::set<std::string> seen;
+    for (const std::string& token : o_.training_seeds) {
+      if (token.empty() || token.find_first_not_of("0123456789") != std::string::npos || token.size() > 19)
+        throw InputError("--training-seeds", "", "seeds (non-negative integers)", token);
+      if (!seen.insert(token).second) throw InputError("--training-seeds", "", "distinct seeds", token + " twice");
+      const std::uint64_t seed = std::stoull(token);
+      if (seed == s.seed)
+        throw InputError("--training-seeds", "",
+                         fmt::format("seeds other than the scenario's test seed {} (training and test runs differ)", s.seed),
+                         token);
+      seeds_.push_back(seed);
+    }
+    if (!seeds_.empty() && !s.estimation.present)
+      throw InputError(s.source.empty() ? "--scenario" : s.source, "estimation",
+                       "an estimation section (--training-seeds simulate its protocol)", "none");
+    for (const std::string& d : o_.training_dirs) {
+      if (!std::filesystem::is_directory(d))
+        throw InputError("--training", "", "a training directory (states.csv, inputs.csv, measurements.csv)",
+                         d + " (not a directory)");
+      if (!seen.insert(std::filesystem::weakly_canonical(d).string()).second)
+        throw InputError("--training", "", "distinct training directories", d + " twice");
+    }
+  }
+
+  // Stage 3: the grid, weights-major in the order given (the preference order of the rule).
+  void BuildGrid() {
+    const model::Scenario& s = context_->scenario;
+    int longest = o_.base_horizon;
+    if (longest == 0 && !seeds_.empty()) longest = model::ProtocolWeightsHorizon(s);
+    if (longest == 0) {
+      std::vector<double> periods = o_.training_periods;
+      longest = 1;
+      for (double p : periods) longest = std::max(longest, static_cast<int>(std::lround(p / s.network.time_step)));
+    }
+    base_horizon_ = longest;
+    std::set<std::string> seen;
+    for (const std::string& w : o_.weights) {
+      int horizon = 0;
+      double factor = 0.0;
+      if (w == "none") {
+        horizon = 0;
+      } else if (IsFraction(w, &factor)) {
+        horizon = std::max(1, static_cast<int>(std::lround(factor * longest)));
+      } else if (!IsSteps(w, &horizon)) {
+        throw InputError("--weights", "", "none, Fx (F times the longest sensor period) or a horizon in steps", w);
+      }
+      for (double a : o_.alphas) {
+        Candidate c;
+        c.weights = w;
+        c.horizon = horizon;
+        c.alpha = a;
+        c.label = horizon == 0 ? fmt::format("unweighted, alpha {}", a)
+                               : fmt::format("weighted H = {} ({}), alpha {}", horizon, w, a);
+        // Two tokens may give one horizon (0.5x and 1x of a one-step period): the first is kept.
+        if (!seen.insert(fmt::format("{}/{}", horizon, a)).second) {
+          std::cerr << fmt::format("tune-observer: '{}' is the same design as an earlier candidate: left out\n", c.label);
+          continue;
+        }
+        grid_.push_back(std::move(c));
+      }
+    }
+  }
+
+  // Stage 4: every training run, simulated or read once.
+  void LoadTraining() {
+    const model::Scenario& s = context_->scenario;
+    const model::Network& net = s.network;
+    for (std::uint64_t seed : seeds_) {
+      std::cerr << fmt::format("tune-observer: simulating the protocol's run with seed {}\n", seed);
+      model::ProtocolRun run = model::SimulateProtocol(s, seed);
+      TrainingRun t{fmt::format("seed {}", seed), run.estimator_inputs, run.readings, run.truth.states,
+                    0.5 * net.CriticalDensities(), verify::GeometryOf(s, run.schedule, false)};
+      runs_.push_back(std::move(t));
+    }
+    for (const std::string& d : o_.training_dirs) {
+      std::cerr << fmt::format("tune-observer: reading the training run {}\n", d);
+      TrainingDirectory dir = ReadTrainingDirectory(d, s, o_.training_periods, "--training-periods", "--training");
+      TrainingRun t;
+      t.name = d;
+      t.inputs = dir.inputs;
+      t.readings = dir.m.y;
+      t.truth = dir.truth;
+      t.x0 = Eigen::VectorXd::Zero(net.NumStates());  // rampart estimate's default initial estimate
+      t.geometry.sensor_states = s.sensors.StateIndices(net);
+      for (int p : dir.schedule.period_steps) t.geometry.reading_lag_s.push_back(0.5 * (p + 1) * net.time_step);
+      runs_.push_back(std::move(t));
+    }
+  }
+
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  // Stage 5: design each candidate (certified or not), score the certified ones.
+  void DesignAndScore() {
+    const model::ActmModel model(context_->scenario.network);
+    verify::EstimationStudyOptions eo;
+    eo.estimators = {"observer"};
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      Candidate& c = grid_[i];
+      if (o_.time_limit > 0.0 && Elapsed() >= o_.time_limit) {
+        stopped_ = true;
+        break;
+      }
+      std::cerr << fmt::format("tune-observer: candidate {}/{}: {}: designing\n", i + 1, grid_.size(), c.label);
+      DesignCliOptions d = o_.design;
+      d.alpha = c.alpha;
+      if (c.horizon > 0) {
+        d.weights_from = seeds_.empty() ? o_.training_dirs.front() : "protocol";
+        d.weights_horizon = c.horizon;
+        d.weights_periods = o_.training_periods;
+      }
+      design::DesignRequest r = MakeRequest(d, *context_);
+      r.progress = nullptr;
+      if (o_.time_limit > 0.0) r.time_limit_seconds = std::max(1.0, o_.time_limit - Elapsed());
+      const auto t0 = Clock::now();
+      const design::DesignOutcome out = design::RunDesign(*context_, r);
+      c.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (!out.summary.is_certified()) {
+        c.status = out.summary.status == design::DesignStatus::kSolverFailed ? "failed" : "refuted";
+        std::cerr << fmt::format("tune-observer:   {} ({:.1f} s): {}\n", c.status, c.seconds, out.summary.message);
+        continue;
+      }
+      c.status = "certified";
+      c.mu = out.gains.mu;
+      c.gains = out.gains;
+      for (const TrainingRun& t : runs_) {
+        const auto results = verify::RunEstimators(model, t.geometry, {t.inputs, t.readings, t.truth, t.x0},
+                                                   &*c.gains, eo, nullptr, nullptr);
+        c.rmse.push_back(results.front().metrics.rmse);
+      }
+      std::string scores;
+      for (double x : c.rmse) scores += fmt::format(" {:.4f}", x);
+      std::cerr << fmt::format("tune-observer:   certified, mu = {:.4g} ({:.1f} s); training RMSE{}\n", c.mu,
+                               c.seconds, scores);
+    }
+  }
+
+  Json TrainingJson() const {
+    Json t;
+    if (!seeds_.empty()) {
+      t["source"] = "protocol";
+      t["seeds"] = seeds_;
+      t["test_seed"] = context_->scenario.seed;
+      t["weights_seed"] = context_->scenario.estimation.training_seed;
+    } else {
+      t["source"] = "directories";
+      t["directories"] = o_.training_dirs;
+      t["sensor_periods_s"] = o_.training_periods;
+      t["weights_directory"] = o_.training_dirs.front();
+    }
+    t["runs"] = Json::array();
+    for (const TrainingRun& r : runs_) t["runs"].push_back(r.name);
+    return t;
+  }
+
+  Json TuningJson(const verify::ObserverSelection& sel) const {
+    Json j;
+    j["rule"] = "the least mean paper RMSE over the training runs; a candidate whose mean is within one standard error "
+                "of its paired difference to the best is tied with it, and the first tied candidate in grid order is "
+                "chosen (docs/decisions.md, \"Tuning the observer on training runs\")";
+    j["training"] = TrainingJson();
+    j["grid"] = {{"weights", o_.weights}, {"alphas", o_.alphas}, {"base_horizon_steps", base_horizon_}};
+    j["candidates"] = Json::array();
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const Candidate& c = grid_[i];
+      Json jc;
+      jc["label"] = c.label;
+      jc["weights"] = c.weights;
+      jc["weights_horizon_steps"] = c.horizon;
+      jc["alpha"] = c.alpha;
+      jc["status"] = c.status;
+      jc["mu"] = std::isfinite(c.mu) ? Json(c.mu) : Json(nullptr);
+      jc["design_seconds"] = c.seconds;
+      jc["training_rmse"] = Json::array();
+      for (double x : c.rmse) jc["training_rmse"].push_back(std::isfinite(x) ? Json(x) : Json(nullptr));
+      jc["mean_rmse"] = sel.eligible[i] ? Json(sel.mean[i]) : Json(nullptr);
+      jc["spread"] = sel.eligible[i] ? Json(sel.spread[i]) : Json(nullptr);
+      jc["tied_with_best"] = static_cast<bool>(sel.tied[i]);
+      j["candidates"].push_back(std::move(jc));
+    }
+    j["best_mean"] = grid_[sel.best_mean].label;
+    j["selected"] = grid_[sel.selected].label;
+    j["reason"] = sel.reason;
+    j["time_limit_s"] = o_.time_limit;
+    j["stopped_by_time_limit"] = stopped_;
+    return j;
+  }
+
+  std::string Table(const verify::ObserverSelection& sel) const {
+    std::string out = fmt::format("{:<40} {:>9} {:>9}", "candidate", "status", "mu");
+    for (const TrainingRun& r : runs_) out += fmt::format(" {:>10}", r.name.substr(0, 10));
+    out += fmt::format(" {:>10} {:>9}\n", "mean", "spread");
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const Candidate& c = grid_[i];
+      const char* mark = static_cast<int>(i) == sel.selected ? "* " : sel.tied[i] ? "= " : "  ";
+      out += fmt::format("{}{:<38} {:>9} {:>9.4g}", mark, c.label, c.status.substr(0, 9), c.mu);
+      for (size_t j = 0; j < runs_.size(); ++j)
+        out += j < c.rmse.size() ? fmt::format(" {:>10.4f}", c.rmse[j]) : fmt::format(" {:>10}", "-");
+      out += sel.eligible[i] ? fmt::format(" {:>10.4f} {:>9.2g}\n", sel.mean[i], sel.spread[i])
+                             : fmt::format(" {:>10} {:>9}\n", "-", "-");
+    }
+    return out;
+  }
+
+  // Stage 6: the rule, the table, the selected candidate's gain file with its record.
+  int Select() {
+    std::vector<std::vector<double>> scores;
+    std::vector<std::string> labels;
+    for (const Candidate& c : grid_) {
+      scores.push_back(c.rmse);
+      labels.push_back(c.label);
+    }
+    const verify::ObserverSelection sel = verify::SelectObserverCandidate(scores, labels);
+    if (sel.selected < 0) {
+      std::cout << "no candidate was certified and scored" << (stopped_ ? " before the time limit" : "")
+                << "; no gain file written\n";
+      return stopped_ ? kExitFailure : kExitRefuted;
+    }
+    std::cout << Table(sel) << "(* selected, = within the spread of the least mean; RMSE: the paper's, on each "
+              << "training run)\n" << sel.reason << "\n";
+    if (stopped_) std::cout << "time limit reached: the candidates not run are not in the selection\n";
+    design::GainFile g = *grid_[sel.selected].gains;
+    g.tuning_json = TuningJson(sel).dump();
+    if (!o_.candidates_dir.empty()) {
+      model::WriteDirectoryAtomically(o_.candidates_dir, [&](const std::filesystem::path& dir) {
+        for (size_t i = 0; i < grid_.size(); ++i)
+          if (grid_[i].gains) design::WriteGainFile(*grid_[i].gains, (dir / fmt::format("candidate-{}.json", i + 1)).string());
+      });
+      std::cout << "wrote every certified candidate's gain file to " << o_.candidates_dir << " (candidate-N.json)\n";
+    }
+    design::WriteGainFile(g, o_.design.out);
+    std::cout << "wrote " << o_.design.out << " (" << grid_[sel.selected].label << ")\n";
+    return kExitSuccess;
+  }
+
+  const TuneObserverOptions& o_;
+  Clock::time_point start_;
+  std::unique_ptr<design::DesignContext> context_;
+  std::vector<std::uint64_t> seeds_;
+  std::vector<Candidate> grid_;
+  std::vector<TrainingRun> runs_;
+  int base_horizon_ = 0;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+void RegisterTuneObserver(CLI::App& app, CommandResult& result) {
+  auto o = std::make_shared<TuneObserverOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "tune-observer",
+      "Tune the observer's design on training runs (docs/decisions.md, \"Tuning the observer on training runs\"): "
+      "every candidate of the grid (--weights x --alphas) is a certified design, scored by the paper's RMSE on each "
+      "training run; the least mean wins unless an earlier candidate is within one standard error of it. Writes "
+      "the chosen gain file with a \"tuning\" record. Exit 0, 2 on bad input, 3 when no candidate is certified, 1 "
+      "when the time limit left none.");
+  DesignCliOptions& d = o->design;
+  d.formulation = "multiplier";
+  d.region = "uncongested";
+  cmd->add_option("--scenario", d.scenario, "scenario JSON file (default: the paper's case study)");
+  cmd->add_option("--formulation", d.formulation, "derived | multiplier (default)")
+      ->check(CLI::IsMember({"derived", "multiplier"}));
+  cmd->add_option("--region", d.region, "full | uncongested (default) | region JSON file");
+  cmd->add_option("--A", d.a_source, "linear part: identity | regime:uncongested | matrix file (n x n)");
+  cmd->add_option("--backend", d.backend, "SDP solver: rampart | csdp")->check(CLI::IsMember({"rampart", "csdp"}));
+  cmd->add_option("--z-scale", d.z_scale, "Z = z_scale I (paper: 0.1)");
+  cmd->add_option("--weights-floor", d.weights_floor, "weights below FLOOR times the largest are raised to it")
+      ->check(CLI::Range(1e-9, 1.0));
+  cmd->add_option("--weights", o->weights,
+                  "the weighting grid: none (unweighted), Fx (weighted, H = F times the longest sensor period) or H "
+                  "in steps (default 1x,2x,0.5x,none; the first is preferred within the spread)")
+      ->delimiter(',');
+  cmd->add_option("--alphas", o->alphas, "the decay rates of the grid (default 0.05,0.1)")->delimiter(',');
+  cmd->add_option("--training-seeds", o->training_seeds,
+                  "simulated training runs of the scenario's protocol, seeds other than the scenario's (test) seed; "
+                  "weights come from the protocol's training seed")
+      ->delimiter(',');
+  cmd->add_option("--training", o->training_dirs,
+                  "a training run on disk (states.csv, inputs.csv, measurements.csv), repeatable; weights come from "
+                  "the first");
+  cmd->add_option("--training-periods", o->training_periods,
+                  "the training readings' sensor periods [s] (one for all or one per sensor; causal aggregation)")
+      ->delimiter(',');
+  cmd->add_option("--base-horizon", o->base_horizon,
+                  "the longest sensor period in steps, the unit of Fx (default: from the protocol or --training-periods)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--time-limit", o->time_limit,
+                  "seconds (0: none); candidates not designed by then are left out and the record says so")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out", d.out, "the chosen gain file (JSON)")->required();
+  cmd->add_option("--candidates", o->candidates_dir,
+                  "also write every certified candidate's gain file, DIR/candidate-N.json in grid order (no tuning "
+                  "record: only --out is the tuned design)");
+  cmd->callback([o, &result]() { result.exit_code = TuneObserverRun(*o).Run(); });
+}
+
+}  // namespace rampart::cli

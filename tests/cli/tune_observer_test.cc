@@ -1,0 +1,118 @@
+// `rampart tune-observer`: the grid's certified designs scored on training runs of the
+// scenario's protocol, the selection recorded in the gain file, bad input refused.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <boost/test/unit_test.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cli_sandbox.h"
+#include "../three_cells_protocol.h"
+
+namespace {
+
+using rampart::testing::Contains;
+using rampart::testing::ExpectBadInput;
+using rampart::testing::ReadText;
+using rampart::testing::RunOk;
+using rampart::testing::Sandbox;
+using rampart::testing::WriteText;
+
+// Five states, four sensors, the paper's diagram: certifies on 'uncongested' in a fraction
+// of a second (tests/design/noise_weights_test.cc); test seed 3, weights from seed 4.
+void WriteScenario(const Sandbox& box) {
+  nlohmann::json j = rampart::testing::ThreeCellsPaperDiagramScenario();
+  j["steps"] = 300;
+  WriteText(box.dir / "s.json", j.dump());
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(tune_observer_test)
+
+BOOST_AUTO_TEST_CASE(records_the_training_runs_the_grid_and_the_selection) {
+  Sandbox box;
+  WriteScenario(box);
+  const auto r = RunOk(box, "tune-observer --scenario s.json --training-seeds 5,6,7 --weights 1x,none "
+                            "--alphas 0.05,0.2 --out g.json");
+  BOOST_TEST(Contains(r.err, "candidate 4/4"), r.err);
+  BOOST_TEST(Contains(r.out, "wrote g.json"), r.out);
+  const nlohmann::json g = nlohmann::json::parse(ReadText(box.dir / "g.json"));
+  const nlohmann::json& t = g.at("tuning");
+  BOOST_TEST(t.at("training").at("source") == "protocol");
+  BOOST_TEST((t.at("training").at("seeds") == nlohmann::json::array({5, 6, 7})));
+  BOOST_TEST(t.at("training").at("test_seed") == 3);
+  BOOST_TEST(t.at("training").at("weights_seed") == 4);
+  const nlohmann::json& c = t.at("candidates");
+  BOOST_TEST_REQUIRE(c.size() == 4u);
+  BOOST_TEST(c[0].at("weights_horizon_steps") == 60);  // 1x: the longest period, 60 s
+  BOOST_TEST(c[2].at("weights_horizon_steps") == 0);
+  // The rule, recomputed from the record: the least mean, or the first candidate within one
+  // standard error of its paired difference to it.
+  int best = -1;
+  for (int i = 0; i < 4; ++i) {
+    BOOST_TEST_REQUIRE(c[i].at("status") == "certified");
+    BOOST_TEST_REQUIRE(c[i].at("training_rmse").size() == 3u);
+    double mean = 0.0;
+    for (double x : c[i].at("training_rmse")) mean += x / 3.0;
+    BOOST_TEST(c[i].at("mean_rmse").get<double>() == mean, boost::test_tools::tolerance(1e-12));
+    if (best < 0 || mean < c[best].at("mean_rmse").get<double>()) best = i;
+  }
+  int selected = -1;
+  for (int i = 0; i < 4 && selected < 0; ++i) {
+    std::vector<double> d;
+    for (int j = 0; j < 3; ++j) d.push_back(c[i]["training_rmse"][j].get<double>() - c[best]["training_rmse"][j].get<double>());
+    const double m = (d[0] + d[1] + d[2]) / 3.0;
+    const double se = std::sqrt(((d[0] - m) * (d[0] - m) + (d[1] - m) * (d[1] - m) + (d[2] - m) * (d[2] - m)) / 2.0 / 3.0);
+    if (m <= se) selected = i;
+  }
+  BOOST_TEST(t.at("best_mean") == c[best].at("label"));
+  BOOST_TEST(t.at("selected") == c[selected].at("label"));
+  // The file is the selected candidate's, and it still loads and rechecks.
+  BOOST_TEST(g.at("alpha").get<double>() == c[selected].at("alpha").get<double>());
+  BOOST_TEST(g.contains("noise_weights") == (c[selected].at("weights_horizon_steps").get<int>() > 0));
+  RunOk(box, "check-gains g.json");
+}
+
+// Training runs on disk (two `rampart simulate` runs): weights from the first directory,
+// every candidate scored on both, the record names the directories.
+BOOST_AUTO_TEST_CASE(tunes_on_training_directories) {
+  Sandbox box;
+  WriteScenario(box);
+  RunOk(box, "simulate --scenario s.json --seed 11 --out r1 --quiet");
+  RunOk(box, "simulate --scenario s.json --seed 12 --out r2 --quiet");
+  const auto r = RunOk(box, "tune-observer --scenario s.json --training r1 --training r2 --training-periods 20,20,30,60 "
+                            "--weights 1x,0.5x,none --alphas 0.05 --candidates cands --out g.json");
+  const nlohmann::json t = nlohmann::json::parse(ReadText(box.dir / "g.json")).at("tuning");
+  BOOST_TEST(t.at("training").at("source") == "directories");
+  BOOST_TEST((t.at("training").at("directories") == nlohmann::json::array({"r1", "r2"})));
+  BOOST_TEST(t.at("training").at("weights_directory") == "r1");
+  const nlohmann::json& c = t.at("candidates");
+  BOOST_TEST_REQUIRE(c.size() == 3u);
+  BOOST_TEST(c[0].at("weights_horizon_steps") == 60);
+  BOOST_TEST(c[1].at("weights_horizon_steps") == 30);
+  for (const nlohmann::json& k : c) BOOST_TEST(k.at("training_rmse").size() == 2u);
+  BOOST_TEST(box.Exists("cands/candidate-1.json"));
+  BOOST_TEST(box.Exists("cands/candidate-3.json"));
+  RunOk(box, "check-gains g.json");
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_exits_2_naming_the_field_and_writes_nothing) {
+  Sandbox box;
+  WriteScenario(box);
+  const std::string base = "tune-observer --scenario s.json --out g.json ";
+  ExpectBadInput(box, base + "--training-seeds 5 --weights ''", {"--weights"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5 --weights 1x,0y", {"--weights", "0y"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5 --alphas nan", {"--alphas"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5 --alphas 1.5", {"--alphas"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5,3", {"--training-seeds", "test seed 3"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5,5", {"--training-seeds", "distinct"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5 --training .", {"--training-seeds", "not both"}, 1);
+  ExpectBadInput(box, base, {"--training-seeds", "neither"}, 1);
+  ExpectBadInput(box, base + "--training-seeds 5 --training-periods 30", {"--training-periods"}, 1);
+  ExpectBadInput(box, base + "--training missing_dir", {"--training", "missing_dir"}, 1);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
