@@ -221,9 +221,7 @@ void Planner::Prepare() {
   if (k_min_ > k_max_ || k_min_ < static_cast<int>(must_.size()))
     throw InputError("--k-min", "", fmt::format("must-keep size {} <= k-min <= k-max {}", must_.size(), k_max_),
                      std::to_string(k_min_));
-  if (o_.gain_radius >= 0 && o_.formulation == "printed")
-    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
-                     "printed");
+  CheckGainRadiusFormulation(o_.gain_radius, o_.formulation);
 }
 
 std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, const std::string& method) {

@@ -74,6 +74,13 @@ inline void AddStructureOptions(CLI::App* cmd, int* p_bandwidth, int* gain_radiu
       ->check(CLI::Range(0, 1000000));
 }
 
+/// --gain-radius needs the dilated LMI 1, which the printed formulation does not have.
+inline void CheckGainRadiusFormulation(int gain_radius, const std::string& formulation) {
+  if (gain_radius >= 0 && formulation == "printed")
+    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
+                     "printed");
+}
+
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--scenario", o->scenario, "scenario JSON file (default: the paper's case study)");
   cmd->add_option("--formulation", o->formulation,
@@ -207,9 +214,7 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
   r.problem.z_scale = o.z_scale;
   r.problem.p_bandwidth_cells = o.p_bandwidth;
   r.problem.gain_radius_cells = o.gain_radius;
-  if (o.gain_radius >= 0 && o.formulation == "printed")
-    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
-                     "printed");
+  CheckGainRadiusFormulation(o.gain_radius, o.formulation);
   r.switched = o.formulation == "switched";
   if (r.switched) {
     r.design.formulation = design::Formulation::kMultiplier;

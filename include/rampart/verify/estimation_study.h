@@ -40,8 +40,8 @@ struct EstimatorResult {
   std::string key;       ///< observer, open_loop, interpolation, hold_upstream, asm, ukf_paper, ukf_tuned, enkf
   std::string name;      ///< for tables
   std::string settings;  ///< one line: the parameters it ran with
-  Eigen::MatrixXd estimates;
-  EstimationMetrics metrics;
+  Eigen::MatrixXd estimates{};
+  EstimationMetrics metrics{};
   double seconds = 0.0;
   double microseconds_per_step = 0.0;
 };
