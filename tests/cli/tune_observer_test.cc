@@ -99,6 +99,17 @@ BOOST_AUTO_TEST_CASE(tunes_on_training_directories) {
   RunOk(box, "check-gains g.json");
 }
 
+// A limit shorter than any design: no candidate, exit 1, no gain file (the limit is checked
+// before each candidate, so 1 ns has always passed by the first).
+BOOST_AUTO_TEST_CASE(a_time_limit_that_leaves_no_candidate_writes_nothing) {
+  Sandbox box;
+  WriteScenario(box);
+  const auto r = box.Run("tune-observer --scenario s.json --training-seeds 5 --time-limit 1e-9 --out g.json");
+  BOOST_TEST(r.exit_code == 1, r.err);
+  BOOST_TEST(Contains(r.out, "before the time limit"), r.out);
+  BOOST_TEST(!box.Exists("g.json"));
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_exits_2_naming_the_field_and_writes_nothing) {
   Sandbox box;
   WriteScenario(box);
