@@ -145,7 +145,9 @@ void FinishSwitched(const ObserverProblem& base, const std::vector<SwitchedClass
   g.P = 0.5 * (ns.P + ns.P.transpose()) * s;
   g.L = g.P.ldlt().solve(ns.Y * s);
   g.Y = g.P * g.L;
-  g.A = MatrixXd::Identity(n, n);
+  // The multiplier LMIs do not use A, but the file keeps the one its A_source names, as
+  // the multiplier formulation's files do, so that the recheck on load derives the same.
+  g.A = base.A.size() != 0 ? base.A : MatrixXd::Identity(n, n);
   detail::CopyOutputAndDisturbanceMatrices(base, &g);
   g.mu1 = options.mu1;
   g.mu2 = 0.0;

@@ -10,6 +10,7 @@
 
 #include "rampart/design/certify.h"
 #include "rampart/design/gain_file.h"
+#include "rampart/design/gain_recheck.h"
 #include "rampart/design/switched.h"
 #include "rampart/model/scenario.h"
 #include "design/three_cells_scenario.h"
@@ -60,6 +61,22 @@ BOOST_AUTO_TEST_CASE(certified_with_decay_and_growth) {
   BOOST_CHECK(Holds(g));
   // The recheck's blocks: one decrease block per class and the output block.
   BOOST_CHECK_EQUAL(rd::RecheckCertificate(g).blocks.size(), 3u);
+}
+
+// The switched LMIs do not use A, but a file designed with another A_source must still
+// pass the recheck on load, which derives A from A_source (it used to store A = I).
+BOOST_AUTO_TEST_CASE(a_from_the_uncongested_regime_is_stored_and_rechecks) {
+  rd::DesignRequest r = Request();
+  r.problem.a.source = "regime:uncongested";
+  const rd::DesignContext c = Context();
+  const rd::DesignOutcome out = rd::RunDesign(c, r);
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  BOOST_CHECK_EQUAL(out.gains.a_source, "regime:uncongested");
+  const int n = static_cast<int>(out.gains.P.rows());
+  BOOST_CHECK(!out.gains.A.isApprox(Eigen::MatrixXd::Identity(n, n)));
+  const rd::GainRecheck recheck = rd::RecheckGains(out.gains, c.scenario);
+  BOOST_CHECK_MESSAGE(!recheck.mismatch.has_value(), (recheck.mismatch ? recheck.mismatch->Describe() : std::string()));
+  BOOST_CHECK_MESSAGE(recheck.is_certified(), recheck.Verdict());
 }
 
 BOOST_AUTO_TEST_CASE(json_round_trip) {
