@@ -46,7 +46,8 @@ void InteriorPoint::AllocateWorkspace() {
     }
   };
   for (BlockMatrix* b : {&F0_, &X_, &Y_, &Xinv_, &P_, &dX_, &dY_, &dXa_, &dYa_, &R_, &T1_, &T2_,
-                         &AX_, &D_, &Ginv_, &SP_, &dY_restore_, &ray_, &best_X_, &best_Y_}) {
+                         &AX_, &D_, &Ginv_, &SP_, &dY_restore_, &ray_, &best_X_, &best_Y_,
+                         &cg_sv_, &cg_dX_, &cg_dY_}) {
     alloc(b);
   }
   // Reserved first: a reallocation would copy the preallocated LLT / eigensolvers, whose
@@ -70,7 +71,10 @@ void InteriorPoint::AllocateWorkspace() {
     lanczos_sub_.push_back(VectorXd::Zero(k + 1));
     lanczos_eig_.emplace_back(k + 1);
   }
-  for (VectorXd* v : {&x_, &dx_, &dxa_, &rhs_, &aty_, &d_, &e_, &best_x_}) *v = VectorXd::Zero(m_);
+  for (VectorXd* v : {&x_, &dx_, &dxa_, &rhs_, &aty_, &d_, &e_, &best_x_, &cg_r_, &cg_z_, &cg_p_,
+                      &cg_q_, &cg_dx_}) {
+    *v = VectorXd::Zero(m_);
+  }
 }
 
 // G_ij = tr(F_i F_j) for the dual restoration and, over the leading k_ constraints, the

@@ -91,6 +91,11 @@ struct Progress {
   /// Best max(gap, pinf, dinf) at a halving and the iteration it was reached.
   double best_measure = kInfinity;
   int best_iteration = 0;
+  /// mu at its last halving and max(pinf, dinf) then: a halving of mu without a rise of
+  /// the infeasibilities is progress too (the relative gap, bounded by 1, hardly moves while
+  /// c'x is far above tr(F_0 Y); docs/sdp-solver.md, "Status tests").
+  double mu_mark = kInfinity;
+  double mu_mark_infeasibility = kInfinity;
   /// Best max(gap/tol, pinf/tol, dinf/tol); its iterate is kept in best_x_, best_X_, best_Y_.
   double best_scaled = kInfinity;
   double best_dual_infeasibility = kInfinity;
@@ -173,6 +178,12 @@ class InteriorPoint {
   /// dx = M^-1 rhs_, dX = A(dx) + P, dY = R - S(dX), refined (both directions).
   void SolveForDirection();
   void RefineDual();
+  /// out = S(V): sym(X^-1 V Y) (HKM), D V D (NT), V o D on diagonal blocks.
+  void ApplyScaling(const BlockMatrix& V, BlockMatrix* out);
+  /// Conjugate gradients on A*(S(A(dx))) = rhs for the direction's dual equations, when
+  /// the plain refinement stagnates (docs/sdp-solver.md, "Method" 7); r = current residual
+  /// A*(dY) - d. Returns the final ||d - A*(dY)||.
+  double ConjugateGradientRefinement(double target);
   /// Takes the predictor point when it meets every tolerance (the final affine step).
   bool TryFinalAffineStep(double max_primal, double max_dual, Step* step);
   /// The corrector's sigma (CenteringRule) from the predictor's maximal steps.
@@ -226,6 +237,14 @@ class InteriorPoint {
   std::vector<Eigen::VectorXd> lanczos_w_, lanczos_t_, lanczos_c_, lanczos_diag_, lanczos_sub_;
   std::vector<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>> lanczos_eig_;
   Eigen::VectorXd x_, dx_, dxa_, rhs_, aty_, d_, e_, best_x_;
+  // Conjugate-gradient refinement (RefineDual): residual, preconditioned residual,
+  // search direction, operator times it, the direction before the refinement.
+  Eigen::VectorXd cg_r_, cg_z_, cg_p_, cg_q_, cg_dx_;
+  BlockMatrix cg_sv_, cg_dX_, cg_dY_;
+  static constexpr int kCgIterations = 30;
+  static constexpr int kCgStagnation = 10;  ///< iterations without a new best residual
+  /// Conjugate gradients run when the refined error exceeds this fraction of ||d||.
+  static constexpr double kCgErrorFraction = 0.1;
   BlockMatrix best_X_, best_Y_;
   Measures measures_;
   Progress progress_;

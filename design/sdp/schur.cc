@@ -242,7 +242,11 @@ bool SchurComplement::Factor(int* retries) {
       if (delta > 1e-4) return false;
       ++*retries;
       for (int j = 0; j < m_; ++j) {
-        const double v = original_diagonal_[j] * (1.0 + delta) + 1e-3 * delta * max_diagonal;
+        // Relative to each row's own diagonal (a shift of the Jacobi-scaled M by delta I),
+        // so rows with small diagonals are not swamped; an absolute shift only where the
+        // diagonal is zero.
+        const double djj = original_diagonal_[j];
+        const double v = djj > 0.0 ? djj * (1.0 + delta) : djj * (1.0 + delta) + 1e-3 * delta * max_diagonal;
         if (dense) {
           M_(j, j) = v;
         } else {

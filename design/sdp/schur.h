@@ -70,12 +70,18 @@ class SchurComplement {
   /// M_ij = tr(F_i A F_j B). A and B are indexed like problem.blocks (diagonal blocks as
   /// n x 1 columns).
   void Form(const BlockMatrix& A, const BlockMatrix& B);
-  /// Cholesky of M; on failure adds delta * max(diag M) * I with delta = 1e-14, 1e-12, ...
-  /// up to 1e-4 and retries. Returns false when every retry failed; `retries` counts them.
+  /// Cholesky of M; on failure (after the LDLT of a dense M) scales every positive
+  /// diagonal entry by 1 + delta (others: + delta (|M_jj| + 1e-3 max diag M)) with
+  /// delta = 1e-12, 1e-10, ... up to 1e-4 and retries. Returns false when every retry
+  /// failed; `retries` counts them.
   bool Factor(int* retries);
   /// Solves M x = rhs with the last factorisation (in place), with up to three steps of
   /// iterative refinement against the unregularised M.
   void Solve(Eigen::VectorXd* rhs);
+  /// Solves with the last factorisation only (no refinement): a fixed symmetric positive
+  /// definite approximation of M^-1, the preconditioner of InteriorPoint::RefineDual's
+  /// conjugate gradients.
+  void ApplyFactorInverse(Eigen::VectorXd* rhs) { SolveOnce(rhs); }
   SchurFactorization used() const { return used_; }
   double density() const { return density_; }
 

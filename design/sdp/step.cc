@@ -123,56 +123,120 @@ void InteriorPoint::SolveForDirection() {
   schur_.Solve(&rhs_);
   dx_ = rhs_;
   ApplyA(dx_, &dX_);
+  for (int b = 0; b < nb_; ++b) dX_.blocks[b] += P_.blocks[b];
+  ApplyScaling(dX_, &cg_sv_);
+  for (int b = 0; b < nb_; ++b) dY_.blocks[b] = R_.blocks[b] - cg_sv_.blocks[b];
+  RefineDual();
+}
+
+void InteriorPoint::ApplyScaling(const BlockMatrix& V, BlockMatrix* out) {
   for (int b = 0; b < nb_; ++b) {
-    dX_.blocks[b] += P_.blocks[b];
     if (diagonal_[b]) {
-      dY_.blocks[b] = R_.blocks[b] - dX_.blocks[b].cwiseProduct(D_.blocks[b]);
+      out->blocks[b] = V.blocks[b].cwiseProduct(D_.blocks[b]);
     } else if (options_.direction == SearchDirection::kHkm) {
-      T1_.blocks[b].noalias() = dX_.blocks[b] * Y_.blocks[b];
+      T1_.blocks[b].noalias() = V.blocks[b] * Y_.blocks[b];
       T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
-      dY_.blocks[b] = R_.blocks[b] - 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
+      out->blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     } else {
-      T1_.blocks[b].noalias() = dX_.blocks[b] * D_.blocks[b];
-      dY_.blocks[b] = R_.blocks[b];
-      dY_.blocks[b].noalias() -= D_.blocks[b] * T1_.blocks[b];
+      T1_.blocks[b].noalias() = V.blocks[b] * D_.blocks[b];
+      out->blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
     }
   }
-  RefineDual();
 }
 
 // The direction must satisfy tr(F_i dY) = d_i. Rounding in M (whose condition grows
 // like 1/mu^2) breaks this near the optimum; refine against the operator itself:
 // e = d - A*(dY), M delta = -e, dx += delta, dX += A(delta), dY -= S(A(delta)).
 void InteriorPoint::RefineDual() {
+  const double target = 1e-2 * options_.dual_infeasibility_tolerance * (1.0 + norm_c_);
   double previous = kInfinity;
   for (int round = 0; round < 2; ++round) {
     ApplyAdjoint(dY_, &e_);
     e_ = d_ - e_;
     const double r = e_.norm();
-    if (!(r < 0.5 * previous) ||
-        r <= 1e-2 * options_.dual_infeasibility_tolerance * (1.0 + norm_c_)) {
-      return;
-    }
+    if (r <= target) return;
+    if (!(r < 0.5 * previous)) break;
     previous = r;
     // dY = R - S(dX) with dX = A(dx) + P, so A*(dY) changes by -M delta when dx
     // changes by delta: delta = -M^-1 e.
     schur_.Solve(&e_);
     dx_ -= e_;
     ApplyA(e_, &AX_);
+    ApplyScaling(AX_, &cg_sv_);
     for (int b = 0; b < nb_; ++b) {
       dX_.blocks[b] -= AX_.blocks[b];
-      if (diagonal_[b]) {
-        dY_.blocks[b] += AX_.blocks[b].cwiseProduct(D_.blocks[b]);
-      } else if (options_.direction == SearchDirection::kHkm) {
-        T1_.blocks[b].noalias() = AX_.blocks[b] * Y_.blocks[b];
-        T2_.blocks[b].noalias() = Xinv_.blocks[b] * T1_.blocks[b];
-        dY_.blocks[b] += 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
-      } else {
-        T1_.blocks[b].noalias() = AX_.blocks[b] * D_.blocks[b];
-        dY_.blocks[b].noalias() += D_.blocks[b] * T1_.blocks[b];
-      }
+      dY_.blocks[b] += cg_sv_.blocks[b];
     }
   }
+  // The plain refinement stagnated (or used its rounds) above the target: the factor has
+  // lost too much accuracy for it to converge. Conjugate gradients, preconditioned by the
+  // same factor, still converge on its few badly approximated directions. Only in the end
+  // game (the best iterate within 1e4 times the tolerances, where the dual residual must
+  // reach the tolerance) and when the error is not small against the residual d the step
+  // is meant to remove: a step alpha leaves (1 - alpha) d + alpha e.
+  if (!exact_steps_) return;
+  ApplyAdjoint(dY_, &e_);
+  e_ = d_ - e_;
+  const double error = e_.norm();
+  if (error > target && error > kCgErrorFraction * d_.norm()) ConjugateGradientRefinement(target);
+}
+
+// Solves A*(S(A(delta))) = -e for the correction of dx by conjugate gradients on the
+// operator itself (not the formed M), preconditioned by the Schur factor; the operator is
+// symmetric positive definite (S is for HKM on the symmetric matrices in the trace inner
+// product, and for NT). Kept only if the recomputed residual ||d - A*(dY)|| fell.
+double InteriorPoint::ConjugateGradientRefinement(double target) {
+  const double start = e_.norm();
+  cg_dx_ = dx_;
+  for (int b = 0; b < nb_; ++b) {
+    cg_dX_.blocks[b] = dX_.blocks[b];
+    cg_dY_.blocks[b] = dY_.blocks[b];
+  }
+  // Residual of K dx = b in the unknown dx: r = b - K dx = A*(dY) - d = -e.
+  cg_r_ = -e_;
+  cg_z_ = cg_r_;
+  schur_.ApplyFactorInverse(&cg_z_);
+  cg_p_ = cg_z_;
+  double rz = cg_r_.dot(cg_z_);
+  double best = start;
+  int best_k = 0;
+  for (int k = 0; k < kCgIterations && rz > 0.0; ++k) {
+    ApplyA(cg_p_, &AX_);
+    ApplyScaling(AX_, &cg_sv_);
+    ApplyAdjoint(cg_sv_, &cg_q_);  // K p
+    const double pq = cg_p_.dot(cg_q_);
+    if (!(pq > 0.0)) break;
+    const double alpha = rz / pq;
+    dx_ += alpha * cg_p_;
+    for (int b = 0; b < nb_; ++b) {
+      dX_.blocks[b] += alpha * AX_.blocks[b];
+      dY_.blocks[b] -= alpha * cg_sv_.blocks[b];
+    }
+    cg_r_ -= alpha * cg_q_;
+    const double r = cg_r_.norm();
+    if (r < best) {
+      best = r;
+      best_k = k;
+    }
+    // Converged, or stagnating (the preconditioner is too poor, or rounding in evaluating
+    // A*(dY) is the floor): stop.
+    if (r <= target || k - best_k >= kCgStagnation) break;
+    cg_z_ = cg_r_;
+    schur_.ApplyFactorInverse(&cg_z_);
+    const double rz_next = cg_r_.dot(cg_z_);
+    cg_p_ = cg_z_ + (rz_next / rz) * cg_p_;
+    rz = rz_next;
+  }
+  ApplyAdjoint(dY_, &e_);
+  e_ = d_ - e_;
+  const double end = e_.norm();
+  if (end < start) return end;
+  dx_ = cg_dx_;
+  for (int b = 0; b < nb_; ++b) {
+    dX_.blocks[b] = cg_dX_.blocks[b];
+    dY_.blocks[b] = cg_dY_.blocks[b];
+  }
+  return start;
 }
 
 // Near the end the predictor point itself may meet the tolerances: take it (the next

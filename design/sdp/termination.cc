@@ -53,6 +53,12 @@ std::optional<Termination> InteriorPoint::CheckTermination(int iteration,
     progress_.best_measure = measure;
     progress_.best_iteration = iteration;
   }
+  const double infeasibility = std::max(r.primal_infeasibility, r.dual_infeasibility);
+  if (r.mu < 0.5 * progress_.mu_mark && infeasibility <= progress_.mu_mark_infeasibility) {
+    progress_.mu_mark = r.mu;
+    progress_.mu_mark_infeasibility = infeasibility;
+    progress_.best_iteration = iteration;
+  }
   if (iteration >= options_.max_iterations) {
     return Termination{SolverStatus::kMaxIterations,
                        fmt::format("{} iterations", options_.max_iterations)};
@@ -63,8 +69,9 @@ std::optional<Termination> InteriorPoint::CheckTermination(int iteration,
   return CheckProgress(iteration);
 }
 
-// CSDP's "stuck" exits: no halving of max(gap, pinf, dinf) in 10 iterations, or, in the
-// end game, of the scaled measure in kStallIterations iterations.
+// CSDP's "stuck" exits: no halving of max(gap, pinf, dinf) nor of mu (without a rise of
+// max(pinf, dinf)) in 10 iterations, or, in the end game, of the scaled measure in
+// kStallIterations iterations.
 std::optional<Termination> InteriorPoint::CheckProgress(int iteration) {
   const Measures& r = measures_;
   Progress& p = progress_;
@@ -79,7 +86,7 @@ std::optional<Termination> InteriorPoint::CheckProgress(int iteration) {
   p.previous_ray_ratio = ray_ratio;
   if (iteration - p.best_iteration > 10) {
     return Termination{SolverStatus::kInsufficientProgress,
-                       "the residuals did not halve in 10 iterations"};
+                       "neither the residuals nor mu halved in 10 iterations"};
   }
   // End-game stall: once the best iterate meets the reduced tolerances, kStallIterations
   // iterations without halving the scaled measure end the run (the best iterate is

@@ -160,7 +160,12 @@ BOOST_AUTO_TEST_CASE(solved_within_tolerance_of_infeasible) {
 // docs/sdp-solver.md, "Certificate margin"), data printed with 17 digits. Before the
 // margin guard the main-run ratio test declared PrimalInfeasible with a certificate of
 // residual <= 1e-8 but tr(Y) = 3.7e16: margin 1 / tr(Y) = 2.7e-17, i.e. nothing at the
-// data's precision (1e-16 ||F_0||). Now the run ends undecided, saying so.
+// data's precision (1e-16 ||F_0||). With the guard alone the run ended
+// InsufficientProgress ("infeasible only at rounding level"); since the conjugate-gradient
+// refinement of the end game's dual directions (docs/sdp-solver.md, "Method" 7) it no
+// longer drifts towards that candidate and ends AlmostSolved at the feasible point
+// (relative gap 1.5e-7, residuals ~1e-15 observed). The primal-side guard itself is
+// tested by primal_ray_margin_guard below.
 BOOST_AUTO_TEST_CASE(weakly_feasible_rounding_level_certificate_is_not_a_verdict) {
   sdp::Problem p;
   p.blocks = {{sdp::BlockType::kSymmetric, 2}};
@@ -174,18 +179,38 @@ BOOST_AUTO_TEST_CASE(weakly_feasible_rounding_level_certificate_is_not_a_verdict
   const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
   BOOST_TEST_MESSAGE(s.FullReport());
   BOOST_TEST(s.status != sdp::SolverStatus::kPrimalInfeasible);
-  BOOST_TEST(s.status == sdp::SolverStatus::kInsufficientProgress);
-  BOOST_TEST(s.message.find("infeasible only at rounding level") != std::string::npos);
-  // The refused candidate's margin is reported and is below the guard
-  // (1e-12 (1 + ||F_0||_F), ||F_0||_F = 1.63).
+  BOOST_TEST(s.status == sdp::SolverStatus::kAlmostSolved);
+  // No certificate candidate was considered.
+  BOOST_TEST(s.certificate_margin == 0.0);
   const double norm_f0 = Dense(p, 0, 2).norm();
-  BOOST_TEST(s.certificate_margin > 0.0);
-  BOOST_TEST(s.certificate_margin <= 1e-12 * (1.0 + norm_f0));
   // The returned x is feasible at the same level: lambda_min(x F_1 - F_0) = -1.1e-15
   // observed (x = -0.5718), asserted >= -1e-12 (1 + ||F_0||_F).
   const double lmin = LambdaMin(sol.x[0] * Dense(p, 1, 2) - Dense(p, 0, 2));
   BOOST_TEST_MESSAGE("lambda_min(x F_1 - F_0) = " << lmin << ", x = " << sol.x[0]);
   BOOST_TEST(lmin >= -1e-12 * (1.0 + norm_f0));
+}
+
+// The primal-side guard: x - 1 >= 0 and -x - 1 >= 0 (one diagonal block of order 2,
+// F_1 = diag(1, -1), F_0 = diag(1, 1), c = 1) has no solution; Y = diag(1, 1) / 2 has
+// tr(F_1 Y) = 0, tr(F_0 Y) = 1 and proves lambda_min(x F_1 - F_0) <= -1 / tr(Y) = -1 for
+// every x: margin 1 (by hand). With certificate_margin_tolerance 0.6 (required margin
+// 0.6 (1 + ||F_0||_F) = 1.45) every candidate is refused, in the main run and in phase 1.
+BOOST_AUTO_TEST_CASE(primal_ray_margin_guard) {
+  sdp::Problem p;
+  p.blocks = {{sdp::BlockType::kDiagonal, 2}};
+  p.c = Eigen::VectorXd::Constant(1, 1.0);
+  p.constraint_matrices = {{{0, 0, 0, 1.0}, {0, 1, 1, 1.0}}, {{0, 0, 0, 1.0}, {0, 1, 1, -1.0}}};
+  sdp::Solution sol;
+  const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
+  BOOST_TEST(s.status == sdp::SolverStatus::kPrimalInfeasible);
+  BOOST_TEST(s.certificate_margin >= 1.0 - 1e-9);
+  sdp::SolverOptions strict;
+  strict.certificate_margin_tolerance = 0.6;
+  const sdp::SolverSummary r = sdp::Solve(p, strict, &sol);
+  BOOST_TEST(r.status != sdp::SolverStatus::kPrimalInfeasible);
+  BOOST_TEST(r.message.find("infeasible only at rounding level") != std::string::npos);
+  BOOST_TEST(r.certificate_margin > 0.0);
+  BOOST_TEST(r.certificate_margin <= 0.6 * (1.0 + std::sqrt(2.0)));
 }
 
 // The dual-side guard: min -x s.t. x >= 0 (one diagonal block of order 1, F_1 = 1,

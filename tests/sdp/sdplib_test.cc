@@ -38,8 +38,10 @@ struct Reference {
   int digits;
   double relative_tolerance;
   /// Must end Solved (all tolerances 1e-8). The others must reach the objective; they
-  /// may end AlmostSolved (control3: see docs/sdp-solver.md, "Known limitations"), the
-  /// ill-posed hinf problems also InsufficientProgress.
+  /// may end AlmostSolved (control3 and the ill-posed hinf problems: see
+  /// docs/sdp-solver.md, "Known limitations"), never InsufficientProgress: hinf3 did before
+  /// the conjugate-gradient refinement of the dual direction ("Method" 7), its dual
+  /// infeasibility stuck at ~1e-6 by directions the plain refinement could not correct.
   bool must_be_solved;
 };
 const Reference kReferences[] = {
@@ -73,14 +75,11 @@ void CheckSolved(const Reference& r) {
   const double half_unit =
       0.5 * std::pow(10.0, std::floor(std::log10(std::fabs(r.objective))) - (r.digits - 1));
   const double allowed = r.relative_tolerance * std::fabs(r.objective) + half_unit;
-  const bool hinf = std::string(r.name).rfind("hinf", 0) == 0;
   const sdp::SolverStatus st = summary.status;
   if (r.must_be_solved) {
     BOOST_TEST(st == sdp::SolverStatus::kSolved, r.name << " status " << ToString(st));
   } else {
-    BOOST_TEST((st == sdp::SolverStatus::kSolved || st == sdp::SolverStatus::kAlmostSolved ||
-                (hinf && st == sdp::SolverStatus::kInsufficientProgress)),
-               r.name << " status " << ToString(st));
+    BOOST_TEST(sdp::IsSolutionUsable(st), r.name << " status " << ToString(st));
   }
   BOOST_TEST(std::fabs(summary.primal_objective - r.objective) <= allowed,
              r.name << " primal " << summary.primal_objective << " vs " << r.objective);

@@ -41,7 +41,7 @@ enum class SolverStatus {
   /// The Schur complement could not be factored even regularised, an iterate or a search
   /// direction was not finite, or no step kept X and Y positive definite.
   kNumericalError,
-  /// max(gap, pinf, dinf) did not halve in 10 iterations, or the end game stalled for 5
+  /// neither max(gap, pinf, dinf) nor mu halved in 10 iterations, or the end game stalled for 5
   /// iterations, or a certificate was refused because its margin is at rounding level.
   kInsufficientProgress,
 };
