@@ -311,7 +311,11 @@ int main(int argc, char** argv) {
         Run r = Peer(peer, file, e.objective_scale, max_seconds);
         r.variables = c.problem.num_variables();
         r.order = c.problem.blocks[t.decrease_block].size;
-        if ((r.status == "solved" || r.status == "pdOPT") && (best_peer == 0.0 || r.seconds < best_peer))
+        // SDPA's pdFEAS (primal and dual feasible, gap above its tolerance) counts as a
+        // verdict: on these problems its objective agrees with the others' to 6 digits,
+        // and leaving it out would compare with CSDP alone.
+        const bool verdict = r.status == "solved" || r.status == "pdOPT" || r.status == "pdFEAS";
+        if (verdict && (best_peer == 0.0 || r.seconds < best_peer))
           best_peer = r.seconds;
         runs.emplace_back(peer, r);
       }

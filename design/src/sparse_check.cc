@@ -10,6 +10,9 @@ namespace rampart::design {
 bool IsPositiveDefinite(const Eigen::SparseMatrix<double>& a) {
   if (a.rows() == 0) return true;
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  // "Not positive definite" is an answer here (the bisection below expects half of them),
+  // not a warning for stderr.
+  llt.cholmod().print = 0;
   llt.compute(a);
   return llt.info() == Eigen::Success;
 }

@@ -2,7 +2,14 @@
 // LMI variables, banded P and local gains keep the dense certificate's meaning, and the
 // sparse Cholesky recheck agrees with the dense one.
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
 #include <Eigen/Dense>
@@ -146,6 +153,38 @@ BOOST_AUTO_TEST_CASE(sparse_recheck_agrees_with_dense) {
   wrong.L *= 40.0;  // far too much correction: the error dynamics are no longer contractive
   BOOST_TEST(!rd::RecheckCertificate(wrong, rd::RecheckMethod::kDense).holds);
   BOOST_TEST(!rd::RecheckCertificate(wrong, rd::RecheckMethod::kSparseCholesky).holds);
+}
+
+// The sparse recheck bisects on shifted matrices, half of which are not positive definite:
+// that is an answer, and CHOLMOD must not print a warning for each (it printed 66 lines
+// on stdout or stderr at N = 500).
+BOOST_AUTO_TEST_CASE(sparse_recheck_prints_nothing) {
+  const Corridor c;
+  rd::GainFile g;
+  const rd::DesignSummary s = Design(c.Problem(2, 1), &g);
+  BOOST_TEST_REQUIRE(s.is_certified(), s.FullReport());
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "rampart_structured_test_output.txt";
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int out = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  BOOST_TEST_REQUIRE(out >= 0);
+  const int saved_out = dup(1), saved_err = dup(2);
+  dup2(out, 1);
+  dup2(out, 2);
+  const rd::Certificate sparse = rd::RecheckCertificate(g, rd::RecheckMethod::kSparseCholesky);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  dup2(saved_out, 1);
+  dup2(saved_err, 2);
+  close(saved_out);
+  close(saved_err);
+  close(out);
+  std::ifstream in(file);
+  std::stringstream printed;
+  printed << in.rdbuf();
+  std::filesystem::remove(file);
+  BOOST_TEST(sparse.holds);
+  BOOST_TEST(printed.str().empty(), "printed: " << printed.str().substr(0, 200));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
