@@ -8,6 +8,8 @@ foreach(src ${bench_sources})
   target_compile_options(${stem} PRIVATE ${RAMPART_ARCH_FLAGS})
   target_compile_definitions(${stem} PRIVATE RAMPART_SDPLIB_DIR="${RAMPART_SDPLIB_DIR}")
 endforeach()
-# The start-up benchmark runs the program itself (benchmarks/startup_bench.cc).
-target_compile_definitions(startup_bench PRIVATE RAMPART_CLI_PATH="$<TARGET_FILE:rampart>")
-add_dependencies(startup_bench rampart)
+# The start-up and SDPLIB benchmarks run the program itself (whole-process timings).
+foreach(bench startup_bench sdplib_bench)
+  target_compile_definitions(${bench} PRIVATE RAMPART_CLI_PATH="$<TARGET_FILE:rampart>")
+  add_dependencies(${bench} rampart)
+endforeach()

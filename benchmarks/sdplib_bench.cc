@@ -4,9 +4,13 @@
 //   sdplib_bench [--sdplib DIR] [--dir EXTRA_DIR]... [--only NAME]... [--repeat K]
 //
 // For each .dat-s file prints each solver's objective (SDPA sign convention: c'x of
-// min c'x s.t. sum F_i x_i - F_0 >= 0), iterations, wall seconds and the time ratio
-// rampart / csdp. rampart's time includes reading the file, as the peers' does; every
-// time is the best of K runs (default 3). Peer objectives are parsed from their output.
+// min c'x s.t. sum F_i x_i - F_0 >= 0), iterations, wall seconds and two time ratios:
+// rampart / csdp with rampart's in-process time (reading the file and solving), and
+// rampart / best with rampart timed as a whole process (`rampart sdp FILE`, start-up
+// included, as the peers are) against the fastest of csdp, sdpa and dsdp5 that reached a
+// verdict (an optimum or an infeasibility certificate; not a partial or feasible-only
+// stop). Every time is the best of K runs (default 3). Peer objectives are parsed from
+// their output.
 // Each peer run happens in a fresh temporary directory, removed afterwards (dsdp5 writes
 // results-dsdp-5.8 and sdpa its -o file into the working directory); its creation and
 // removal are outside the timed interval.
@@ -163,6 +167,22 @@ Result RunRampart(const std::string& file, rampart::sdp::SolverSummary* summary)
   return r;
 }
 
+// `rampart sdp FILE` as a whole process, timed like the peers (the binary is the build's).
+Result RunRampartProcess(const std::string& file) {
+  std::string out, g;
+  Result r = RunPeer(std::string("'") + RAMPART_CLI_PATH + "' sdp '" + Absolute(file) + "'", &out);
+  if (Search(out, R"(rampart::sdp:\s*(\w+))", &g)) r.status = g;
+  return r;
+}
+
+// A peer's status that is a verdict: an optimum, or a certificate of infeasibility (in
+// the peer's own primal/dual words); pFEAS, dFEAS, partial stops and failures are not.
+bool IsVerdict(const Result& r) {
+  static const std::vector<std::string> verdicts = {"solved", "pdOPT", "pdFEAS", "converged", "primal-inf",
+                                                    "dual-inf", "pUNBD", "dUNBD", "pdINF", "primal-unbd/dual-inf"};
+  return r.ran && std::find(verdicts.begin(), verdicts.end(), r.status) != verdicts.end();
+}
+
 template <class F>
 Result Best(int repeat, F run) {
   Result best = run();
@@ -210,10 +230,11 @@ int main(int argc, char** argv) {
     std::sort(here.begin(), here.end());
     files.insert(files.end(), here.begin(), here.end());
   }
-  fmt::print("{:<10} | {:>16} {:>3} {:>8} {:>14} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>6}\n",
+  fmt::print("{:<10} | {:>16} {:>3} {:>8} {:>14} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>16} {:>3} {:>8} | {:>6} | {:>8} {:>6}\n",
              "problem", "rampart obj", "it", "s", "status", "csdp obj", "it", "s", "sdpa obj", "it",
-             "s", "dsdp5 obj", "it", "s", "r/csdp");
-  double worst = 0.0;
+             "s", "dsdp5 obj", "it", "s", "r/csdp", "process", "r/best");
+  double worst = 0.0, worst_best = 0.0;
+  std::string worst_best_name;
   for (const std::string& f : files) {
     const std::string name = std::filesystem::path(f).stem().string();
     rampart::sdp::SolverSummary summary;
@@ -227,7 +248,16 @@ int main(int argc, char** argv) {
     const Result csdp = Best(repeat, [&] { return RunCsdp(f); });
     const Result sdpa = Best(repeat, [&] { return RunSdpa(f); });
     const Result dsdp = Best(repeat, [&] { return RunDsdp(f); });
+    const Result process = Best(repeat, [&] { return RunRampartProcess(f); });
     const double ratio = csdp.seconds > 0 ? ours.seconds / csdp.seconds : 0.0;
+    double best_peer = 0.0;
+    for (const Result* r : {&csdp, &sdpa, &dsdp})
+      if (IsVerdict(*r) && (best_peer == 0.0 || r->seconds < best_peer)) best_peer = r->seconds;
+    const double ratio_best = best_peer > 0.0 ? process.seconds / best_peer : 0.0;
+    if (ratio_best > worst_best) {
+      worst_best = ratio_best;
+      worst_best_name = name;
+    }
     // A peer that did not report an optimum shows its status instead of an objective.
     auto obj = [](const Result& r) {
       const bool optimal = r.status == "solved" || r.status == "pdOPT" || r.status == "converged" ||
@@ -235,12 +265,15 @@ int main(int argc, char** argv) {
       return optimal ? fmt::format("{:.9g}", r.objective) : r.status;
     };
     worst = std::max(worst, ratio);
-    fmt::print("{:<10} | {:>16.9g} {:>3} {:>8.4f} {:>14} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>6.2f}\n",
+    fmt::print("{:<10} | {:>16.9g} {:>3} {:>8.4f} {:>14} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>16} {:>3} {:>8.4f} | {:>6.2f} | {:>8.4f} {:>6}\n",
                name, ours.objective, ours.iterations, ours.seconds, ours.status, obj(csdp),
                csdp.iterations, csdp.seconds, obj(sdpa), sdpa.iterations, sdpa.seconds,
-               obj(dsdp), dsdp.iterations, dsdp.seconds, ratio);
+               obj(dsdp), dsdp.iterations, dsdp.seconds, ratio, process.seconds,
+               best_peer > 0.0 ? fmt::format("{:.2f}", ratio_best) : "-");
     std::fflush(stdout);
   }
   fmt::print("worst time ratio rampart/csdp: {:.2f}\n", worst);
+  fmt::print("worst time ratio rampart (whole process) / best peer with a verdict: {:.2f} ({})\n", worst_best,
+             worst_best_name);
   return 0;
 }
