@@ -200,8 +200,7 @@ class TuneObserverRun {
       t.readings = dir.m.y;
       t.truth = dir.truth;
       t.x0 = Eigen::VectorXd::Zero(net.NumStates());  // rampart estimate's default initial estimate
-      t.geometry.sensor_states = s.sensors.StateIndices(net);
-      for (int p : dir.schedule.period_steps) t.geometry.reading_lag_s.push_back(0.5 * (p + 1) * net.time_step);
+      t.geometry = verify::GeometryOf(s, dir.schedule, false);
       runs_.push_back(std::move(t));
     }
   }
