@@ -28,6 +28,7 @@
 
 #include "commands.h"
 #include "design_cli.h"
+#include "layout_evaluation.h"
 #include "parallel_session.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/design/certify.h"
@@ -47,7 +48,6 @@
 namespace rampart::cli {
 namespace {
 
-using Layout = std::vector<int>;  // sorted state indices
 
 struct LayoutCliOptions {
   std::string scenario;
@@ -66,34 +66,9 @@ struct LayoutCliOptions {
   int weights_horizon = 0;
   int p_bandwidth = -1;  ///< structured designs (rampart design --p-bandwidth), -1: dense P
   int gain_radius = -1;  ///< local gains (rampart design --gain-radius), -1: dense gains
+  int solver_max_iterations = 0;  ///< > 0: the SDP solver's iteration limit
   SweepRunOptions run;
 };
-
-struct Evaluation {
-  Layout layout;
-  std::string method;
-  double coverage = 0.0;
-  double mu = -1.0;          ///< < 0: certified on no region
-  double rmse = -1.0;        ///< objective rmse: the observer's on the training run (< 0: none)
-  std::string region;        ///< the region of the coverage (and of mu, rmse)
-  std::vector<std::string> statuses;  ///< per region
-};
-
-bool Better(const Evaluation& a, const Evaluation& b, const std::string& objective) {
-  if (objective == "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
-  if ((a.mu >= 0) != (b.mu >= 0)) return a.mu >= 0;
-  if (objective == "rmse" && a.rmse != b.rmse) return a.rmse >= 0 && (b.rmse < 0 || a.rmse < b.rmse);
-  if (objective != "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
-  if (a.mu != b.mu) return a.mu < b.mu;
-  return a.layout < b.layout;
-}
-
-// Whether region r of a layout (mu, rmse, share) replaces the one chosen so far.
-bool BetterRegion(const Evaluation& e, double share, double mu, double rmse, const std::string& objective) {
-  if (e.mu < 0) return true;
-  if (objective == "rmse" && rmse != e.rmse) return rmse < e.rmse;
-  return share > e.coverage || (share == e.coverage && mu < e.mu);
-}
 
 class Planner {
  public:
@@ -239,6 +214,7 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
     spec.design.weights_horizon = o_.weights_horizon;
     spec.design.p_bandwidth = o_.p_bandwidth;
     spec.design.gain_radius = o_.gain_radius;
+    spec.design.solver_max_iterations = o_.solver_max_iterations;
     // A layout that leaves a state with a decoupling witness in region r unmeasured
     // cannot certify on r (docs/lmi-derivations.md, "Witnesses"): no certify run.
     std::vector<std::vector<int>> item_of(fresh.size(), std::vector<int>(region_specs_.size(), -1));
@@ -283,7 +259,7 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
         }
         const auto& row = rows.at(item_of[f][r]);
         const std::string status = row["status"].get<std::string>();
-        e.statuses.push_back(status == "error" ? "error: " + row["message"].get<std::string>() : status);
+        e.statuses.push_back(status == "error" || status == "failed" ? status + ": " + Reason(row["message"]) : status);
         if (status != "certified") continue;
         const double mu = row["mu"].get<double>();
         const double rmse = row.contains("rmse") && row["rmse"].is_number() ? row["rmse"].get<double>() : -1.0;
@@ -461,6 +437,9 @@ std::string Planner::Report() {
                      "sweep batches, {:.1f} s in the runner\n",
                      seen_.size(), certify_runs_, seen_.size() * region_specs_.size() - certify_runs_, batches_,
                      sweep_seconds_);
+  Layout own_layout = context_.scenario.sensors.StateIndices(net());
+  std::sort(own_layout.begin(), own_layout.end());
+  out += VerdictReport(order_, seen_, region_specs_, own_layout, [this](const Layout& l) { return Tokens(l); });
   // Best per K, then the Pareto front (fewer sensors against coverage and mu).
   const bool rmse = o_.objective == "rmse";
   out += rmse ? "\n  K  best coverage  mu        rmse      region        method    layout\n"
@@ -586,6 +565,7 @@ void Planner::WriteOutputs(const std::string& report) {
   request.design.alpha = o_.alpha;
   request.problem.p_bandwidth_cells = o_.p_bandwidth;
   request.problem.gain_radius_cells = o_.gain_radius;
+  if (o_.solver_max_iterations > 0) request.design.backend.solver.max_iterations = o_.solver_max_iterations;
   request.find_witnesses = false;
   const design::DesignOutcome outcome = design::RunDesign(winner_context, request);
   if (outcome.summary.is_certified()) {
@@ -657,6 +637,7 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
                   "with --weights-from: model-error horizon H [steps] (default: the layout's longest sensor period)")
       ->check(CLI::Range(0, 100000));
   AddStructureOptions(sub, &o->p_bandwidth, &o->gain_radius);
+  AddSolverIterationsOption(sub, &o->solver_max_iterations);
   AddSweepRunOptions(sub, &o->run);
   sub->callback([o, &result]() {
     ParallelSession session;

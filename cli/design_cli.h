@@ -43,6 +43,8 @@ struct DesignCliOptions {
   std::string out;
   std::string mat;
   std::string export_sdpa;
+  std::string export_sdpa_equilibrated;  ///< the equilibrated SDP, the one the solver is given
+  int solver_max_iterations = 0;         ///< > 0: the SDP solver's iteration limit
   int witness_samples = 20000;
   int p_bandwidth = -1;
   int gain_radius = -1;
@@ -72,6 +74,13 @@ inline void AddStructureOptions(CLI::App* cmd, int* p_bandwidth, int* gain_radiu
                   "local gains: sensor k corrects only states within CELLS cells of its own (dilated LMI 1; "
                   "derived or multiplier; default dense)")
       ->check(CLI::Range(0, 1000000));
+}
+
+/// --solver-max-iterations (design, certify, layout): the SDP solver's iteration limit.
+inline void AddSolverIterationsOption(CLI::App* cmd, int* max_iterations) {
+  cmd->add_option("--solver-max-iterations", *max_iterations,
+                  "the SDP solver's iteration limit (default 100); a solve it ends reaches no verdict (MaxIterations)")
+      ->check(CLI::Range(1, 100000));
 }
 
 /// --gain-radius needs the dilated LMI 1, which the printed formulation does not have.
@@ -108,6 +117,10 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
   cmd->add_option("--out", o->out, "gain file (JSON), written only when certified");
   cmd->add_option("--mat", o->mat, "the same gain file as MATLAB v5 .mat");
   cmd->add_option("--export-sdpa", o->export_sdpa, "write the SDP solved (SDPA .dat-s) for csdp, SDPA, MOSEK");
+  cmd->add_option("--export-sdpa-equilibrated", o->export_sdpa_equilibrated,
+                  "write the same SDP after the equilibration the solver is given (SDPA .dat-s; docs/lmi-derivations.md, "
+                  "\"Conditioning\"): the problem the backend actually solves");
+  AddSolverIterationsOption(cmd, &o->solver_max_iterations);
   AddStructureOptions(cmd, &o->p_bandwidth, &o->gain_radius);
   cmd->add_option("--class", o->classes,
                   "switched: a further regime class (full | uncongested | region file), repeatable; class 1 is "
@@ -253,6 +266,7 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
   r.design.margin_factor = o.margin_factor;
   r.design.solve_margin_factor = std::max(r.design.solve_margin_factor, 10.0 * o.margin_factor);
   r.design.backend.name = o.backend;
+  if (o.solver_max_iterations > 0) r.design.backend.solver.max_iterations = o.solver_max_iterations;
   r.search = o.search;
   r.search_options.max_evaluations = o.search_evaluations;
   r.search_options.grid_points = o.search_grid;
@@ -287,6 +301,7 @@ inline void CheckDesignOutputs(const DesignCliOptions& o) {
       {&o.mat, "--mat"},
       {&o.search_csv, "--search-csv"},
       {&o.export_sdpa, "--export-sdpa"},
+      {&o.export_sdpa_equilibrated, "--export-sdpa-equilibrated"},
       {&o.largest_region, "--largest-region"}};
   for (const auto& [path, option] : outputs) {
     if (path->empty()) continue;
@@ -334,6 +349,12 @@ inline int ReportOutcome(const design::DesignOutcome& r, const DesignCliOptions&
   if (!o.export_sdpa.empty() && !r.program.problem.blocks.empty()) {
     sdp::WriteSdpa(r.program.problem, outputs.StageFile(o.export_sdpa, "--export-sdpa").string());
     out << "exported the SDP to " << o.export_sdpa << "\n";
+  }
+  if (!o.export_sdpa_equilibrated.empty() && !r.program.problem.blocks.empty()) {
+    const sdp::Problem& p = r.program.problem;
+    sdp::WriteSdpa(design::ComputeEquilibration(p).Apply(p),
+                   outputs.StageFile(o.export_sdpa_equilibrated, "--export-sdpa-equilibrated").string());
+    out << "exported the equilibrated SDP to " << o.export_sdpa_equilibrated << "\n";
   }
   if (r.summary.is_certified() && r.gains.formulation == "switched") {
     out << "CERTIFIED (switched): V[k+1] <= (1 - alpha_c) V[k] + beta_c |w[k]|^2 whenever x[k] and xhat[k] are both "

@@ -71,6 +71,11 @@ std::string DesignSummary::FullReport() const {
   return s;
 }
 
+std::string NoConclusionReason(const sdp::SolverSummary& s) {
+  return fmt::format("{} at iteration {}, pinf {:.1e}, dinf {:.1e}, gap {:.1e} ({})", sdp::ToString(s.status), s.iterations,
+                     s.primal_infeasibility, s.dual_infeasibility, s.relative_gap, s.message);
+}
+
 std::string SolverSummaryJson(const sdp::SolverSummary& s, const std::string& backend) {
   json j = s.ToJson();
   j["backend"] = backend;
@@ -151,7 +156,7 @@ DesignSummary Run(const ObserverProblem& d, const DesignOptions& options, const 
         ToString(t.formulation), backend->name(), summary.ray.Report());
   } else if (!sdp::IsSolutionUsable(summary.solver.status)) {
     summary.status = DesignStatus::kSolverFailed;
-    summary.message = "the SDP solver reached no conclusion: " + summary.solver.message;
+    summary.message = "the SDP solver reached no conclusion: " + NoConclusionReason(summary.solver);
   }
   if (exported) *exported = std::move(compiled);
   return summary;

@@ -55,7 +55,7 @@ bool SetUnusableSolveOutcome(const sdp::Problem& problem, const sdp::Solution& s
   }
   if (sdp::IsSolutionUsable(s->solver.status)) return false;
   s->status = DesignStatus::kSolverFailed;
-  s->message = prefix + "the SDP solver reached no conclusion: " + s->solver.message;
+  s->message = prefix + "the SDP solver reached no conclusion: " + NoConclusionReason(s->solver);
   return true;
 }
 

@@ -147,6 +147,35 @@ void ReadVerifyBlock(const SpecReader& r, const Json& v, VerifyCampaign* c) {
 const std::vector<std::string> kEstimatorKeys = {"observer", "open_loop", "interpolation", "hold_upstream",
                                                 "asm",      "ukf_paper", "ukf_tuned",     "enkf"};
 
+// The "design" block (docs/file-formats.md, "Sweep specs").
+void ReadDesignBlock(const SpecReader& r, const Json& d, SweepDesignOptions* o) {
+  r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search",
+                            "weights_from", "weights_horizon", "p_bandwidth", "gain_radius",
+                            "solver_max_iterations"});
+  if (d.contains("mu1")) o->mu1 = r.Number(d["mu1"], "design.mu1");
+  if (d.contains("z_scale")) o->z_scale = r.Number(d["z_scale"], "design.z_scale");
+  if (d.contains("margin_factor")) o->margin_factor = r.Number(d["margin_factor"], "design.margin_factor");
+  if (d.contains("witness_samples"))
+    o->witness_samples = static_cast<int>(r.Integer(d["witness_samples"], "design.witness_samples", 1, 100000000));
+  if (d.contains("find_witnesses")) o->find_witnesses = r.Bool(d["find_witnesses"], "design.find_witnesses");
+  if (d.contains("search")) o->search = r.Bool(d["search"], "design.search");
+  if (d.contains("weights_from")) {
+    o->weights_from = r.String(d["weights_from"], "design.weights_from");
+    if (o->weights_from != "protocol")
+      r.Fail("design.weights_from", "expected \"protocol\" (the scenario's training run), got " + d["weights_from"].dump());
+  }
+  if (d.contains("weights_horizon"))
+    o->weights_horizon = static_cast<int>(r.Integer(d["weights_horizon"], "design.weights_horizon", 0, 100000));
+  if (d.contains("p_bandwidth"))
+    o->p_bandwidth = static_cast<int>(r.Integer(d["p_bandwidth"], "design.p_bandwidth", 0, 1000000));
+  if (d.contains("gain_radius"))
+    o->gain_radius = static_cast<int>(r.Integer(d["gain_radius"], "design.gain_radius", 0, 1000000));
+  if (d.contains("solver_max_iterations"))
+    o->solver_max_iterations =
+        static_cast<int>(r.Integer(d["solver_max_iterations"], "design.solver_max_iterations", 1, 100000));
+  if (!(o->mu1 > 0)) r.Fail("design.mu1", "expected a number > 0");
+}
+
 void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions* e) {
   r.AllowOnly(v, "estimate", {"run", "estimators", "projection"});
   if (v.contains("run")) {
@@ -184,6 +213,8 @@ std::string CampaignKey(const SweepSpec& spec) {
     campaign = fmt::format("weights={};H={};", spec.design.weights_from, spec.design.weights_horizon);
   if (spec.design.p_bandwidth >= 0 || spec.design.gain_radius >= 0)
     campaign += fmt::format("p_bandwidth={};gain_radius={};", spec.design.p_bandwidth, spec.design.gain_radius);
+  if (spec.design.solver_max_iterations > 0)
+    campaign += fmt::format("solver_max_iterations={};", spec.design.solver_max_iterations);
   if (spec.task == SweepTask::kEstimate) {
     campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
     for (const std::string& k : spec.estimate.estimators) campaign += k + ",";
@@ -256,30 +287,7 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source, con
     if (spec.task != SweepTask::kDesign) r.Fail("gains_dir", "only for task design");
     spec.gains_dir = r.OutputPath(j["gains_dir"], "gains_dir");
   }
-  if (j.contains("design")) {
-    const Json& d = j["design"];
-    r.AllowOnly(d, "design", {"mu1", "z_scale", "margin_factor", "witness_samples", "find_witnesses", "search",
-                              "weights_from", "weights_horizon", "p_bandwidth", "gain_radius"});
-    if (d.contains("mu1")) spec.design.mu1 = r.Number(d["mu1"], "design.mu1");
-    if (d.contains("z_scale")) spec.design.z_scale = r.Number(d["z_scale"], "design.z_scale");
-    if (d.contains("margin_factor")) spec.design.margin_factor = r.Number(d["margin_factor"], "design.margin_factor");
-    if (d.contains("witness_samples"))
-      spec.design.witness_samples = static_cast<int>(r.Integer(d["witness_samples"], "design.witness_samples", 1, 100000000));
-    if (d.contains("find_witnesses")) spec.design.find_witnesses = r.Bool(d["find_witnesses"], "design.find_witnesses");
-    if (d.contains("search")) spec.design.search = r.Bool(d["search"], "design.search");
-    if (d.contains("weights_from")) {
-      spec.design.weights_from = r.String(d["weights_from"], "design.weights_from");
-      if (spec.design.weights_from != "protocol")
-        r.Fail("design.weights_from", "expected \"protocol\" (the scenario's training run), got " + d["weights_from"].dump());
-    }
-    if (d.contains("weights_horizon"))
-      spec.design.weights_horizon = static_cast<int>(r.Integer(d["weights_horizon"], "design.weights_horizon", 0, 100000));
-    if (d.contains("p_bandwidth"))
-      spec.design.p_bandwidth = static_cast<int>(r.Integer(d["p_bandwidth"], "design.p_bandwidth", 0, 1000000));
-    if (d.contains("gain_radius"))
-      spec.design.gain_radius = static_cast<int>(r.Integer(d["gain_radius"], "design.gain_radius", 0, 1000000));
-    if (!(spec.design.mu1 > 0)) r.Fail("design.mu1", "expected a number > 0");
-  }
+  if (j.contains("design")) ReadDesignBlock(r, j["design"], &spec.design);
 
   if (spec.task == SweepTask::kVerify) {
     for (const char* k : {"grid", "items", "defaults"})

@@ -74,6 +74,8 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   request.problem.z_scale = spec.design.z_scale;
   request.problem.p_bandwidth_cells = spec.design.p_bandwidth;
   request.problem.gain_radius_cells = spec.design.gain_radius;
+  if (spec.design.solver_max_iterations > 0)
+    request.design.backend.solver.max_iterations = spec.design.solver_max_iterations;
   if (!design::FromString(item.formulation, &request.design.formulation))
     throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
   request.design.alpha = item.alpha;

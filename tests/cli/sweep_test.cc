@@ -136,6 +136,38 @@ BOOST_AUTO_TEST_CASE(layout_witness_bound_meets_backward_greedy) {
   BOOST_TEST(Contains(ReadText(box.dir / "lay/winner_scenario.json"), "\"on_ramps\": [\n      1\n    ]"));
 }
 
+BOOST_AUTO_TEST_CASE(runs_without_verdict_name_the_solver_status_in_layout_sweep_and_certify) {
+  // An SDP iteration limit of 3 forces a certify run that reaches no verdict
+  // (MaxIterations): layout's evaluations.csv row and report.txt, the sweep's row and
+  // certify's message carry the solver's status, iteration and final measures.
+  Sandbox box;
+  WriteText(box.dir / "small.json", kScenario);
+  const auto r = box.Run("layout --scenario small.json --regions uncongested --methods swap --swap-evaluations 2 "
+                         "--solver-max-iterations 3 --out-dir lay --quiet");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  const std::string reason = "MaxIterations at iteration 3, pinf ";
+  const std::string csv = ReadText(box.dir / "lay/evaluations.csv");
+  BOOST_TEST(Contains(csv, ",\"failed: " + reason), csv);
+  BOOST_TEST((Contains(csv, ", dinf ") && Contains(csv, ", gap ")), csv);
+  const std::string report = ReadText(box.dir / "lay/report.txt");
+  BOOST_TEST(Contains(report, "verdicts: 1 failed\n"), report);
+  BOOST_TEST(Contains(report, "1 (layout, region) pair(s) reached no verdict"), report);
+  BOOST_TEST(Contains(report, "the scenario's own layout on uncongested: failed: " + reason), report);
+
+  WriteText(box.dir / "spec.json", R"({"task": "certify", "output": "r.csv", "design": {"solver_max_iterations": 3},
+    "items": [{"scenario": "small.json", "region": "uncongested", "formulation": "multiplier"}]})");
+  const auto s = box.Run("sweep spec.json --threads 1 --quiet");
+  const std::string rows = ReadText(box.dir / "r.csv");
+  BOOST_TEST((Contains(rows, ",failed,") && Contains(rows, reason)), s.out + s.err + rows);
+
+  const auto c = box.Run("certify --scenario small.json --region uncongested --formulation multiplier "
+                         "--solver-max-iterations 3");
+  BOOST_TEST(c.exit_code == 1, c.out + c.err);
+  BOOST_TEST(Contains(c.out, "SolverFailed: the SDP solver reached no conclusion: " + reason), c.out);
+  // Without the limit the same request certifies: the limit, not the problem, ended the runs.
+  BOOST_TEST(box.Run("certify --scenario small.json --region uncongested --formulation multiplier").exit_code == 0);
+}
+
 // kScenario with an estimation protocol (training seed 2, test seed 1).
 static std::string ProtocolScenario() {
   std::string s = kScenario;

@@ -150,6 +150,13 @@ DesignSummary SolveTheoremOne(const ObserverProblem& problem, const DesignOption
 DesignSummary SolveFixedMu0(const ObserverProblem& problem, const DesignOptions& options,
                             double mu0);
 
+/// Why a solve reached no verdict, in one line: the status, the iteration it ended at and
+/// the final relative measures of the problem solved (the equilibrated one, as the design
+/// solves it), then the solver's message, e.g. "InsufficientProgress at iteration 47, pinf
+/// 1.2e-05, dinf 3.0e-09, gap 2.0e-03 (neither the residuals nor mu halved in 10
+/// iterations)". The messages of kSolverFailed end with it.
+std::string NoConclusionReason(const sdp::SolverSummary& s);
+
 /// The solver summary as a JSON object string (for gain files).
 std::string SolverSummaryJson(const sdp::SolverSummary& s, const std::string& backend);
 

@@ -79,6 +79,9 @@ struct SweepDesignOptions {
   /// many cells, gains local to this many cells of each sensor; -1: dense.
   int p_bandwidth = -1;
   int gain_radius = -1;
+  /// > 0: the SDP solver's iteration limit (`rampart design --solver-max-iterations`);
+  /// 0: the solver's default (100).
+  int solver_max_iterations = 0;
 };
 
 /// The "estimate" block: each certified item's observer (and the estimators named) on
