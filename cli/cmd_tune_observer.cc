@@ -34,7 +34,10 @@ using Json = nlohmann::ordered_json;
 struct TuneObserverOptions {
   DesignCliOptions design;  ///< the base design every candidate shares (formulation, region, A, ...)
   std::vector<std::string> weights = {"1x", "2x", "0.5x", "none"};
-  std::vector<double> alphas = {0.05, 0.1};
+  // The paper's decay rate first, then double and half of it (docs/decisions.md, "Tuning the
+  // observer on training runs": the half was added for the SUMO corridor, whose training runs
+  // prefer slower decay).
+  std::vector<double> alphas = {0.05, 0.1, 0.025};
   std::vector<std::string> training_seeds;  ///< simulated runs of the scenario's protocol
   std::vector<std::string> training_dirs;   ///< training runs on disk
   std::vector<double> training_periods;     ///< their sensor periods [s]
@@ -387,7 +390,9 @@ void RegisterTuneObserver(CLI::App& app, CommandResult& result) {
                   "the weighting grid: none (unweighted), Fx (weighted, H = F times the longest sensor period) or H "
                   "in steps (default 1x,2x,0.5x,none; the first is preferred within the spread)")
       ->delimiter(',');
-  cmd->add_option("--alphas", o->alphas, "the decay rates of the grid (default 0.05,0.1)")->delimiter(',');
+  cmd->add_option("--alphas", o->alphas,
+                  "the decay rates of the grid (default 0.05,0.1,0.025; the first is preferred within the spread)")
+      ->delimiter(',');
   cmd->add_option("--training-seeds", o->training_seeds,
                   "simulated training runs of the scenario's protocol, seeds other than the scenario's (test) seed; "
                   "weights come from the protocol's training seed")

@@ -99,6 +99,25 @@ BOOST_AUTO_TEST_CASE(tunes_on_training_directories) {
   RunOk(box, "check-gains g.json");
 }
 
+// The default grid, the one rule of docs/decisions.md for every case: the weightings 1x, 2x,
+// 0.5x, none (weights-major, the preference order) times the decay rates 0.05, 0.1, 0.025.
+BOOST_AUTO_TEST_CASE(the_default_grid_is_four_weightings_times_three_decay_rates) {
+  Sandbox box;
+  WriteScenario(box);
+  RunOk(box, "tune-observer --scenario s.json --training-seeds 5,6 --out g.json");
+  const nlohmann::json t = nlohmann::json::parse(ReadText(box.dir / "g.json")).at("tuning");
+  BOOST_TEST((t.at("grid").at("alphas") == nlohmann::json::array({0.05, 0.1, 0.025})));
+  BOOST_TEST((t.at("grid").at("weights") == nlohmann::json::array({"1x", "2x", "0.5x", "none"})));
+  const nlohmann::json& c = t.at("candidates");
+  BOOST_TEST_REQUIRE(c.size() == 12u);
+  const std::vector<int> horizons = {60, 120, 30, 0};  // the longest period is 60 steps
+  const std::vector<double> alphas = {0.05, 0.1, 0.025};
+  for (size_t i = 0; i < c.size(); ++i) {
+    BOOST_TEST(c[i].at("weights_horizon_steps").get<int>() == horizons[i / 3], "candidate " << i);
+    BOOST_TEST(c[i].at("alpha").get<double>() == alphas[i % 3], "candidate " << i);
+  }
+}
+
 // A limit shorter than any design: no candidate, exit 1, no gain file (the limit is checked
 // before each candidate, so 1 ns has always passed by the first).
 BOOST_AUTO_TEST_CASE(a_time_limit_that_leaves_no_candidate_writes_nothing) {
