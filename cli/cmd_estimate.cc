@@ -140,11 +140,8 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
     so.enkf.process_noise_variance = o.ukf_process_noise;
     so.enkf.measurement_noise_variance = o.ukf_measurement_noise;
     so.paper_ukf.initial_covariance_variance = o.ukf_initial_covariance;
-    verify::SensorGeometry g;
-    g.sensor_states = states;
-    for (int i = 0; i < p; ++i) g.reading_lag_s.push_back(0.5 * (schedule.period_steps[i] + 1) * net.time_step);
-    baselines = verify::RunEstimators(model, g, {inputs, m.y, truth, x0}, want_observer ? &gains : nullptr, so,
-                                      nullptr, nullptr);
+    baselines = verify::RunEstimators(model, verify::GeometryOf(scenario, schedule, false),
+                                      {inputs, m.y, truth, x0}, want_observer ? &gains : nullptr, so, nullptr, nullptr);
   }
   std::string summary =
       verify::ReplaySummaryJson(scenario, m, o.measurements, obs.get(), ukf.get(), obs_err.get(), ukf_err.get());
