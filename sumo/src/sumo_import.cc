@@ -152,9 +152,7 @@ void SumoImportRun::CalibrateDiagram() {
           q(i, w) += ss * Get(iv, pc.edge, "speed");
         }
     }
-  RunDiagramCalibration::Options co;
-  co.jam_density_veh_per_m = o.jam_density_veh_per_m;
-  calibration = RunDiagramCalibration::Calibrate(rho, q, co, weights, N);
+  calibration = RunDiagramCalibration::Calibrate(rho, q, CalibrationOptions(), weights, N);
   sample_density = rho;
   sample_flow = q;
   if (!calibration.is_success())
@@ -229,6 +227,12 @@ void SumoImportRun::BuildNetwork() {
   t0 = ed.empty() ? 0.0 : ed.front().begin;
 }
 
+RunDiagramCalibration::Options SumoImportRun::CalibrationOptions() const {
+  RunDiagramCalibration::Options co;
+  co.jam_density_veh_per_m = o.jam_density_veh_per_m;
+  return co;
+}
+
 void SumoImportRun::CalibrateMergeShares() {
   // xi per on-ramp from the windows in which the ramp held a queue (RunDiagramCalibration::
   // CalibrateMergeShares); the default w_c / 2 where it never queued or without calibration.
@@ -236,9 +240,8 @@ void SumoImportRun::CalibrateMergeShares() {
   if (!calibration.is_success() || NI == 0) return;
   std::vector<RunDiagramCalibration::MergeRows> rows;
   for (int j = 0; j < NI; ++j) rows.push_back({N + j, c.on[j].section, static_cast<double>(nw.Lanes(c.on[j].section))});
-  RunDiagramCalibration::Options co;
-  co.jam_density_veh_per_m = o.jam_density_veh_per_m;
-  merge_shares = RunDiagramCalibration::CalibrateMergeShares(sample_density, sample_flow, nw.fd, rows, co);
+  merge_shares =
+      RunDiagramCalibration::CalibrateMergeShares(sample_density, sample_flow, nw.fd, rows, CalibrationOptions());
   for (int j = 0; j < NI; ++j) {
     const RunDiagramCalibration::MergeShare& m = merge_shares[j];
     if (m.calibrated) xi[j] = m.xi_m_per_s;

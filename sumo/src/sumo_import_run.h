@@ -29,6 +29,8 @@ struct SumoImportRun {
   void CalibrateDiagram();
   void BuildNetwork();
   void CalibrateMergeShares();
+  // The calibration's options from the import's (the diagram and the merge shares use the same).
+  RunDiagramCalibration::Options CalibrationOptions() const;
   void ReadDetectorDefinitions();
   void MapDetectorsToStates();
   void ReadDetectorOutputs();
