@@ -191,6 +191,9 @@ class InteriorPoint {
   /// Corrector step lengths with the dual-residual and Cholesky safeguards; false when
   /// no positive definite step was found.
   bool StepLengths(int iteration, Step* step);
+  /// After a cut by the dual-residual safeguard: the direction projected onto
+  /// {A*(dY) = d} when it allows a longer dual step (alpha_d raised, dY replaced).
+  void ProjectedDualStep(double* alpha_d);
   /// Largest alpha with V + alpha dV >= 0 (infinity if none), given the factors of V.
   double MaxStep(const BlockMatrix& V, const std::vector<Eigen::LLT<Eigen::MatrixXd>>& llt,
                  const BlockMatrix& dV);
@@ -231,6 +234,8 @@ class InteriorPoint {
   std::vector<Eigen::VectorXd> sigma_nt_;
   static constexpr int kLanczosMinOrder = 40;
   bool exact_steps_ = false;  ///< eigenvalue decompositions instead of Lanczos (end game)
+  int dual_floor_cuts_ = 0;   ///< consecutive dual steps the safeguard held at its floor
+  static constexpr int kFloorStall = 3;
   static constexpr int kLanczosSteps = 30;
   static constexpr int kStallIterations = 5;
   std::vector<Eigen::MatrixXd> lanczos_basis_;

@@ -306,6 +306,22 @@ double InteriorPoint::Centring(double max_primal, double max_dual, const Step& p
   return target / mu;
 }
 
+// The safeguard cut the dual step: the direction's error A*(dY) - d would raise the dual
+// residual. Its projection onto {A*(dY) = d} with the Gram matrix (the restoration of
+// UpdateResiduals, applied to the direction) leaves the residual (1 - alpha) d instead;
+// taken when it allows a longer step than the cut (e_ holds A*(dY) on entry and exit).
+void InteriorPoint::ProjectedDualStep(double* alpha_d) {
+  if (!have_gram_) return;
+  const Eigen::VectorXd z = gram_.solve(d_ - e_);
+  ApplyA(z, &dY_restore_);
+  for (int b = 0; b < nb_; ++b) dY_restore_.blocks[b] += dY_.blocks[b];
+  const double alpha = std::min(1.0, options_.step_fraction_to_boundary * MaxStep(Y_, llt_y_, dY_restore_));
+  if (!(alpha > *alpha_d)) return;
+  for (int b = 0; b < nb_; ++b) dY_.blocks[b] = dY_restore_.blocks[b];
+  ApplyAdjoint(dY_, &e_);
+  *alpha_d = alpha;
+}
+
 bool InteriorPoint::StepLengths(int iteration, Step* step) {
   const double tau = options_.step_fraction_to_boundary;
   double alpha_p = std::min(1.0, tau * MaxStep(X_, llt_x_, dX_));
@@ -317,9 +333,24 @@ bool InteriorPoint::StepLengths(int iteration, Step* step) {
   double limit = 100.0 * progress_.best_dual_infeasibility;
   if (iteration < 10 || rel_d > 0.01) limit = 1000.0 * rel_d;
   limit = std::max(limit, options_.dual_infeasibility_tolerance);
-  for (int k = 0; k < 15 && (d_ - alpha_d * e_).norm() / (1.0 + norm_c_) > limit; ++k) {
+  // After kFloorStall iterations in a row in which no cut met the limit (the dual step held
+  // at its floor 0.8^15 while the residual did not fall), holding on only stalls: a step may
+  // then keep the current residual, and the direction projected onto A*(dY) = d is tried.
+  // The stall ends only when the residual is back under the ordinary limit.
+  const bool stalled = dual_floor_cuts_ >= kFloorStall;
+  const bool over = rel_d > limit;
+  if (stalled) limit = std::max(limit, rel_d);
+  int cuts = 0;
+  for (; cuts < 15 && (d_ - alpha_d * e_).norm() / (1.0 + norm_c_) > limit; ++cuts) {
     alpha_d *= 0.8;
   }
+  const bool floor = cuts == 15 && (d_ - alpha_d * e_).norm() / (1.0 + norm_c_) > limit;
+  if (floor) {
+    ++dual_floor_cuts_;
+  } else if (!(stalled && over)) {
+    dual_floor_cuts_ = 0;
+  }
+  if (stalled && cuts > 0) ProjectedDualStep(&alpha_d);
   // Safeguard against rounding at the boundary: shrink until the Cholesky succeeds.
   int shrink = 0;
   while (!TryFactor(X_, alpha_p, dX_, &llt_x_) && shrink < 30) {

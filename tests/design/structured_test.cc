@@ -187,4 +187,36 @@ BOOST_AUTO_TEST_CASE(sparse_recheck_prints_nothing) {
   BOOST_TEST(printed.str().empty(), "printed: " << printed.str().substr(0, 200));
 }
 
+// The end-game stall of the chordal path (docs/sdp-solver.md, "The swapped layouts that
+// still fail"): N = 40 (`rampart scenario corridor --sections 40 --ramp-every 3
+// --sensor-every 4`), sensor s8 moved to s14, structured (bandwidth 2, radius 2),
+// uncongested. SDPA (pdFEAS) and CSDP (Success) solve it at 1.0915833; the dual-residual
+// safeguard held every dual step at its floor 0.035 from iteration 31 and the run ended
+// InsufficientProgress (gap 1.6e-5). Now the safeguard lets go after three such steps.
+BOOST_AUTO_TEST_CASE(swapped_corridor_layout_certifies_after_a_dual_safeguard_stall) {
+  rm::CorridorSpec spec;
+  spec.num_sections = 40;
+  spec.ramp_every = 3;
+  spec.sensor_every = 4;
+  spec.steps = 50;
+  const rm::Scenario scenario = rm::GenerateCorridor(spec);
+  const rd::DesignContext context = rd::MakeDesignContext(scenario);
+  const rm::ActmModel model(scenario.network);
+  std::string sensors = "s4,s12,s14,s16,s20,s24,s28,s32,s36,s40";
+  for (int k = 1; k <= 13; ++k) sensors += ",on" + std::to_string(k) + ",off" + std::to_string(k);
+  const rm::SensorLayout layout = rd::ParseSensorList(sensors, scenario.network);
+  rd::ProblemOptions o;
+  o.lipschitz_samples = 0;
+  o.p_bandwidth_cells = 2;
+  o.gain_radius_cells = 2;
+  const rd::ObserverProblem d =
+      rd::MakeObserverProblem(model, context.inputs, layout.OutputMatrix(scenario.network),
+                              rd::MakeRegion("uncongested", model, context.inputs), o, nullptr);
+  rd::GainFile g;
+  const rd::DesignSummary s = Design(d, &g);
+  BOOST_TEST_MESSAGE(s.BriefReport() << "; " << s.solver.BriefReport());
+  BOOST_TEST(s.is_certified(), s.BriefReport());
+  BOOST_TEST(s.solver.chordal_used);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
