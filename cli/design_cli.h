@@ -194,6 +194,7 @@ inline TrainingDirectory ReadTrainingDirectory(const std::string& directory, con
   const model::Network& net = s.network;
   TrainingDirectory t;
   t.m = verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
+  for (const std::string& w : t.m.warnings) std::cerr << "rampart: warning: " << w << "\n";
   t.schedule = ApplySensorPeriods(periods_s, s.sensors.NumSensors(), net.time_step, option, &t.m);
   t.steps = t.m.last_step;
   t.inputs = verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, t.steps, s.split_ratio, s.xi);

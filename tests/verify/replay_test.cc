@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
+#include <fmt/format.h>
 
 #include "rampart/model/input_error.h"
 #include "rampart/model/scenario.h"
@@ -181,6 +182,29 @@ BOOST_AUTO_TEST_CASE(dirty_data_is_counted) {
   const std::string json = rv::ReplaySummaryJson(s, m, path, nullptr, nullptr, nullptr, nullptr);
   BOOST_TEST(Contains(json, "\"out_of_range\": 1"));
   BOOST_TEST(Contains(json, "\"flagged\": 1"));
+}
+
+// A detector that reads above the jam density most of the time (a saturated loop, a wrong
+// effective vehicle length) leaves its state to the model: a warning names it with the
+// counts; scattered out-of-range readings (the case above) do not.
+BOOST_AUTO_TEST_CASE(a_sensor_mostly_out_of_range_is_named_in_a_warning) {
+  // On-ramp 1 reads 0.01, then 5, 5 and 7 veh/m (its jam density is far below).
+  std::string text = "time_s,y1_section_2,on_ramp_1,off_ramp_1\n";
+  int k = 0;
+  for (const char* ramp : {"0.01", "5", "5", "7"}) text += fmt::format("{},0.02,{},0.01\n", k++, ramp);
+  ScratchDir d("replay_saturated");
+  const rm::Scenario s = Small();
+  const std::string path = Write(d, "y.csv", text);
+  const rv::MeasurementSeries m = rv::ReadMeasurementCsv(path, s.network, s.sensors, {});
+  BOOST_TEST(Count(m, 1, rv::SkipReason::kOutOfRange) == 3);
+  BOOST_REQUIRE(m.warnings.size() == 1u);
+  BOOST_TEST(Contains(m.warnings[0], "sensor 2"), m.warnings[0]);
+  BOOST_TEST(Contains(m.warnings[0], "3 of 4 readings"), m.warnings[0]);
+  BOOST_TEST(Contains(m.warnings[0], "largest 7"), m.warnings[0]);
+  // Without the range check the readings are kept and nothing is said.
+  rv::MeasurementReadOptions keep;
+  keep.range_check = false;
+  BOOST_TEST(rv::ReadMeasurementCsv(path, s.network, s.sensors, keep).warnings.empty());
 }
 
 BOOST_AUTO_TEST_CASE(bad_files_are_errors_naming_the_row) {

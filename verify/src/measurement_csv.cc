@@ -4,6 +4,7 @@
 // rampart::model alone.
 #include "rampart/verify/replay.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -75,6 +76,35 @@ bool MeasurementReadOptions::IsValid(std::string* error) const {
   }
   return true;
 }
+
+namespace {
+
+// The sensors whose state no reading corrects: no column in the file, or more than half of
+// the file's rows outside [0, rho_m] (a saturated detector or a wrong unit, L_eff or jam
+// density, not scattered dirty data). `largest[i]`: sensor i's largest out-of-range value.
+void AddSensorWarnings(const std::string& path, const model::Network& net, const model::SensorLayout& layout,
+                       std::int64_t rows, const std::vector<double>& largest, const MeasurementReadOptions& options,
+                       MeasurementSeries* m) {
+  const std::vector<int> states = layout.StateIndices(net);
+  const Eigen::VectorXd jam = net.JamDensities();
+  const std::vector<std::vector<std::int64_t>> counts = m->Counts();
+  const auto out = static_cast<size_t>(SkipReason::kOutOfRange);
+  for (size_t i = 0; i < m->columns.size(); ++i) {
+    const int sensor = static_cast<int>(i);
+    if (m->columns[i].empty())
+      m->warnings.push_back(fmt::format("{}: no column for sensor {} ({}): its correction is skipped at every step",
+                                        path, i + 1, layout.SensorName(net, sensor)));
+    else if (2 * counts[i][out] > rows)
+      m->warnings.push_back(fmt::format(
+          "{}: sensor {} ({}): {} of {} readings outside [0, rho_m = {:.4g}] veh/m (largest {:.4g}) are skipped, so "
+          "its state is corrected by almost no reading; check the unit, the effective vehicle length ({} m for "
+          "occupancies) and the jam density (--no-range-check keeps them)",
+          path, i + 1, layout.SensorName(net, sensor), counts[i][out], rows, jam[states[i]], largest[i],
+          options.effective_vehicle_length_m));
+  }
+}
+
+}  // namespace
 
 MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Network& net,
                                      const model::SensorLayout& layout,
@@ -151,11 +181,6 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
                          fmt::format("no column '{}'", base));
     }
   }
-  for (int i = 0; i < p; ++i)
-    if (col_of[i] < 0)
-      m.warnings.push_back(fmt::format("{}: no column for sensor {} ({}): its correction is skipped at every step",
-                                       path, i + 1, layout.SensorName(net, i)));
-
   // Rows: steps on the grid, strictly increasing.
   if (t.rows.empty()) throw InputError(path, "rows", "at least one measurement row", "none");
   const std::vector<std::int64_t> row_step = io::RowSteps(t, rules);
@@ -165,6 +190,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   m.y = Eigen::MatrixXd::Constant(p, K + 1, kNaN);
   m.reason.setConstant(p, K + 1, static_cast<std::uint8_t>(SkipReason::kNoRow));
   const Eigen::VectorXd jam = net.JamDensities();
+  std::vector<double> largest(p, -std::numeric_limits<double>::infinity());  // out of range
   for (size_t r = 0; r < t.rows.size(); ++r) {
     const int k = row_step[r];
     for (int i = 0; i < p; ++i) {
@@ -187,12 +213,14 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
       const double v = raw * factor[i];
       if (options.range_check && (v < 0.0 || v > jam[states[i]])) {
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kOutOfRange);
+        largest[i] = std::max(largest[i], v);
         continue;
       }
       m.y(i, k) = v;
       m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kUsed);
     }
   }
+  AddSensorWarnings(path, net, layout, static_cast<std::int64_t>(t.rows.size()), largest, options, &m);
   return m;
 }
 
