@@ -55,6 +55,8 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   s->add_option("--time-step", io.time_step_s, "T in s (default 1); data periods must be multiples of it");
   s->add_option("--effective-vehicle-length", io.effective_vehicle_length_m,
                 "occupancy to density: rho = occupancy / (100 L) per lane, L in m (default 5)");
+  s->add_option("--jam-spacing", io.jam_spacing_m,
+                "an E1 lane reads at most 1 / S veh/m (a standing queue), S in m >= L (default 7.5: SUMO's car + minGap)");
   s->add_option("--split-period", io.split_period_s, "split ratios are counted over this many seconds (default 300)");
   s->add_option("--calibration-period", io.calibration_period_s, "Edie window of fd_samples.csv in s (default 60)");
   s->add_option("--noise-variance", io.noise_variance, "sensor noise variance of the scenario (default 1e-4)");

@@ -76,6 +76,9 @@ void AddConvert(CLI::App* sub, const std::shared_ptr<SumoCliOptions>& o) {
   sub->add_option("--effective-vehicle-length", o->convert_options.effective_vehicle_length_m,
                   "occupancy to density: rho = occupancy / (100 L) per lane, L in m (default 5)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--jam-spacing", o->convert_options.jam_spacing_m,
+                  "a loop reads at most 1 / S veh/m per lane (a standing queue), S in m >= L (default 7.5: "
+                  "SUMO's 5 m car and 2.5 m minGap)");
   sub->add_option("--input-period", o->convert_options.input_period_seconds,
                   "measured inputs are averaged over this many seconds (default 10)")
       ->check(CLI::PositiveNumber);

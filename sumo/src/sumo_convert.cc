@@ -217,6 +217,12 @@ bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
     if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
     return false;
   }
+  if (!(jam_spacing_m >= effective_vehicle_length_m) || !std::isfinite(jam_spacing_m)) {
+    if (error)
+      *error = fmt::format("jam spacing: expected a finite length >= the effective vehicle length {} m, got {}",
+                           effective_vehicle_length_m, jam_spacing_m);
+    return false;
+  }
   if (!IsConvertPeriodMultiple(input_period_seconds, time_step)) {
     if (error) *error = fmt::format("input period {} s is not a positive multiple of T = {} s", input_period_seconds, time_step);
     return false;
@@ -312,7 +318,7 @@ void SumoConvertRun::ReadEdgeDataCounts() {
 }
 
 void SumoConvertRun::ReadDetectorIntervals() {
-  // --- detectors.xml: per sensor and interval, density = sum over loops occupancy / (100 L_eff).
+  // --- detectors.xml: per sensor and interval, density = sum over loops of LoopDensity.
   summary.detector_intervals = intervals;
   std::map<std::string, int> sensor_of_loop;
   for (int s = 0; s < p; ++s)
@@ -331,7 +337,9 @@ void SumoConvertRun::ReadDetectorIntervals() {
       if (slot >= intervals - 0.5) continue;
       const int q = static_cast<int>(std::lround(slot));
       const double occ = NonNegative(t, "occupancy", det_path);
-      density(s->second, q) += occ / (100.0 * options.effective_vehicle_length_m);
+      const double rho = LoopDensity(occ, options.effective_vehicle_length_m, options.jam_spacing_m);
+      if (rho < occ / (100.0 * options.effective_vehicle_length_m)) ++summary.saturated_loop_readings;
+      density(s->second, q) += rho;
       occupancy(s->second, q) += occ / loops_of[s->second];
       flow(s->second, q) += NonNegative(t, "flow", det_path);
       ++records(s->second, q);
@@ -390,8 +398,9 @@ void SumoConvertRun::WriteStateAndSensorFiles() {
   WriteFileAtomically(out_dir / "states.csv", sc);
 
   const std::vector<std::string> sensor_cols = SensorColumnNames(net, scenario.sensors);
-  std::string mc = "# SUMO E1 loops: density = sum over the cell's lanes of occupancy / (100 L_eff), ";
-  mc += fmt::format("L_eff = {} m; each {} s interval held over its steps\n", options.effective_vehicle_length_m, P);
+  std::string mc = "# SUMO E1 loops: density = sum over the cell's lanes of min(occupancy / (100 L_eff), 1 / spacing), ";
+  mc += fmt::format("L_eff = {} m, jam spacing {} m; each {} s interval held over its steps\n",
+                    options.effective_vehicle_length_m, options.jam_spacing_m, P);
   mc += "# units: time_s=s";
   for (size_t c = 2; c < sensor_cols.size(); ++c) mc += ", " + sensor_cols[c] + "=veh/m";
   mc += "\n";
@@ -457,6 +466,10 @@ void SumoConvertRun::WriteFdSamples() {
 }
 
 void SumoConvertRun::WriteConversionSummary() {
+  if (summary.saturated_loop_readings > 0)
+    summary.warnings.push_back(fmt::format(
+        "{} loop readings above the jam density 1 / {} m capped (a vehicle standing on the loop)",
+        summary.saturated_loop_readings, options.jam_spacing_m));
   if (summary.missing_detector_readings > 0)
     summary.warnings.push_back(fmt::format("{} (sensor, interval) detector readings missing: written as nan",
                                            summary.missing_detector_readings));
@@ -478,6 +491,8 @@ void SumoConvertRun::WriteConversionSummary() {
   sum["detector_intervals"] = intervals;
   sum["missing_detector_readings"] = summary.missing_detector_readings;
   sum["effective_vehicle_length_m"] = options.effective_vehicle_length_m;
+  sum["jam_spacing_m"] = options.jam_spacing_m;
+  sum["saturated_loop_readings"] = summary.saturated_loop_readings;
   sum["input_period_s"] = options.input_period_seconds;
   sum["split_period_s"] = options.split_period_seconds;
   sum["calibration_period_s"] = options.calibration_period_seconds;

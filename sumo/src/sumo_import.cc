@@ -19,6 +19,7 @@
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/sumo/run_diagram.h"
+#include "rampart/sumo/sumo.h"
 #include "sumo_corridor.h"
 #include "sumo_import_run.h"
 #include "sumo_xml.h"
@@ -66,6 +67,9 @@ bool SumoImportOptions::IsValid(std::string* error) const {
     if (v && (!(*v > 0.0) || !std::isfinite(*v)))
       return fail(fmt::format("{}: expected a positive finite number in {} (or leave it out to calibrate), got {}",
                               name, unit, *v));
+  if (!(jam_spacing_m >= effective_vehicle_length_m) || !std::isfinite(jam_spacing_m))
+    return fail(fmt::format("--jam-spacing: expected a finite length >= --effective-vehicle-length ({} m), got {}",
+                            effective_vehicle_length_m, jam_spacing_m));
   if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));
   if (!OnGrid(split_period_s, time_step_s) || !OnGrid(calibration_period_s, time_step_s))
     return fail(fmt::format("--split-period and --calibration-period: expected multiples of T = {} s", time_step_s));
@@ -356,7 +360,7 @@ void SumoImportRun::ReadDetectorOutputs() {
                            fmt::format("begin {} end {}", r.begin + t0, r.end + t0));
         if (d->second->kind == "E1") {
           const double occ = sumo_xml::Number(t, "occupancy", f);
-          r.value = occ / (100.0 * o.effective_vehicle_length_m);
+          r.value = LoopDensity(occ, o.effective_vehicle_length_m, o.jam_spacing_m);
         } else {
           const double vn = t.attrs.count("meanVehicleNumber") ? sumo_xml::Number(t, "meanVehicleNumber", f)
                                                                : sumo_xml::Number(t, "meanOccupancy", f) *

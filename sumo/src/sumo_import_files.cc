@@ -61,9 +61,9 @@ void SumoImportRun::WriteDataFiles() {
   if (p > 0) {
     std::vector<std::string> cols = SensorColumnNames(nw, layout);
     std::string comment = fmt::format(
-        "# SUMO detectors: density = lanes x mean over the cell's fresh lanes of occupancy / (100 x {} m) (E1) or "
+        "# SUMO detectors: density = lanes x mean over the cell's fresh lanes of min(occupancy / (100 x {} m), 1 / {} m) (E1) or "
         "vehicles / length (E2); a reading over [a, b) is used from b on (causal), held until the next\n# units: ",
-        o.effective_vehicle_length_m);
+        o.effective_vehicle_length_m, o.jam_spacing_m);
     for (size_t k = 2; k < cols.size(); ++k) comment += (k > 2 ? ", " : "") + cols[k] + "=veh/m";
     comment += "\n";
     WriteFileAtomically(out_dir / "measurements.csv", MatrixCsv(cols, y, 1, comment));

@@ -15,9 +15,11 @@
 #include <optional>
 #include <string>
 
+#include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
+#include "rampart/sumo/sumo.h"
 #include "../scratch_dir.h"
 
 namespace fs = std::filesystem;
@@ -65,6 +67,16 @@ const char* kStraightNodes = R"(<nodes><node id="a" x="0" y="0"/><node id="b" x=
 const char* kStraightEdges = R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
   <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
   <edge id="X" from="b" to="x" numLanes="1" speed="15"/><edge id="Y" from="c" to="y" numLanes="1" speed="15"/></edges>)";
+
+// One lane: A -> B -> C, an on-ramp R joining at the end of A, an off-ramp X leaving after B.
+void WriteRampNetwork(const ScratchDir& d) {
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="800" y="0"/>
+    <node id="c" x="1600" y="0"/><node id="d" x="2400" y="0"/><node id="r" x="500" y="-150"/>
+    <node id="x" x="1900" y="-150"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+    <edge id="R" from="r" to="b" numLanes="1" speed="15"/><edge id="X" from="c" to="x" numLanes="1" speed="15"/></edges>)");
+}
 
 }  // namespace
 
@@ -145,12 +157,7 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
     return;
   }
   ScratchDir d("import_run");
-  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="800" y="0"/>
-    <node id="c" x="1600" y="0"/><node id="d" x="2400" y="0"/><node id="r" x="500" y="-150"/>
-    <node id="x" x="1900" y="-150"/></nodes>)");
-  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
-    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
-    <edge id="R" from="r" to="b" numLanes="1" speed="15"/><edge id="X" from="c" to="x" numLanes="1" speed="15"/></edges>)");
+  WriteRampNetwork(d);
   BOOST_REQUIRE(Netconvert(d, false));
   d.Write("r.rou.xml", R"(<routes><flow id="m" from="A" to="C" begin="0" end="600" vehsPerHour="900"/>
     <flow id="mx" from="A" to="X" begin="0" end="600" vehsPerHour="150"/>
@@ -228,6 +235,55 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
     <inductionLoop id="L2" lane="B_0" pos="450" period="30" file="loops.xml"/></additional>)");
   o.detectors_path = (d.dir / "two.add.xml").string();
   ExpectRefused(o, d.dir / "bad3", {"two.add.xml", "L2", "overlapping stations"});
+}
+
+// A standing queue over an E1 loop (SUMO's corridor, on-ramp 4): a vehicle stopped on the
+// loop reads 100 % occupancy, 1 / L_eff = 0.2 veh/m over SUMO's 5 m car, while the queue
+// holds one car per 7.5 m (car + minGap), 0.133 veh/m, the import's jam density. The reading
+// is capped at 1 / jam spacing, so it passes the estimators' range check [0, rho_m]; a moving
+// reading (20 % over 5 m, 0.04 veh/m) is unchanged. Synthetic detector output, netconvert only.
+BOOST_AUTO_TEST_CASE(standing_queue_on_a_loop_reads_the_jam_density) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  ScratchDir d("import_jam");
+  WriteRampNetwork(d);
+  BOOST_REQUIRE(Netconvert(d, false));
+  d.Write("d.add.xml", R"(<additional><inductionLoop id="LB" lane="B_0" pos="400" period="30" file="loops.xml"/>
+    <inductionLoop id="LR" lane="R_0" pos="100" period="30" file="loops.xml"/></additional>)");
+  d.Write("loops.xml", R"(<detector>
+    <interval begin="0.00" end="30.00" id="LB" nVehContrib="12" flow="1440.00" occupancy="20.00" speed="20.00"/>
+    <interval begin="0.00" end="30.00" id="LR" nVehContrib="0" flow="0.00" occupancy="100.00" speed="-1.00"/>
+    <interval begin="30.00" end="60.00" id="LB" nVehContrib="12" flow="1440.00" occupancy="20.00" speed="20.00"/>
+    <interval begin="30.00" end="60.00" id="LR" nVehContrib="0" flow="0.00" occupancy="100.00" speed="-1.00"/>
+    </detector>)");
+  rm::SumoImportOptions o = Options(d);
+  o.detectors_path = (d.dir / "d.add.xml").string();
+  fs::create_directory(d.dir / "out");
+  rm::ImportSumo(o, d.dir / "out");
+  const rm::Scenario sc = rm::LoadScenario((d.dir / "out" / "scenario.json").string());
+  const rm::CsvTable m = rm::ReadCsvTable((d.dir / "out" / "measurements.csv").string());
+  int ramp = -1, section = -1;
+  for (size_t c = 2; c < m.header.size(); ++c)
+    (m.header[c].find("on_ramp") != std::string::npos ? ramp : section) = static_cast<int>(c);
+  BOOST_REQUIRE(ramp >= 0);
+  BOOST_REQUIRE(section >= 0);
+  BOOST_REQUIRE(m.rows.size() > 45u);
+  const double jam = 1.0 / 7.5;
+  BOOST_TEST(m.Number(45, ramp) == jam, boost::test_tools::tolerance(1e-12));  // 0.2 before the cap
+  BOOST_TEST(m.Number(45, ramp) <= sc.network.fd.jam_density);                 // passes the range check
+  BOOST_TEST(m.Number(45, section) == 0.2 / 5.0, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(rm::LoopDensity(100.0, 5.0, 7.5) == jam, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(rm::LoopDensity(50.0, 5.0, 7.5) == 0.1, boost::test_tools::tolerance(1e-15));
+  // A jam spacing shorter than the vehicle is refused, naming the option; nothing written.
+  o.jam_spacing_m = 4.0;
+  ExpectRefused(o, d.dir / "bad", {"--jam-spacing", "--effective-vehicle-length"});
+  rm::SumoConvertOptions c;
+  c.jam_spacing_m = std::numeric_limits<double>::quiet_NaN();
+  std::string error;
+  BOOST_TEST(!c.IsValid(1.0, &error));
+  BOOST_TEST(error.find("jam spacing") != std::string::npos, error);
 }
 
 // No mainline: a ring has no edge without predecessors.

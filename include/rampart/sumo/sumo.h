@@ -24,7 +24,8 @@
 //   states.csv        true densities x[k] [veh/m]: mean vehicles on the cell's edges
 //                     during [kT, (k+1)T) / l
 //   measurements.csv  detector densities [veh/m]: sum over the cell's loops of
-//                     occupancy / (100 L_eff), each aggregation interval held over its steps
+//                     min(occupancy / (100 L_eff), 1 / jam spacing) (LoopDensity), each
+//                     aggregation interval held over its steps
 //   inputs.csv        f_in = vehicles leaving entry, fhat_j = vehicles inserted on
 //                     on-ramp j, averaged over input periods; beta_l = off-ramp share of
 //                     section l's outflow over split periods; f_out and fcheck_l from the scenario
@@ -34,6 +35,7 @@
 //   summary.json      counts, conservation error, warnings
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -42,6 +44,16 @@
 #include "rampart/model/scenario.h"
 
 namespace rampart::model {
+
+/// One E1 loop's density [veh/m] from its occupancy (percent of the interval a vehicle is
+/// over the point): occupancy / (100 L_eff), at most 1 / jam_spacing_m. In moving traffic
+/// occupancy / L_eff is the density; in a standing queue a point loop reads 100 % while a
+/// vehicle stands on it, which over L_eff would be 1 / L_eff (0.2 veh/m for SUMO's 5 m car),
+/// while the queue holds one vehicle per vehicle length plus standstill gap (SUMO's default
+/// car: 5 m + minGap 2.5 m = 7.5 m, 0.133 veh/m; docs/sumo.md, "Conversion").
+inline double LoopDensity(double occupancy_percent, double effective_vehicle_length_m, double jam_spacing_m) {
+  return std::min(occupancy_percent / (100.0 * effective_vehicle_length_m), 1.0 / jam_spacing_m);
+}
 
 struct SumoExportOptions {
   /// Demand is piecewise constant over periods of this length [s] (a multiple of T).
@@ -83,6 +95,9 @@ bool RunSumo(const std::filesystem::path& dir, const std::string& sumo_program, 
 struct SumoConvertOptions {
   /// Occupancy to density: rho = occupancy / (100 L_eff) per lane [m]; SUMO's default car is 5 m.
   double effective_vehicle_length_m = 5.0;
+  /// A loop's reading is at most 1 / jam_spacing_m per lane [m], the density of a standing
+  /// queue (LoopDensity); SUMO's default car and minGap: 5 m + 2.5 m. At least L_eff.
+  double jam_spacing_m = 7.5;
   /// Inputs are averaged over periods of this length [s] (a multiple of T).
   double input_period_seconds = 10.0;
   /// Split ratios beta_l are counted over periods of this length [s] (a multiple of T):
@@ -103,6 +118,7 @@ struct SumoConvertSummary {
   double conservation_error = 0.0;
   int detector_intervals = 0;
   int missing_detector_readings = 0;  ///< (sensor, interval) pairs without a loop record
+  int saturated_loop_readings = 0;    ///< (loop, interval) records capped at 1 / jam spacing
   double max_density_veh_per_m = 0.0;
   int fd_samples = 0;
   std::vector<std::string> warnings;

@@ -26,6 +26,7 @@ struct SumoImportOptions {
   double target_cell_length_m = 200.0;  ///< mainline segments are cut into cells near this length
   double time_step_s = 1.0;             ///< T; every data period must be a multiple of it
   double effective_vehicle_length_m = 5.0;  ///< occupancy to density: rho = occ / (100 L_eff) per lane
+  double jam_spacing_m = 7.5;  ///< an E1 lane reads at most 1 / jam_spacing_m (LoopDensity); >= L_eff
   double split_period_s = 300.0;        ///< split ratios are counted over this many seconds
   double calibration_period_s = 60.0;   ///< Edie window of the flow-density samples
   double noise_variance = 1e-4;         ///< the scenario's r [(veh/m)^2] (a guess, reported)
