@@ -217,7 +217,7 @@ bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
     if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
     return false;
   }
-  if (!(jam_spacing_m >= effective_vehicle_length_m) || !std::isfinite(jam_spacing_m)) {
+  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
     if (error)
       *error = fmt::format("jam spacing: expected a finite length >= the effective vehicle length {} m, got {}",
                            effective_vehicle_length_m, jam_spacing_m);

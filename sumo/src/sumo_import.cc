@@ -67,7 +67,7 @@ bool SumoImportOptions::IsValid(std::string* error) const {
     if (v && (!(*v > 0.0) || !std::isfinite(*v)))
       return fail(fmt::format("{}: expected a positive finite number in {} (or leave it out to calibrate), got {}",
                               name, unit, *v));
-  if (!(jam_spacing_m >= effective_vehicle_length_m) || !std::isfinite(jam_spacing_m))
+  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m))
     return fail(fmt::format("--jam-spacing: expected a finite length >= --effective-vehicle-length ({} m), got {}",
                             effective_vehicle_length_m, jam_spacing_m));
   if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));

@@ -36,6 +36,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -53,6 +54,12 @@ namespace rampart::model {
 /// car: 5 m + minGap 2.5 m = 7.5 m, 0.133 veh/m; docs/sumo.md, "Conversion").
 inline double LoopDensity(double occupancy_percent, double effective_vehicle_length_m, double jam_spacing_m) {
   return std::min(occupancy_percent / (100.0 * effective_vehicle_length_m), 1.0 / jam_spacing_m);
+}
+
+/// Whether a jam spacing fits LoopDensity: finite and at least the effective vehicle length
+/// (a queue cannot hold vehicles closer than their length).
+inline bool JamSpacingFits(double jam_spacing_m, double effective_vehicle_length_m) {
+  return jam_spacing_m >= effective_vehicle_length_m && std::isfinite(jam_spacing_m);
 }
 
 struct SumoExportOptions {
