@@ -27,6 +27,7 @@ struct SdpCommandOptions {
   std::string chordal = "auto";
   double tolerance = -1.0;  // < 0: the solver's default
   int max_iterations = -1;
+  int dense_gram_max_order = -1;
   double max_time_seconds = -1.0;
   bool verbose = false;
 };
@@ -59,6 +60,7 @@ void RunSdp(const SdpCommandOptions& o, CommandResult& result) {
         std::max(options.reduced_infeasibility_tolerance, o.tolerance);
   }
   if (o.max_iterations >= 0) options.max_iterations = o.max_iterations;
+  if (o.dense_gram_max_order >= 0) options.dense_gram_max_order = o.dense_gram_max_order;
   if (o.max_time_seconds >= 0.0) options.max_time_seconds = o.max_time_seconds;
   options.verbosity = o.verbose ? 1 : 0;
   std::string error;
@@ -111,6 +113,10 @@ void RegisterSdp(CLI::App& app, CommandResult& result) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-iterations", o->max_iterations, "iteration limit (default 100)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--dense-gram-max-order", o->dense_gram_max_order,
+                  "largest m with a dense Gram matrix tr(F_i F_j) for the dual restoration; "
+                  "sparse above (default 3000; docs/sdp-solver.md, \"Method\" 9)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-time", o->max_time_seconds, "time limit in seconds")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--verbose", o->verbose, "per-iteration log on stderr and the full report");

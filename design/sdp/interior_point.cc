@@ -5,9 +5,11 @@
 // schur.cc.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "gram.h"
 #include "interior_point.h"
 #include "reporting.h"
 
@@ -78,9 +80,25 @@ void InteriorPoint::AllocateWorkspace() {
 }
 
 // G_ij = tr(F_i F_j) for the dual restoration and, over the leading k_ constraints, the
-// projected ray (m <= 3000).
+// projected ray (m <= options.dense_gram_max_order). Above that order G is formed sparse and factored
+// supernodally (the restoration only): without it the dual residual of large problems
+// (the chordal conversions of corridor LMIs) keeps the error of every direction.
 void InteriorPoint::FactorGramMatrix() {
-  if (!(m_ > 0 && m_ <= 3000)) return;
+  ray_z_ = VectorXd::Zero(k_);
+  if (m_ > options_.dense_gram_max_order) {
+    std::vector<int> column_start, row_index;
+    std::vector<double> values;
+    if (!SparseGramMatrix(problem_, kGramMaxProducts, &column_start, &row_index, &values)) return;
+    try {
+      sparse_gram_ = std::make_unique<SupernodalCholesky>(m_, column_start, row_index);
+    } catch (const std::runtime_error&) {
+      return;  // CHOLMOD's analysis failed: no restoration, as before
+    }
+    have_gram_ = sparse_gram_->factor_flops() <= kGramMaxFlops && sparse_gram_->Factor(values);
+    if (!have_gram_) sparse_gram_.reset();
+    return;
+  }
+  if (m_ <= 0) return;
   MatrixXd gram(m_, m_);
   for (int i = 0; i < m_; ++i) {
     for (MatrixXd& blk : T1_.blocks) blk.setZero();
@@ -94,7 +112,14 @@ void InteriorPoint::FactorGramMatrix() {
     ray_gram_.compute(gram.topLeftCorner(k_, k_));
     have_ray_gram_ = ray_gram_.info() == Eigen::Success;
   }
-  ray_z_ = VectorXd::Zero(k_);
+}
+
+void InteriorPoint::SolveGram(VectorXd* v) {
+  if (sparse_gram_) {
+    sparse_gram_->Solve(v->data());
+  } else {
+    gram_.solveInPlace(*v);
+  }
 }
 
 // CSDP's starting point: x = 0, Y = 10 alpha I, X = 10 beta I with

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "rampart/sdp/problem.h"
 #include "rampart/sdp/solver.h"
 #include "schur.h"
+#include "supernodal.h"
 
 namespace rampart::sdp::internal {
 
@@ -136,6 +138,8 @@ class InteriorPoint {
   // interior_point.cc
   void AllocateWorkspace();
   void FactorGramMatrix();
+  /// v = G^-1 v with the dense or the sparse factor of the Gram matrix (have_gram_).
+  void SolveGram(Eigen::VectorXd* v);
   bool SetStartingPoint();
   void LogIteration(int iteration, const Step& step, Clock::time_point start,
                     SolverSummary* summary) const;
@@ -253,9 +257,15 @@ class InteriorPoint {
   BlockMatrix best_X_, best_Y_;
   Measures measures_;
   Progress progress_;
-  // Gram matrix G_ij = tr(F_i F_j) for the dual feasibility restoration (m <= 3000).
+  // Gram matrix G_ij = tr(F_i F_j) for the dual feasibility restoration: dense for
+  // m <= options.dense_gram_max_order, else sparse (gram.h) within the two budgets below.
   bool have_gram_ = false;
   Eigen::LLT<Eigen::MatrixXd> gram_;
+  std::unique_ptr<SupernodalCholesky> sparse_gram_;
+  /// Entry products of forming the sparse G, and flops of factoring it (about those of a
+  /// dense Cholesky of order 3000, done once per solve).
+  static constexpr double kGramMaxProducts = 1e8;
+  static constexpr double kGramMaxFlops = 1e10;
   BlockMatrix dY_restore_;
   /// Screen for the projected-ray test: ||A*(Y)|| / tr(F_0 Y) (leading k_ constraints).
   static constexpr double kRayScreen = 1e-2;

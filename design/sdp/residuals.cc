@@ -67,7 +67,8 @@ void InteriorPoint::UpdateResiduals(bool restore_dual) {
 // stays positive definite.
 void InteriorPoint::RestoreDualFeasibility() {
   if (!(have_gram_ && d_.norm() <= 1e-4 * (1.0 + norm_c_) && d_.norm() > 0.0)) return;
-  e_ = gram_.solve(d_);
+  e_ = d_;
+  SolveGram(&e_);
   ApplyA(e_, &dY_restore_);
   if (TryFactor(Y_, 1.0, dY_restore_, &llt_y_)) {
     for (int b = 0; b < nb_; ++b) Y_.blocks[b] += dY_restore_.blocks[b];

@@ -48,6 +48,7 @@ bool SolverOptions::IsValid(std::string* error) const {
   if (!positive(certificate_margin_tolerance)) {
     return fail("certificate_margin_tolerance must be > 0");
   }
+  if (dense_gram_max_order < 0) return fail("dense_gram_max_order must be >= 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(step_fraction_to_boundary > 0.0 && step_fraction_to_boundary < 1.0)) {
     return fail("step_fraction_to_boundary must be in (0, 1)");

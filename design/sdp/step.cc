@@ -312,7 +312,8 @@ double InteriorPoint::Centring(double max_primal, double max_dual, const Step& p
 // taken when it allows a longer step than the cut (e_ holds A*(dY) on entry and exit).
 void InteriorPoint::ProjectedDualStep(double* alpha_d) {
   if (!have_gram_) return;
-  const Eigen::VectorXd z = gram_.solve(d_ - e_);
+  Eigen::VectorXd z = d_ - e_;
+  SolveGram(&z);
   ApplyA(z, &dY_restore_);
   for (int b = 0; b < nb_; ++b) dY_restore_.blocks[b] += dY_.blocks[b];
   const double alpha = std::min(1.0, options_.step_fraction_to_boundary * MaxStep(Y_, llt_y_, dY_restore_));

@@ -127,6 +127,28 @@ BOOST_AUTO_TEST_CASE(infeasible_keeps_verdict) {
   BOOST_TEST(both.dense.status == both.chordal.status);
 }
 
+// The dual restoration with the sparse Gram matrix (dense_gram_max_order = 0, as every
+// problem above order 3000 gets it; the N = 100 corridor LMIs need it) on the chordal path:
+// the same status and objective as with the dense Gram, and the residual of the dual
+// equations of the converted problem restored to rounding level, as the dense Gram does.
+// A wrong G (for example, off-diagonal entries without their factor 2) leaves it far above.
+BOOST_AUTO_TEST_CASE(sparse_gram_restores_the_dual_like_the_dense_one) {
+  const sdp::Problem p = BandedProblem(60, 7, false);
+  sdp::SolverOptions dense, sparse;
+  dense.chordal = sparse.chordal = sdp::ChordalMode::kOn;
+  sparse.dense_gram_max_order = 0;
+  sdp::Solution a, b;
+  const sdp::SolverSummary with_dense = sdp::Solve(p, dense, &a);
+  const sdp::SolverSummary with_sparse = sdp::Solve(p, sparse, &b);
+  BOOST_TEST_MESSAGE("dense Gram: " << with_dense.BriefReport() << "\nsparse Gram: " << with_sparse.BriefReport());
+  BOOST_TEST_REQUIRE(with_sparse.chordal_used);
+  BOOST_TEST(with_dense.status == sdp::SolverStatus::kSolved);
+  BOOST_TEST(with_sparse.status == sdp::SolverStatus::kSolved);
+  BOOST_TEST(Relative(with_dense.primal_objective, with_sparse.primal_objective) <= 1e-8);
+  BOOST_TEST(with_dense.dual_infeasibility <= 1e-13);
+  BOOST_TEST(with_sparse.dual_infeasibility <= 1e-13);
+}
+
 // SDPLIB mcp100 (max-cut relaxation of a sparse graph), read in place when present: the
 // converted problem reaches the dense solve's objective.
 BOOST_AUTO_TEST_CASE(sdplib_mcp100_forced, *boost::unit_test::label("heavy")) {

@@ -193,6 +193,10 @@ BOOST_AUTO_TEST_CASE(options_and_status_names) {
   o = sdp::SolverOptions{};
   o.max_iterations = 0;
   BOOST_TEST(!o.IsValid(&error));
+  o = sdp::SolverOptions{};
+  o.dense_gram_max_order = -1;
+  BOOST_TEST(!o.IsValid(&error));
+  BOOST_TEST(error.find("dense_gram_max_order") != std::string::npos);
   for (sdp::SolverStatus s :
        {sdp::SolverStatus::kNotRun, sdp::SolverStatus::kSolved, sdp::SolverStatus::kAlmostSolved,
         sdp::SolverStatus::kPrimalInfeasible, sdp::SolverStatus::kDualInfeasible,

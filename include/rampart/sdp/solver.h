@@ -113,6 +113,10 @@ struct SolverOptions {
   /// cliques' squared orders is at most chordal_max_storage_fraction of its squared order.
   int chordal_min_order = 200;
   double chordal_max_storage_fraction = 0.3;
+  /// The dual restoration's Gram matrix G_ij = tr(F_i F_j) (docs/sdp-solver.md, "Method"
+  /// 9) is formed dense for m up to this order (it also serves the projected-ray test
+  /// there), sparse and factored supernodally above it.
+  int dense_gram_max_order = 3000;
   int verbosity = 0;  ///< 0 silent, 1 per-iteration log to stderr
   bool IsValid(std::string* error) const;
 };
