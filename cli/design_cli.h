@@ -247,7 +247,6 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
   r.switched = o.formulation == "switched";
   if (r.switched) {
     r.design.formulation = design::Formulation::kMultiplier;
-    r.classes = o.classes;
     r.class_alphas = o.class_alphas;
     r.switched_options.growth_weight = o.growth_weight;
     r.switched_options.fixed_rates = o.fixed_rates;
@@ -279,6 +278,8 @@ inline design::DesignRequest MakeRequest(const DesignCliOptions& o, const design
   const model::Network& net = c.scenario.network;
   if (!o.sensors.empty()) r.sensors = design::ParseSensorList(o.sensors, net);
   r.region = design::MakeRegionForProfile(o.region, model::ActmModel(net), c);
+  for (const std::string& spec : o.classes)
+    r.classes.push_back({spec, design::MakeRegionForProfile(spec, model::ActmModel(net), c)});
   if (o.a_source != "identity" && o.a_source.rfind("regime:", 0) != 0)
     r.problem.a.matrix = design::ReadMatrixFile(o.a_source, net.NumStates());
   if (!o.weights_from.empty()) {

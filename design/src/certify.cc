@@ -27,8 +27,8 @@ std::vector<SwitchedClassInput> SwitchedClasses(const DesignContext& context, co
   classes.push_back(std::move(first));
   for (size_t c = 0; c < request.classes.size(); ++c) {
     SwitchedClassInput k;
-    k.spec = request.classes[c];
-    k.region = MakeRegionForProfile(k.spec, model, context);
+    k.spec = request.classes[c].spec;
+    k.region = request.classes[c].region;
     k.structure = BuildMultiplierStructure(model, context.inputs, k.region);
     k.alpha = request.class_alphas.empty() ? 0.0 : request.class_alphas[c];
     k.allow_growth = !request.switched_options.fixed_rates;

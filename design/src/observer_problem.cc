@@ -208,7 +208,9 @@ ObserverProblem MakeObserverProblem(const model::ActmModel& model_in, const mode
     for (const model::MinNode& node : g.nodes) regime.active.push_back(node.free_flow_branch);
     d.A = MatrixXd::Identity(n, n) + base.Affine(regime, inputs).jacobian;
   } else {
-    d.A = ReadMatrixFile(src, n);
+    // The design reads no files (DesignRequest): the caller reads a matrix file once, at the edge.
+    throw InputError(src, "A", "the matrix read by the caller into ProblemOptions::a.matrix",
+                     "only the file's name");
   }
   pi.a_source = src;
   d.C = C;

@@ -4,6 +4,8 @@
 // or disturbance gain claimed too small a bound, a tampered P, and a class claimed on a
 // region whose branch geometry is not the stored one.
 #include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
 #include <Eigen/Dense>
@@ -12,6 +14,7 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/design/gain_recheck.h"
 #include "rampart/design/switched.h"
+#include "rampart/model/input_error.h"
 #include "rampart/model/scenario.h"
 #include "design/three_cells_scenario.h"
 
@@ -29,7 +32,7 @@ rd::DesignRequest Request() {
   r.region = rd::MakeRegionForProfile("uncongested", rampart::model::ActmModel(c.scenario.network), c);
   r.design.formulation = rd::Formulation::kMultiplier;
   r.switched = true;
-  r.classes = {"full"};
+  r.classes = {{"full", rd::MakeRegionForProfile("full", rm::ActmModel(c.scenario.network), c)}};
   r.find_witnesses = false;
   return r;
 }
@@ -77,6 +80,27 @@ BOOST_AUTO_TEST_CASE(a_from_the_uncongested_regime_is_stored_and_rechecks) {
   const rd::GainRecheck recheck = rd::RecheckGains(out.gains, c.scenario);
   BOOST_CHECK_MESSAGE(!recheck.mismatch.has_value(), (recheck.mismatch ? recheck.mismatch->Describe() : std::string()));
   BOOST_CHECK_MESSAGE(recheck.is_certified(), recheck.Verdict());
+}
+
+// The design reads no files (include/rampart/design/certify.h): a class from a region file
+// is resolved once by the caller, so the design still runs when the file is gone; an A
+// named by its file alone is refused instead of read.
+BOOST_AUTO_TEST_CASE(the_design_reads_no_files) {
+  const rd::DesignContext c = Context();
+  const fs::path path = fs::temp_directory_path() / ("rampart-switched-class-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(path) << R"({"name": "whole box", "base": "full"})";
+  rd::DesignRequest r = Request();
+  r.classes = {{path.string(), rd::MakeRegionForProfile(path.string(), rm::ActmModel(c.scenario.network), c)}};
+  fs::remove(path);
+  const rd::DesignOutcome out = rd::RunDesign(c, r);
+  BOOST_REQUIRE_MESSAGE(out.summary.is_certified(), out.summary.FullReport());
+  BOOST_REQUIRE_EQUAL(out.gains.classes.size(), 2u);
+  BOOST_CHECK_EQUAL(out.gains.classes[1].spec, path.string());
+  BOOST_CHECK_EQUAL(out.gains.classes[1].region.name, "whole box");
+
+  rd::DesignRequest a = Request();
+  a.problem.a.source = path.string();
+  BOOST_CHECK_THROW(rd::RunDesign(c, a), rampart::InputError);
 }
 
 BOOST_AUTO_TEST_CASE(json_round_trip) {

@@ -44,7 +44,7 @@ struct Fixture {
     r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(context.scenario.network), context);
     r.design.formulation = design::Formulation::kMultiplier;
     r.switched = true;
-    r.classes = {"full"};
+    r.classes = {{"full", design::MakeRegionForProfile("full", model::ActmModel(context.scenario.network), context)}};
     r.find_witnesses = false;
     outcome = design::RunDesign(context, r);
   }
@@ -154,7 +154,7 @@ BOOST_AUTO_TEST_CASE(grouped_certificate_passes_the_full_recheck_and_its_bound_h
   r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(f.context.scenario.network), f.context);
   r.design.formulation = design::Formulation::kMultiplier;
   r.switched = true;
-  r.classes = {"full"};
+  r.classes = {{"full", design::MakeRegionForProfile("full", model::ActmModel(f.context.scenario.network), f.context)}};
   r.find_witnesses = false;
   r.switched_options.disturbance_groups = "per-channel";
   const design::DesignOutcome out = design::RunDesign(f.context, r);

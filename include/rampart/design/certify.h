@@ -15,6 +15,12 @@
 
 namespace rampart::design {
 
+/// A further regime class of a switched request, resolved by the caller like `region`.
+struct ClassRegion {
+  std::string spec;      ///< how the caller named it: "full", "uncongested" or a region file
+  model::Region region;  ///< MakeRegionForProfile(spec, ...)
+};
+
 /// Typed data only: the caller reads the files (a region file, an A matrix file) once,
 /// at the edge; RunDesign and the greedy rounds do no file I/O.
 struct DesignRequest {
@@ -28,11 +34,11 @@ struct DesignRequest {
   bool find_witnesses = true;
   WitnessSearchOptions witness_options;
   /// Switched formulation (docs/lmi-derivations.md, "switched"): class 0 is `region` at
-  /// design.alpha without growth; `classes` are the further regime classes ("full",
-  /// "uncongested" or region files), each at the rate of `class_alphas` (default 0) with a
-  /// growth slack. Empty: the single-region formulations.
+  /// design.alpha without growth; `classes` are the further regime classes, each at the
+  /// rate of `class_alphas` (default 0) with a growth slack. Empty: the single-region
+  /// formulations.
   bool switched = false;
-  std::vector<std::string> classes;
+  std::vector<ClassRegion> classes;
   std::vector<double> class_alphas;
   SwitchedOptions switched_options;
   /// Grouped disturbance (switched_options.disturbance_groups other than "single") without a
