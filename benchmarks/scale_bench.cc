@@ -51,16 +51,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// One method's row at one size, as the table prints it.
 struct Run {
-  std::string status = "-";
-  double seconds = 0.0;
-  double peak_mib = 0.0;
-  int iterations = -1;
-  double mu = 0.0;
-  int variables = 0;
-  int order = 0;
-  int largest_clique = 0;
-  std::string note;
+  std::string status = "-";  ///< the solver's status, or "-" when it did not run
+  double seconds = 0.0;      ///< wall time of the whole child process
+  double peak_mib = 0.0;     ///< the child's peak resident memory (ru_maxrss)
+  int iterations = -1;       ///< -1: not reported
+  double mu = 0.0;           ///< the certified bound, ours only
+  int variables = 0;         ///< free variables m of the SDP
+  int order = 0;             ///< total order of the LMI blocks
+  int largest_clique = 0;    ///< chordal path only
+  std::string note;          ///< a time-out, a crash, or the SDPA file a peer read
 };
 
 // Runs `child` (which writes one line to fd) in a forked process, or execs argv when

@@ -120,16 +120,16 @@ struct SolverOptions {
 /// One row of the per-iteration log (the table CSDP prints).
 struct IterationLog {
   int iteration = 0;
-  double primal_objective = 0.0;
-  double dual_objective = 0.0;
-  double relative_gap = 0.0;
-  double primal_infeasibility = 0.0;
-  double dual_infeasibility = 0.0;
-  double mu = 0.0;
-  double primal_step = 0.0;
-  double dual_step = 0.0;
-  double sigma = 0.0;
-  double seconds = 0.0;
+  double primal_objective = 0.0;      ///< c'x (x: the m free variables)
+  double dual_objective = 0.0;        ///< <F_0, Y>
+  double relative_gap = 0.0;          ///< |primal - dual| / (1 + |primal| + |dual|)
+  double primal_infeasibility = 0.0;  ///< |sum_i x_i F_i - F_0 - X| / (1 + |F_0|)
+  double dual_infeasibility = 0.0;    ///< |c - (<F_i, Y>)_i| / (1 + |c|)
+  double mu = 0.0;                    ///< <X, Y> / n, n the total block order
+  double primal_step = 0.0;           ///< step length taken in (x, X)
+  double dual_step = 0.0;             ///< step length taken in Y
+  double sigma = 0.0;                 ///< the centring parameter of the corrector
+  double seconds = 0.0;               ///< wall time since the solve started
 };
 
 struct SolverSummary {

@@ -26,10 +26,9 @@ namespace rampart::verify {
 class UnscentedKalmanFilter {
  public:
   struct Options {
-    /// Sigma-point spread, prior-knowledge and secondary scaling (paper: 0.01, 2, -4).
-    double alpha = 0.01;
-    double beta = 2.0;
-    double kappa = -4.0;
+    double alpha = 0.01;  ///< sigma-point spread (the paper's 0.01)
+    double beta = 2.0;    ///< prior knowledge of the distribution, 2 for a Gaussian (the paper's)
+    double kappa = -4.0;  ///< secondary scaling (the paper's -4)
     /// Q = process_noise_variance I (n x n) unless process_noise is non-empty.
     double process_noise_variance = 1e-3;
     /// R = measurement_noise_variance I (p x p) unless measurement_noise is non-empty.
