@@ -89,6 +89,10 @@ class Planner {
   }
   const model::Network& net() const { return context_.scenario.network; }
   Layout ParseStates(const std::string& list, const std::string& field) const;
+  /// The sweep spec every layout's certify item runs in (and the winner's design).
+  sweep::SweepSpec DesignSpec() const;
+  /// Layout l's certify item on region r.
+  sweep::SweepItem Item(int index, const Layout& l, const std::string& r) const;
   /// Evaluates the layouts not seen yet (one sweep batch), returns all of them.
   std::vector<Evaluation> Evaluate(const std::vector<Layout>& layouts, const std::string& method);
   const Evaluation* Best(const std::vector<Evaluation>& evals) const;
@@ -199,22 +203,39 @@ void Planner::Prepare() {
   CheckGainRadiusFormulation(o_.gain_radius, o_.formulation);
 }
 
+sweep::SweepSpec Planner::DesignSpec() const {
+  sweep::SweepSpec spec;
+  spec.source = "layout";
+  // Objective rmse: each certified gain is scored on the protocol's training run.
+  spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
+  spec.estimate.run = "training";
+  spec.design.find_witnesses = false;
+  spec.design.weights_from = o_.weights_from;
+  spec.design.weights_horizon = o_.weights_horizon;
+  spec.design.p_bandwidth = o_.p_bandwidth;
+  spec.design.gain_radius = o_.gain_radius;
+  spec.design.solver_max_iterations = o_.solver_max_iterations;
+  return spec;
+}
+
+sweep::SweepItem Planner::Item(int index, const Layout& l, const std::string& r) const {
+  sweep::SweepItem item;
+  item.index = index;
+  item.scenario = o_.scenario;
+  item.layout = Tokens(l);
+  item.region = r;
+  item.formulation = o_.formulation;
+  item.alpha = o_.alpha;
+  item.seed = verify::RunSeed(1, item.index);
+  return item;
+}
+
 std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, const std::string& method) {
   std::vector<Layout> fresh;
   for (const Layout& l : layouts)
     if (!seen_.count(l) && std::find(fresh.begin(), fresh.end(), l) == fresh.end()) fresh.push_back(l);
   if (!fresh.empty()) {
-    sweep::SweepSpec spec;
-    spec.source = "layout";
-    // Objective rmse: each certified gain is scored on the protocol's training run.
-    spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
-    spec.estimate.run = "training";
-    spec.design.find_witnesses = false;
-    spec.design.weights_from = o_.weights_from;
-    spec.design.weights_horizon = o_.weights_horizon;
-    spec.design.p_bandwidth = o_.p_bandwidth;
-    spec.design.gain_radius = o_.gain_radius;
-    spec.design.solver_max_iterations = o_.solver_max_iterations;
+    sweep::SweepSpec spec = DesignSpec();
     // A layout that leaves a state with a decoupling witness in region r unmeasured
     // cannot certify on r (docs/lmi-derivations.md, "Witnesses"): no certify run.
     std::vector<std::vector<int>> item_of(fresh.size(), std::vector<int>(region_specs_.size(), -1));
@@ -224,15 +245,7 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
         const std::string& r = region_specs_[q];
         if (!UnmeasuredForced(l, r).empty()) continue;
         item_of[f][q] = static_cast<int>(spec.items.size());
-        sweep::SweepItem item;
-        item.index = static_cast<int>(spec.items.size());
-        item.scenario = o_.scenario;
-        item.layout = Tokens(l);
-        item.region = r;
-        item.formulation = o_.formulation;
-        item.alpha = o_.alpha;
-        item.seed = verify::RunSeed(1, item.index);
-        spec.items.push_back(item);
+        spec.items.push_back(Item(static_cast<int>(spec.items.size()), l, r));
       }
     SweepRunOptions run = o_.run;
     run.max_time_seconds = 0.0;  // a batch always completes; the limit is checked between batches
@@ -552,22 +565,9 @@ void Planner::WriteOutputs(const std::string& report) {
   // Weighted, the gain is designed on the winner's scenario (its weights are its sensors').
   const bool weighted = !o_.weights_from.empty();
   const design::DesignContext winner_context = weighted ? design::MakeDesignContext(own) : context_;
-  design::DesignRequest request;
-  if (weighted) {
-    design::NoiseWeightOptions wo;
-    wo.horizon_steps = o_.weights_horizon > 0 ? o_.weights_horizon : model::ProtocolWeightsHorizon(own);
-    request.problem.weights = design::NoiseWeightsFromProtocol(own, wo);
-  } else {
-    request.sensors = layout;
-  }
-  request.region = design::MakeRegionForProfile(winner->region, model::ActmModel(context_.scenario.network), winner_context);
-  (void)design::FromString(o_.formulation, &request.design.formulation);
-  request.design.alpha = o_.alpha;
-  request.problem.p_bandwidth_cells = o_.p_bandwidth;
-  request.problem.gain_radius_cells = o_.gain_radius;
-  if (o_.solver_max_iterations > 0) request.design.backend.solver.max_iterations = o_.solver_max_iterations;
-  request.find_witnesses = false;
-  const design::DesignOutcome outcome = design::RunDesign(winner_context, request);
+  // The request a layout's certify item solves (sweep::MakeDesignRequest), on the winner.
+  const design::DesignOutcome outcome = design::RunDesign(
+      winner_context, sweep::MakeDesignRequest(DesignSpec(), Item(0, winner->layout, winner->region), winner_context));
   if (outcome.summary.is_certified()) {
     design::WriteGainFile(outcome.gains, (dir / "winner_gains.json").string());
     std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f}{} on {}: {}/winner_scenario.json, "

@@ -23,6 +23,41 @@ using verify::ObserverProjection;
 using verify::RunVerification;
 using verify::VerifyOptions;
 using verify::VerifySummary;
+
+design::DesignRequest MakeDesignRequest(const SweepSpec& spec, const SweepItem& item,
+                                        const design::DesignContext& context) {
+  design::DesignRequest request;
+  const model::Network& net = context.scenario.network;
+  if (!item.layout.empty() && spec.design.weights_from.empty())
+    request.sensors = design::ParseSensorList(item.layout, net);
+  if (spec.design.weights_from == "protocol") {
+    design::NoiseWeightOptions wo;
+    wo.horizon_steps = spec.design.weights_horizon;
+    if (wo.horizon_steps == 0 && context.scenario.estimation.present)
+      wo.horizon_steps = model::ProtocolWeightsHorizon(context.scenario);
+    request.problem.weights = design::NoiseWeightsFromProtocol(context.scenario, wo);
+  }
+  request.region = design::MakeRegionForProfile(item.region, model::ActmModel(net), context);
+  request.problem.z_scale = spec.design.z_scale;
+  request.problem.p_bandwidth_cells = spec.design.p_bandwidth;
+  request.problem.gain_radius_cells = spec.design.gain_radius;
+  if (spec.design.solver_max_iterations > 0)
+    request.design.backend.solver.max_iterations = spec.design.solver_max_iterations;
+  if (!design::FromString(item.formulation, &request.design.formulation))
+    throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
+  request.design.alpha = item.alpha;
+  request.design.mu1 = spec.design.mu1;
+  request.design.margin_factor = spec.design.margin_factor;
+  request.design.solve_margin_factor = std::max(request.design.solve_margin_factor, 10.0 * spec.design.margin_factor);
+  request.search = spec.task == SweepTask::kDesign && spec.design.search;
+  request.find_witnesses = spec.design.find_witnesses;
+  request.witness_options.samples = spec.design.witness_samples;
+  request.witness_options.seed = static_cast<unsigned>(item.seed & 0xffffffffu);
+  std::string error;
+  if (!request.design.IsValid(&error)) throw InputError(spec.source, "design", error);
+  return request;
+}
+
 namespace {
 
 using Row = nlohmann::ordered_json;
@@ -59,35 +94,7 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   (*row)["alpha"] = item.alpha;
   (*row)["seed"] = item.seed;
   (*row)["layout"] = item.layout;
-  design::DesignRequest request;
-  const model::Network& net = context.scenario.network;
-  if (!item.layout.empty() && spec.design.weights_from.empty())
-    request.sensors = design::ParseSensorList(item.layout, net);
-  if (spec.design.weights_from == "protocol") {
-    design::NoiseWeightOptions wo;
-    wo.horizon_steps = spec.design.weights_horizon;
-    if (wo.horizon_steps == 0 && context.scenario.estimation.present)
-      wo.horizon_steps = model::ProtocolWeightsHorizon(context.scenario);
-    request.problem.weights = design::NoiseWeightsFromProtocol(context.scenario, wo);
-  }
-  request.region = design::MakeRegionForProfile(item.region, model::ActmModel(net), context);
-  request.problem.z_scale = spec.design.z_scale;
-  request.problem.p_bandwidth_cells = spec.design.p_bandwidth;
-  request.problem.gain_radius_cells = spec.design.gain_radius;
-  if (spec.design.solver_max_iterations > 0)
-    request.design.backend.solver.max_iterations = spec.design.solver_max_iterations;
-  if (!design::FromString(item.formulation, &request.design.formulation))
-    throw InputError(spec.source, "formulation", "printed, derived or multiplier", item.formulation);
-  request.design.alpha = item.alpha;
-  request.design.mu1 = spec.design.mu1;
-  request.design.margin_factor = spec.design.margin_factor;
-  request.design.solve_margin_factor = std::max(request.design.solve_margin_factor, 10.0 * spec.design.margin_factor);
-  request.search = spec.task == SweepTask::kDesign && spec.design.search;
-  request.find_witnesses = spec.design.find_witnesses;
-  request.witness_options.samples = spec.design.witness_samples;
-  request.witness_options.seed = static_cast<unsigned>(item.seed & 0xffffffffu);
-  std::string error;
-  if (!request.design.IsValid(&error)) throw InputError(spec.source, "design", error);
+  const design::DesignRequest request = MakeDesignRequest(spec, item, context);
   const design::DesignOutcome out = design::RunDesign(context, request);
   (*row)["layout"] = design::FormatSensorList(out.layout);
   (*row)["num_sensors"] = out.layout.NumSensors();

@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rampart/design/certify.h"
 #include "rampart/verify/linf_check.h"
 
 namespace rampart::sweep {
@@ -119,6 +120,13 @@ SweepSpec LoadSweepSpec(const std::string& path);
 /// The spec of a `rampart verify` campaign run through the sweep runner: one item per
 /// shard of campaign.shard_runs runs.
 SweepSpec MakeVerifySweep(const VerifyCampaign& campaign);
+
+/// The design request of a certify, design or estimate item, as RunSweepItem solves it:
+/// the item's region, formulation, rate and layout (weighted: the layout is the context
+/// scenario's own, see the "design" block) with the spec's design options. Throws
+/// InputError naming the spec for a formulation or design options it cannot take.
+design::DesignRequest MakeDesignRequest(const SweepSpec& spec, const SweepItem& item,
+                                        const design::DesignContext& context);
 
 /// Runs one item (single-threaded). Never throws: errors become status "error".
 nlohmann::ordered_json RunSweepItem(const SweepSpec& spec, const SweepItem& item);
