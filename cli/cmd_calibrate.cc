@@ -6,6 +6,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -16,6 +17,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
 #include "rampart/model/scenario.h"
+#include "rampart/sumo/run_diagram.h"
 
 namespace rampart::cli {
 namespace {
@@ -24,11 +26,41 @@ struct CalibrateOptions {
   std::string data;
   std::string out;
   std::string scenario;
+  std::string ramp_data;
   double lanes = 1.0;
   double max_density = 0.0;
   int min_samples = 3;
   bool quiet = false;
 };
+
+// The merge shares of --ramp-data for the calibrated scenario `parsed` (its diagram and
+// lanes), written into `j` as on_ramp_xi_m_per_s: a calibrated ramp's xi, the others keep
+// the scenario's value (its own or the default w_c / 2 of the fitted diagram).
+std::vector<model::RunDiagramCalibration::MergeShare> CalibrateMergeShares(const CalibrateOptions& o,
+                                                                         const model::Scenario& parsed,
+                                                                         nlohmann::ordered_json& j) {
+  const std::vector<model::RunDiagramCalibration::MergeShare> shares =
+      model::CalibrateMergeSharesCsv(o.ramp_data, parsed.network, {});
+  std::vector<double> xi(parsed.xi.data(), parsed.xi.data() + parsed.xi.size());
+  for (size_t r = 0; r < shares.size(); ++r)
+    if (shares[r].calibrated) xi[r] = shares[r].xi_m_per_s;
+  if (!xi.empty()) j["on_ramp_xi_m_per_s"] = xi;
+  return shares;
+}
+
+// fit.json's merge_shares (docs/file-formats.md, "Calibration outputs").
+nlohmann::ordered_json MergeSharesJson(const std::vector<model::RunDiagramCalibration::MergeShare>& shares,
+                                       const model::Scenario& scenario) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (size_t r = 0; r < shares.size(); ++r)
+    a.push_back({{"on_ramp", r + 1},
+                 {"section", scenario.network.on_ramp_sections[r] + 1},
+                 {"xi_m_per_s", scenario.xi[static_cast<Eigen::Index>(r)]},
+                 {"source", shares[r].calibrated ? "calibrated" : "scenario"},
+                 {"queued_windows", shares[r].num_queued},
+                 {"rule", shares[r].source}});
+  return a;
+}
 
 void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
   const std::filesystem::path out_dir = io::CheckOutputDirectory(o.out, "--out");
@@ -40,6 +72,8 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
       model::TriangularDiagramFit::Fit(samples.density, samples.flow, options);
   // With --scenario: the same scenario with the fitted diagram (validated by parsing it).
   std::string calibrated;
+  std::vector<model::RunDiagramCalibration::MergeShare> shares;
+  nlohmann::ordered_json shares_json;
   if (!o.scenario.empty() && summary.is_success()) {
     // The JSON is checked (limits, duplicate keys), then edited in its own key order; the
     // calibrated scenario is validated below.
@@ -59,9 +93,14 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
       if (csv.is_relative())
         j["inputs"]["csv"] = (std::filesystem::absolute(o.scenario).parent_path() / csv).lexically_normal().string();
     }
+    const std::filesystem::path base = std::filesystem::absolute(o.scenario).parent_path();
     calibrated = j.dump(2) + "\n";
-    model::ParseScenario(calibrated, o.scenario + " (calibrated)",
-                         std::filesystem::absolute(o.scenario).parent_path());
+    const model::Scenario parsed = model::ParseScenario(calibrated, o.scenario + " (calibrated)", base);
+    if (!o.ramp_data.empty()) {
+      shares = CalibrateMergeShares(o, parsed, j);
+      calibrated = j.dump(2) + "\n";
+      shares_json = MergeSharesJson(shares, model::ParseScenario(calibrated, o.scenario + " (calibrated)", base));
+    }
   }
   if (!summary.is_success()) {
     // Data that cannot be fitted: exit 1 and nothing written (no partial outputs).
@@ -78,10 +117,19 @@ void RunCalibrate(const CalibrateOptions& o, CommandResult& result) {
                                            "Flow-density samples of " +
                                                std::filesystem::path(o.data).filename().string(),
                                            &plot_message);
+    if (!shares_json.is_null()) {
+      nlohmann::ordered_json fit = nlohmann::ordered_json::parse(model::CalibrationJson(summary));
+      fit["merge_shares"] = shares_json;
+      model::WriteFileAtomically(dir / "fit.json", fit.dump(2) + "\n");
+    }
   });
   if (!plotted) std::cerr << "rampart: warning: " << plot_message << "\n";
   if (!o.quiet) {
     std::cout << summary.FullReport();
+    for (const auto& m : shares_json)
+      std::cout << fmt::format("merge share of on-ramp {} (section {}): xi = {:.3f} m/s ({}: {})\n",
+                               m["on_ramp"].get<int>(), m["section"].get<int>(), m["xi_m_per_s"].get<double>(),
+                               m["source"].get<std::string>(), m["rule"].get<std::string>());
     std::cout << "wrote " << o.out << "/{fit.json, samples.dat, fit.gp" << (plotted ? ", fit.png" : "")
               << "}\n";
   }
@@ -105,9 +153,14 @@ void RegisterCalibrate(CLI::App& app, CommandResult& result) {
       ->required();
   sub->add_option("--out", options->out, "output directory (created, or replaced atomically if rampart wrote it)")
       ->required();
-  sub->add_option("--scenario", options->scenario,
+  CLI::Option* scenario_option = sub->add_option("--scenario", options->scenario,
                   "also write DIR/scenario.json: this scenario with the fitted diagram (relative input "
                   "CSV paths stay relative to it)");
+  sub->add_option("--ramp-data", options->ramp_data,
+                  "also fit each on-ramp's merge share xi from these ramp samples (rampart sumo convert's "
+                  "ramp_samples.csv) with the fitted diagram, into DIR/scenario.json's on_ramp_xi_m_per_s "
+                  "and fit.json's merge_shares; a ramp that never queued keeps the scenario's xi (needs --scenario)")
+      ->needs(scenario_option);
   sub->add_option("--lanes", options->lanes,
                   "divide densities and flows by this lane count (the diagram is per lane)")
       ->check(CLI::PositiveNumber);

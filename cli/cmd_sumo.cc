@@ -119,7 +119,8 @@ void RegisterSumo(CLI::App& app, CommandResult& result) {
   CLI::App* cv = sumo->add_subcommand(
       "convert",
       "Convert the outputs of a SUMO run in --sumo-dir (made by rampart sumo export) into rampart files in DIR: "
-      "states.csv (ground truth), measurements.csv, detectors.csv, inputs.csv, flows.csv, fd_samples.csv, "
+      "states.csv (ground truth), measurements.csv, detectors.csv, inputs.csv (no xi columns), flows.csv, fd_samples.csv, "
+      "ramp_samples.csv (for rampart calibrate --ramp-data), "
       "scenario.json, summary.json. Exit 0, 2 on bad or missing SUMO output.");
   cv->add_option("--sumo-dir", o->sumo_dir, "directory of the SUMO run")->required()->check(CLI::ExistingDirectory);
   cv->add_option("--out", o->out, "output directory (created, or replaced atomically if rampart wrote it)")->required();

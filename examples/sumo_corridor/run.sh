@@ -13,12 +13,14 @@ log() { printf '\n== %s\n' "$*"; }
 log "1. SUMO run of the first-guess scenario (3600 s; netconvert --ramps.guess, Poisson demand)"
 "$rampart" sumo run --scenario "$here/scenario.json" --out "$out/sumo_run" --detector-period 10
 
-log "2. Fundamental diagram from SUMO's edge data (Edie samples, 60 s windows, per lane)"
+log "2. Fundamental diagram and on-ramp merge shares from SUMO's edge data (Edie samples, 60 s windows)"
 # --scenario writes calibration/scenario.json: this scenario with the fitted diagram (its
 # nominal split ratios and generator inputs are what the design needs; the SUMO run's
-# measured inputs are given to the estimators below).
-"$rampart" calibrate --data "$out/sumo_run/fd_samples.csv" --scenario "$here/scenario.json" \
-  --out "$out/calibration"
+# measured inputs are given to the estimators below) and, from --ramp-data, each on-ramp's
+# merge share xi (on-ramp 4, which SUMO jams for good, gets 0; the run's inputs.csv has no
+# xi, so the estimators use these).
+"$rampart" calibrate --data "$out/sumo_run/fd_samples.csv" --ramp-data "$out/sumo_run/ramp_samples.csv" \
+  --scenario "$here/scenario.json" --out "$out/calibration"
 
 log "3. Gain design for the calibrated scenario and its sensor layout"
 # Theorem 1 with A = I cannot be feasible with unmeasured states (docs/paper-notes.md section 3);

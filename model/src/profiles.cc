@@ -141,7 +141,9 @@ std::vector<std::string> InputProfileColumns(const Network& network) {
 }
 
 std::string InputProfileToCsv(const Network& network, const InputProfile& profile) {
-  const std::vector<std::string> cols = InputProfileColumns(network);
+  std::vector<std::string> cols = InputProfileColumns(network);
+  // Without xi rows the xi_j columns are left out: the reader then takes the scenario's.
+  if (profile.xi.rows() == 0) cols.resize(cols.size() - network.NumOnRamps());
   std::string out;
   for (size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + cols[c];
   out += '\n';

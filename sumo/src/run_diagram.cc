@@ -8,6 +8,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "rampart/io/csv.h"
+#include "rampart/model/input_error.h"
+#include "rampart/model/limits.h"
+
 namespace rampart::model {
 namespace {
 
@@ -211,6 +215,61 @@ std::vector<RunDiagramCalibration::MergeShare> RunDiagramCalibration::CalibrateM
     shares.push_back(m);
   }
   return shares;
+}
+
+std::vector<RunDiagramCalibration::MergeShare> CalibrateMergeSharesCsv(const std::string& path,
+                                                                       const Network& network,
+                                                                       const RunDiagramCalibration::Options& options) {
+  const io::CsvTable t = io::ReadCsvTable(path, "a ramp-samples CSV (rampart sumo convert's ramp_samples.csv)");
+  auto column = [&](const char* name) {
+    const int c = t.Column(name);
+    if (c < 0) throw InputError(path, "header", fmt::format("a column '{}' ({})", name, kRampSamplesHeader), "none");
+    return c;
+  };
+  const int c_ramp = column("on_ramp"), c_section = column("section"), c_lanes = column("section_lanes");
+  const int c_rho = column("ramp_density_veh_per_m"), c_q = column("ramp_flow_veh_per_s");
+  const int c_merge = column("section_density_veh_per_m");
+  const int NI = network.NumOnRamps();
+  // Per on-ramp: the ramp's density, its flow and the merge section's density per window.
+  std::vector<std::vector<double>> rho(NI), q(NI), merge(NI);
+  for (int k = 0; k < static_cast<int>(t.rows.size()); ++k) {
+    auto field = [&](int c) { return fmt::format("line {}, column '{}'", t.line_numbers[k], t.header[c]); };
+    auto whole = [&](int c, int expected, const std::string& what) {
+      const double v = t.Number(k, c);
+      if (v != expected) throw InputError(path, field(c), what, t.rows[k][c]);
+    };
+    const double ramp = t.Number(k, c_ramp);
+    if (!(ramp >= 1 && ramp <= NI && ramp == std::floor(ramp)))
+      throw InputError(path, field(c_ramp), fmt::format("an on-ramp 1..{} of the scenario", NI), t.rows[k][c_ramp]);
+    const int j = static_cast<int>(ramp) - 1, section = network.on_ramp_sections[j];
+    whole(c_section, section + 1, fmt::format("section {}, where on-ramp {} merges", section + 1, j + 1));
+    whole(c_lanes, network.Lanes(section), fmt::format("the {} lanes of section {}", network.Lanes(section), section + 1));
+    auto value = [&](int c, double limit, const char* unit) {
+      const double v = t.Number(k, c);
+      if (std::isfinite(v) && !(v >= 0.0 && v <= limit))
+        throw InputError(path, field(c), fmt::format("a value in [0, {}] {} (the sample limit) or nan", limit, unit),
+                         t.rows[k][c]);
+      return v;
+    };
+    rho[j].push_back(value(c_rho, kMaxSampleDensityVehPerM, "veh/m"));
+    q[j].push_back(value(c_q, kMaxSampleFlowVehPerS, "veh/s"));
+    merge[j].push_back(value(c_merge, kMaxSampleDensityVehPerM, "veh/m"));
+  }
+  // Rows 2j (the ramp) and 2j + 1 (its merge section); windows past a ramp's own are nan.
+  size_t windows = 0;
+  for (const std::vector<double>& r : rho) windows = std::max(windows, r.size());
+  Eigen::MatrixXd density = Eigen::MatrixXd::Constant(2 * NI, static_cast<Eigen::Index>(windows), std::nan(""));
+  Eigen::MatrixXd flow = density;
+  std::vector<RunDiagramCalibration::MergeRows> rows;
+  for (int j = 0; j < NI; ++j) {
+    for (size_t w = 0; w < rho[j].size(); ++w) {
+      density(2 * j, w) = rho[j][w];
+      flow(2 * j, w) = q[j][w];
+      density(2 * j + 1, w) = merge[j][w];
+    }
+    rows.push_back({2 * j, 2 * j + 1, static_cast<double>(network.Lanes(network.on_ramp_sections[j]))});
+  }
+  return RunDiagramCalibration::CalibrateMergeShares(density, flow, network.fd, rows, options);
 }
 
 }  // namespace rampart::model

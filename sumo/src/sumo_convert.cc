@@ -12,6 +12,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/simulator.h"
+#include "rampart/sumo/run_diagram.h"
 #include "rampart/sumo/sumo.h"
 #include "sumo_xml.h"
 
@@ -178,6 +179,7 @@ struct SumoConvertRun {
   void BuildInputs();
   void WriteStateAndSensorFiles();
   void WriteFdSamples();
+  void WriteRampSamples();
   void WriteConversionSummary();
 
   const fs::path& sumo_dir;
@@ -358,12 +360,13 @@ void SumoConvertRun::BuildInputs() {
   const int Pu = static_cast<int>(std::lround(options.input_period_seconds / T));
   profile.u.resize(net.NumInputs(), K);
   profile.beta.resize(NO, K);
-  profile.xi.resize(NI, K);
+  // No xi rows: xi is a parameter of the model's merge, not something SUMO measured, so
+  // inputs.csv has no xi_j columns and the estimators take the scenario's (the one
+  // `rampart calibrate --ramp-data` fits from ramp_samples.csv; docs/decisions.md).
   const auto& fixed = b.scenario_inputs;
   for (int s = 0; s < K; ++s) {
     profile.u(1, s) = fixed.at("f_out")[s];
     for (int o = 0; o < NO; ++o) profile.u(2 + NI + o, s) = fixed.at(fmt::format("fcheck_{}", o + 1))[s];
-    for (int j = 0; j < NI; ++j) profile.xi(j, s) = fixed.at(fmt::format("xi_{}", j + 1))[s];
   }
   for (int k0 = 0; k0 < K; k0 += Pu) {
     const int len = std::min(Pu, K - k0);
@@ -465,6 +468,26 @@ void SumoConvertRun::WriteFdSamples() {
   WriteFileAtomically(out_dir / "scenario.json", sj.dump(2) + "\n");
 }
 
+void SumoConvertRun::WriteRampSamples() {
+  // Per on-ramp and calibration window, Edie's definitions over the ramp (one lane, the
+  // length l of its SUMO edge, as states.csv) and over the section it merges into (per
+  // lane): what RunDiagramCalibration::CalibrateMergeShares fits xi from (ReadRampSamplesCsv).
+  const int Pc = static_cast<int>(std::lround(options.calibration_period_seconds / T));
+  const double tau = Pc * T;
+  std::string rs = "# Edie samples per on-ramp and window: the ramp's density and flow (one lane) and the density of the ";
+  rs += "section it merges into (per lane)\n" + std::string(kRampSamplesHeader) + "\n";
+  for (int k0 = 0; k0 + Pc <= K; k0 += Pc)
+    for (int j = 0; j < NI; ++j) {
+      const int i = net.on_ramp_sections[j], r = N + j;
+      const double lanes = net.Lanes(i);
+      rs += fmt::format("{},{},{},{:.6g},{:.9g},{:.9g},{:.9g}\n", j + 1, i + 1, net.Lanes(i), k0 * T,
+                        vehicles.row(r).segment(k0, Pc).sum() * T / (l * tau),
+                        distance.row(r).segment(k0, Pc).sum() / (l * tau),
+                        vehicles.row(i).segment(k0, Pc).sum() * T / (l * tau * lanes));
+    }
+  WriteFileAtomically(out_dir / "ramp_samples.csv", rs);
+}
+
 void SumoConvertRun::WriteConversionSummary() {
   if (summary.saturated_loop_readings > 0)
     summary.warnings.push_back(fmt::format(
@@ -500,7 +523,7 @@ void SumoConvertRun::WriteConversionSummary() {
   sum["fd_samples"] = summary.fd_samples;
   sum["warnings"] = summary.warnings;
   sum["files"] = {"states.csv", "measurements.csv", "detectors.csv", "inputs.csv", "flows.csv",
-                  "fd_samples.csv", "scenario.json", "summary.json"};
+                  "fd_samples.csv", "ramp_samples.csv", "scenario.json", "summary.json"};
   WriteFileAtomically(out_dir / "summary.json", sum.dump(2) + "\n");
 }
 
@@ -533,6 +556,7 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   run.BuildInputs();
   run.WriteStateAndSensorFiles();
   run.WriteFdSamples();
+  run.WriteRampSamples();
   run.WriteConversionSummary();
   return run.summary;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli/cli_sandbox.h"
+#include "cli/sumo_bridge_fixture.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -43,25 +44,10 @@ const char* kBridgeScenario = R"({
 constexpr int kSteps = 4;
 
 json Bridge() {
-  json b;
-  b["format"] = "rampart-sumo-bridge";
-  b["format_version"] = 1;
-  b["steps"] = kSteps;
-  b["time_step_s"] = 1;
-  b["cell_length_m"] = 200;
-  b["detector_period_s"] = 2;
-  b["entry_edge"] = "s1";
-  b["exit_edge"] = "s3";
-  b["cells"] = json::array();
-  const char* edges[] = {"s1", "s2", "s3", "on1", "off1"};
-  for (int j = 0; j < 5; ++j) b["cells"].push_back({{"state", j + 1}, {"edges", {edges[j]}}});
-  b["section_last_edges"] = {"s1", "s2", "s3"};
-  b["sensors"] = json::array();
-  for (const char* loop : {"l1", "l2", "l3", "l4"}) b["sensors"].push_back({{"loops", {loop}}});
-  const std::vector<double> zeros(kSteps, 0.0), ones(kSteps, 1.0), split(kSteps, 0.1);
-  b["scenario_inputs"] = {{"f_out", ones}, {"fcheck_1", ones}, {"xi_1", ones}, {"beta_1", split}};
-  b["scenario_json"] = kBridgeScenario;
-  return b;
+  const std::vector<double> ones(kSteps, 1.0), split(kSteps, 0.1);
+  return rampart::testing::HandBridge(kBridgeScenario, kSteps, 2, {"s1", "s2", "s3", "on1", "off1"}, 3,
+                                      {"l1", "l2", "l3", "l4"},
+                                      {{"f_out", ones}, {"fcheck_1", ones}, {"xi_1", ones}, {"beta_1", split}});
 }
 
 std::string EdgeData(const std::function<std::string(int)>& begin_of = nullptr) {
@@ -88,10 +74,7 @@ std::string Detectors() {
 
 void WriteSumoDir(const Sandbox& box, const std::string& name, const json& bridge, const std::string& edgedata,
                   const std::string& detectors = Detectors()) {
-  fs::create_directory(box.dir / name);
-  WriteText(box.dir / name / "bridge.json", bridge.dump(1));
-  WriteText(box.dir / name / "edgedata.xml", edgedata);
-  WriteText(box.dir / name / "detectors.xml", detectors);
+  rampart::testing::WriteSumoOutputs(box, name, bridge, edgedata, detectors);
 }
 
 }  // namespace

@@ -102,4 +102,21 @@ class RunDiagramCalibration {
 
 std::string ToString(RunDiagramCalibration::Status status);
 
+/// The header of ramp_samples.csv, written by `rampart sumo convert` and read by
+/// CalibrateMergeSharesCsv (docs/file-formats.md, "Ramp samples").
+inline constexpr const char* kRampSamplesHeader =
+    "on_ramp,section,section_lanes,window_begin_s,ramp_density_veh_per_m,ramp_flow_veh_per_s,"
+    "section_density_veh_per_m";
+
+/// The merge share of each on-ramp of `network` from ramp samples (one row per on-ramp and
+/// window: the ramp's density and flow, one lane, and the per-lane density of the section
+/// it merges into), by RunDiagramCalibration::CalibrateMergeShares with the network's
+/// per-lane diagram: the rule `rampart import sumo` applies to its own samples. Each row's
+/// `on_ramp` (1-based), `section` and `section_lanes` must be the network's; values are
+/// finite in [0, the sample limits] or nan (skipped). An on-ramp without rows is not
+/// calibrated. Throws rampart::InputError naming the file, the line and the column.
+std::vector<RunDiagramCalibration::MergeShare> CalibrateMergeSharesCsv(const std::string& path,
+                                                                       const Network& network,
+                                                                       const RunDiagramCalibration::Options& options);
+
 }  // namespace rampart::model

@@ -28,9 +28,12 @@
 //                     aggregation interval held over its steps
 //   inputs.csv        f_in = vehicles leaving entry, fhat_j = vehicles inserted on
 //                     on-ramp j, averaged over input periods; beta_l = off-ramp share of
-//                     section l's outflow over split periods; f_out and fcheck_l from the scenario
+//                     section l's outflow over split periods; f_out and fcheck_l from the scenario;
+//                     no xi_j (a model parameter: the scenario's, fitted by calibrate --ramp-data)
 //   flows.csv         boundary inflow/outflow [veh/s] and vehicles in the cells per step
 //   fd_samples.csv    Edie flow-density samples per section and calibration period
+//   ramp_samples.csv  Edie samples per on-ramp and calibration period, with the merge
+//                     section's density (CalibrateMergeSharesCsv, run_diagram.h)
 //   scenario.json     the scenario with "inputs": {"csv": "inputs.csv"} and the run's steps
 //   summary.json      counts, conservation error, warnings
 #pragma once
