@@ -178,9 +178,15 @@ struct SumoConvertRun {
   void ReadDetectorIntervals();
   void BuildInputs();
   void WriteStateAndSensorFiles();
+  /// The calibration's inputs: fd_samples.csv (and the scenario beside it), ramp_samples.csv.
+  void WriteCalibrationSamples() {
+    WriteFdSamples();
+    WriteRampSamples();
+  }
   void WriteFdSamples();
   void WriteRampSamples();
-  void WriteConversionSummary();
+  /// summary.json; returns the summary it wrote.
+  SumoConvertSummary WriteConversionSummary();
 
   const fs::path& sumo_dir;
   const fs::path& out_dir;
@@ -488,7 +494,7 @@ void SumoConvertRun::WriteRampSamples() {
   WriteFileAtomically(out_dir / "ramp_samples.csv", rs);
 }
 
-void SumoConvertRun::WriteConversionSummary() {
+SumoConvertSummary SumoConvertRun::WriteConversionSummary() {
   if (summary.saturated_loop_readings > 0)
     summary.warnings.push_back(fmt::format(
         "{} loop readings above the jam density 1 / {} m capped (a vehicle standing on the loop)",
@@ -525,6 +531,7 @@ void SumoConvertRun::WriteConversionSummary() {
   sum["files"] = {"states.csv", "measurements.csv", "detectors.csv", "inputs.csv", "flows.csv",
                   "fd_samples.csv", "ramp_samples.csv", "scenario.json", "summary.json"};
   WriteFileAtomically(out_dir / "summary.json", sum.dump(2) + "\n");
+  return summary;
 }
 
 SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& out_dir,
@@ -555,10 +562,8 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   run.ReadDetectorIntervals();
   run.BuildInputs();
   run.WriteStateAndSensorFiles();
-  run.WriteFdSamples();
-  run.WriteRampSamples();
-  run.WriteConversionSummary();
-  return run.summary;
+  run.WriteCalibrationSamples();
+  return run.WriteConversionSummary();
 }
 
 }  // namespace rampart::model

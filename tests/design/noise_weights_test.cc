@@ -14,6 +14,7 @@
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "../three_cells_protocol.h"
+#include "multiplier_request.h"
 
 namespace rd = rampart::design;
 namespace rm = rampart::model;
@@ -102,10 +103,7 @@ BOOST_AUTO_TEST_CASE(protocol_training_run) {
 BOOST_AUTO_TEST_CASE(weighted_design_trusts_the_noisy_sensor_less) {
   const rm::Scenario s = rm::ParseScenario(Base().dump(), "s.json");
   const rd::DesignContext context = rd::MakeDesignContext(s);
-  const rm::ActmModel model(s.network);
-  rd::DesignRequest request;
-  request.design.formulation = rd::Formulation::kMultiplier;
-  request.region = rd::MakeRegionForProfile("uncongested", model, context);
+  rd::DesignRequest request = rampart::testing::MultiplierRequest(context);
   const rd::DesignOutcome plain = rd::RunDesign(context, request);
   BOOST_TEST_REQUIRE(plain.summary.is_certified(), plain.summary.message);
   rd::NoiseWeights w;

@@ -17,6 +17,7 @@
 #include "rampart/model/input_error.h"
 #include "rampart/model/scenario.h"
 #include "design/three_cells_scenario.h"
+#include "multiplier_request.h"
 
 namespace rd = rampart::design;
 namespace rm = rampart::model;
@@ -27,10 +28,8 @@ namespace {
 rd::DesignContext Context() { return rampart::testing::ThreeCellsContext("switched_test"); }
 
 rd::DesignRequest Request() {
-  rd::DesignRequest r;
   const rd::DesignContext c = Context();
-  r.region = rd::MakeRegionForProfile("uncongested", rampart::model::ActmModel(c.scenario.network), c);
-  r.design.formulation = rd::Formulation::kMultiplier;
+  rd::DesignRequest r = rampart::testing::MultiplierRequest(c);
   r.switched = true;
   r.classes = {{"full", rd::MakeRegionForProfile("full", rm::ActmModel(c.scenario.network), c)}};
   r.find_witnesses = false;

@@ -17,6 +17,7 @@
 #include "rampart/verify/estimation_study.h"
 #include "rampart/verify/observer_tuning.h"
 #include "../three_cells_protocol.h"
+#include "multiplier_request.h"
 
 namespace rv = rampart::verify;
 namespace rm = rampart::model;
@@ -79,10 +80,8 @@ BOOST_AUTO_TEST_CASE(the_rule_prefers_the_correcting_observer_to_a_drifting_open
   j["estimation"]["measurement_noise_std_veh_per_m"] = 1e-5;
   const rm::Scenario s = rm::ParseScenario(j.dump(), "s.json");
   const rd::DesignContext context = rd::MakeDesignContext(s);
+  const rd::DesignRequest request = rampart::testing::MultiplierRequest(context);
   const rm::ActmModel model(s.network);
-  rd::DesignRequest request;
-  request.design.formulation = rd::Formulation::kMultiplier;
-  request.region = rd::MakeRegionForProfile("uncongested", model, context);
   const rd::DesignOutcome out = rd::RunDesign(context, request);
   BOOST_TEST_REQUIRE(out.summary.is_certified(), out.summary.message);
   rm::GainFile open_loop = out.gains;

@@ -16,6 +16,7 @@
 #include "rampart/design/gain_recheck.h"
 #include "rampart/model/scenario.h"
 #include "design/three_cells_scenario.h"
+#include "multiplier_request.h"
 #include "rampart/verify/coverage_check.h"
 #include "rampart/verify/linf_check.h"
 
@@ -40,9 +41,7 @@ struct Fixture {
   design::DesignContext context = design::MakeDesignContext(QueueScenario());
   design::DesignOutcome outcome;
   Fixture() {
-    design::DesignRequest r;
-    r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(context.scenario.network), context);
-    r.design.formulation = design::Formulation::kMultiplier;
+    design::DesignRequest r = rampart::testing::MultiplierRequest(context);
     r.switched = true;
     r.classes = {{"full", design::MakeRegionForProfile("full", model::ActmModel(context.scenario.network), context)}};
     r.find_witnesses = false;
@@ -150,9 +149,7 @@ BOOST_AUTO_TEST_CASE(grouped_certificate_passes_the_full_recheck_and_its_bound_h
   // docs/lmi-derivations.md, "Disturbance groups": one gain per channel of w in every class;
   // the coverage check's bound uses sum_g beta_{c,g} |w_g[k]|^2 with the run's own w.
   const Fixture& f = Designed();
-  design::DesignRequest r;
-  r.region = design::MakeRegionForProfile("uncongested", model::ActmModel(f.context.scenario.network), f.context);
-  r.design.formulation = design::Formulation::kMultiplier;
+  design::DesignRequest r = rampart::testing::MultiplierRequest(f.context);
   r.switched = true;
   r.classes = {{"full", design::MakeRegionForProfile("full", model::ActmModel(f.context.scenario.network), f.context)}};
   r.find_witnesses = false;
