@@ -30,7 +30,7 @@ bool Available(const std::string& name) {
   return true;
 }
 
-// Reference optimal values: the table in SDPLIB's README (../shared/sdplib/README.md,
+// Reference optimal values: the table in the README that comes with SDPLIB 1.2 (Borchers,
 // "as published with SDPLIB 1.2"), with the number of significant digits printed there.
 struct Reference {
   const char* name;
