@@ -12,6 +12,7 @@
 #include "rampart/model/output.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/simulator.h"
+#include "rampart/sumo/run_diagram.h"
 #include "rampart/sumo/sumo.h"
 #include "sumo_xml.h"
 
@@ -177,8 +178,15 @@ struct SumoConvertRun {
   void ReadDetectorIntervals();
   void BuildInputs();
   void WriteStateAndSensorFiles();
+  /// The calibration's inputs: fd_samples.csv (and the scenario beside it), ramp_samples.csv.
+  void WriteCalibrationSamples() {
+    WriteFdSamples();
+    WriteRampSamples();
+  }
   void WriteFdSamples();
-  void WriteConversionSummary();
+  void WriteRampSamples();
+  /// summary.json; returns the summary it wrote.
+  SumoConvertSummary WriteConversionSummary();
 
   const fs::path& sumo_dir;
   const fs::path& out_dir;
@@ -358,12 +366,13 @@ void SumoConvertRun::BuildInputs() {
   const int Pu = static_cast<int>(std::lround(options.input_period_seconds / T));
   profile.u.resize(net.NumInputs(), K);
   profile.beta.resize(NO, K);
-  profile.xi.resize(NI, K);
+  // No xi rows: xi is a parameter of the model's merge, not something SUMO measured, so
+  // inputs.csv has no xi_j columns and the estimators take the scenario's (the one
+  // `rampart calibrate --ramp-data` fits from ramp_samples.csv; docs/decisions.md).
   const auto& fixed = b.scenario_inputs;
   for (int s = 0; s < K; ++s) {
     profile.u(1, s) = fixed.at("f_out")[s];
     for (int o = 0; o < NO; ++o) profile.u(2 + NI + o, s) = fixed.at(fmt::format("fcheck_{}", o + 1))[s];
-    for (int j = 0; j < NI; ++j) profile.xi(j, s) = fixed.at(fmt::format("xi_{}", j + 1))[s];
   }
   for (int k0 = 0; k0 < K; k0 += Pu) {
     const int len = std::min(Pu, K - k0);
@@ -465,7 +474,27 @@ void SumoConvertRun::WriteFdSamples() {
   WriteFileAtomically(out_dir / "scenario.json", sj.dump(2) + "\n");
 }
 
-void SumoConvertRun::WriteConversionSummary() {
+void SumoConvertRun::WriteRampSamples() {
+  // Per on-ramp and calibration window, Edie's definitions over the ramp (one lane, the
+  // length l of its SUMO edge, as states.csv) and over the section it merges into (per
+  // lane): what RunDiagramCalibration::CalibrateMergeShares fits xi from (ReadRampSamplesCsv).
+  const int Pc = static_cast<int>(std::lround(options.calibration_period_seconds / T));
+  const double tau = Pc * T;
+  std::string rs = "# Edie samples per on-ramp and window: the ramp's density and flow (one lane) and the density of the ";
+  rs += "section it merges into (per lane)\n" + std::string(kRampSamplesHeader) + "\n";
+  for (int k0 = 0; k0 + Pc <= K; k0 += Pc)
+    for (int j = 0; j < NI; ++j) {
+      const int i = net.on_ramp_sections[j], r = N + j;
+      const double lanes = net.Lanes(i);
+      rs += fmt::format("{},{},{},{:.6g},{:.9g},{:.9g},{:.9g}\n", j + 1, i + 1, net.Lanes(i), k0 * T,
+                        vehicles.row(r).segment(k0, Pc).sum() * T / (l * tau),
+                        distance.row(r).segment(k0, Pc).sum() / (l * tau),
+                        vehicles.row(i).segment(k0, Pc).sum() * T / (l * tau * lanes));
+    }
+  WriteFileAtomically(out_dir / "ramp_samples.csv", rs);
+}
+
+SumoConvertSummary SumoConvertRun::WriteConversionSummary() {
   if (summary.saturated_loop_readings > 0)
     summary.warnings.push_back(fmt::format(
         "{} loop readings above the jam density 1 / {} m capped (a vehicle standing on the loop)",
@@ -500,8 +529,9 @@ void SumoConvertRun::WriteConversionSummary() {
   sum["fd_samples"] = summary.fd_samples;
   sum["warnings"] = summary.warnings;
   sum["files"] = {"states.csv", "measurements.csv", "detectors.csv", "inputs.csv", "flows.csv",
-                  "fd_samples.csv", "scenario.json", "summary.json"};
+                  "fd_samples.csv", "ramp_samples.csv", "scenario.json", "summary.json"};
   WriteFileAtomically(out_dir / "summary.json", sum.dump(2) + "\n");
+  return summary;
 }
 
 SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& out_dir,
@@ -532,9 +562,8 @@ SumoConvertSummary ConvertSumoOutputs(const fs::path& sumo_dir, const fs::path& 
   run.ReadDetectorIntervals();
   run.BuildInputs();
   run.WriteStateAndSensorFiles();
-  run.WriteFdSamples();
-  run.WriteConversionSummary();
-  return run.summary;
+  run.WriteCalibrationSamples();
+  return run.WriteConversionSummary();
 }
 
 }  // namespace rampart::model
