@@ -35,6 +35,7 @@ struct EstimateOptions {
   std::string filter = "both";
   std::string initial = "zero";
   double effective_vehicle_length = 5.0;
+  double jam_spacing = 7.5;
   double ukf_process_noise = 1e-3, ukf_measurement_noise = 1e-3, ukf_initial_covariance = 1e-4;
   bool no_range_check = false;
   bool quiet = false;
@@ -80,6 +81,7 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   const int n = net.NumStates(), p = scenario.sensors.NumSensors();
   verify::MeasurementReadOptions read;
   read.effective_vehicle_length_m = o.effective_vehicle_length;
+  read.jam_spacing_m = o.jam_spacing;
   read.range_check = !o.no_range_check;
   verify::MeasurementSeries m = verify::ReadMeasurementCsv(o.measurements, net, scenario.sensors, read);
   // Per-step values aggregated causally: each sensor's mean over its period, usable from
@@ -197,6 +199,9 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
   sub->add_option("--effective-vehicle-length", o->effective_vehicle_length,
                   "occupancy (%) to density: rho = lanes occupancy / (100 L), L in m (default 5)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--jam-spacing", o->jam_spacing,
+                  "an occupancy reads at most lanes / S veh/m (a vehicle standing on the loop), S in m >= L (default "
+                  "7.5: a 5 m car and a 2.5 m gap)");
   sub->add_flag("--no-range-check", o->no_range_check,
                "use readings outside [0, rho_m] (simulated data with Gaussian noise) instead of skipping them");
   sub->add_option("--ukf-process-noise", o->ukf_process_noise, "UKF Q = q I (default 1e-3, the paper's)")->check(CLI::PositiveNumber);

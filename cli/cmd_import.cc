@@ -104,6 +104,8 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   st->add_flag("--postmiles-decrease", so.postmiles_decrease, "postmiles decrease downstream");
   st->add_option("--effective-vehicle-length", so.effective_vehicle_length_m,
                  "occupancy (a fraction) to density: rho = occupancy / L per lane, L in m (default 5)");
+  st->add_option("--jam-spacing", so.jam_spacing_m,
+                 "a lane reads at most 1 / S veh/m (a vehicle standing on the loop), S in m >= L (default 7.5)");
   st->add_option("--min-observed", so.min_observed_percent,
                  "a lane reading is healthy when lane_<n>_observed >= this percentage (default 50)");
   st->add_option("--out", o->out, "output directory (created or replaced atomically)")->required();

@@ -12,6 +12,7 @@
 
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
+#include "rampart/model/loop_density.h"
 #include "rampart/model/one_based.h"
 #include "rampart/model/output.h"
 
@@ -131,12 +132,14 @@ void ReadStationReadings(const CsvTable& t, const std::vector<StationLaneCols>& 
     for (size_t n = 0; n < lanes.size(); ++n) {
       const StationLaneCols& l = lanes[n];
       double rho = kNaN;
+      bool saturated = false;
       const double occ = l.occupancy >= 0 ? t.Number(row, l.occupancy) : kNaN;
       if (std::isfinite(occ)) {
         if (occ < 0 || occ > 1)
           throw InputError(path, fmt::format("{}, column 'lane_{}_occupancy'", where, n + 1),
                            "an occupancy as a fraction in [0, 1]", t.rows[row][l.occupancy]);
-        rho = occ / o.effective_vehicle_length_m;
+        rho = LoopDensity(100.0 * occ, o.effective_vehicle_length_m, o.jam_spacing_m);
+        saturated = LoopSaturated(100.0 * occ, o.effective_vehicle_length_m, o.jam_spacing_m);
       } else if (l.flow >= 0 && l.speed >= 0) {
         // Vehicles per interval over speed: density = (q / P) / v.
         const double q = t.Number(row, l.flow), v = t.Number(row, l.speed) * kMetresPerSecondPerMph;
@@ -158,6 +161,7 @@ void ReadStationReadings(const CsvTable& t, const std::vector<StationLaneCols>& 
       }
       sum += rho;
       ++healthy;
+      if (saturated) ++s->lanes_saturated;
     }
     if (present == 0) {
       ++s->station_readings_missing;
@@ -286,6 +290,7 @@ nlohmann::ordered_json StationReport(const Network& net, const std::string& path
                     {"station_readings_flagged", s.station_readings_flagged},
                     {"station_readings_missing", s.station_readings_missing}};
   rep["lane_readings"] = s.lane_readings;
+  rep["lanes_saturated"] = s.lanes_saturated;
   rep["lanes_from_flow_speed"] = s.lanes_from_flow_speed;
   return rep;
 }
@@ -299,6 +304,12 @@ bool StationImportOptions::IsValid(std::string* error) const {
   }
   if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
     if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
+    return false;
+  }
+  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
+    if (error)
+      *error = fmt::format("--jam-spacing: expected a finite spacing of at least the effective vehicle length ({} m), got {}",
+                           effective_vehicle_length_m, jam_spacing_m);
     return false;
   }
   if (!(min_observed_percent >= 0.0 && min_observed_percent <= 100.0)) {
@@ -315,9 +326,10 @@ bool StationImportOptions::IsValid(std::string* error) const {
 std::string StationImportSummary::BriefReport() const {
   return fmt::format(
       "{} rows, {} stations on {} sensors, period {} s; {} lane readings: {} unhealthy and {} missing dropped, "
-      "{} from flow / speed; station readings: {} flagged (no healthy lane), {} missing (no lane)",
+      "{} from flow / speed, {} capped at the standing-queue density; station readings: {} flagged (no healthy "
+      "lane), {} missing (no lane)",
       rows, stations, sensors, period_s, lane_readings, lanes_unhealthy, lanes_missing, lanes_from_flow_speed,
-      station_readings_flagged, station_readings_missing);
+      lanes_saturated, station_readings_flagged, station_readings_missing);
 }
 
 StationImportSummary ImportStations(const Scenario& scenario, const StationImportOptions& o,

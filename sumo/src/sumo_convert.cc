@@ -346,7 +346,7 @@ void SumoConvertRun::ReadDetectorIntervals() {
       const int q = static_cast<int>(std::lround(slot));
       const double occ = NonNegative(t, "occupancy", det_path);
       const double rho = LoopDensity(occ, options.effective_vehicle_length_m, options.jam_spacing_m);
-      if (rho < occ / (100.0 * options.effective_vehicle_length_m)) ++summary.saturated_loop_readings;
+      if (LoopSaturated(occ, options.effective_vehicle_length_m, options.jam_spacing_m)) ++summary.saturated_loop_readings;
       density(s->second, q) += rho;
       occupancy(s->second, q) += occ / loops_of[s->second];
       flow(s->second, q) += NonNegative(t, "flow", det_path);

@@ -17,8 +17,10 @@ std::string StationCsv() {
   std::string s = "time_s,station,postmile_mi,type,lane_1_flow,lane_1_occupancy,lane_1_speed_mph,lane_1_observed,"
                   "lane_2_flow,lane_2_occupancy,lane_2_speed_mph,lane_2_observed\n";
   for (int t = 0; t < 120; t += 30) {
-    // Station A: two healthy lanes, except lane 2 missing at t = 30.
-    s += std::to_string(t) + ",A,0.1,ML,5,0.05,60,100," + (t == 30 ? std::string(",,,") : "6,0.07,58,100") + "\n";
+    // Station A: two healthy lanes, except lane 2 missing at t = 30 and standing over its
+    // loop at t = 90 (occupancy 0.8: 0.16 veh/m over 5 m, above a queue's 1 / 7.5 m).
+    const std::string lane2 = t == 30 ? std::string(",,,") : t == 90 ? "0,0.8,0,100" : "6,0.07,58,100";
+    s += std::to_string(t) + ",A,0.1,ML,5,0.05,60,100," + lane2 + "\n";
     // Station B: lane 2 unhealthy (observed 0) always; lane 1 unhealthy at t = 60 too.
     s += std::to_string(t) + ",B,0.7,ML,4,0.04,61," + (t == 60 ? "0" : "100") + ",4,0.9,61,0\n";
     // Station C: an off-ramp, flow and speed only (no occupancy).
@@ -50,6 +52,9 @@ BOOST_AUTO_TEST_CASE(station_file_goes_through_estimate_with_drops_counted) {
   // Section 1 at step 30 (A's first reading, lanes 0.05 and 0.07 over 5 m, one lane):
   // 1 x mean(0.01, 0.014) = 0.012 veh/m.
   BOOST_TEST(rt::Contains(meas, "\n30,30,0.012"), meas.substr(0, 400));
+  // At t = 90 lane 2 is capped (model::LoopDensity): 1 x mean(0.01, 1 / 7.5), counted.
+  BOOST_TEST(rep["lanes_saturated"].get<int>() == 1);
+  BOOST_TEST(rt::Contains(meas, "\n120,120,0.0716666"), meas.substr(0, 2000));
 
   // Estimate with the UKF on these readings: every skipped reading is counted by reason.
   const rt::CliResult est = box.Run("estimate --filter ukf --scenario st/scenario.json --measurements "

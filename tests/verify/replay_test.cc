@@ -245,6 +245,20 @@ BOOST_AUTO_TEST_CASE(unit_variants) {
       s.sensors, o);
   BOOST_TEST(occ.y(0, 0) == 0.04, boost::test_tools::tolerance(1e-15));
   BOOST_TEST(occ.y(1, 0) == 0.01, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(occ.saturated[0] == 0);
+  // A vehicle standing on the loops (100 %) reads a queue's density, lanes / 7.5 m
+  // (model::LoopDensity), not 2 / 5 m; the capped readings are counted and warned about.
+  const rv::MeasurementSeries stand = rv::ReadMeasurementCsv(
+      Write(d, "c.csv", "# units: section_2=%\nstep,section_2\n0,100\n1,80\n2,20\n"), s.network, s.sensors, o);
+  BOOST_TEST(stand.y(0, 0) == 2.0 / 7.5, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(stand.y(0, 1) == 2.0 / 7.5, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(stand.y(0, 2) == 0.08, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(stand.saturated[0] == 2);
+  BOOST_TEST_REQUIRE(!stand.warnings.empty());
+  BOOST_TEST(Contains(stand.warnings.back(), "2 occupancy readings"), stand.warnings.back());
+  rv::MeasurementReadOptions tight = o;
+  tight.jam_spacing_m = 4.0;  // closer than a vehicle is long
+  BOOST_CHECK_THROW(rv::ReadMeasurementCsv((d.dir / "c.csv").string(), s.network, s.sensors, tight), rampart::InputError);
   // Flows in veh/h in an input file.
   const std::string inputs = Write(d, "u.csv",
                                    "# units: f_in=veh/h, fhat_1=veh/h\n"

@@ -18,6 +18,7 @@
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/limits.h"
+#include "rampart/model/loop_density.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/io/enum_names.h"
@@ -71,7 +72,13 @@ std::vector<std::vector<std::int64_t>> MeasurementSeries::Counts() const {
 
 bool MeasurementReadOptions::IsValid(std::string* error) const {
   if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
-    if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
+    if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
+    return false;
+  }
+  if (!model::JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
+    if (error)
+      *error = fmt::format("--jam-spacing: expected a finite spacing of at least the effective vehicle length ({} m), got {}",
+                           effective_vehicle_length_m, jam_spacing_m);
     return false;
   }
   return true;
@@ -110,7 +117,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
                                      const model::SensorLayout& layout,
                                      const MeasurementReadOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError("--effective-vehicle-length", "", error);
+  if (!options.IsValid(&error)) throw InputError("measurement options", "", error);
   const model::CsvTable t = model::ReadCsvTable(path);
   const int p = layout.NumSensors();
   const std::vector<int> states = layout.StateIndices(net);
@@ -133,8 +140,10 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   MeasurementSeries m;
   m.columns.assign(p, "");
   m.units.assign(p, "veh/m");
+  m.saturated.assign(p, 0);
   std::vector<int> col_of(p, -1), flag_of(p, -1);
   std::vector<double> factor(p, 1.0);
+  std::vector<double> lanes_of(p, 0.0);  // > 0: an occupancy column of this many lanes
   for (size_t c = 0; c < t.header.size(); ++c) {
     const std::string& name = t.header[c];
     if (static_cast<int>(c) == time_col || static_cast<int>(c) == step_col) continue;
@@ -162,7 +171,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
       const double lanes = state < net.num_sections ? net.Lanes(state) : 1.0;
       if (unit == "veh/m") factor[sensor] = 1.0;
       else if (unit == "veh/km") factor[sensor] = 1e-3;
-      else if (unit == "%" || unit == "percent") factor[sensor] = lanes / (100.0 * options.effective_vehicle_length_m);
+      else if (unit == "%" || unit == "percent") lanes_of[sensor] = lanes;
       else
         throw InputError(path, fmt::format("units of '{}'", name), "veh/m, veh/km, % or percent", "'" + unit + "'");
       m.units[sensor] = unit;
@@ -210,7 +219,12 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kMissingValue);
         continue;
       }
-      const double v = raw * factor[i];
+      double v = raw * factor[i];
+      if (lanes_of[i] > 0.0) {
+        // Each lane's share of the occupancy as LoopDensity reads one loop.
+        v = lanes_of[i] * model::LoopDensity(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
+        if (model::LoopSaturated(raw, options.effective_vehicle_length_m, options.jam_spacing_m)) ++m.saturated[i];
+      }
       if (options.range_check && (v < 0.0 || v > jam[states[i]])) {
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kOutOfRange);
         largest[i] = std::max(largest[i], v);
@@ -221,6 +235,13 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
     }
   }
   AddSensorWarnings(path, net, layout, static_cast<std::int64_t>(t.rows.size()), largest, options, &m);
+  std::int64_t saturated = 0;
+  for (std::int64_t c : m.saturated) saturated += c;
+  if (saturated > 0)
+    m.warnings.push_back(fmt::format(
+        "{}: {} occupancy readings above the standing-queue density 1 / {} m per lane capped to it (a vehicle "
+        "standing on the loop; --jam-spacing)",
+        path, saturated, options.jam_spacing_m));
   return m;
 }
 

@@ -187,6 +187,7 @@ std::string ReplaySummaryJson(const model::Scenario& scenario, const Measurement
   const auto counts = m.Counts();
   nlohmann::ordered_json sensors = nlohmann::ordered_json::array();
   std::vector<std::int64_t> totals(kNumSkipReasons, 0);
+  std::int64_t saturated_total = 0;  // used, capped at the standing-queue density
   // Readings of steps 0..K-1 feed a correction; the last row (step K) only ends the horizon.
   for (int i = 0; i < m.y.rows(); ++i) {
     nlohmann::ordered_json s;
@@ -200,6 +201,9 @@ std::string ReplaySummaryJson(const model::Scenario& scenario, const Measurement
       totals[r] += counts[i][r];
     }
     s["readings"] = by;
+    const std::int64_t saturated = i < static_cast<int>(m.saturated.size()) ? m.saturated[i] : 0;
+    s["saturated_loop_readings"] = saturated;
+    saturated_total += saturated;
     sensors.push_back(s);
   }
   nlohmann::ordered_json tot;
@@ -208,7 +212,8 @@ std::string ReplaySummaryJson(const model::Scenario& scenario, const Measurement
     tot[ToString(static_cast<SkipReason>(r))] = totals[r];
     if (r != 0) skipped += totals[r];
   }
-  j["readings"] = {{"used", totals[0]}, {"skipped", skipped}, {"by_reason", tot}};
+  j["readings"] = {{"used", totals[0]}, {"skipped", skipped}, {"by_reason", tot},
+                   {"saturated_loop_readings", saturated_total}};
   j["sensors"] = sensors;
   auto run_json = [&](const ReplayRun& run, const ErrorReport* err, bool is_ukf) {
     nlohmann::ordered_json r;

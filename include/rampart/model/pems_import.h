@@ -17,8 +17,10 @@ struct StationImportOptions {
   /// postmiles decrease downstream (a southbound or westbound freeway).
   double postmile_origin = 0.0;
   bool postmiles_decrease = false;
-  /// occupancy to density: rho = occupancy / L_eff per lane (occupancy as a fraction).
+  /// occupancy to density: rho = occupancy / L_eff per lane (occupancy as a fraction), at
+  /// most 1 / jam_spacing_m (LoopDensity: a vehicle standing on the loop).
   double effective_vehicle_length_m = 5.0;
+  double jam_spacing_m = 7.5;  ///< at least L_eff
   /// A lane reading is healthy when its `observed` column is at least this (0..100 %).
   double min_observed_percent = 50.0;
 
@@ -32,6 +34,7 @@ struct StationImportSummary {
   int lane_readings = 0;           ///< lane values present in the file
   int lanes_unhealthy = 0;         ///< dropped: observed below the threshold
   int lanes_missing = 0;           ///< dropped: empty or nan cells (a lane that did not report)
+  int lanes_saturated = 0;         ///< used, capped at 1 / jam_spacing_m (LoopDensity)
   int lanes_from_flow_speed = 0;   ///< density from flow / speed (no occupancy)
   int station_readings_flagged = 0;  ///< every lane unhealthy: the reading is written flagged
   int station_readings_missing = 0;  ///< no lane value at all: written nan

@@ -45,25 +45,10 @@
 #include <string>
 #include <vector>
 
+#include "rampart/model/loop_density.h"
 #include "rampart/model/scenario.h"
 
 namespace rampart::model {
-
-/// One E1 loop's density [veh/m] from its occupancy (percent of the interval a vehicle is
-/// over the point): occupancy / (100 L_eff), at most 1 / jam_spacing_m. In moving traffic
-/// occupancy / L_eff is the density; in a standing queue a point loop reads 100 % while a
-/// vehicle stands on it, which over L_eff would be 1 / L_eff (0.2 veh/m for SUMO's 5 m car),
-/// while the queue holds one vehicle per vehicle length plus standstill gap (SUMO's default
-/// car: 5 m + minGap 2.5 m = 7.5 m, 0.133 veh/m; docs/sumo.md, "Conversion").
-inline double LoopDensity(double occupancy_percent, double effective_vehicle_length_m, double jam_spacing_m) {
-  return std::min(occupancy_percent / (100.0 * effective_vehicle_length_m), 1.0 / jam_spacing_m);
-}
-
-/// Whether a jam spacing fits LoopDensity: finite and at least the effective vehicle length
-/// (a queue cannot hold vehicles closer than their length).
-inline bool JamSpacingFits(double jam_spacing_m, double effective_vehicle_length_m) {
-  return jam_spacing_m >= effective_vehicle_length_m && std::isfinite(jam_spacing_m);
-}
 
 struct SumoExportOptions {
   /// Demand is piecewise constant over periods of this length [s] (a multiple of T).

@@ -49,6 +49,8 @@ struct MeasurementSeries {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> reason;
   std::vector<std::string> columns;  ///< the file column of each sensor ("" when missing)
   std::vector<std::string> units;    ///< the unit of each sensor column as declared
+  /// Occupancy readings above the standing-queue density, capped to it (per sensor).
+  std::vector<std::int64_t> saturated;
   std::vector<std::string> warnings;
 
   /// Count of each reason per sensor: counts[i][r].
@@ -56,8 +58,10 @@ struct MeasurementSeries {
 };
 
 struct MeasurementReadOptions {
-  /// Occupancy to density: rho = lanes * occupancy / (100 L_eff) [m].
+  /// Occupancy to density: rho = lanes * occupancy / (100 L_eff) [m], at most
+  /// lanes / jam_spacing_m (model::LoopDensity: a vehicle standing on the loop).
   double effective_vehicle_length_m = 5.0;
+  double jam_spacing_m = 7.5;  ///< at least L_eff
   /// Skip readings outside [0, rho_m] of the measured cell (kOutOfRange). Off: keep them
   /// (for simulated data whose Gaussian noise makes small densities negative).
   bool range_check = true;
