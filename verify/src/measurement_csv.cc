@@ -109,6 +109,22 @@ void AddSensorWarnings(const std::string& path, const model::Network& net, const
           path, i + 1, layout.SensorName(net, sensor), counts[i][out], rows, jam[states[i]], largest[i],
           options.effective_vehicle_length_m));
   }
+  std::int64_t saturated = 0;
+  for (std::int64_t c : m->saturated) saturated += c;
+  if (saturated > 0)
+    m->warnings.push_back(fmt::format(
+        "{}: {} occupancy readings above the standing-queue density 1 / {} m per lane capped to it (a vehicle "
+        "standing on the loop; --jam-spacing)",
+        path, saturated, options.jam_spacing_m));
+}
+
+// A reading as a density: raw * factor, or for an occupancy column of `lanes` lanes each
+// lane's share as model::LoopDensity reads one loop (*saturated: it was capped).
+double ReadingDensity(double raw, double factor, double lanes, const MeasurementReadOptions& options,
+                      bool* saturated) {
+  if (lanes <= 0.0) return raw * factor;
+  *saturated = model::LoopSaturated(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
+  return lanes * model::LoopDensity(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
 }
 
 }  // namespace
@@ -193,8 +209,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   // Rows: steps on the grid, strictly increasing.
   if (t.rows.empty()) throw InputError(path, "rows", "at least one measurement row", "none");
   const std::vector<std::int64_t> row_step = io::RowSteps(t, rules);
-  const int previous = static_cast<int>(row_step.back());
-  const int K = previous;
+  const int K = static_cast<int>(row_step.back());
   m.last_step = K;
   m.y = Eigen::MatrixXd::Constant(p, K + 1, kNaN);
   m.reason.setConstant(p, K + 1, static_cast<std::uint8_t>(SkipReason::kNoRow));
@@ -219,12 +234,8 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kMissingValue);
         continue;
       }
-      double v = raw * factor[i];
-      if (lanes_of[i] > 0.0) {
-        // Each lane's share of the occupancy as LoopDensity reads one loop.
-        v = lanes_of[i] * model::LoopDensity(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
-        if (model::LoopSaturated(raw, options.effective_vehicle_length_m, options.jam_spacing_m)) ++m.saturated[i];
-      }
+      bool saturated = false;
+      const double v = ReadingDensity(raw, factor[i], lanes_of[i], options, &saturated);
       if (options.range_check && (v < 0.0 || v > jam[states[i]])) {
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kOutOfRange);
         largest[i] = std::max(largest[i], v);
@@ -232,16 +243,10 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
       }
       m.y(i, k) = v;
       m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kUsed);
+      m.saturated[i] += saturated ? 1 : 0;
     }
   }
   AddSensorWarnings(path, net, layout, static_cast<std::int64_t>(t.rows.size()), largest, options, &m);
-  std::int64_t saturated = 0;
-  for (std::int64_t c : m.saturated) saturated += c;
-  if (saturated > 0)
-    m.warnings.push_back(fmt::format(
-        "{}: {} occupancy readings above the standing-queue density 1 / {} m per lane capped to it (a vehicle "
-        "standing on the loop; --jam-spacing)",
-        path, saturated, options.jam_spacing_m));
   return m;
 }
 
