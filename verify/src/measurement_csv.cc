@@ -18,6 +18,7 @@
 #include "rampart/model/csv_table.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/limits.h"
+#include "rampart/model/loop_density.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/simulator.h"
 #include "rampart/io/enum_names.h"
@@ -71,7 +72,13 @@ std::vector<std::vector<std::int64_t>> MeasurementSeries::Counts() const {
 
 bool MeasurementReadOptions::IsValid(std::string* error) const {
   if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
-    if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
+    if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
+    return false;
+  }
+  if (!model::JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
+    if (error)
+      *error = fmt::format("--jam-spacing: expected a finite spacing of at least the effective vehicle length ({} m), got {}",
+                           effective_vehicle_length_m, jam_spacing_m);
     return false;
   }
   return true;
@@ -102,6 +109,22 @@ void AddSensorWarnings(const std::string& path, const model::Network& net, const
           path, i + 1, layout.SensorName(net, sensor), counts[i][out], rows, jam[states[i]], largest[i],
           options.effective_vehicle_length_m));
   }
+  std::int64_t saturated = 0;
+  for (std::int64_t c : m->saturated) saturated += c;
+  if (saturated > 0)
+    m->warnings.push_back(fmt::format(
+        "{}: {} occupancy readings above the standing-queue density 1 / {} m per lane capped to it (a vehicle "
+        "standing on the loop; --jam-spacing)",
+        path, saturated, options.jam_spacing_m));
+}
+
+// A reading as a density: raw * factor, or for an occupancy column of `lanes` lanes each
+// lane's share as model::LoopDensity reads one loop (*saturated: it was capped).
+double ReadingDensity(double raw, double factor, double lanes, const MeasurementReadOptions& options,
+                      bool* saturated) {
+  if (lanes <= 0.0) return raw * factor;
+  *saturated = model::LoopSaturated(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
+  return lanes * model::LoopDensity(raw, options.effective_vehicle_length_m, options.jam_spacing_m);
 }
 
 }  // namespace
@@ -110,7 +133,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
                                      const model::SensorLayout& layout,
                                      const MeasurementReadOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw InputError("--effective-vehicle-length", "", error);
+  if (!options.IsValid(&error)) throw InputError("measurement options", "", error);
   const model::CsvTable t = model::ReadCsvTable(path);
   const int p = layout.NumSensors();
   const std::vector<int> states = layout.StateIndices(net);
@@ -133,8 +156,10 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   MeasurementSeries m;
   m.columns.assign(p, "");
   m.units.assign(p, "veh/m");
+  m.saturated.assign(p, 0);
   std::vector<int> col_of(p, -1), flag_of(p, -1);
   std::vector<double> factor(p, 1.0);
+  std::vector<double> lanes_of(p, 0.0);  // > 0: an occupancy column of this many lanes
   for (size_t c = 0; c < t.header.size(); ++c) {
     const std::string& name = t.header[c];
     if (static_cast<int>(c) == time_col || static_cast<int>(c) == step_col) continue;
@@ -162,7 +187,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
       const double lanes = state < net.num_sections ? net.Lanes(state) : 1.0;
       if (unit == "veh/m") factor[sensor] = 1.0;
       else if (unit == "veh/km") factor[sensor] = 1e-3;
-      else if (unit == "%" || unit == "percent") factor[sensor] = lanes / (100.0 * options.effective_vehicle_length_m);
+      else if (unit == "%" || unit == "percent") lanes_of[sensor] = lanes;
       else
         throw InputError(path, fmt::format("units of '{}'", name), "veh/m, veh/km, % or percent", "'" + unit + "'");
       m.units[sensor] = unit;
@@ -184,8 +209,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
   // Rows: steps on the grid, strictly increasing.
   if (t.rows.empty()) throw InputError(path, "rows", "at least one measurement row", "none");
   const std::vector<std::int64_t> row_step = io::RowSteps(t, rules);
-  const int previous = static_cast<int>(row_step.back());
-  const int K = previous;
+  const int K = static_cast<int>(row_step.back());
   m.last_step = K;
   m.y = Eigen::MatrixXd::Constant(p, K + 1, kNaN);
   m.reason.setConstant(p, K + 1, static_cast<std::uint8_t>(SkipReason::kNoRow));
@@ -210,7 +234,8 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kMissingValue);
         continue;
       }
-      const double v = raw * factor[i];
+      bool saturated = false;
+      const double v = ReadingDensity(raw, factor[i], lanes_of[i], options, &saturated);
       if (options.range_check && (v < 0.0 || v > jam[states[i]])) {
         m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kOutOfRange);
         largest[i] = std::max(largest[i], v);
@@ -218,6 +243,7 @@ MeasurementSeries ReadMeasurementCsv(const std::string& path, const model::Netwo
       }
       m.y(i, k) = v;
       m.reason(i, k) = static_cast<std::uint8_t>(SkipReason::kUsed);
+      m.saturated[i] += saturated ? 1 : 0;
     }
   }
   AddSensorWarnings(path, net, layout, static_cast<std::int64_t>(t.rows.size()), largest, options, &m);
