@@ -302,16 +302,7 @@ bool StationImportOptions::IsValid(std::string* error) const {
     if (error) *error = "--data: a station CSV is required";
     return false;
   }
-  if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
-    if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
-    return false;
-  }
-  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
-    if (error)
-      *error = fmt::format("--jam-spacing: expected a finite spacing of at least the effective vehicle length ({} m), got {}",
-                           effective_vehicle_length_m, jam_spacing_m);
-    return false;
-  }
+  if (!LoopOptionsValid(effective_vehicle_length_m, jam_spacing_m, error)) return false;
   if (!(min_observed_percent >= 0.0 && min_observed_percent <= 100.0)) {
     if (error) *error = fmt::format("--min-observed: expected a percentage in [0, 100], got {}", min_observed_percent);
     return false;
@@ -324,12 +315,12 @@ bool StationImportOptions::IsValid(std::string* error) const {
 }
 
 std::string StationImportSummary::BriefReport() const {
-  return fmt::format(
-      "{} rows, {} stations on {} sensors, period {} s; {} lane readings: {} unhealthy and {} missing dropped, "
-      "{} from flow / speed, {} capped at the standing-queue density; station readings: {} flagged (no healthy "
-      "lane), {} missing (no lane)",
-      rows, stations, sensors, period_s, lane_readings, lanes_unhealthy, lanes_missing, lanes_from_flow_speed,
-      lanes_saturated, station_readings_flagged, station_readings_missing);
+  const std::string lanes = fmt::format(
+      "{} lane readings: {} unhealthy and {} missing dropped, {} from flow / speed, {} capped at the standing-queue "
+      "density", lane_readings, lanes_unhealthy, lanes_missing, lanes_from_flow_speed, lanes_saturated);
+  return fmt::format("{} rows, {} stations on {} sensors, period {} s; {}; station readings: {} flagged (no healthy "
+                     "lane), {} missing (no lane)",
+                     rows, stations, sensors, period_s, lanes, station_readings_flagged, station_readings_missing);
 }
 
 StationImportSummary ImportStations(const Scenario& scenario, const StationImportOptions& o,

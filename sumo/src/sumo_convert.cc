@@ -221,16 +221,7 @@ struct SumoConvertRun {
 }  // namespace
 
 bool SumoConvertOptions::IsValid(double time_step, std::string* error) const {
-  if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
-    if (error) *error = fmt::format("effective vehicle length: expected > 0 m, got {}", effective_vehicle_length_m);
-    return false;
-  }
-  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
-    if (error)
-      *error = fmt::format("jam spacing: expected a finite length >= the effective vehicle length {} m, got {}",
-                           effective_vehicle_length_m, jam_spacing_m);
-    return false;
-  }
+  if (!LoopOptionsValid(effective_vehicle_length_m, jam_spacing_m, error)) return false;
   if (!IsConvertPeriodMultiple(input_period_seconds, time_step)) {
     if (error) *error = fmt::format("input period {} s is not a positive multiple of T = {} s", input_period_seconds, time_step);
     return false;

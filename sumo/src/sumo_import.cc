@@ -67,9 +67,8 @@ bool SumoImportOptions::IsValid(std::string* error) const {
     if (v && (!(*v > 0.0) || !std::isfinite(*v)))
       return fail(fmt::format("{}: expected a positive finite number in {} (or leave it out to calibrate), got {}",
                               name, unit, *v));
-  if (!JamSpacingFits(jam_spacing_m, effective_vehicle_length_m))
-    return fail(fmt::format("--jam-spacing: expected a finite length >= --effective-vehicle-length ({} m), got {}",
-                            effective_vehicle_length_m, jam_spacing_m));
+  if (std::string loop_error; !LoopOptionsValid(effective_vehicle_length_m, jam_spacing_m, &loop_error))
+    return fail(loop_error);
   if (!(noise_variance >= 0.0)) return fail(fmt::format("--noise-variance: expected >= 0, got {}", noise_variance));
   if (!OnGrid(split_period_s, time_step_s) || !OnGrid(calibration_period_s, time_step_s))
     return fail(fmt::format("--split-period and --calibration-period: expected multiples of T = {} s", time_step_s));

@@ -283,7 +283,7 @@ BOOST_AUTO_TEST_CASE(standing_queue_on_a_loop_reads_the_jam_density) {
   c.jam_spacing_m = std::numeric_limits<double>::quiet_NaN();
   std::string error;
   BOOST_TEST(!c.IsValid(1.0, &error));
-  BOOST_TEST(error.find("jam spacing") != std::string::npos, error);
+  BOOST_TEST(error.find("--jam-spacing") != std::string::npos, error);
 }
 
 // No mainline: a ring has no edge without predecessors.

@@ -71,17 +71,7 @@ std::vector<std::vector<std::int64_t>> MeasurementSeries::Counts() const {
 }
 
 bool MeasurementReadOptions::IsValid(std::string* error) const {
-  if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
-    if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
-    return false;
-  }
-  if (!model::JamSpacingFits(jam_spacing_m, effective_vehicle_length_m)) {
-    if (error)
-      *error = fmt::format("--jam-spacing: expected a finite spacing of at least the effective vehicle length ({} m), got {}",
-                           effective_vehicle_length_m, jam_spacing_m);
-    return false;
-  }
-  return true;
+  return model::LoopOptionsValid(effective_vehicle_length_m, jam_spacing_m, error);
 }
 
 namespace {

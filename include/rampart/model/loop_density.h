@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include <fmt/format.h>
 
 namespace rampart::model {
 
@@ -23,10 +26,22 @@ inline bool LoopSaturated(double occupancy_percent, double effective_vehicle_len
   return occupancy_percent / (100.0 * effective_vehicle_length_m) > 1.0 / jam_spacing_m;
 }
 
-/// Whether a jam spacing fits LoopDensity: finite and at least the effective vehicle length
-/// (a queue cannot hold vehicles closer than their length).
-inline bool JamSpacingFits(double jam_spacing_m, double effective_vehicle_length_m) {
-  return jam_spacing_m >= effective_vehicle_length_m && std::isfinite(jam_spacing_m);
+/// The options of LoopDensity as every reader of occupancies checks them: L_eff positive and
+/// finite, the jam spacing finite and at least L_eff (a queue cannot hold vehicles closer
+/// than their length). False with a message naming the option (--effective-vehicle-length,
+/// --jam-spacing) and what was expected.
+inline bool LoopOptionsValid(double effective_vehicle_length_m, double jam_spacing_m, std::string* error) {
+  if (!(effective_vehicle_length_m > 0.0) || !std::isfinite(effective_vehicle_length_m)) {
+    if (error) *error = fmt::format("--effective-vehicle-length: expected > 0 m, got {}", effective_vehicle_length_m);
+    return false;
+  }
+  if (!(jam_spacing_m >= effective_vehicle_length_m) || !std::isfinite(jam_spacing_m)) {
+    if (error)
+      *error = fmt::format("--jam-spacing: expected a finite spacing of at least --effective-vehicle-length ({} m), got {}",
+                           effective_vehicle_length_m, jam_spacing_m);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace rampart::model
