@@ -24,7 +24,7 @@ namespace {
 // The three-section corridor of the protocol tests (one lane, an on-ramp at section 2, an
 // off-ramp at section 3: n = 5 states), sensors on sections 1 and 3, K = 180 steps of 1 s
 // (three 60 s calibration windows).
-std::string Scenario() {
+std::string ChainScenario() {
   json j = rt::ThreeCellsProtocolScenario();
   j.erase("estimation");
   j["format_version"] = 1;
@@ -34,38 +34,38 @@ std::string Scenario() {
   return j.dump();
 }
 
-constexpr int kSteps = 180;
+constexpr int kChainSteps = 180;
 // The run: 24 cars stand on the 200 m ramp (0.12 veh/m), creeping so that the ramp's Edie
 // flow is 0.1 veh/s; the merge section holds 10 cars (0.05 veh/m).
-constexpr double kRampVehicles = 24.0, kRampFlow = 0.1, kMergeVehicles = 10.0;
+constexpr double kChainRampVehicles = 24.0, kChainRampFlow = 0.1, kChainMergeVehicles = 10.0;
 
-json Bridge() {
+json ChainBridge() {
   // The scenario's xi, 2.5 m/s at every step: what convert wrote into inputs.csv before.
-  const std::vector<double> ones(kSteps, 1.0);
-  return rt::HandBridge(Scenario(), kSteps, 30, {"s1", "s2", "s3", "on1", "off1"}, 3, {"l1", "l3"},
-                        {{"f_out", ones}, {"fcheck_1", ones}, {"beta_1", std::vector<double>(kSteps, 0.1)},
-                         {"xi_1", std::vector<double>(kSteps, 2.5)}});
+  const std::vector<double> ones(kChainSteps, 1.0);
+  return rt::HandBridge(ChainScenario(), kChainSteps, 30, {"s1", "s2", "s3", "on1", "off1"}, 3, {"l1", "l3"},
+                        {{"f_out", ones}, {"fcheck_1", ones}, {"beta_1", std::vector<double>(kChainSteps, 0.1)},
+                         {"xi_1", std::vector<double>(kChainSteps, 2.5)}});
 }
 
-std::string EdgeData() {
+std::string ChainEdgeData() {
   std::string x = "<meandata>\n";
-  const double ramp_speed = kRampFlow * 200.0 / kRampVehicles;  // Edie: q = TTD / (l tau)
-  for (int k = 0; k < kSteps; ++k) {
+  const double ramp_speed = kChainRampFlow * 200.0 / kChainRampVehicles;  // Edie: q = TTD / (l tau)
+  for (int k = 0; k < kChainSteps; ++k) {
     x += fmt::format("  <interval begin=\"{}\" end=\"{}\" id=\"truth\">\n", k, k + 1);
     for (const char* e : {"s1", "s3"})
       x += fmt::format("    <edge id=\"{}\" sampledSeconds=\"4\" speed=\"25\" left=\"1\" entered=\"1\"/>\n", e);
-    x += fmt::format("    <edge id=\"s2\" sampledSeconds=\"{}\" speed=\"5\" left=\"1\" entered=\"1\"/>\n", kMergeVehicles);
+    x += fmt::format("    <edge id=\"s2\" sampledSeconds=\"{}\" speed=\"5\" left=\"1\" entered=\"1\"/>\n", kChainMergeVehicles);
     x += "    <edge id=\"off1\" sampledSeconds=\"1\" speed=\"20\" entered=\"0\" arrived=\"0\"/>\n";
-    x += fmt::format("    <edge id=\"on1\" sampledSeconds=\"{}\" speed=\"{}\" departed=\"0\"/>\n", kRampVehicles,
+    x += fmt::format("    <edge id=\"on1\" sampledSeconds=\"{}\" speed=\"{}\" departed=\"0\"/>\n", kChainRampVehicles,
                      ramp_speed);
     x += "  </interval>\n";
   }
   return x + "</meandata>\n";
 }
 
-std::string Detectors() {
+std::string ChainDetectors() {
   std::string x = "<detector>\n";
-  for (int q = 0; q < kSteps / 30; ++q)
+  for (int q = 0; q < kChainSteps / 30; ++q)
     for (const char* loop : {"l1", "l3"})
       x += fmt::format("  <interval begin=\"{}\" end=\"{}\" id=\"{}\" occupancy=\"10\" flow=\"1000\"/>\n", 30 * q,
                        30 * q + 30, loop);
@@ -73,7 +73,7 @@ std::string Detectors() {
 }
 
 // Exact samples of a triangle (v_f 25 m/s, rho_c 0.02, rho_m 0.14 veh/m per lane), both branches.
-std::string DiagramSamples() {
+std::string ChainDiagramSamples() {
   std::string x = "density_veh_per_m,flow_veh_per_s\n";
   for (int k = 1; k < 60; ++k) {
     const double rho = 0.14 * k / 60.0;
@@ -88,9 +88,9 @@ BOOST_AUTO_TEST_SUITE(merge_share_chain_test)
 
 BOOST_AUTO_TEST_CASE(convert_then_calibrate_fits_the_ramp_queue_merge_share) {
   rt::Sandbox box;
-  rt::WriteSumoOutputs(box, "sumo", Bridge(), EdgeData(), Detectors());
-  rt::WriteText(box.dir / "scenario.json", Scenario());
-  rt::WriteText(box.dir / "fd.csv", DiagramSamples());
+  rt::WriteSumoOutputs(box, "sumo", ChainBridge(), ChainEdgeData(), ChainDetectors());
+  rt::WriteText(box.dir / "scenario.json", ChainScenario());
+  rt::WriteText(box.dir / "fd.csv", ChainDiagramSamples());
   rt::RunOk(box, "sumo convert --sumo-dir sumo --out run --quiet");
 
   // The inputs carry no xi: it is a model parameter, not a measured input.
