@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
   plain.find_witnesses = false;
   rd::DesignRequest switched = plain;
   switched.switched = true;
-  switched.classes = classes;
+  for (const std::string& spec : classes)
+    switched.classes.push_back({spec, rd::MakeRegionForProfile(spec, rampart::model::ActmModel(context.scenario.network), context)});
   switched.switched_options.growth_weight = growth_weight;
   switched.switched_options.refinements = refinements;
   rd::DesignOutcome a;
