@@ -38,8 +38,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Sanitizer and fuzzing builds (docs/reliability.md, "Sanitizer build"): a build folder of
 # their own with clang (tools/sanitize.sh, tools/fuzz.sh). RAMPART_SANITIZE builds everything
 # with ASan + UBSan, every report fatal; RAMPART_FUZZ adds the libFuzzer harnesses of
-# tests/fuzz and instruments the libraries for them (-fsanitize=fuzzer-no-link), so one
-# build serves the unit tests and the harnesses.
+# tests/fuzz and instruments the libraries they read through for them
+# (-fsanitize=fuzzer-no-link, set in tests/fuzz/CMakeLists.txt on those libraries only, not
+# on the unit tests or the libraries no harness links), so one build serves the unit tests
+# and the harnesses.
 option(RAMPART_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
 option(RAMPART_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; implies RAMPART_SANITIZE)" OFF)
 if(RAMPART_FUZZ)
@@ -51,9 +53,6 @@ endif()
 if(RAMPART_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-  if(RAMPART_FUZZ)
-    add_compile_options(-fsanitize=fuzzer-no-link)
-  endif()
 endif()
 # Unity builds (docs/decisions.md, "Unity builds"): CMake compiles the sources of each
 # target in batches of RAMPART_UNITY_BATCH files as one translation unit. Most of a TU's

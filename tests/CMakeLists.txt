@@ -35,6 +35,13 @@ function(rampart_add_test_folder folder)
     add_test(NAME ${folder}.${stem} COMMAND ${exe} --run_test=${stem} ${RAMPART_TEST_FILTER}
              --log_level=test_suite)
     set_tests_properties(${folder}.${stem} PROPERTIES ENVIRONMENT "${RAMPART_TEST_ENV}")
+    # A test file that reads RAMPART_CLI, itself or through cli/cli_sandbox.h, runs the
+    # rampart program (end to end): CTest label `end_to_end`. The sanitizer stage builds no
+    # program and leaves these entries out (ctest -LE end_to_end, tools/sanitize.sh).
+    file(READ ${src} text)
+    if(text MATCHES "RAMPART_CLI|cli_sandbox\\.h")
+      set_tests_properties(${folder}.${stem} PROPERTIES LABELS end_to_end)
+    endif()
   endforeach()
 endfunction()
 

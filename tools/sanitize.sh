@@ -2,20 +2,21 @@
 # The sanitizer stage of CI (docs/reliability.md, "Sanitizer build"), run by .ci/run after
 # tools/test.sh. One clang build in build-san/ (or $RAMPART_SAN_BUILD_DIR) with
 # -fsanitize=address,undefined -fno-sanitize-recover=all (every report aborts the test
-# that made it) and -fsanitize=fuzzer-no-link, so the same libraries serve the unit tests
-# and the libFuzzer harnesses (tools/fuzz.sh uses this build too). It builds only the
-# libraries, the unit tests of the folders in RAMPART_SAN_TESTS (the readers and the
-# numerical core; not the CLI and its end-to-end tests) and the harnesses in
+# that made it) and -fsanitize=fuzzer-no-link on the libraries the harnesses read through,
+# so the same libraries serve the unit tests and the libFuzzer harnesses (tools/fuzz.sh
+# uses this build too). It builds only the libraries, the unit tests of the folders in
+# RAMPART_SAN_TESTS (every library's folder; not the CLI's) and the harnesses in
 # RAMPART_SAN_FUZZ, then runs those unit tests, without their cases labelled `heavy`
-# (larger repeats of lighter cases; tests/CMakeLists.txt), and each harness for
-# RAMPART_FUZZ_SECONDS (5) seconds from its seed corpus.
+# (larger repeats of lighter cases) and without the entries labelled `end_to_end` (they run
+# the rampart program, which this build does not make; tests/CMakeLists.txt), and each
+# harness for RAMPART_FUZZ_SECONDS (5) seconds from its seed corpus.
 #   bash tools/sanitize.sh               build and run
 #   bash tools/sanitize.sh --configure   only configure build-san/ (for tools/fuzz.sh)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${RAMPART_SAN_BUILD_DIR:-$here/build-san}"
 jobs="${RAMPART_JOBS:-$(nproc)}"
-tests="${RAMPART_SAN_TESTS:-io model sdp sumo}"
+tests="${RAMPART_SAN_TESTS:-io model sdp sumo design verify}"
 fuzz="${RAMPART_SAN_FUZZ:-scenario region gain_file sdpa csv sumo measurement}"
 "$here/tools/install-deps.sh" > /dev/null  # clang and libclang-rt-14-dev on a fresh machine
 start=$SECONDS
@@ -37,5 +38,5 @@ built=$SECONDS
 cd "$build"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
-ctest --output-on-failure -j "$jobs" --timeout 900 -R "$regex"
+ctest --output-on-failure -j "$jobs" --timeout 900 -R "$regex" -LE end_to_end
 echo "sanitize: build $((built - start)) s, tests $((SECONDS - built)) s"

@@ -27,6 +27,30 @@ set(rampart_fuzz_libs_sumo rampart_sumo)
 set(rampart_fuzz_libs_measurement rampart_model)
 set(rampart_fuzz_sources_measurement ${PROJECT_SOURCE_DIR}/verify/src/measurement_csv.cc)
 
+# Coverage feedback (-fsanitize=fuzzer-no-link) for the libraries the harnesses read through
+# and the rampart libraries those link, and for nothing else: the unit tests and the
+# libraries no harness links (design, verify, sweep) need only ASan + UBSan, and the
+# coverage callbacks on every edge and comparison cost compile and run time there
+# (docs/reliability.md, "Sanitizer build in CI").
+# rampart_fuzz_instrument(LIBS...): those LIBS and every rampart_* library they link.
+function(rampart_fuzz_instrument)
+  set(rampart_fuzz_instrumented)
+  set(rampart_fuzz_pending ${ARGN})
+  while(rampart_fuzz_pending)
+    list(POP_FRONT rampart_fuzz_pending lib)
+    if(lib IN_LIST rampart_fuzz_instrumented OR NOT lib MATCHES "^rampart_" OR NOT TARGET ${lib})
+      continue()
+    endif()
+    list(APPEND rampart_fuzz_instrumented ${lib})
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+    get_target_property(deps ${lib} LINK_LIBRARIES)
+    if(deps)
+      list(APPEND rampart_fuzz_pending ${deps})
+    endif()
+  endwhile()
+  message(STATUS "rampart fuzz: coverage-instrumented libraries: ${rampart_fuzz_instrumented}")
+endfunction()
+
 file(GLOB harnesses CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cc)
 foreach(src ${harnesses})
   get_filename_component(stem ${src} NAME_WE)
@@ -37,6 +61,7 @@ foreach(src ${harnesses})
   set(exe rampart_${stem})
   add_executable(${exe} ${src} ${rampart_fuzz_sources_${name}})
   target_link_libraries(${exe} PRIVATE ${rampart_fuzz_libs_${name}})
+  list(APPEND rampart_fuzz_read ${rampart_fuzz_libs_${name}})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${exe} PRIVATE -fsanitize=fuzzer ${RAMPART_ARCH_FLAGS})
   target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
@@ -49,3 +74,4 @@ foreach(src ${harnesses})
   set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${rampart_fuzz_timeout}
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
 endforeach()
+rampart_fuzz_instrument(${rampart_fuzz_read})
