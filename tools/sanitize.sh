@@ -9,7 +9,9 @@
 # RAMPART_SAN_FUZZ, then runs those unit tests, without their cases labelled `heavy`
 # (larger repeats of lighter cases) and without the entries labelled `end_to_end` (they run
 # the rampart program, which this build does not make; tests/CMakeLists.txt), and each
-# harness for RAMPART_FUZZ_SECONDS (5) seconds from its seed corpus.
+# harness for RAMPART_FUZZ_SECONDS (5) seconds from its seed corpus. Unity batches of
+# RAMPART_SAN_UNITY_BATCH (16) files, not the Release build's 8: fewer, larger units compile
+# each Eigen kernel fewer times (docs/reliability.md, "Sanitizer build in CI").
 #   bash tools/sanitize.sh               build and run
 #   bash tools/sanitize.sh --configure   only configure build-san/ (for tools/fuzz.sh)
 set -euo pipefail
@@ -27,6 +29,7 @@ fi
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DRAMPART_FUZZ=ON \
   -DRAMPART_BUILD_BENCHMARKS=OFF -DRAMPART_WITH_MPI=OFF -DRAMPART_TEST_EXCLUDE_LABEL=heavy \
+  -DRAMPART_UNITY_BATCH="${RAMPART_SAN_UNITY_BATCH:-16}" \
   -DRAMPART_FUZZ_SECONDS="${RAMPART_FUZZ_SECONDS:-5}" -DRAMPART_FUZZ_RUNS="${RAMPART_FUZZ_RUNS:--1}" > /dev/null
 [ "${1:-}" = "--configure" ] && exit 0
 targets=()
