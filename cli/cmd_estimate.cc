@@ -15,6 +15,7 @@
 #include "rampart/io/file.h"
 #include "rampart/design/gain_file.h"
 #include "sensor_periods.h"
+#include "training_runs.h"
 #include "verify_cli.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/output.h"
@@ -27,8 +28,6 @@
 
 namespace rampart::cli {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct EstimateOptions {
   std::string gains, measurements, inputs, truth, scenario, out;
@@ -44,7 +43,46 @@ struct EstimateOptions {
   bool baselines = false;
   std::vector<double> sensor_periods_s;
   verify::EnsembleKalmanOptions enkf;
+  std::vector<std::string> training_dirs;  ///< --baselines: the UKF and EnKF tuned on these runs
+  std::vector<double> training_periods_s;  ///< their sensor periods [s]; empty: --sensor-periods
 };
+
+namespace fs = std::filesystem;
+
+// The training runs of --baselines --training, read before any work: other data than the
+// test run (not its measurement file, nor a copy of it or of its truth), the readers and
+// the causal aggregation of the test run (docs/verification.md, "Baselines").
+std::vector<verify::TrainingRun> LoadTraining(const EstimateOptions& o, const model::Scenario& s,
+                                              const verify::MeasurementReadOptions& read, const Eigen::VectorXd& x0) {
+  if (o.training_dirs.empty()) {
+    if (!o.training_periods_s.empty())
+      throw InputError("--training-periods", "", "only with --training DIR", "no --training");
+    return {};
+  }
+  if (!o.baselines)
+    throw InputError("--training", "", "only with --baselines (the runs tune the baselines' UKF and EnKF)",
+                     "no --baselines");
+  CheckTrainingDirectories(o.training_dirs, "--training");
+  const std::pair<std::string, std::string> test_files[] = {{"measurements.csv", o.measurements},
+                                                            {"states.csv", o.truth}};
+  for (const auto& [name, test] : test_files) {
+    if (test.empty()) continue;
+    const std::string test_data = io::ReadFile(test);
+    for (const std::string& d : o.training_dirs) {
+      const fs::path f = fs::path(d) / name;
+      if (!fs::is_regular_file(f)) continue;  // the reader names it
+      if (fs::equivalent(f, test) || io::ReadFile(f) == test_data)
+        throw InputError(f.string(), "", fmt::format("a training run other than the test run ({})", test),
+                         fs::equivalent(f, test) ? "the same file" : "the same data");
+    }
+  }
+  const std::vector<double>& periods = o.training_periods_s.empty() ? o.sensor_periods_s : o.training_periods_s;
+  std::vector<verify::TrainingRun> runs;
+  for (const std::string& d : o.training_dirs)
+    runs.push_back(LoadTrainingRun(d, s, periods, o.training_periods_s.empty() ? "--sensor-periods" : "--training-periods",
+                                   "--training", x0, read));
+  return runs;
+}
 
 std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
   const std::vector<std::string> cols = model::StateColumnNames(net);
@@ -57,6 +95,47 @@ std::string EstimatesCsv(const model::Network& net, const Eigen::MatrixXd& x) {
     out += "\n";
   }
   return out;
+}
+
+// Baselines on the same readings and inputs (docs/verification.md, "Baselines"): the UKF's
+// and EnKF's Q, R by the UKF grid on the training runs, or the given ones. Adds them and the
+// tuning record to `summary` (JSON) and prints the table.
+std::vector<verify::EstimatorResult> RunBaselines(const EstimateOptions& o, const model::ActmModel& model,
+                                                  const model::Scenario& scenario, const verify::EstimatorData& data,
+                                                  const model::SensorSchedule& schedule, const design::GainFile* gains,
+                                                  const std::vector<verify::TrainingRun>& training,
+                                                  std::string* summary) {
+  verify::EstimationStudyOptions so;
+  so.projection = o.projection;
+  so.enkf = o.enkf;
+  so.enkf.process_noise_variance = o.ukf_process_noise;
+  so.enkf.measurement_noise_variance = o.ukf_measurement_noise;
+  so.paper_ukf.initial_covariance_variance = o.ukf_initial_covariance;
+  verify::EstimationStudy table;
+  table.scenario_name = scenario.name;
+  if (!training.empty()) {
+    table.tuning = verify::TuneUkf(model, training, so, o.quiet ? nullptr : &std::cerr);
+  } else {
+    table.tuning.best_q = o.ukf_process_noise;
+    table.tuning.best_r = o.ukf_measurement_noise;
+  }
+  table.results = verify::RunEstimators(model, verify::GeometryOf(scenario, schedule, false), data, gains, so,
+                                        &table.tuning, nullptr);
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(*summary);
+  j["baselines"] = nlohmann::ordered_json::parse(table.ToJson())["estimators"];
+  j["ukf_tuning"] = nlohmann::ordered_json::parse(table.tuning.ToJson());
+  *summary = j.dump(2) + "\n";
+  if (!o.quiet) {
+    std::cout << table.Table();
+    if (table.tuning.is_tuned())
+      std::cout << table.tuning.Table();
+    else
+      std::cout << fmt::format("  UKF and EnKF Q, R given (--ukf-process-noise {:.0e}, --ukf-measurement-noise {:.0e}), "
+                               "not tuned: --training DIR tunes them on training runs\n",
+                               o.ukf_process_noise, o.ukf_measurement_noise);
+    std::cout << table.Targets();
+  }
+  return table.results;
 }
 
 void RunEstimate(const EstimateOptions& o, CommandResult& result) {
@@ -110,6 +189,8 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
                        std::to_string(truth.cols()));
     truth.conservativeResize(Eigen::NoChange, K + 1);
   }
+  if (o.baselines && !truth.size()) throw InputError("--baselines", "", "a --truth file to score the baselines against", "none");
+  const std::vector<verify::TrainingRun> training = LoadTraining(o, scenario, read, x0);
   const model::ActmModel model(net);
   const std::vector<int> states = scenario.sensors.StateIndices(net);
   std::unique_ptr<verify::ReplayRun> obs, ukf;
@@ -132,30 +213,12 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
     ukf = std::make_unique<verify::ReplayRun>(verify::ReplayUkf(model, uo, states, inputs, m.y, x0));
     if (truth.size()) ukf_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(ukf->estimates, truth, net.num_sections));
   }
-  // Baselines on the same readings and inputs (docs/verification.md, "Baselines").
-  std::vector<verify::EstimatorResult> baselines;
-  if (o.baselines) {
-    if (!truth.size()) throw InputError("--baselines", "", "a --truth file to score the baselines against", "none");
-    verify::EstimationStudyOptions so;
-    so.projection = o.projection;
-    so.enkf = o.enkf;
-    so.enkf.process_noise_variance = o.ukf_process_noise;
-    so.enkf.measurement_noise_variance = o.ukf_measurement_noise;
-    so.paper_ukf.initial_covariance_variance = o.ukf_initial_covariance;
-    baselines = verify::RunEstimators(model, verify::GeometryOf(scenario, schedule, false),
-                                      {inputs, m.y, truth, x0}, want_observer ? &gains : nullptr, so, nullptr, nullptr);
-  }
   std::string summary =
       verify::ReplaySummaryJson(scenario, m, o.measurements, obs.get(), ukf.get(), obs_err.get(), ukf_err.get());
-  if (!baselines.empty()) {
-    verify::EstimationStudy table;
-    table.scenario_name = scenario.name;
-    table.results = baselines;
-    nlohmann::ordered_json j = nlohmann::ordered_json::parse(summary);
-    j["baselines"] = nlohmann::ordered_json::parse(table.ToJson())["estimators"];
-    summary = j.dump(2) + "\n";
-    if (!o.quiet) std::cout << table.Table() << table.Targets();
-  }
+  std::vector<verify::EstimatorResult> baselines;
+  if (o.baselines)
+    baselines = RunBaselines(o, model, scenario, {inputs, m.y, truth, x0}, schedule, want_observer ? &gains : nullptr,
+                             training, &summary);
   model::WriteDirectoryAtomically(o.out, [&](const fs::path& dir) {
     for (const auto& r : baselines)
       if (r.key != "observer") model::WriteFileAtomically(dir / ("estimates_" + r.key + ".csv"), EstimatesCsv(net, r.estimates));
@@ -215,7 +278,17 @@ void RegisterEstimate(CLI::App& app, CommandResult& result) {
       ->delimiter(',');
   sub->add_flag("--baselines", o->baselines,
                 "also run open loop, interpolation, holding the upstream detector, adaptive smoothing, the UKF "
-                "with the paper's settings, the UKF with the given Q, R and an EnKF on the same data; needs --truth");
+                "with the paper's settings, the UKF with standard sigma points and an EnKF on the same data, their "
+                "Q, R tuned on --training runs (else the given --ukf-process-noise / --ukf-measurement-noise, "
+                "labelled given); needs --truth");
+  sub->add_option("--training", o->training_dirs,
+                  "with --baselines: a training run on disk (states.csv, inputs.csv, measurements.csv; not the test "
+                  "run), repeatable; the UKF's q, r grid is scored on each and the least mean RMSE chosen, as "
+                  "tune-observer scores the observer");
+  sub->add_option("--training-periods", o->training_periods_s,
+                  "the training readings' sensor periods [s] (one for all or one per sensor; default: "
+                  "--sensor-periods)")
+      ->delimiter(',');
   sub->add_option("--enkf-ensemble-size", o->enkf.ensemble_size, "EnKF members (default 50, at least 2)");
   sub->add_option("--enkf-inflation", o->enkf.inflation, "EnKF multiplicative inflation (default 1.02)");
   sub->add_option("--enkf-seed", o->enkf.seed, "EnKF seed (default 1)");

@@ -59,15 +59,6 @@ struct Candidate {
   std::vector<double> rmse;  ///< per training run
 };
 
-/// One training run as the estimators see it.
-struct TrainingRun {
-  std::string name;
-  model::InputProfile inputs;
-  Eigen::MatrixXd readings, truth;
-  Eigen::VectorXd x0;
-  verify::SensorGeometry geometry;
-};
-
 bool IsFraction(const std::string& token, double* factor) {
   if (token.size() < 2 || token.back() != 'x') return false;
   try {
@@ -135,13 +126,7 @@ class TuneObserverRun {
     if (!seeds_.empty() && !s.estimation.present)
       throw InputError(s.source.empty() ? "--scenario" : s.source, "estimation",
                        "an estimation section (--training-seeds simulate its protocol)", "none");
-    for (const std::string& d : o_.training_dirs) {
-      if (!std::filesystem::is_directory(d))
-        throw InputError("--training", "", "a training directory (states.csv, inputs.csv, measurements.csv)",
-                         d + " (not a directory)");
-      if (!seen.insert(std::filesystem::weakly_canonical(d).string()).second)
-        throw InputError("--training", "", "distinct training directories", d + " twice");
-    }
+    CheckTrainingDirectories(o_.training_dirs, "--training");
   }
 
   // Stage 3: the grid, weights-major in the order given (the preference order of the rule).
@@ -190,21 +175,15 @@ class TuneObserverRun {
     for (std::uint64_t seed : seeds_) {
       std::cerr << fmt::format("tune-observer: simulating the protocol's run with seed {}\n", seed);
       model::ProtocolRun run = model::SimulateProtocol(s, seed);
-      TrainingRun t{fmt::format("seed {}", seed), run.estimator_inputs, run.readings, run.truth.states,
-                    0.5 * net.CriticalDensities(), verify::GeometryOf(s, run.schedule, false)};
+      verify::TrainingRun t{fmt::format("seed {}", seed), run.estimator_inputs, run.readings, run.truth.states,
+                            0.5 * net.CriticalDensities(), verify::GeometryOf(s, run.schedule, false)};
       runs_.push_back(std::move(t));
     }
     for (const std::string& d : o_.training_dirs) {
       std::cerr << fmt::format("tune-observer: reading the training run {}\n", d);
-      TrainingDirectory dir = ReadTrainingDirectory(d, s, o_.training_periods, "--training-periods", "--training");
-      TrainingRun t;
-      t.name = d;
-      t.inputs = dir.inputs;
-      t.readings = dir.m.y;
-      t.truth = dir.truth;
-      t.x0 = Eigen::VectorXd::Zero(net.NumStates());  // rampart estimate's default initial estimate
-      t.geometry = verify::GeometryOf(s, dir.schedule, false);
-      runs_.push_back(std::move(t));
+      // x0 = 0: rampart estimate's default initial estimate.
+      runs_.push_back(LoadTrainingRun(d, s, o_.training_periods, "--training-periods", "--training",
+                                      Eigen::VectorXd::Zero(net.NumStates())));
     }
   }
 
@@ -243,9 +222,8 @@ class TuneObserverRun {
       c.status = "certified";
       c.mu = out.gains.mu;
       c.gains = out.gains;
-      for (const TrainingRun& t : runs_) {
-        const auto results = verify::RunEstimators(model, t.geometry, {t.inputs, t.readings, t.truth, t.x0},
-                                                   &*c.gains, eo, nullptr, nullptr);
+      for (const verify::TrainingRun& t : runs_) {
+        const auto results = verify::RunEstimators(model, t.geometry, t.Data(), &*c.gains, eo, nullptr, nullptr);
         c.rmse.push_back(results.front().metrics.rmse);
       }
       std::string scores;
@@ -269,7 +247,7 @@ class TuneObserverRun {
       t["weights_directory"] = o_.training_dirs.front();
     }
     t["runs"] = Json::array();
-    for (const TrainingRun& r : runs_) t["runs"].push_back(r.name);
+    for (const verify::TrainingRun& r : runs_) t["runs"].push_back(r.name);
     return t;
   }
 
@@ -308,7 +286,7 @@ class TuneObserverRun {
 
   std::string Table(const verify::ObserverSelection& sel) const {
     std::string out = fmt::format("{:<40} {:>9} {:>9}", "candidate", "status", "mu");
-    for (const TrainingRun& r : runs_) out += fmt::format(" {:>10}", r.name.substr(0, 10));
+    for (const verify::TrainingRun& r : runs_) out += fmt::format(" {:>10}", r.name.substr(0, 10));
     out += fmt::format(" {:>10} {:>9}\n", "mean", "spread");
     for (size_t i = 0; i < grid_.size(); ++i) {
       const Candidate& c = grid_[i];
@@ -358,7 +336,7 @@ class TuneObserverRun {
   std::unique_ptr<design::DesignContext> context_;
   std::vector<std::uint64_t> seeds_;
   std::vector<Candidate> grid_;
-  std::vector<TrainingRun> runs_;
+  std::vector<verify::TrainingRun> runs_;
   int base_horizon_ = 0;
   bool stopped_ = false;
 };

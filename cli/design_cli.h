@@ -21,6 +21,7 @@
 #include "rampart/sdp/sdpa_io.h"
 #include "rampart/verify/replay.h"
 #include "sensor_periods.h"
+#include "training_runs.h"
 
 namespace rampart::cli {
 
@@ -169,41 +170,6 @@ inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {
                   "are averaged over each period and used from the step after it (default: every step)")
       ->delimiter(',');
   cmd->add_option("--witness-samples", o->witness_samples, "states sampled for a state whose branch patterns exceed the exhaustive search's limit (fallback)");
-}
-
-/// A training run on disk (states.csv = truth, inputs.csv = the estimators' inputs,
-/// measurements.csv), read with the readers of `rampart estimate` (same range check), the
-/// readings aggregated causally over `periods_s` (empty: every step; `option` names them).
-struct TrainingDirectory {
-  verify::MeasurementSeries m;
-  model::SensorSchedule schedule;
-  model::InputProfile inputs;
-  Eigen::MatrixXd truth;  ///< n x (K + 1)
-  int steps = 0;          ///< K
-};
-inline TrainingDirectory ReadTrainingDirectory(const std::string& directory, const model::Scenario& s,
-                                               const std::vector<double>& periods_s, const std::string& option,
-                                               const std::string& dir_option) {
-  namespace fs = std::filesystem;
-  const fs::path dir = directory;
-  if (!fs::is_directory(dir))
-    throw InputError(dir_option, "", "a training directory", directory + " (not a directory)");
-  for (const char* f : {"states.csv", "inputs.csv", "measurements.csv"})
-    if (!fs::is_regular_file(dir / f))
-      throw InputError((dir / f).string(), "", "the training run's " + std::string(f), "no such file");
-  const model::Network& net = s.network;
-  TrainingDirectory t;
-  t.m = verify::ReadMeasurementCsv((dir / "measurements.csv").string(), net, s.sensors, verify::MeasurementReadOptions{});
-  for (const std::string& w : t.m.warnings) std::cerr << "rampart: warning: " << w << "\n";
-  t.schedule = ApplySensorPeriods(periods_s, s.sensors.NumSensors(), net.time_step, option, &t.m);
-  t.steps = t.m.last_step;
-  t.inputs = verify::ReadInputCsvWithUnits((dir / "inputs.csv").string(), net, t.steps, s.split_ratio, s.xi);
-  t.truth = verify::ReadStatesCsv((dir / "states.csv").string(), net);
-  if (t.truth.cols() < t.steps + 1)
-    throw InputError((dir / "states.csv").string(), "rows",
-                     fmt::format("at least {} states (steps 0..{})", t.steps + 1, t.steps), std::to_string(t.truth.cols()));
-  t.truth.conservativeResize(Eigen::NoChange, t.steps + 1);
-  return t;
 }
 
 /// The noise weights of --weights-from: the scenario's protocol training run, or a training

@@ -20,6 +20,7 @@
 #include "rampart/model/output.h"
 #include "rampart/verify/figures.h"
 #include "rampart/verify/metrics.h"
+#include "rampart/verify/observer_tuning.h"
 #include "rampart/verify/projection.h"
 #include "rampart/verify/replay.h"
 
@@ -127,29 +128,84 @@ SensorGeometry GeometryOf(const model::Scenario& scenario, const model::SensorSc
   return g;
 }
 
-TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& g, const EstimatorData& data,
+TuningRecord TuneUkf(const model::ActmModel& model, const std::vector<TrainingRun>& runs,
                      const EstimationStudyOptions& o, std::ostream* progress) {
-  const model::InputProfile& inputs = data.inputs;
-  const Eigen::Ref<const Eigen::MatrixXd>& readings = data.readings;
-  const Eigen::Ref<const Eigen::MatrixXd>& truth = data.truth;
-  const Eigen::Ref<const Eigen::VectorXd>& x0 = data.x0;
+  if (runs.empty()) throw std::invalid_argument("TuneUkf: no training run");
   TuningRecord t;
-  t.best_training_rmse = std::numeric_limits<double>::infinity();
+  for (const TrainingRun& run : runs) t.runs.push_back(run.name);
+  std::vector<std::string> labels;
   for (double q : o.ukf_q_grid)
     for (double r : o.ukf_r_grid) {
-      const ReplayRun run = ReplayUkf(model, StandardUkf(model.network(), q, r), g.sensor_states, inputs, readings, x0);
-      const double rmse = PaperRmse(truth.rightCols(truth.cols() - 1) - run.estimates.rightCols(truth.cols() - 1));
+      std::vector<double> scores;
+      for (const TrainingRun& run : runs) {
+        const Eigen::MatrixXd& truth = run.truth;
+        const int K = static_cast<int>(truth.cols()) - 1;
+        const ReplayRun replay =
+            ReplayUkf(model, StandardUkf(model.network(), q, r), run.geometry.sensor_states, run.inputs, run.readings, run.x0);
+        scores.push_back(PaperRmse(truth.rightCols(K) - replay.estimates.rightCols(K)));
+        if (progress)
+          *progress << fmt::format("    tuning UKF on {}: q = {:.0e}, r = {:.0e}: RMSE {:.4f}\n", run.name, q, r,
+                                   scores.back());
+      }
       t.q.push_back(q);
       t.r.push_back(r);
-      t.training_rmse.push_back(rmse);
-      if (progress) *progress << fmt::format("    tuning UKF on the training run: q = {:.0e}, r = {:.0e}: RMSE {:.4f}\n", q, r, rmse);
-      if (rmse < t.best_training_rmse) {
-        t.best_training_rmse = rmse;
-        t.best_q = q;
-        t.best_r = r;
-      }
+      t.run_rmse.push_back(std::move(scores));
+      labels.push_back(fmt::format("q = {:.0e}, r = {:.0e}", q, r));
     }
+  // The mean over the runs of verify/observer_tuning.h; its least mean is the choice.
+  const ObserverSelection sel = SelectObserverCandidate(t.run_rmse, labels);
+  t.training_rmse = sel.mean;
+  t.best_training_rmse = std::numeric_limits<double>::infinity();
+  if (sel.best_mean >= 0) {
+    t.best_q = t.q[sel.best_mean];
+    t.best_r = t.r[sel.best_mean];
+    t.best_training_rmse = sel.mean[sel.best_mean];
+  }
   return t;
+}
+
+TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& g, const EstimatorData& data,
+                     const EstimationStudyOptions& o, std::ostream* progress, const std::string& name) {
+  return TuneUkf(model, {TrainingRun{name, data.inputs, data.readings, data.truth, data.x0, g}}, o, progress);
+}
+
+std::string TuningRecord::Source() const {
+  std::string names;
+  for (const std::string& n : runs) names += (names.empty() ? "" : ", ") + n;
+  return fmt::format("grid search on {} training run{} ({})", runs.size(), runs.size() == 1 ? "" : "s", names);
+}
+
+std::string TuningRecord::Table() const {
+  std::string out = fmt::format("  UKF tuning, {}: RMSE per run and mean (* chosen: least mean)\n", Source());
+  for (size_t i = 0; i < q.size(); ++i) {
+    out += fmt::format("  {} q = {:.0e}, r = {:.0e}:", q[i] == best_q && r[i] == best_r ? '*' : ' ', q[i], r[i]);
+    for (double x : run_rmse[i]) out += fmt::format(" {:.4f}", x);
+    out += fmt::format("  mean {:.4f}\n", training_rmse[i]);
+  }
+  return out;
+}
+
+std::string TuningRecord::ToJson() const {
+  auto finite = [](const std::vector<double>& v) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr));
+    return a;
+  };
+  nlohmann::ordered_json j;
+  j["source"] = is_tuned() ? Source() : "given, not tuned";
+  j["runs"] = runs;
+  j["rule"] = "the least mean paper RMSE over the training runs, standard sigma points (alpha 1, beta 2, kappa 0), "
+              "P0 = 1e-4 I";
+  j["q"] = q;
+  j["r"] = r;
+  j["training_rmse"] = finite(training_rmse);
+  j["training_rmse_per_run"] = nlohmann::ordered_json::array();
+  for (const auto& row : run_rmse) j["training_rmse_per_run"].push_back(finite(row));
+  j["best_q"] = best_q;
+  j["best_r"] = best_r;
+  j["best_training_rmse"] = std::isfinite(best_training_rmse) ? nlohmann::ordered_json(best_training_rmse)
+                                                              : nlohmann::ordered_json(nullptr);
+  return j.dump();
 }
 
 std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const SensorGeometry& g,
@@ -244,12 +300,13 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
                                   uo.initial_covariance_variance)};
     add_run(std::move(r), ReplayUkf(model, uo, g.sensor_states, inputs, y, x0));
   }
-  const double q = tuning ? tuning->best_q : o.enkf.process_noise_variance;
-  const double rr = tuning ? tuning->best_r : o.enkf.measurement_noise_variance;
+  const bool tuned = tuning && tuning->is_tuned();
+  const double q = tuned ? tuning->best_q : o.enkf.process_noise_variance;
+  const double rr = tuned ? tuning->best_r : o.enkf.measurement_noise_variance;
   if (o.Wants("ukf_tuned")) {
-    EstimatorResult r{"ukf_tuned", "UKF, Q and R tuned",
+    EstimatorResult r{"ukf_tuned", tuned ? "UKF, Q and R tuned" : "UKF, Q and R given",
                       fmt::format("alpha 1, beta 2, kappa 0, Q = {:.0e} I, R = {:.0e} I, P0 = 1e-4 I ({})", q, rr,
-                                  tuning ? "grid search on the training run" : "given")};
+                                  tuned ? tuning->Source() : "given, not tuned")};
     add_run(std::move(r), ReplayUkf(model, StandardUkf(net, q, rr), g.sensor_states, inputs, y, x0));
   }
   if (o.Wants("enkf")) {
@@ -259,8 +316,9 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
       eo.measurement_noise_variance = rr;
     }
     EstimatorResult r{"enkf", "EnKF",
-                      fmt::format("{} members, inflation {}, Q = {:.0e} I, R = {:.0e} I, seed {}", eo.ensemble_size,
-                                  eo.inflation, eo.process_noise_variance, eo.measurement_noise_variance, eo.seed)};
+                      fmt::format("{} members, inflation {}, Q = {:.0e} I, R = {:.0e} I ({}), seed {}", eo.ensemble_size,
+                                  eo.inflation, eo.process_noise_variance, eo.measurement_noise_variance,
+                                  o.keep_enkf_noise ? "its own" : tuned ? "the tuned UKF's" : "given, not tuned", eo.seed)};
     add_run(std::move(r), RunEnsembleKalman(model, eo, g.sensor_states, inputs, y, x0));
   }
   return out;
@@ -311,7 +369,8 @@ EstimationStudy RunEstimationStudy(const model::Scenario& scenario, const model:
   s.max_disturbance = test.max_disturbance;
   const SensorGeometry g = GeometryOf(scenario, test.schedule, paper);
   if (o.Wants("ukf_tuned") || o.Wants("enkf"))
-    s.tuning = TuneUkf(model, g, {train.estimator_inputs, train.readings, train.truth.states, x0}, o, progress);
+    s.tuning = TuneUkf(model, g, {train.estimator_inputs, train.readings, train.truth.states, x0}, o, progress,
+                       fmt::format("seed {}", s.training_seed));
   s.results = RunEstimators(model, g, {test.estimator_inputs, test.readings, test.truth.states, x0}, gains, o,
                             (o.Wants("ukf_tuned") || o.Wants("enkf")) ? &s.tuning : nullptr, progress);
   s.truth = test.truth.states;
@@ -352,9 +411,15 @@ std::string EstimationStudy::Targets() const {
                        b->name, verdict(ok), m.rmse, b->metrics.rmse, m.free_rmse, b->metrics.free_rmse,
                        m.congested_rmse, b->metrics.congested_rmse);
   }
-  if (const EstimatorResult* u = Find("ukf_tuned"))
-    out += fmt::format("  target: observer RMSE <= tuned UKF's: {} ({:.4f} vs {:.4f})\n", verdict(m.rmse <= u->metrics.rmse),
-                       m.rmse, u->metrics.rmse);
+  if (const EstimatorResult* u = Find("ukf_tuned")) {
+    if (tuning.is_tuned())
+      out += fmt::format("  target: observer RMSE <= tuned UKF's: {} ({:.4f} vs {:.4f})\n",
+                         verdict(m.rmse <= u->metrics.rmse), m.rmse, u->metrics.rmse);
+    else
+      out += fmt::format("  no tuned-UKF target: the UKF's Q and R were given, not tuned on training runs (observer "
+                         "{:.4f}, UKF with the given Q, R {:.4f})\n",
+                         m.rmse, u->metrics.rmse);
+  }
   const double t = std::max(obs->microseconds_per_step, 1e-9);
   for (const auto& [key, factor] : {std::pair<const char*, double>{"ukf_paper", 100.0}, {"ukf_tuned", 100.0}, {"enkf", 10.0}})
     if (const EstimatorResult* u = Find(key))
@@ -384,9 +449,9 @@ std::string EstimationStudy::FullReport() const {
          "  same sum over sections, split by the true cell's regime (free^2 + congested^2 = sections^2 per section)\n";
   out += Table();
   for (const auto& r : results) out += fmt::format("  {}: {}\n", r.name, r.settings);
-  if (!tuning.q.empty())
-    out += fmt::format("  UKF tuning (grid of {} on the training run): q = {:.0e}, r = {:.0e}, training RMSE {:.4f}\n",
-                       tuning.q.size(), tuning.best_q, tuning.best_r, tuning.best_training_rmse);
+  if (tuning.is_tuned())
+    out += fmt::format("  UKF tuning ({}, grid of {}): q = {:.0e}, r = {:.0e}, mean training RMSE {:.4f}\n",
+                       tuning.Source(), tuning.q.size(), tuning.best_q, tuning.best_r, tuning.best_training_rmse);
   out += Targets();
   return out;
 }
@@ -403,8 +468,7 @@ std::string EstimationStudy::ToJson() const {
   j["sensor_periods_steps"] = sensor_periods_steps;
   j["max_process_disturbance_veh_per_m"] = max_disturbance;
   j["gains"] = {{"formulation", gains_formulation}, {"region", gains_region}};
-  j["ukf_tuning"] = {{"q", tuning.q}, {"r", tuning.r}, {"training_rmse", tuning.training_rmse},
-                     {"best_q", tuning.best_q}, {"best_r", tuning.best_r}};
+  j["ukf_tuning"] = nlohmann::ordered_json::parse(tuning.ToJson());
   nlohmann::ordered_json rs = nlohmann::ordered_json::array();
   for (const auto& r : results) {
     const EstimationMetrics& m = r.metrics;

@@ -46,11 +46,26 @@ struct EstimatorResult {
   double microseconds_per_step = 0.0;
 };
 
-/// The UKF tuning on the training run: every (Q = q I, R = r I) of the grid, standard
-/// sigma points (alpha = 1, beta = 2, kappa = 0), the paper's RMSE on the training run.
+/// The UKF tuning on R training runs: every (Q = q I, R = r I) of the grid, standard sigma
+/// points (alpha = 1, beta = 2, kappa = 0), scored by the paper's RMSE on each run; the
+/// point of least mean RMSE over the runs is chosen (docs/verification.md, "Baselines"). The
+/// mean is the one of verify/observer_tuning.h; the UKF's grid has no preferred point, so
+/// the one-standard-error tie-break of the observer's rule does not apply.
 struct TuningRecord {
-  std::vector<double> q, r, training_rmse;
+  std::vector<double> q, r;                     ///< the grid points, q-major
+  std::vector<double> training_rmse;            ///< per point: the mean over the runs
+  std::vector<std::vector<double>> run_rmse;    ///< per point, per run (run order of `runs`)
+  std::vector<std::string> runs;                ///< the training runs' names
   double best_q = 0.0, best_r = 0.0, best_training_rmse = 0.0;
+
+  [[nodiscard]] bool is_tuned() const { return !q.empty(); }
+  /// "grid search on 2 training runs (r42, r44)".
+  std::string Source() const;
+  /// The grid's scores, one line per point (per run and the mean), the chosen one marked.
+  std::string Table() const;
+  /// JSON object: `source`, `runs`, `rule`, `q`, `r`, `training_rmse` (mean per point),
+  /// `training_rmse_per_run`, `best_q`, `best_r`, `best_training_rmse`.
+  std::string ToJson() const;
 };
 
 struct EstimationStudyOptions {
@@ -108,16 +123,34 @@ struct EstimatorData {
 };
 
 /// Every estimator on one run's `data` with the sensor geometry. `gains` may be null (no
-/// observer). `tuning` chooses the tuned UKF's Q and R (and the EnKF's); null means the
-/// tuned UKF and EnKF use options.enkf's variances.
+/// observer). `tuning` chooses the tuned UKF's Q and R (and the EnKF's); null (or a record
+/// that is not tuned) means they use options.enkf's variances, and the row is labelled
+/// "UKF, Q and R given", not tuned.
 std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const SensorGeometry& geometry,
                                            const EstimatorData& data, const model::GainFile* gains,
                                            const EstimationStudyOptions& options, const TuningRecord* tuning,
                                            std::ostream* progress);
 
-/// Grid search of the UKF's (q, r) on a training run (the paper's RMSE against its truth).
-TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& geometry, const EstimatorData& data,
+/// One training run, owning its data: what the estimators see and the truth they are
+/// scored against (`rampart tune-observer --training`, `rampart estimate --training`).
+struct TrainingRun {
+  std::string name;  ///< for records: the directory or "seed S"
+  model::InputProfile inputs;
+  Eigen::MatrixXd readings, truth;  ///< p x (K + 1), n x (K + 1)
+  Eigen::VectorXd x0;
+  SensorGeometry geometry;
+  EstimatorData Data() const { return {inputs, readings, truth, x0}; }
+};
+
+/// Grid search of the UKF's (q, r) (options.ukf_q_grid x ukf_r_grid) on the training runs:
+/// the paper's RMSE against each run's truth, the least mean over the runs chosen
+/// (TuningRecord). Throws std::invalid_argument when `runs` is empty.
+TuningRecord TuneUkf(const model::ActmModel& model, const std::vector<TrainingRun>& runs,
                      const EstimationStudyOptions& options, std::ostream* progress);
+/// The same on one run given by reference (`name` for the record).
+TuningRecord TuneUkf(const model::ActmModel& model, const SensorGeometry& geometry, const EstimatorData& data,
+                     const EstimationStudyOptions& options, std::ostream* progress,
+                     const std::string& name = "the training run");
 
 /// The geometry of a scenario's sensors under its protocol (reading lags from periods).
 SensorGeometry GeometryOf(const model::Scenario& scenario, const model::SensorSchedule& schedule, bool instant);
