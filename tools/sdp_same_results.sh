@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Do two `rampart` binaries give the same SDP results? For every .dat-s file in a folder
-# (default: SDPLIB in ../shared/sdplib, read in place), runs
+# (default: $RAMPART_SDPLIB_DIR, else the SDPLIB folder the build uses by default, read in
+# place), runs
 #   BINARY sdp FILE --json --verbose [EXTRA ARGS]
 # with both binaries and compares everything except timings: the JSON summary without its
 # *_seconds keys, and the per-iteration log on stderr without its seconds column. Objectives
@@ -20,7 +21,7 @@ usage() {
 base=$1 cand=$2
 shift 2
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-dir="$here/../shared/sdplib"
+dir="${RAMPART_SDPLIB_DIR:-$here/../shared/sdplib}"
 extra=()
 while [[ $# -gt 0 ]]; do
   case $1 in
