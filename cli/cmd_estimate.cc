@@ -52,7 +52,7 @@ namespace fs = std::filesystem;
 // The training runs of --baselines --training, read before any work: other data than the
 // test run (not its measurement file, nor a copy of it or of its truth), the readers and
 // the causal aggregation of the test run (docs/verification.md, "Baselines").
-std::vector<verify::TrainingRun> LoadTraining(const EstimateOptions& o, const model::Scenario& s,
+std::vector<verify::TrainingRun> LoadEstimateTraining(const EstimateOptions& o, const model::Scenario& s,
                                               const verify::MeasurementReadOptions& read, const Eigen::VectorXd& x0) {
   if (o.training_dirs.empty()) {
     if (!o.training_periods_s.empty())
@@ -190,7 +190,7 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
     truth.conservativeResize(Eigen::NoChange, K + 1);
   }
   if (o.baselines && !truth.size()) throw InputError("--baselines", "", "a --truth file to score the baselines against", "none");
-  const std::vector<verify::TrainingRun> training = LoadTraining(o, scenario, read, x0);
+  const std::vector<verify::TrainingRun> training = LoadEstimateTraining(o, scenario, read, x0);
   const model::ActmModel model(net);
   const std::vector<int> states = scenario.sensors.StateIndices(net);
   std::unique_ptr<verify::ReplayRun> obs, ukf;
