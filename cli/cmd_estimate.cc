@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -198,9 +199,11 @@ void RunEstimate(const EstimateOptions& o, CommandResult& result) {
   std::unique_ptr<verify::PNormBoxProjector> projector;
   if (want_observer && o.projection)
     projector = std::make_unique<verify::PNormBoxProjector>(gains.P, Eigen::VectorXd::Zero(n), net.JamDensities());
+  std::optional<model::GainSelector> selector;  // the gain file's schedule (model/gain_schedule.h)
+  if (want_observer && gains.schedule.present()) selector.emplace(gains.L, gains.region.upper, gains.schedule);
   if (want_observer) {
-    obs = std::make_unique<verify::ReplayRun>(
-        verify::ReplayObserver(model, gains.L, states, inputs, m.y, x0, projector.get()));
+    obs = std::make_unique<verify::ReplayRun>(verify::ReplayObserver(model, gains.L, states, inputs, m.y, x0,
+                                                                     projector.get(), selector ? &*selector : nullptr));
     if (truth.size()) obs_err = std::make_unique<verify::ErrorReport>(verify::CompareWithTruth(obs->estimates, truth, net.num_sections));
   }
   if (want_ukf) {

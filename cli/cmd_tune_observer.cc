@@ -4,6 +4,7 @@
 // alpha) is a certified design; each is scored by the paper's RMSE of its observer on every
 // training run, and the rule of verify/observer_tuning.h picks one. The gain file written
 // is that candidate's, with a "tuning" record of the runs, the grid and every score.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include "design_cli.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/verify/estimation_study.h"
+#include "rampart/verify/gain_schedule_design.h"
 #include "rampart/verify/observer_tuning.h"
 
 namespace rampart::cli {
@@ -44,6 +46,15 @@ struct TuneObserverOptions {
   int base_horizon = 0;                     ///< steps; 0: the longest sensor period
   double time_limit = 0.0;                  ///< seconds; 0: none
   std::string candidates_dir;               ///< every certified candidate's gain file
+  /// --schedule: the selected design with a gain scheduled on the regime, one candidate per
+  /// (q, r) of the grid, chosen by the same rule against the design without a schedule.
+  bool schedule = false;
+  /// The Kalman gain depends on q / r only: one q and three r are three ratios.
+  std::vector<double> schedule_q = {1e-7};
+  std::vector<double> schedule_r = {1e-6, 1e-5, 1e-4};
+  std::vector<int> schedule_margins = {-1, 0, 1, 2, 3};
+  std::vector<double> schedule_thresholds = {0.0, 0.05, 0.1, 0.25};
+  int schedule_min_steps = 0;
 };
 
 /// One cell of the grid.
@@ -106,6 +117,16 @@ class TuneObserverRun {
       throw InputError("--training-periods", "", "only with --training DIR (the protocol has its own periods)", "");
     for (double p : o_.training_periods)
       if (!std::isfinite(p)) throw InputError("--training-periods", "", "finite periods [s]", fmt::format("{}", p));
+    if (o_.schedule) {
+      if (o_.design.formulation == "switched")
+        throw InputError("--schedule", "", "a multiplier or derived design (a switched file has no schedule)", "switched");
+      for (const auto* grid : {&o_.schedule_q, &o_.schedule_r}) {
+        const char* name = grid == &o_.schedule_q ? "--schedule-q" : "--schedule-r";
+        if (grid->empty()) throw InputError(name, "", "at least one variance > 0", "an empty grid");
+        for (double v : *grid)
+          if (!(v > 0.0) || !std::isfinite(v)) throw InputError(name, "", "finite variances > 0", fmt::format("{}", v));
+      }
+    }
   }
 
   // Stage 2: the training runs against the scenario: a protocol, seeds other than the test seed.
@@ -300,6 +321,87 @@ class TuneObserverRun {
     return out;
   }
 
+  // Stage 7 (--schedule): the selected design with a gain scheduled on the regime
+  // (verify/gain_schedule_design.h), one candidate per (q, r), the design without a schedule
+  // first (preferred within the spread); every schedule is designed on the training runs.
+  Json ChooseSchedule(const Candidate& base, design::GainFile* g) {
+    const model::ActmModel model(context_->scenario.network);
+    verify::EstimationStudyOptions eo;
+    eo.estimators = {"observer"};
+    std::vector<std::vector<double>> scores = {base.rmse};
+    std::vector<std::string> labels = {"no schedule"};
+    std::vector<model::GainSchedule> schedules(1);
+    Json candidates = Json::array();
+    candidates.push_back({{"label", labels[0]}, {"classes", 0}, {"training_rmse", base.rmse}});
+    std::vector<double> ratios;  // the gain depends on q / r only: one candidate per ratio
+    for (double q : o_.schedule_q) {
+      for (double r : o_.schedule_r) {
+       if (std::any_of(ratios.begin(), ratios.end(), [&](double x) { return std::abs(x - q / r) <= 1e-12 * x; })) continue;
+       ratios.push_back(q / r);
+       for (int margin : o_.schedule_margins) {
+        for (double fraction : o_.schedule_thresholds) {
+        verify::GainScheduleOptions so;
+        so.kalman_rows_margin = margin;
+        so.key_threshold_fraction = fraction;
+        so.process_noise_variance = q;
+        so.measurement_noise_variance = r;
+        so.correction_interval_steps = base_horizon_;
+        so.min_class_steps = o_.schedule_min_steps;
+        std::vector<std::string> notes;
+        design::GainFile candidate = *g;
+        candidate.schedule = verify::DesignGainSchedule(model, *g, runs_, so, &notes);
+        std::vector<double> rmse;
+        if (candidate.schedule.present())
+          for (const verify::TrainingRun& t : runs_)
+            rmse.push_back(
+                verify::RunEstimators(model, t.geometry, t.Data(), &candidate, eo, nullptr, nullptr).front().metrics.rmse);
+        labels.push_back(fmt::format("schedule q {:.0e}, r {:.0e}, rows {}, key f {:g}", q, r,
+                                     margin < 0 ? std::string("all") : fmt::format("tail +- {}", margin), fraction));
+        std::string line;
+        for (double x : rmse) line += fmt::format(" {:.4f}", x);
+        std::cerr << fmt::format("tune-observer: {}: {} classes; training RMSE{}\n", labels.back(),
+                                 candidate.schedule.classes.size(), rmse.empty() ? " -" : line);
+        candidates.push_back({{"label", labels.back()},
+                              {"process_noise_variance", q},
+                              {"measurement_noise_variance", r},
+                              {"kalman_rows_margin", margin},
+                              {"key_threshold_fraction", fraction},
+                              {"classes", candidate.schedule.classes.size()},
+                              {"notes", notes},
+                              {"training_rmse", rmse}});
+        scores.push_back(std::move(rmse));
+        schedules.push_back(std::move(candidate.schedule));
+        }
+       }
+      }
+    }
+    const verify::ObserverSelection sel = verify::SelectObserverCandidate(scores, labels);
+    std::cout << "\nschedule on the selected design (correction interval H = " << base_horizon_ << " steps):\n";
+    for (size_t i = 0; i < labels.size(); ++i) {
+      const char* mark = static_cast<int>(i) == sel.selected ? "* " : sel.tied[i] ? "= " : "  ";
+      std::string line = fmt::format("{}{:<52} {:>8}", mark, labels[i], schedules[i].classes.size());
+      for (double x : scores[i]) line += fmt::format(" {:>10.4f}", x);
+      line += sel.eligible[i] ? fmt::format(" {:>10.4f} {:>9.2g}", sel.mean[i], sel.spread[i]) : std::string(" -");
+      std::cout << line << "\n";
+      candidates[i]["mean_rmse"] = sel.eligible[i] ? Json(sel.mean[i]) : Json(nullptr);
+      candidates[i]["tied_with_best"] = static_cast<bool>(sel.tied[i]);
+    }
+    std::cout << sel.reason << "\n";
+    if (!o_.candidates_dir.empty())
+      for (size_t i = 1; i < schedules.size(); ++i)
+        if (schedules[i].present()) {
+          design::GainFile candidate = *g;
+          candidate.schedule = schedules[i];
+          schedule_files_.emplace_back(fmt::format("schedule-{}.json", i), std::move(candidate));
+        }
+    g->schedule = schedules[sel.selected];
+    return {{"rule", "the same rule over the selected design without a schedule (first) and with a schedule per (q, r)"},
+            {"correction_interval_steps", base_horizon_},
+            {"candidates", candidates},
+            {"selected", labels[sel.selected]},
+            {"reason", sel.reason}};
+  }
+
   // Stage 6: the rule, the table, the selected candidate's gain file with its record.
   int Select() {
     std::vector<std::vector<double>> scores;
@@ -318,11 +420,14 @@ class TuneObserverRun {
               << "training run)\n" << sel.reason << "\n";
     if (stopped_) std::cout << "time limit reached: the candidates not run are not in the selection\n";
     design::GainFile g = *grid_[sel.selected].gains;
-    g.tuning_json = TuningJson(sel).dump();
+    Json tuning = TuningJson(sel);
+    if (o_.schedule) tuning["schedule"] = ChooseSchedule(grid_[sel.selected], &g);
+    g.tuning_json = tuning.dump();
     if (!o_.candidates_dir.empty()) {
       model::WriteDirectoryAtomically(o_.candidates_dir, [&](const std::filesystem::path& dir) {
         for (size_t i = 0; i < grid_.size(); ++i)
           if (grid_[i].gains) design::WriteGainFile(*grid_[i].gains, (dir / fmt::format("candidate-{}.json", i + 1)).string());
+        for (const auto& [name, file] : schedule_files_) design::WriteGainFile(file, (dir / name).string());
       });
       std::cout << "wrote every certified candidate's gain file to " << o_.candidates_dir << " (candidate-N.json)\n";
     }
@@ -337,6 +442,9 @@ class TuneObserverRun {
   std::vector<std::uint64_t> seeds_;
   std::vector<Candidate> grid_;
   std::vector<verify::TrainingRun> runs_;
+  /// --schedule with --candidates: the selected design with each schedule candidate (N in
+  /// the schedule table's order, 1 the first schedule).
+  std::vector<std::pair<std::string, design::GainFile>> schedule_files_;
   int base_horizon_ = 0;
   bool stopped_ = false;
 };
@@ -387,10 +495,34 @@ void RegisterTuneObserver(CLI::App& app, CommandResult& result) {
   cmd->add_option("--time-limit", o->time_limit,
                   "seconds (0: none); candidates not designed by then are left out and the record says so")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--schedule", o->schedule,
+               "also try the selected design with a gain scheduled on the estimate's regime (docs/decisions.md, \"A "
+               "gain scheduled on the regime\"): per class of congested sections of the training truth, the "
+               "steady-state Kalman gain of its mean Jacobian; one candidate per (q, r), kept only when the rule "
+               "prefers it to the design without a schedule");
+  cmd->add_option("--schedule-q", o->schedule_q, "the schedule's process variances q (default 1e-7)")
+      ->delimiter(',');
+  cmd->add_option("--schedule-r", o->schedule_r, "the schedule's measurement variances r (default 1e-6,1e-5,1e-4)")
+      ->delimiter(',');
+  cmd->add_option("--schedule-rows", o->schedule_margins,
+                  "which rows of a class's gain are the Kalman gain's: -1 every row, m the queue's tail (its most "
+                  "upstream congested section and m sections on either side), L0's elsewhere (default -1,0,1,2,3)")
+      ->delimiter(',')
+      ->check(CLI::Range(-1, 64));
+  cmd->add_option("--schedule-thresholds", o->schedule_thresholds,
+                  "the key's threshold fractions f: a section is congested above rho_c + f (rho_m - rho_c) (default "
+                  "0,0.05,0.1,0.25)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 0.999));
+  cmd->add_option("--schedule-min-steps", o->schedule_min_steps,
+                  "a class is designed when the training truth spends at least this many steps in it (default: the "
+                  "longest sensor period)")
+      ->check(CLI::Range(0, 100000000));
   cmd->add_option("--out", d.out, "the chosen gain file (JSON)")->required();
   cmd->add_option("--candidates", o->candidates_dir,
-                  "also write every certified candidate's gain file, DIR/candidate-N.json in grid order (no tuning "
-                  "record: only --out is the tuned design)");
+                  "also write every certified candidate's gain file, DIR/candidate-N.json in grid order, and with "
+                  "--schedule the selected design with each schedule, DIR/schedule-N.json in the schedule table's order "
+                  "(no tuning record: only --out is the tuned design)");
   cmd->callback([o, &result]() { result.exit_code = TuneObserverRun(*o).Run(); });
 }
 

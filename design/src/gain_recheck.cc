@@ -267,6 +267,51 @@ bool DeriveWeights(const GainFile& g, const model::Scenario& scenario, NoiseWeig
   return true;
 }
 
+/// The schedule's gains are not part of the certificate (docs/lmi-derivations.md, "What a
+/// scheduled gain file certifies"); each is derived again from its stored linearisation,
+/// q, r and H (model/gain_schedule.h), so an edited gain is refused. The linearisations
+/// come from training runs the file does not hold and are not rederived.
+bool RecheckSchedule(const GainFile& g, const model::Network& net, const MatrixXd& C, GainRecheck* r,
+                     Comparison* cmp) {
+  const model::GainSchedule& s = g.schedule;
+  if (s.num_sections != net.num_sections) {
+    cmp->Fail("schedule.num_sections", fmt::format("{} (the embedded scenario's sections)", net.num_sections),
+              std::to_string(s.num_sections));
+    return false;
+  }
+  cmp->Vector("schedule.key_thresholds_veh_per_m",
+              model::ScheduleKeyThresholds(g.region.upper, net.JamDensities(), s.key_threshold_fraction, s.num_sections),
+              s.key_thresholds, fmt::format("the region's upper bound + {:g} (rho_m - upper)", s.key_threshold_fraction));
+  if (cmp->failed()) return false;
+  // The Riccati iteration settles to a relative 1e-10: the derived gain agrees to rounding.
+  constexpr double kScheduleTolerance = 1e-7;
+  for (size_t c = 0; c < s.classes.size(); ++c) {
+    const std::string field = fmt::format("schedule.classes[{}].L", c + 1);
+    MatrixXd L;
+    if (!model::ScheduledClassGain(s, s.classes[c], g.L, C, &L)) {
+      cmp->Fail(field, "the steady-state Kalman gain of the stored jacobian", "a jacobian whose Riccati iteration does not settle");
+      return false;
+    }
+    const double scale = std::max(1.0, L.cwiseAbs().maxCoeff());
+    Eigen::Index i = 0, j = 0;
+    const double diff = (L - s.classes[c].L).cwiseAbs().maxCoeff(&i, &j);
+    if (!(diff <= kScheduleTolerance * scale)) {
+      cmp->Fail(fmt::format("{}[{}][{}]", field, i + 1, j + 1),
+                fmt::format("{:.17g} (the steady-state Kalman gain of the stored jacobian, q = {:g}, r = {:g}, H = {}, "
+                            "rows margin {})",
+                            L(i, j), s.process_noise_variance, s.measurement_noise_variance, s.correction_interval_steps,
+                            s.kalman_rows_margin),
+                fmt::format("{:.17g}", s.classes[c].L(i, j)), diff);
+      return false;
+    }
+  }
+  r->derived.push_back(fmt::format("schedule: the gains of its {} classes from their stored linearisations "
+                                   "(q = {:g}, r = {:g}, H = {}); not part of the certificate",
+                                   s.classes.size(), s.process_noise_variance, s.measurement_noise_variance,
+                                   s.correction_interval_steps));
+  return true;
+}
+
 void CompareStoredCertificate(const GainFile& g, GainRecheck* r) {
   const Certificate& now = r->certificate;
   const Certificate& stored = g.certificate;
@@ -388,6 +433,7 @@ GainRecheck RecheckGains(const GainFile& g, const model::Scenario& scenario, con
     cmp.Fail("mu0_normalised", fmt::format("{:.17g} (mu0 mu1)", g.mu0 * g.mu1), fmt::format("{:.17g}", g.mu0_normalised),
              std::abs(g.mu0_normalised - g.mu0 * g.mu1));
   if (cmp.failed()) return r;
+  if (g.schedule.present() && !RecheckSchedule(g, net, C, &r, &cmp)) return r;
 
   r.certificate = RecheckCertificate(g);
   r.lmis_checked = true;

@@ -13,21 +13,14 @@
 #include "rampart/io/json.h"
 #include "rampart/model/input_error.h"
 #include "rampart/model/mat5.h"
+#include "gain_schedule_json.h"
 
 namespace rampart::model {
 namespace {
 
 using nlohmann::json;
 
-json MatrixToJson(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (int i = 0; i < m.rows(); ++i) {
-    json row = json::array();
-    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
+json MatrixToJson(const Eigen::MatrixXd& m) { return GainMatrixToJson(m); }
 
 json VectorToJson(const Eigen::VectorXd& v) {
   json a = json::array();
@@ -205,6 +198,7 @@ json GainToJson(const GainFile& g) {
   j["design_seconds"] = g.design_seconds;
   j["warnings"] = g.warnings;
   if (!g.tuning_json.empty()) j["tuning"] = json::parse(g.tuning_json);
+  if (g.schedule.present()) j["schedule"] = GainScheduleToJson(g.schedule);
   json cert;
   json blocks = json::array();
   for (const Certificate::Block& b : g.certificate.blocks)
@@ -376,6 +370,8 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
   const bool switched = g.formulation == "switched";
   if (!switched && g.formulation != "printed" && g.formulation != "derived" && g.formulation != "multiplier")
     throw InputError(path, "formulation", "printed, derived, multiplier or switched", g.formulation);
+  if (switched && root.contains("schedule"))
+    throw InputError(path, "schedule", "no schedule with formulation switched (one gain on every class)", "a schedule");
   g.C = r.Matrix("C");
   const int n = static_cast<int>(g.C.cols()), p = static_cast<int>(g.C.rows());
   if (n == 0 || p == 0) throw InputError(path, "C", "a nonempty p x n matrix", "an empty one");
@@ -442,6 +438,9 @@ GainFile ParseGainJson(const std::string& path, const json& root) {
   if (root.contains("tuning")) {
     if (!root["tuning"].is_object()) throw InputError(path, "tuning", "an object", root["tuning"].dump().substr(0, 40));
     g.tuning_json = root["tuning"].dump();
+  }
+  if (root.contains("schedule")) {
+    g.schedule = ParseGainSchedule(path, root["schedule"], n, p);
   }
   const json& cert = r.Get("certificate");
   const Reader rc{path, cert};
@@ -541,6 +540,7 @@ std::string EncodeGainMat(const GainFile& gains) {
     }
     w.AddString("class_names", Join(class_names, ";"));
   }
+  if (gains.schedule.present()) AddGainScheduleMat(gains.schedule, &w);
   w.AddString("sensor_names", Join(gains.sensor_names, ","));
   w.AddString("scenario_json", gains.scenario_json);
   w.AddString("solver_summary_json", gains.solver_summary_json);
@@ -585,6 +585,9 @@ void CheckFits(const GainFile& g, const Network& net, const std::string& path) {
   if (g.region.lower.size() != n || g.region.upper.size() != n)
     throw InputError(path, "region", fmt::format("boxes of {} entries {}", n, of),
                      fmt::format("{} and {}", g.region.lower.size(), g.region.upper.size()));
+  if (g.schedule.present() && g.schedule.num_sections != net.num_sections)
+    throw InputError(path, "schedule.num_sections", fmt::format("{} (the network's sections)", net.num_sections),
+                     std::to_string(g.schedule.num_sections));
 }
 
 void CheckFits(const GainFile& g, const Scenario& scenario, const std::string& path, bool same_sensors) {

@@ -76,6 +76,29 @@ BOOST_AUTO_TEST_CASE(records_the_training_runs_the_grid_and_the_selection) {
   RunOk(box, "check-gains g.json");
 }
 
+// --schedule: the selected design with one schedule candidate per (q / r, rows, f), the
+// design without a schedule first; the record lists them, the file carries the selected one
+// (or none) and rechecks (check-gains rederives each class gain).
+BOOST_AUTO_TEST_CASE(schedule_candidates_are_chosen_by_the_same_rule) {
+  Sandbox box;
+  WriteScenario(box);
+  const auto r = RunOk(box, "tune-observer --scenario s.json --training-seeds 5,6 --weights 1x --alphas 0.05 --schedule "
+                            "--schedule-q 1e-7,1e-6 --schedule-r 1e-6,1e-5 --schedule-rows -1,0 --schedule-thresholds 0 "
+                            "--out g.json");
+  BOOST_TEST(Contains(r.out, "schedule on the selected design"), r.out);
+  const nlohmann::json g = nlohmann::json::parse(ReadText(box.dir / "g.json"));
+  const nlohmann::json& s = g.at("tuning").at("schedule");
+  // q / r: 0.1, 0.01 and 1 (1e-6 / 1e-6); 1e-6 / 1e-5 repeats 0.1 and is left out.
+  const nlohmann::json& c = s.at("candidates");
+  BOOST_TEST_REQUIRE(c.size() == 7u);
+  BOOST_TEST(c[0].at("label") == "no schedule");
+  const std::string selected = s.at("selected");
+  BOOST_TEST(g.contains("schedule") == (selected != "no schedule"), selected);
+  RunOk(box, "check-gains g.json");
+  ExpectBadInput(box, "tune-observer --scenario s.json --training-seeds 5,6 --schedule --schedule-r 0 --out h.json",
+                 {"--schedule-r"}, box.Entries());
+}
+
 // Training runs on disk (two `rampart simulate` runs): weights from the first directory,
 // every candidate scored on both, the record names the directories.
 BOOST_AUTO_TEST_CASE(tunes_on_training_directories) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -49,7 +50,7 @@ bool CompareOptions::IsValid(int n, std::string* error) const {
 Eigen::MatrixXd RunObserver(const model::ActmModel& model, const model::Simulation& sim,
                             const Eigen::Ref<const Eigen::MatrixXd>& L,
                             const Eigen::Ref<const Eigen::MatrixXd>& C,
-                            const Eigen::Ref<const Eigen::VectorXd>& xhat0) {
+                            const Eigen::Ref<const Eigen::VectorXd>& xhat0, const model::GainSelector* selector) {
   const int n = model.num_states(), K = sim.NumSteps();
   if (L.rows() != n || L.cols() != C.rows() || C.cols() != n || C.rows() != sim.measurements.rows() ||
       xhat0.size() != n)
@@ -65,7 +66,10 @@ Eigen::MatrixXd RunObserver(const model::ActmModel& model, const model::Simulati
     innovation = sim.measurements.col(k);
     innovation.noalias() -= C * xhat.col(k);
     model.Step(xhat.col(k), in, next);
-    next.noalias() += L * innovation;
+    if (selector)
+      next.noalias() += selector->Select(xhat.col(k)) * innovation;
+    else
+      next.noalias() += L * innovation;
     xhat.col(k + 1) = next;
   }
   return xhat;
@@ -96,9 +100,11 @@ CompareSummary RunComparison(const model::Scenario& scenario, const model::Simul
   // Observer.
   s.observer.name = "L-infinity observer";
   s.observer.seconds = std::numeric_limits<double>::infinity();
+  std::optional<model::GainSelector> selector;
+  if (gains.schedule.present()) selector.emplace(gains.L, gains.region.upper, gains.schedule);
   for (int rep = 0; rep < options.timing_repetitions; ++rep) {
     const auto start = std::chrono::steady_clock::now();
-    s.observer.estimates = RunObserver(model, sim, gains.L, gains.C, xhat0);
+    s.observer.estimates = RunObserver(model, sim, gains.L, gains.C, xhat0, selector ? &*selector : nullptr);
     s.observer.seconds = std::min(
         s.observer.seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }

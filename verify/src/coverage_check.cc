@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -97,6 +98,9 @@ struct CoverageCheckRun {
   // geometry was built with them); the true u[k] moves branch constants only.
   model::StepInputs nominal;
   const double level = o.claim_level_veh_per_km * 1e-3;  // veh/m
+  /// The gain file's schedule (model/gain_schedule.h): the certificate claims nothing at a
+  /// step whose gain is not L0.
+  std::optional<model::GainSelector> selector;
   CoverageSummary s;
   std::vector<int> trace_index;
   std::vector<RunTotals> totals;
@@ -116,6 +120,7 @@ CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::Gai
       throw std::invalid_argument("gain file: the coverage check needs Bw = [I 0] and Dw = [0 I] (rampart's design)");
   }
   classes = ClassesOf(g);
+  if (g.schedule.present()) selector.emplace(g.L, g.region.upper, g.schedule);
   num_classes = static_cast<int>(classes.regions.size());
   for (const model::Region* r : classes.regions)
     if (r->lower.size() != n || r->upper.size() != n)
@@ -268,8 +273,10 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     if (graph.NumNodes() == 0) graph = model.BuildMinGraph(truth_step);
     model.UpdateMinGraph(truth_step, &graph);
     bool any = false;
+    int scheduled = -1;  // -1: L0, the certified gain
+    const Eigen::MatrixXd& observer_gain = selector ? selector->Select(xhat, &scheduled) : g.L;
     for (int c = 0; c < num_classes; ++c) {
-      applicable[c] = InRegionWithGraph(*classes.regions[c], graph, x, &values, &regime) &&
+      applicable[c] = scheduled < 0 && InRegionWithGraph(*classes.regions[c], graph, x, &values, &regime) &&
                       InRegionWithGraph(*classes.regions[c], graph, xhat, &values, &regime);
       any = any || applicable[c];
     }
@@ -280,7 +287,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     model.Step(xhat, truth_step, f_hat);
     model.Step(xhat, est_step, f_obs);
     xi = f_obs;
-    xi.noalias() += g.L * (y - g.C * xhat);
+    xi.noalias() += observer_gain * (y - g.C * xhat);
     w1 = pr.truth.states.col(k + 1) - f_true - (f_obs - f_hat);
     w2 = y - g.C * x;
     const double w_sq = w1.squaredNorm() + w2.squaredNorm();

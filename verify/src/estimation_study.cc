@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -45,6 +46,17 @@ UnscentedKalmanFilter::Options StandardUkf(const model::Network& net, double q, 
 }
 
 using detail::ToVector;
+
+// The observer row's one-line settings: the gain file and, with a schedule, its classes.
+std::string ObserverSettings(const model::GainFile& g, bool projection) {
+  const model::GainSchedule& s = g.schedule;
+  return fmt::format("gain file: formulation {}, region {}, mu = {:.4g}{}{}", g.formulation, g.region.name, g.mu,
+                     projection ? ", P-norm projection onto [0, rho_m]" : "",
+                     s.present() ? fmt::format(", schedule of {} classes (q = {:.0e}, r = {:.0e}, H = {})",
+                                               s.classes.size(), s.process_noise_variance,
+                                               s.measurement_noise_variance, s.correction_interval_steps)
+                                 : "");
+}
 
 }  // namespace
 
@@ -254,14 +266,16 @@ std::vector<EstimatorResult> RunEstimators(const model::ActmModel& model, const 
   if (gains && o.Wants("observer")) {
     std::unique_ptr<PNormBoxProjector> projector;
     if (o.projection) projector = std::make_unique<PNormBoxProjector>(gains->P, Eigen::VectorXd::Zero(n), net.JamDensities());
+    std::optional<model::GainSelector> selector;
+    if (gains->schedule.present()) selector.emplace(gains->L, gains->region.upper, gains->schedule);
     EstimatorResult r;
     r.key = "observer";
-    r.name = o.projection ? "certified observer (projected)" : "certified observer";
-    r.settings = fmt::format("gain file: formulation {}, region {}, mu = {:.4g}{}", gains->formulation,
-                             gains->region.name, gains->mu, o.projection ? ", P-norm projection onto [0, rho_m]" : "");
+    r.name = std::string(selector ? "scheduled observer" : "certified observer") + (o.projection ? " (projected)" : "");
+    r.settings = ObserverSettings(*gains, o.projection);
     r.seconds = std::numeric_limits<double>::infinity();
     for (int rep = 0; rep < kCheapRepetitions; ++rep) {
-      const ReplayRun run = ReplayObserver(model, gains->L, g.sensor_states, inputs, y, x0, projector.get());
+      const ReplayRun run = ReplayObserver(model, gains->L, g.sensor_states, inputs, y, x0, projector.get(),
+                                           selector ? &*selector : nullptr);
       r.estimates = run.estimates;
       r.seconds = std::min(r.seconds, run.seconds);
     }

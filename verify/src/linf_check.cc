@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -50,6 +51,9 @@ struct Shared {
   Eigen::VectorXd projection_lower, projection_upper;  // the observer's box (if projected)
   bool switched = false;   // formulation "switched": the bound is the class recursion
   model::SwitchedBound switched_bound;
+  /// The gain file's schedule (model/gain_schedule.h): on the region it selects L0, so the
+  /// steps the check covers (both states in the region) run the certified gain.
+  std::optional<model::GainSelector> selector;
 };
 
 /// Workspaces of one thread.
@@ -154,7 +158,8 @@ void StepTrueAndObserver(const Shared& sh, Worker& wk, RunResult* result) {
   wk.innovation = wk.y;
   wk.innovation.noalias() -= g.C * wk.xhat;
   model.Step(wk.xhat, wk.inputs, wk.xhat_next);
-  wk.xhat_next.noalias() += g.L * wk.innovation;
+  const Eigen::MatrixXd& gain = sh.selector ? sh.selector->Select(wk.xhat) : g.L;
+  wk.xhat_next.noalias() += gain * wk.innovation;
   model.Step(wk.x, wk.inputs, wk.x_next);
   wk.x_next.noalias() += g.Bw * wk.w;
   if (wk.projector) {
@@ -392,6 +397,7 @@ Shared BuildShared(const model::ActmModel& model, const model::GainFile& gains, 
   sh.bound = LinfBound::FromGains(gains);
   sh.u_max = InputUpperBounds(model);
   sh.needs_graph = !gains.region.allowed.empty();
+  if (gains.schedule.present()) sh.selector.emplace(gains.L, gains.region.upper, gains.schedule);
   if (gains.formulation == "switched") {
     if (gains.classes.empty()) throw std::invalid_argument("gain file: a switched certificate without classes");
     sh.switched = true;

@@ -2,6 +2,8 @@
 // docs/lmi-derivations.md "Multi-rate corrections").
 #include "rampart/verify/multirate_check.h"
 
+#include <optional>
+
 #include <algorithm>
 #include <cmath>
 
@@ -59,6 +61,8 @@ MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::Gain
   stacked << gains.Bw, gains.Dw;
   const Eigen::MatrixXd to_w = stacked.completeOrthogonalDecomposition().pseudoInverse();
   PNormBoxProjector projector(gains.P, Eigen::VectorXd::Zero(n), net.JamDensities());
+  std::optional<model::GainSelector> selector;
+  if (gains.schedule.present()) selector.emplace(gains.L, gains.region.upper, gains.schedule);
   const std::vector<int> idx = scenario.sensors.StateIndices(net);
   model::ProfileGeneratorSpec spec = scenario.generator;
   spec.bottlenecks.clear();
@@ -103,7 +107,8 @@ MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::Gain
       w_sup = std::max(w_sup, w_norm);
       out.max_staleness_noise = std::max(out.max_staleness_noise, wt.norm());
       model.Step(xhat, step, next);
-      next.noalias() += gains.L * innovation;
+      // The schedule selects L0 on the region (model/gain_schedule.h): covered steps run it.
+      next.noalias() += (selector ? selector->Select(xhat) : gains.L) * innovation;
       projector.Project(next);
       xhat = next;
     }

@@ -51,7 +51,8 @@ void CheckRun(const model::ActmModel& model, const std::vector<int>& sensor_stat
 ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const Eigen::MatrixXd>& L,
                          const std::vector<int>& sensor_states, const model::InputProfile& inputs,
                          const Eigen::Ref<const Eigen::MatrixXd>& y,
-                         const Eigen::Ref<const Eigen::VectorXd>& xhat0, PNormBoxProjector* projector) {
+                         const Eigen::Ref<const Eigen::VectorXd>& xhat0, PNormBoxProjector* projector,
+                         const model::GainSelector* selector) {
   CheckRun(model, sensor_states, inputs, y, xhat0, "ReplayObserver");
   const int n = model.num_states(), p = static_cast<int>(sensor_states.size());
   if (L.rows() != n || L.cols() != p)
@@ -80,10 +81,17 @@ ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const E
       }
     }
     model.Step(xhat, step, next);
-    if (num_arrived == p) {
-      next.noalias() += L * innovation;
-    } else {
-      for (int a = 0; a < num_arrived; ++a) next.noalias() += L.col(arrived[a]) * innovation[arrived[a]];
+    if (num_arrived > 0) {
+      // The scheduled gain of the estimate's regime: a lookup (model/gain_schedule.h).
+      int chosen = -1;
+      const Eigen::Ref<const Eigen::MatrixXd> gain =
+          selector ? Eigen::Ref<const Eigen::MatrixXd>(selector->Select(xhat, &chosen)) : L;
+      if (chosen >= 0) ++run.scheduled_steps;
+      if (num_arrived == p) {
+        next.noalias() += gain * innovation;
+      } else {
+        for (int a = 0; a < num_arrived; ++a) next.noalias() += gain.col(arrived[a]) * innovation[arrived[a]];
+      }
     }
     if (projector) projector->Project(next);
     xhat.swap(next);
@@ -220,6 +228,7 @@ std::string ReplaySummaryJson(const model::Scenario& scenario, const Measurement
     r["corrections_applied"] = run.corrections;
     r["corrections_skipped"] = run.skipped;
     r["seconds"] = run.seconds;
+    if (!is_ukf) r["scheduled_gain_steps"] = run.scheduled_steps;
     if (is_ukf)
       r["ukf"] = {{"cholesky_failures", run.ukf.cholesky_failures}, {"jitter_retries", run.ukf.jitter_retries},
                   {"eigenvalue_repairs", run.ukf.eigenvalue_repairs}, {"max_jitter", run.ukf.max_jitter},

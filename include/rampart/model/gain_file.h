@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "rampart/model/actm.h"
+#include "rampart/model/gain_schedule.h"
 #include "rampart/model/noise_weights.h"
 #include "rampart/model/scenario.h"
 
@@ -116,6 +117,10 @@ struct GainFile {
   /// training runs, grid, every candidate's scores and the selection), verbatim; empty when
   /// the design was not tuned. Not part of the certificate.
   std::string tuning_json;
+  /// Optional (docs/file-formats.md, "gain file", schedule): gains for regime classes of the
+  /// estimate, used where the estimate leaves the region's upper bound on some section;
+  /// L stays the gain on the region and the only certified one. Not with "switched".
+  GainSchedule schedule;
 };
 
 /// The groups of the disturbance channels w = [w_process (n); w_readings (p)] (the layout of

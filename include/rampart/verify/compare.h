@@ -80,10 +80,12 @@ CompareSummary RunComparison(const model::Scenario& scenario, const model::Simul
                              const model::GainFile& gains, const CompareOptions& options);
 
 /// The observer alone: xhat[k+1] = F(xhat[k], u[k]) + L (y[k] - C xhat[k]), from
-/// xhat0 over the simulation's K steps; returns n x (K+1) estimates.
+/// xhat0 over the simulation's K steps; returns n x (K+1) estimates. With `selector` (a
+/// gain file's schedule, model/gain_schedule.h) the gain of step k is selector->Select(xhat[k]).
 Eigen::MatrixXd RunObserver(const model::ActmModel& model, const model::Simulation& simulation,
                             const Eigen::Ref<const Eigen::MatrixXd>& L,
                             const Eigen::Ref<const Eigen::MatrixXd>& C,
-                            const Eigen::Ref<const Eigen::VectorXd>& xhat0);
+                            const Eigen::Ref<const Eigen::VectorXd>& xhat0,
+                            const model::GainSelector* selector = nullptr);
 
 }  // namespace rampart::verify

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "rampart/model/actm.h"
+#include "rampart/model/gain_schedule.h"
 #include "rampart/model/profiles.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/sensors.h"
@@ -94,18 +95,22 @@ struct ReplayRun {
   std::int64_t corrections = 0;  ///< sensor readings applied
   std::int64_t skipped = 0;      ///< sensor readings not applied (NaN)
   double seconds = 0.0;
+  /// Observer with a gain schedule: correction steps at which a class's gain, not L0, was applied.
+  std::int64_t scheduled_steps = 0;
   UnscentedKalmanFilter::Summary ukf;  ///< UKF only: counters summed over the run
 };
 
 /// The observer with gain L (n x p) and sensors `sensor_states` (size p, C = unit rows)
 /// over inputs u[0..K-1] and readings y (p x (K + 1), NaN = skip). With `projector`,
-/// every estimate is projected (PNormBoxProjector::Project) after its step. Throws
-/// std::invalid_argument on sizes.
+/// every estimate is projected (PNormBoxProjector::Project) after its step. With
+/// `selector` (a gain file's schedule, model/gain_schedule.h) the gain of step k is
+/// selector->Select(xhat[k]) instead of L. Throws std::invalid_argument on sizes.
 ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const Eigen::MatrixXd>& L,
                          const std::vector<int>& sensor_states, const model::InputProfile& inputs,
                          const Eigen::Ref<const Eigen::MatrixXd>& y,
                          const Eigen::Ref<const Eigen::VectorXd>& xhat0,
-                         PNormBoxProjector* projector = nullptr);
+                         PNormBoxProjector* projector = nullptr,
+                         const model::GainSelector* selector = nullptr);
 
 /// The UKF with the same conventions (C from `sensor_states`).
 ReplayRun ReplayUkf(const model::ActmModel& model, const UnscentedKalmanFilter::Options& options,
