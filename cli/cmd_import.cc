@@ -24,6 +24,7 @@ struct ImportCliOptions {
   std::string scenario;
   std::string mainline;
   std::string diagram = "calibrated";
+  std::string cell_capacity = "calibrated";
   std::string out;
   bool quiet = false;
 };
@@ -63,6 +64,10 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   s->add_option("--diagram", o->diagram,
                 "calibrated (default: v_f, capacity, w_c and each queued on-ramp's xi from the edge data's samples) or guessed")
       ->check(CLI::IsMember({"calibrated", "guessed"}));
+  s->add_option("--cell-capacity", o->cell_capacity,
+                "calibrated (default, with the calibrated diagram: each cell's capacity from its own discharge samples "
+                "where it has enough, else lane-scaled) or lane-scaled")
+      ->check(CLI::IsMember({"calibrated", "lane-scaled"}));
   s->add_option("--free-flow-speed", io.free_flow_speed_m_per_s,
                 "v_f in m/s (default: calibrated, else light-traffic speed or speed limit)");
   s->add_option("--capacity", io.capacity_veh_per_s_per_lane, "capacity per lane in veh/s (default: calibrated, else 0.5)");
@@ -73,6 +78,7 @@ void RegisterImport(CLI::App& app, CommandResult& result) {
   s->add_flag("--quiet", o->quiet, "print nothing but warnings on success");
   s->callback([o, &result]() {
     o->import.calibrate_diagram = o->diagram == "calibrated";
+    o->import.calibrate_cell_capacities = o->cell_capacity == "calibrated";
     o->import.mainline.clear();
     std::stringstream list(o->mainline);
     for (std::string e; std::getline(list, e, ',');)

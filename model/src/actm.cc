@@ -74,6 +74,10 @@ double Network::Vehicles(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   return v;
 }
 
+double Network::SectionCapacity(int section) const {
+  return capacities.empty() ? fd.free_flow_speed * CriticalDensity(section) : capacities[section];
+}
+
 double Network::CriticalDensity(int j) const {
   return j < num_sections ? Lanes(j) * fd.critical_density : fd.critical_density;
 }
@@ -193,6 +197,22 @@ void Network::Validate(const std::string& source) const {
         throw InputError(source, fmt::format("lanes[{}]", k + 1), "an integer >= 1",
                          std::to_string(lanes[k]));
   }
+  // Per-cell capacities: at most the lane-scaled triangle's v_f rho_c (a larger one would
+  // never be reached: demand and supply meet below it), so the diagram is a trapezoid.
+  if (!capacities.empty()) {
+    if (static_cast<int>(capacities.size()) != num_sections)
+      throw InputError(source, "capacity_veh_per_s",
+                       fmt::format("an array of {} capacities (one per section)", num_sections),
+                       fmt::format("{} entries", capacities.size()));
+    for (int i = 0; i < num_sections; ++i) {
+      const double top = fd.free_flow_speed * CriticalDensity(i);
+      if (!std::isfinite(capacities[i]) || capacities[i] <= 0.0 || capacities[i] > top)
+        throw InputError(
+            source, fmt::format("capacity_veh_per_s[{}]", i + 1),
+            fmt::format("a capacity in (0, lanes v_f rho_c] = (0, {}] veh/s", Num(top)),
+            Num(capacities[i]));
+    }
+  }
 }
 
 double Network::ContinuityMismatch() const {
@@ -250,7 +270,7 @@ ActmModel::ActmModel(Network network) : network_(std::move(network)) {
   on_of_section_.assign(num_sections_, -1);
   off_of_section_.assign(num_sections_, -1);
   for (int i = 0; i < num_sections_; ++i) {
-    capacity_[i] = network_.fd.free_flow_speed * network_.CriticalDensity(i);
+    capacity_[i] = network_.SectionCapacity(i);
     jam_[i] = network_.JamDensity(i);
   }
   for (int j = 0; j < num_on_; ++j) on_of_section_[network_.on_ramp_sections[j]] = j;

@@ -38,6 +38,12 @@ Region ActmModel::UncongestedRegion(const StepInputs& inputs) const {
   r.name = "uncongested";
   r.lower = Eigen::VectorXd::Zero(num_states());
   r.upper = network_.CriticalDensities();
+  // A section with a per-cell capacity below lanes v_f rho_c leaves free flow at the
+  // trapezoid's corner C_i / v_f (docs/model.md, "Capacity per cell").
+  const double vf = network_.fd.free_flow_speed;
+  if (!network_.capacities.empty())
+    for (int i = 0; i < num_sections_; ++i)
+      if (capacity_[i] < vf * r.upper[i]) r.upper[i] = capacity_[i] / vf;
   r.allowed.resize(g.NumNodes());
   for (int j = 0; j < g.NumNodes(); ++j) {
     r.allowed[j].assign(g.nodes[j].branches.size(), false);

@@ -50,8 +50,15 @@ std::vector<std::pair<int, double>> MinGraphSigmaCoeffs(const MinGraph& g,
   return nc;
 }
 
+// The description of section i's capacity branch: "v_f rho_c = ..." (lane-scaled, the
+// paper's) or "C_i = ..." (a capacity per cell, Network::capacities).
+std::string CapacityDescription(bool per_cell, int i, double capacity) {
+  return per_cell ? fmt::format("C_{} = {}", i + 1, Num(capacity))
+                  : fmt::format("v_f rho_c = {}", Num(capacity));
+}
+
 // The section outflow nodes o_i (BuildMinGraph), after the supply and merge nodes they refer to.
-void AddMinGraphSectionOutflows(int nsec, const std::vector<double>& capacity,
+void AddMinGraphSectionOutflows(int nsec, const std::vector<double>& capacity, bool per_cell,
                                 const std::vector<int>& on_of_section,
                                 const std::vector<int>& off_of_section, double vf,
                                 const StepInputs& inputs, MinGraph* g) {
@@ -65,7 +72,7 @@ void AddMinGraphSectionOutflows(int nsec, const std::vector<double>& capacity,
     node.branches.push_back(MinGraphBranch(BranchKind::kFreeFlowDemand, 0.0, {{i, vf}}, {},
                                            fmt::format("v_f rho_{}", i + 1)));
     node.branches.push_back(MinGraphBranch(BranchKind::kCapacity, capacity[i], {}, {},
-                                           fmt::format("v_f rho_c = {}", Num(capacity[i]))));
+                                           CapacityDescription(per_cell, i, capacity[i])));
     if (l >= 0) {
       if (b > 0.0)
         node.branches.push_back(MinGraphBranch(BranchKind::kDownstreamSupply, 0.0, {},
@@ -154,13 +161,14 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
   auto add = [&](MinNode node) { return AddMinGraphNode(&g, std::move(node)); };
   const auto branch = MinGraphBranch;
 
-  // S_i = min(v_f rho_c, w_c (rho_m - rho_i)).
+  // S_i = min(C_i, w_c (rho_m - rho_i)), C_i = lanes v_f rho_c unless set per cell.
+  const bool per_cell = !net.capacities.empty();
   g.section_supply.resize(nsec);
   for (int i = 0; i < nsec; ++i) {
     MinNode node;
     node.name = fmt::format("S_{} (supply of section {})", i + 1, i + 1);
     node.branches.push_back(branch(BranchKind::kCapacity, capacity_[i], {}, {},
-                                   fmt::format("v_f rho_c = {}", Num(capacity_[i]))));
+                                   CapacityDescription(per_cell, i, capacity_[i])));
     node.branches.push_back(branch(BranchKind::kCongestedSupply, wc * jam_[i], {{i, -wc}}, {},
                                    fmt::format("w_c (rho_m - rho_{})", i + 1)));
     g.section_supply[i] = add(std::move(node));
@@ -177,7 +185,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
     node.branches.push_back(branch(BranchKind::kMergeShare, xij * jam_[i], {{i, -xij}}, {},
                                    fmt::format("xi_{} (rho_m - rho_{})", j + 1, i + 1)));
     node.branches.push_back(branch(BranchKind::kMergeCap, xij / wc * capacity_[i], {}, {},
-                                   fmt::format("(xi_{} / w_c) v_f rho_c", j + 1)));
+                                   per_cell ? fmt::format("(xi_{} / w_c) C_{}", j + 1, i + 1)
+                                            : fmt::format("(xi_{} / w_c) v_f rho_c", j + 1)));
     g.on_ramp_merge[j] = add(std::move(node));
   }
   // Scheck_l = min(v_f rho_c, w_c (rho_m - rhocheck_l)).
@@ -200,7 +209,8 @@ MinGraph ActmModel::BuildMinGraph(const StepInputs& inputs) const {
                                    on_of_section_[0] >= 0 ? "S_1 - r_1" : "S_1"));
     g.inflow = add(std::move(node));
   }
-  AddMinGraphSectionOutflows(nsec, capacity_, on_of_section_, off_of_section_, vf, inputs, &g);
+  AddMinGraphSectionOutflows(nsec, capacity_, per_cell, on_of_section_, off_of_section_, vf, inputs,
+                             &g);
   // rhat_j = min(fhat_j, v_f rho_c, w_c (rho_m - rhohat_j)).
   g.on_ramp_inflow.resize(num_on_);
   for (int j = 0; j < num_on_; ++j) {

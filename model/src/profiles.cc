@@ -96,8 +96,13 @@ InputProfile GenerateInputProfile(const Network& network, const ProfileGenerator
   if (steps < 0) throw InputError("input generator", "steps", "steps >= 0", std::to_string(steps));
   const int m = network.NumInputs(), ni = network.NumOnRamps(), no = network.NumOffRamps();
   const double cap_ramp = network.fd.Capacity();
-  const double cap_first = network.Lanes(0) * network.fd.Capacity();
-  const double cap_last = network.Lanes(network.num_sections - 1) * network.fd.Capacity();
+  // A per-cell capacity (Network::capacities) scales the boundary flows of its cell.
+  const bool per_cell = !network.capacities.empty();
+  const double cap_first =
+      per_cell ? network.capacities.front() : network.Lanes(0) * network.fd.Capacity();
+  const double cap_last = per_cell
+                              ? network.capacities.back()
+                              : network.Lanes(network.num_sections - 1) * network.fd.Capacity();
   const double downstream =
       spec.downstream_capacity_veh_per_s < 0.0 ? cap_last : spec.downstream_capacity_veh_per_s;
   InputProfile p;

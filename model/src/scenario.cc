@@ -196,7 +196,7 @@ void ParseScenarioNetwork(const Obj& top, const std::string& file, Scenario* s) 
       "network", {"num_sections", "cell_length_m", "time_step_s", "free_flow_speed_m_per_s",
                   "congestion_wave_speed_m_per_s", "critical_density_veh_per_m",
                   "jam_density_veh_per_m", "on_ramp_sections", "off_ramp_sections", "lanes",
-                  "on_ramp_length_m", "off_ramp_length_m", "upstream_queue"});
+                  "on_ramp_length_m", "off_ramp_length_m", "upstream_queue", "capacity_veh_per_s"});
   Network& n = s->network;
   const std::int64_t sections = net.Integer("num_sections");
   if (sections < 1 || sections > 1000000)
@@ -236,6 +236,18 @@ void ParseScenarioNetwork(const Obj& top, const std::string& file, Scenario* s) 
   };
   n.on_ramp_lengths = ramp_lengths("on_ramp_length_m", n.NumOnRamps(), "on-ramp");
   n.off_ramp_lengths = ramp_lengths("off_ramp_length_m", n.NumOffRamps(), "off-ramp");
+  // One capacity per section [veh/s] (a trapezoid where below lanes v_f rho_c); only an
+  // array: a capacity is a cell's, not a lane's. Its range is Network::Validate's.
+  if (net.Has("capacity_veh_per_s")) {
+    if (!net.raw()["capacity_veh_per_s"].is_array())
+      throw InputError(
+          file, "network.capacity_veh_per_s",
+          fmt::format("an array of {} capacities [veh/s] (one per section)", n.num_sections),
+          DescribeJson(net.raw()["capacity_veh_per_s"]));
+    const Eigen::VectorXd v =
+        Values(net, "capacity_veh_per_s", n.num_sections, "section", 0.0, true);
+    n.capacities.assign(v.data(), v.data() + v.size());
+  }
   if (net.Has("upstream_queue")) {
     const json& q = net.raw()["upstream_queue"];
     if (!q.is_boolean())

@@ -28,6 +28,21 @@ double TopQuantileOf(std::vector<double> v) {
   return v[std::min(v.size() - 1, static_cast<size_t>(0.9 * v.size()))];
 }
 
+// C_i per cell: the median of the cell's own discharge samples, so that a merge or a lane
+// drop gets the capacity SUMO let through there (at least min_samples of them), and every
+// other cell none (the lane-scaled C).
+std::vector<RunDiagramCalibration::CellCapacity> CellCapacitiesOf(const std::vector<std::vector<double>>& discharge,
+                                                                  int min_samples) {
+  std::vector<RunDiagramCalibration::CellCapacity> out(discharge.size());
+  for (size_t i = 0; i < discharge.size(); ++i) {
+    out[i].num_discharge = static_cast<int>(discharge[i].size());
+    if (out[i].num_discharge < min_samples) continue;
+    out[i].calibrated = true;
+    out[i].capacity_veh_per_s_per_lane = MedianOf(discharge[i]);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ToString(RunDiagramCalibration::Status status) {
@@ -114,6 +129,7 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
 
   double sum_q = 0.0, sum_rho = 0.0, max_free_flow = 0.0;
   std::vector<double> discharge;
+  std::vector<std::vector<double>> cell_discharge(cells);
   int ramp_free = 0;
   for (int i = 0; i < rows; ++i)
     for (int k = 0; k < windows; ++k) {
@@ -126,8 +142,12 @@ RunDiagramCalibration::Summary RunDiagramCalibration::Calibrate(const Eigen::Ref
       }
       ++s.num_free;
       max_free_flow = std::max(max_free_flow, flow(i, k));
-      if (i > 0 && kind(i - 1, k) == 2) discharge.push_back(flow(i, k));
+      if (i > 0 && kind(i - 1, k) == 2) {
+        discharge.push_back(flow(i, k));
+        cell_discharge[i].push_back(flow(i, k));
+      }
     }
+  s.cell_capacities = CellCapacitiesOf(cell_discharge, options.min_samples);
   for (int i = 0; i < cells; ++i)
     for (int k = 0; k < windows; ++k) s.num_congested += kind(i, k) == 2;
   s.num_discharge = static_cast<int>(discharge.size());
@@ -196,7 +216,9 @@ std::vector<RunDiagramCalibration::MergeShare> RunDiagramCalibration::CalibrateM
     for (int k = 0; k < density.cols(); ++k) {
       const double ramp = density(r.ramp_row, k), q = flow(r.ramp_row, k), rho = density(r.merge_row, k);
       if (!std::isfinite(ramp) || !std::isfinite(q) || !std::isfinite(rho) || !(ramp > rho_c)) continue;
-      const double room = r.merge_lanes * std::min(rho_m - rho, diagram.Capacity() / wc);
+      const double room = r.merge_capacity_veh_per_s > 0.0
+                              ? std::min(r.merge_lanes * (rho_m - rho), r.merge_capacity_veh_per_s / wc)
+                              : r.merge_lanes * std::min(rho_m - rho, diagram.Capacity() / wc);
       if (room > 0.0) xi.push_back(std::max(q, 0.0) / room);
     }
     MergeShare m;

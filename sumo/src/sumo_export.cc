@@ -389,6 +389,11 @@ SumoExportSummary ExportSumo(const Scenario& scenario, const fs::path& dir,
                      "one length for every section and ramp (export builds uniform cells; an imported "
                      "corridor already has its SUMO network)",
                      "per-cell lengths");
+  if (!net.capacities.empty())
+    throw InputError(scenario.source, "network.capacity_veh_per_s",
+                     "no per-cell capacities (export builds cells of one diagram; an imported corridor "
+                     "already has its SUMO network)",
+                     "per-cell capacities");
   SumoExportRun run(scenario, dir, options);
   run.summary.directory = dir;
   run.WriteNetwork();

@@ -204,6 +204,7 @@ void SumoImportRun::BuildNetwork() {
   if (o.congestion_wave_speed_m_per_s)
     std::tie(wc, wc_from) = std::pair{*o.congestion_wave_speed_m_per_s, "--congestion-wave-speed"};
   nw.fd.congestion_wave_speed = wc;
+  AssignCellCapacities(cal && o.calibrate_cell_capacities && !o.capacity_veh_per_s_per_lane);
   summary.guessed.push_back(fmt::format(
       "fundamental diagram per lane ({}): v_f = {:.2f} m/s ({}), capacity {:.3f} veh/s ({}), rho_m = {:.4f} veh/m ({}), "
       "so rho_c = {:.4f} veh/m; w_c = {:.2f} m/s ({})",
@@ -230,6 +231,44 @@ void SumoImportRun::BuildNetwork() {
   t0 = ed.empty() ? 0.0 : ed.front().begin;
 }
 
+void SumoImportRun::AssignCellCapacities(bool calibrate) {
+  // C_i (docs/sumo.md, "Capacity per cell"): lanes x the median of cell i's own discharge
+  // samples where it has enough of them, at most the lane-scaled lanes v_f rho_c (the
+  // diagram's top: Network::Validate); the lane-scaled capacity elsewhere. Never chosen by
+  // the vehicle count.
+  cell_capacity_records.assign(N, {"lane-scaled", 0});
+  std::vector<double> capacities(N);
+  bool any = false;
+  int calibrated = 0, cut = 0, below = 0;
+  for (int i = 0; i < N; ++i) {
+    const double lane_scaled = nw.SectionCapacity(i);  // capacities still empty here
+    capacities[i] = lane_scaled;
+    if (!calibrate || i >= static_cast<int>(calibration.cell_capacities.size())) continue;
+    const RunDiagramCalibration::CellCapacity& cc = calibration.cell_capacities[i];
+    CellCapacityRecord& r = cell_capacity_records[i];
+    r.discharge_samples = cc.num_discharge;
+    if (!cc.calibrated) continue;
+    ++calibrated;
+    const double own = nw.Lanes(i) * cc.capacity_veh_per_s_per_lane;
+    r.source = "calibrated";
+    if (own >= lane_scaled) {
+      r.source = own > lane_scaled ? "calibrated, cut to lanes v_f rho_c" : "calibrated";
+      cut += own > lane_scaled;
+      continue;
+    }
+    capacities[i] = own;
+    any = true;
+    ++below;
+  }
+  if (any) nw.capacities = capacities;
+  if (!calibrate) return;
+  summary.guessed.push_back(fmt::format(
+      "capacity per cell: {} of {} cells from their own discharge samples (at least {} windows with the cell free "
+      "below a congested one){}, {} below lanes x the capacity per lane; the other {} lane-scaled",
+      calibrated, N, CalibrationOptions().min_samples, cut ? fmt::format(", {} cut to lanes v_f rho_c", cut) : "",
+      below, N - calibrated));
+}
+
 RunDiagramCalibration::Options SumoImportRun::CalibrationOptions() const {
   RunDiagramCalibration::Options co;
   co.jam_density_veh_per_m = o.jam_density_veh_per_m;
@@ -242,7 +281,10 @@ void SumoImportRun::CalibrateMergeShares() {
   xi = Eigen::VectorXd::Constant(NI, DefaultXi(nw));
   if (!calibration.is_success() || NI == 0) return;
   std::vector<RunDiagramCalibration::MergeRows> rows;
-  for (int j = 0; j < NI; ++j) rows.push_back({N + j, c.on[j].section, static_cast<double>(nw.Lanes(c.on[j].section))});
+  for (int j = 0; j < NI; ++j) {
+    const int i = c.on[j].section;
+    rows.push_back({N + j, i, static_cast<double>(nw.Lanes(i)), nw.capacities.empty() ? 0.0 : nw.capacities[i]});
+  }
   merge_shares =
       RunDiagramCalibration::CalibrateMergeShares(sample_density, sample_flow, nw.fd, rows, CalibrationOptions());
   for (int j = 0; j < NI; ++j) {

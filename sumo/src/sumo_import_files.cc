@@ -86,6 +86,7 @@ void SumoImportRun::WriteScenarioFile() {
   net_j["on_ramp_sections"] = OneBased(nw.on_ramp_sections);
   net_j["off_ramp_sections"] = OneBased(nw.off_ramp_sections);
   net_j["lanes"] = nw.lanes;
+  if (!nw.capacities.empty()) net_j["capacity_veh_per_s"] = nw.capacities;
   if (NI) net_j["on_ramp_length_m"] = nw.on_ramp_lengths;
   if (NO) net_j["off_ramp_length_m"] = nw.off_ramp_lengths;
   net_j["upstream_queue"] = true;
@@ -165,6 +166,17 @@ void SumoImportRun::WriteImportReport() {
                               {"congested", calibration.num_congested},
                               {"discharging", calibration.num_discharge}};
   rep["diagram"] = diagram;
+  // Per mainline cell: the capacity the scenario uses, its rule and its discharge samples.
+  ordered_json caps = ordered_json::array();
+  for (int i = 0; i < N; ++i) {
+    const bool recorded = i < static_cast<int>(cell_capacity_records.size());
+    caps.push_back({{"section", i + 1},
+                    {"lanes", nw.Lanes(i)},
+                    {"capacity_veh_per_s", nw.SectionCapacity(i)},
+                    {"source", recorded ? cell_capacity_records[i].source : std::string("lane-scaled")},
+                    {"discharge_samples", recorded ? cell_capacity_records[i].discharge_samples : 0}});
+  }
+  rep["capacities"] = caps;
   ordered_json shares = ordered_json::array();
   for (int j = 0; j < NI; ++j) {
     const bool cal = j < static_cast<int>(merge_shares.size()) && merge_shares[j].calibrated;

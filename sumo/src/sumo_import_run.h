@@ -37,6 +37,7 @@ struct SumoImportRun {
   void CountSteps();
   void BuildSensorReadings();
   void CountEdgeData();
+  void AssignCellCapacities(bool calibrate);
   void ReadRouteDemands();
   void CompareModelWithSumo();
   std::string MatrixCsv(const std::vector<std::string>& header, const Eigen::MatrixXd& m, int stride,
@@ -64,6 +65,12 @@ struct SumoImportRun {
   // The merge share xi per on-ramp: calibrated from the samples or DefaultXi.
   std::vector<RunDiagramCalibration::MergeShare> merge_shares;
   Eigen::VectorXd xi;
+  // Per mainline cell: its capacity's rule and discharge samples (import.json "capacities").
+  struct CellCapacityRecord {
+    std::string source;  // "calibrated", "calibrated, cut to lanes v_f rho_c" or "lane-scaled"
+    int discharge_samples = 0;
+  };
+  std::vector<CellCapacityRecord> cell_capacity_records;
   // The network of the scenario and which edges (pieces) each of its n states holds.
   Network nw;
   int n = 0;

@@ -76,6 +76,44 @@ BOOST_AUTO_TEST_CASE(free_flow_speed_keeps_the_vehicle_count) {
   BOOST_TEST(r.capacity_source.find("no queue discharge") != std::string::npos);
 }
 
+// C_i: each cell's capacity from its own discharge samples. Cell 4 discharges its queue
+// at 0.6 veh/s in ten windows; cell 6 is made a second bottleneck in the last five: its
+// upstream cell 5 queues and it discharges 0.45, 0.46, .., 0.49 (median 0.47, the
+// reference); a third discharging cell with two samples (fewer than min_samples = 3) is
+// not calibrated, and neither is any other cell.
+BOOST_AUTO_TEST_CASE(cell_capacity_from_the_cells_own_discharge) {
+  Samples s = QueueBehindCellFour();
+  s.density.conservativeResize(7, Eigen::NoChange);
+  s.flow.conservativeResize(7, Eigen::NoChange);
+  s.density.row(6) = s.density.row(5);
+  s.flow.row(6) = s.flow.row(5);
+  for (int k = 15; k < 20; ++k) {
+    s.flow(4, k) = 0.4;
+    s.density(4, k) = kJam - 0.4 / kWave;  // cell 5 queued
+    s.flow(5, k) = s.flow(6, k) = 0.45 + 0.01 * (k - 15);
+    s.density(5, k) = s.density(6, k) = s.flow(5, k) / kVf;
+  }
+  for (int k = 0; k < 2; ++k) {  // cell 6 queued twice in light traffic: cell 7 discharges
+    s.flow(5, k) = 0.2;
+    s.density(5, k) = kJam - 0.2 / kWave;
+  }
+  const auto r = rm::RunDiagramCalibration::Calibrate(s.density, s.flow, {});
+  BOOST_REQUIRE(r.is_success());
+  BOOST_REQUIRE(r.cell_capacities.size() == 7u);
+  BOOST_TEST(r.cell_capacities[3].calibrated);
+  BOOST_TEST(r.cell_capacities[3].num_discharge == 10);
+  BOOST_TEST(r.cell_capacities[3].capacity_veh_per_s_per_lane == kCapacity, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r.cell_capacities[5].calibrated);
+  BOOST_TEST(r.cell_capacities[5].num_discharge == 5);
+  BOOST_TEST(r.cell_capacities[5].capacity_veh_per_s_per_lane == 0.47, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(!r.cell_capacities[6].calibrated);
+  BOOST_TEST(r.cell_capacities[6].num_discharge == 2);
+  for (int i : {0, 1, 2, 4}) {
+    BOOST_TEST(!r.cell_capacities[i].calibrated, "cell " << i + 1);
+    BOOST_TEST(r.cell_capacities[i].num_discharge == 0, "cell " << i + 1);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(wave_speed_is_clamped_and_bad_input_refused) {
   Samples s = QueueBehindCellFour();
   rm::RunDiagramCalibration::Options o;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -78,9 +79,79 @@ void WriteRampNetwork(const ScratchDir& d) {
     <edge id="R" from="r" to="b" numLanes="1" speed="15"/><edge id="X" from="c" to="x" numLanes="1" speed="15"/></edges>)");
 }
 
+// Four one-lane 400 m edges A -> B -> C -> D at 25 m/s and 20 windows of 60 s of edge data
+// with two bottlenecks: in windows 1-5 C is queued (5 m/s) and D discharges 0.45 veh/s; in
+// windows 11-20 A is queued and B, C, D carry 0.6 veh/s; 0.3 veh/s free flow otherwise.
+// So cell B has 10 discharge samples at 0.6, cell D 5 at 0.45 (the references of
+// capacity_per_cell_from_each_cells_discharge), the median of all 15 is 0.6.
+std::string TwoBottleneckEdgeData() {
+  std::string xml = "<meandata>\n";
+  for (int w = 0; w < 20; ++w) {
+    xml += "<interval begin=\"" + std::to_string(60 * w) + "\" end=\"" + std::to_string(60 * (w + 1)) + "\" id=\"ed\">\n";
+    for (const char e : std::string("ABCD")) {
+      double q = 0.3, v = 25.0;
+      if (w < 5 && e == 'C') v = 5.0;
+      if (w < 5 && e == 'D') q = 0.45;
+      if (w >= 10 && e == 'A') v = 5.0;
+      if (w >= 10 && e != 'A') q = 0.6;
+      char line[200];
+      std::snprintf(line, sizeof line, "<edge id=\"%c\" sampledSeconds=\"%.9g\" speed=\"%.9g\" departed=\"%d\"/>\n", e,
+                    q / v * 400.0 * 60.0, v, e == 'A' ? 18 : 0);
+      xml += line;
+    }
+    xml += "</interval>\n";
+  }
+  return xml + "</meandata>\n";
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(sumo_import_test)
+
+// The import's capacity per cell (docs/sumo.md, "Capacity per cell") on TwoBottleneckEdgeData:
+// cell 4 gets its own 0.45 veh/s (below the lane-scaled 0.6) in the scenario and import.json,
+// cell 2 is calibrated at the lane-scaled value, cells 1 and 3 (no discharge) keep it; with
+// --cell-capacity lane-scaled the scenario has no capacities.
+BOOST_AUTO_TEST_CASE(capacity_per_cell_from_each_cells_discharge) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  ScratchDir d("import_capacity");
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/><node id="c" x="800" y="0"/>
+    <node id="d" x="1200" y="0"/><node id="e" x="1600" y="0"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+    <edge id="D" from="d" to="e" numLanes="1" speed="25"/></edges>)");
+  BOOST_REQUIRE(Netconvert(d, false));
+  d.Write("ed.xml", TwoBottleneckEdgeData());
+  rm::SumoImportOptions o = Options(d);
+  o.edgedata_path = (d.dir / "ed.xml").string();
+  o.target_cell_length_m = 400.0;
+  fs::create_directory(d.dir / "out");
+  rm::ImportSumo(o, d.dir / "out");
+  const rm::Scenario sc = rm::LoadScenario((d.dir / "out" / "scenario.json").string());
+  BOOST_REQUIRE(sc.network.num_sections == 4);
+  BOOST_REQUIRE(sc.network.capacities.size() == 4u);
+  const double lane_scaled = sc.network.fd.free_flow_speed * sc.network.fd.critical_density;
+  BOOST_TEST(lane_scaled == 0.6, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(sc.network.capacities[3] == 0.45, boost::test_tools::tolerance(1e-12));
+  for (int i : {0, 1, 2}) BOOST_TEST(sc.network.capacities[i] == lane_scaled, boost::test_tools::tolerance(1e-12));
+  std::ifstream report(d.dir / "out" / "import.json");
+  const nlohmann::json caps = nlohmann::json::parse(report)["capacities"];
+  BOOST_REQUIRE(caps.size() == 4u);
+  const int samples[4] = {0, 10, 0, 5};
+  for (int i = 0; i < 4; ++i) {
+    BOOST_TEST(caps[i]["discharge_samples"].get<int>() == samples[i], "cell " << i + 1);
+    BOOST_TEST(caps[i]["capacity_veh_per_s"].get<double>() == sc.network.capacities[i], "cell " << i + 1);
+    BOOST_TEST(caps[i]["source"].get<std::string>().rfind(samples[i] >= 3 ? "calibrated" : "lane-scaled", 0) == 0u,
+               "cell " << i + 1 << ": " << caps[i]["source"]);
+  }
+  o.calibrate_cell_capacities = false;
+  fs::create_directory(d.dir / "plain");
+  rm::ImportSumo(o, d.dir / "plain");
+  BOOST_TEST(rm::LoadScenario((d.dir / "plain" / "scenario.json").string()).network.capacities.empty());
+}
 
 // Network 1: the example's lane drop (3 -> 2 lanes) and two on-ramps and an off-ramp with
 // netconvert's auxiliary lanes: the split pieces are merged into cells, ramps attach where they join.

@@ -141,7 +141,12 @@ Eigen::MatrixXd AdaptiveSmoothing(const model::Network& net, const SensorGeometr
     for (int c = 0; c < y.cols(); ++c)
       if (!std::isnan(y(det[d].first, c))) columns[d].push_back(c);
   const model::FundamentalDiagram& fd = net.fd;
-  auto speed = [&](double rho_per_lane) {
+  // The diagram's speed q / rho per lane; with a capacity per cell (docs/model.md, "Capacity
+  // per cell") section s's trapezoid, min(v_f, C_s / (a rho), w_c (rho_m / rho - 1)).
+  auto speed = [&](double rho_per_lane, int s) {
+    if (!net.capacities.empty() && rho_per_lane > 0.0)
+      return std::max(0.0, std::min({fd.free_flow_speed, net.capacities[s] / (net.Lanes(s) * rho_per_lane),
+                                     fd.congestion_wave_speed * (fd.jam_density / rho_per_lane - 1.0)}));
     if (rho_per_lane <= fd.critical_density) return fd.free_flow_speed;
     return std::max(0.0, fd.congestion_wave_speed * (fd.jam_density / rho_per_lane - 1.0));
   };
@@ -176,7 +181,7 @@ Eigen::MatrixXd AdaptiveSmoothing(const model::Network& net, const SensorGeometr
       const double fallback = open_loop(s, k) / net.Lanes(s);
       const double z_free = den[0] > 1e-12 ? num[0] / den[0] : (den[1] > 1e-12 ? num[1] / den[1] : fallback);
       const double z_cong = den[1] > 1e-12 ? num[1] / den[1] : z_free;
-      const double v = std::min(speed(z_free), speed(z_cong));
+      const double v = std::min(speed(z_free, s), speed(z_cong, s));
       const double w = 0.5 * (1.0 + std::tanh((o.v_crossover_m_per_s - v) / o.v_width_m_per_s));
       out(s, k) = net.Lanes(s) * (w * z_cong + (1.0 - w) * z_free);
     }

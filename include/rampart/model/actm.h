@@ -44,6 +44,11 @@ struct Network {
   /// `a` lanes has critical density a rho_c, jam density a rho_m, capacity a v_f rho_c
   /// (speeds unchanged). Ramps always have one lane.
   std::vector<int> lanes;
+  /// Capacity C_i [veh/s] per section (size N), or empty for `lanes v_f rho_c` everywhere
+  /// (docs/model.md, "Capacity per cell"). A section with C_i below `lanes v_f rho_c` has a
+  /// trapezoidal diagram: demand min(v_f rho, C_i), supply min(C_i, w_c (rho_m - rho)), and
+  /// its merge cap (xi / w_c) C_i. Ramps keep v_f rho_c.
+  std::vector<double> capacities;
   /// Geometry (docs/model.md, "Geometry"): lengths [m] per section (size N), per on-ramp
   /// (size NI) and per off-ramp (size NO), each empty for `cell_length` everywhere.
   std::vector<double> cell_lengths;
@@ -64,6 +69,9 @@ struct Network {
   std::string StateName(int j) const;
   /// Lanes of section i (1 when `lanes` is empty).
   int Lanes(int section) const { return lanes.empty() ? 1 : lanes[section]; }
+  /// Capacity C_i [veh/s] of section i: `capacities[i]`, or `v_f * CriticalDensity(i)`
+  /// (lanes v_f rho_c) when `capacities` is empty.
+  double SectionCapacity(int section) const;
   /// Length [m] of state j (section, on-ramp or off-ramp), `cell_length` unless set.
   double Length(int j) const;
   /// True when every section and ramp has the length `cell_length` (the paper's case).
@@ -84,7 +92,8 @@ struct Network {
   /// Throws rampart::InputError (a std::invalid_argument) naming `source` and the
   /// field (scenario-file names, docs/file-formats.md) when a parameter is impossible:
   /// CFL v_f T / l_j <= 1 (and w_c T / l_j <= 1) for every cell j, positive lengths and speeds,
-  /// 0 < rho_c < rho_m, ramp sections in range, sorted and unique, lanes >= 1.
+  /// 0 < rho_c < rho_m, ramp sections in range, sorted and unique, lanes >= 1,
+  /// capacities (when set) one per section, finite, in (0, lanes v_f rho_c].
   void Validate(const std::string& source = "network") const;
   /// Relative mismatch of the fundamental diagram's continuity assumption
   /// v_f rho_c = w_c (rho_m - rho_c); 0.0047 for the paper's numbers.
@@ -318,7 +327,7 @@ class ActmModel {
   double scale_ = 0.0;               // T / l
   std::vector<double> state_scale_;  // per state: T / l_j
   std::vector<double> row_ratio_;    // per state: l / l_j (1 when uniform)
-  std::vector<double> capacity_;     // per section: lanes v_f rho_c
+  std::vector<double> capacity_;     // per section: Network::SectionCapacity
   std::vector<double> jam_;          // per section: lanes rho_m
   std::vector<int> on_of_section_;   // on-ramp index or -1
   std::vector<int> off_of_section_;  // off-ramp index or -1

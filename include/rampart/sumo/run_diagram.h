@@ -14,6 +14,10 @@
 //   C   = the median flow of the discharge samples: a free cell whose upstream cell is
 //         congested in the same window (the flow a queue lets through); with fewer than
 //         min_samples of them, the largest free flow (no queue was seen: a lower bound);
+//   C_i = per mainline cell i, the median of that cell's own discharge samples (cell i
+//         free, cell i - 1 congested: the flow the free cell's supply, its capacity,
+//         lets out of the queue), per lane; with fewer than min_samples of them, none
+//         (the cell keeps the lane-scaled C: its capacity was never reached in the run);
 //   w_c = the median over the congested samples above rho_c = C / v_f of
 //         q / (rho_m - rho) (the wave through the jam point rho_m), clamped to
 //         [min_wave_speed, max_wave_speed], and raised to C / (rho_m - rho_c) when
@@ -48,6 +52,13 @@ class RunDiagramCalibration {
     kInsufficientData,  ///< fewer than min_samples free samples: nothing calibrated
   };
 
+  /// The capacity of one mainline cell from its own discharge samples.
+  struct CellCapacity {
+    bool calibrated = false;  ///< false: fewer than min_samples discharge samples
+    double capacity_veh_per_s_per_lane = 0.0;  ///< the median discharge flow when calibrated
+    int num_discharge = 0;  ///< windows with the cell free and its upstream cell congested
+  };
+
   struct Summary {
     Status status = Status::kInsufficientData;
     std::string message = "Calibrate was not called.";
@@ -56,6 +67,8 @@ class RunDiagramCalibration {
     int num_samples = 0, num_free = 0, num_congested = 0, num_discharge = 0;
     int num_wave = 0;  ///< congested samples above rho_c used for w_c
     std::string free_flow_source, capacity_source, wave_source;
+    /// Per mainline cell (size mainline rows; cell 1 has no upstream cell, never calibrated).
+    std::vector<CellCapacity> cell_capacities;
 
     [[nodiscard]] bool is_success() const { return status == Status::kSuccess; }
     std::string BriefReport() const;
@@ -74,6 +87,9 @@ class RunDiagramCalibration {
   struct MergeRows {
     int ramp_row = 0, merge_row = 0;
     double merge_lanes = 1.0;
+    /// The merge cell's capacity C_i [veh/s] when it has one of its own (Network::capacities);
+    /// 0: merge_lanes x the diagram's capacity.
+    double merge_capacity_veh_per_s = 0.0;
   };
 
   /// The merge share xi of each on-ramp from the same per-lane samples (docs/sumo.md,
@@ -82,7 +98,8 @@ class RunDiagramCalibration {
   /// per-lane density and a its lanes. In a window in which the ramp's density is above
   /// rho_c (a queue on the ramp: v_f rhohat > C >= the merge cap) the model's merge is
   /// set by xi, r = xi a min(rho_m - rho, C / w_c), so each such window gives
-  /// xi_k = q_ramp / (a min(rho_m - rho, C / w_c)); xi is their median, clamped to
+  /// xi_k = q_ramp / (a min(rho_m - rho, C / w_c)) (with a capacity of the merge cell's own,
+  /// C_i: q_ramp / min(a (rho_m - rho), C_i / w_c)); xi is their median, clamped to
   /// [0, w_c]. With fewer than options.min_samples such windows the ramp never queued
   /// (xi is then not seen by the data) and the share is not calibrated. `diagram` is the
   /// network's per-lane diagram. Throws std::invalid_argument on rows out of range.

@@ -37,6 +37,11 @@ struct SumoImportOptions {
   /// kGuessedCapacity, w_c from a continuous triangle. A value given here overrides
   /// either; a given value must be positive and finite (IsValid), unset means "not given".
   bool calibrate_diagram = true;
+  /// With the calibrated diagram (and no capacity override): a capacity per mainline cell
+  /// from that cell's own discharge samples where it has at least the calibration's
+  /// min_samples of them, the lane-scaled capacity elsewhere (RunDiagramCalibration, C_i;
+  /// docs/sumo.md). False: one lane-scaled capacity everywhere.
+  bool calibrate_cell_capacities = true;
   std::optional<double> free_flow_speed_m_per_s;
   std::optional<double> capacity_veh_per_s_per_lane;
   std::optional<double> congestion_wave_speed_m_per_s;
