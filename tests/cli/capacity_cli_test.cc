@@ -13,6 +13,7 @@
 namespace {
 
 using json = nlohmann::json;
+using rampart::testing::Contains;
 using rampart::testing::ExpectBadInput;
 using rampart::testing::ReadText;
 using rampart::testing::RunOk;
@@ -45,7 +46,9 @@ BOOST_AUTO_TEST_CASE(capacity_scenario_simulates_designs_and_rechecks) {
   edited["scenario"]["network"]["capacity_veh_per_s"] = {0.7193, 0.3, 0.7193};
   WriteText(box.dir / "edited.json", edited.dump(1));
   const auto r = box.Run("check-gains edited.json");
-  BOOST_TEST(r.exit_code != 0, "check-gains accepted a gain file whose scenario's capacity was edited\n" << r.out);
+  // Section 2's uncongested box ends at C_2 / v_f: derived 0.3 / v_f, stored 0.5 / v_f.
+  BOOST_TEST(r.exit_code == 3, "check-gains: exit " << r.exit_code << "\n" << r.out << r.err);
+  BOOST_TEST(Contains(r.out + r.err, "MISMATCH: region.upper[2]"), r.out << r.err);
 }
 
 BOOST_AUTO_TEST_CASE(impossible_capacity_exits_2_and_writes_nothing) {

@@ -32,8 +32,9 @@ rm::Network CapacityNetwork() {
 constexpr double kMergeCapacity = 0.9;
 
 rm::Network WithMergeCapacity() {
-  rm::Network net = CapacityNetwork();
-  for (int i = 0; i < net.num_sections; ++i) net.capacities.push_back(net.SectionCapacity(i));
+  const rm::Network lane_scaled = CapacityNetwork();
+  rm::Network net = lane_scaled;
+  for (int i = 0; i < net.num_sections; ++i) net.capacities.push_back(lane_scaled.SectionCapacity(i));
   net.capacities[2] = kMergeCapacity;
   return net;
 }
