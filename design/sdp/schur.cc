@@ -13,6 +13,60 @@ namespace rampart::sdp::internal {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+namespace {
+
+// With E the entries of the parts paired with a column part of |S| distinct rows, the
+// short dot products cost ~|S| E multiply-adds, the GEMM n^2 |S| vectorised ones
+// (counted at a quarter) plus E.
+bool GemmPays(size_t row_set_size, long long entries, int n) {
+  const double s = static_cast<double>(row_set_size);
+  const double e = static_cast<double>(entries);
+  return s > 1 && s * e > 0.25 * n * n * s + e;
+}
+
+// The cost model of GemmPays for the parts of `blk` paired in `order`: each column part
+// against the parts before it and itself.
+double PairingCost(const ConstraintStructure::DenseBlock& blk, const std::vector<int>& order,
+                   std::vector<char>* gemm) {
+  const double n = blk.n;
+  long long entries = 0;
+  double cost = 0.0;
+  gemm->resize(order.size());
+  for (size_t q = 0; q < order.size(); ++q) {
+    const ConstraintStructure::DenseBlockPart& part = blk.parts[order[q]];
+    entries += static_cast<long long>(part.rows.size());
+    const double s = static_cast<double>(part.row_set.size());
+    (*gemm)[q] = GemmPays(part.row_set.size(), entries, blk.n);
+    cost += (*gemm)[q] ? 0.25 * n * n * s + static_cast<double>(entries) : s * static_cast<double>(entries);
+  }
+  return cost;
+}
+
+// Pairs the parts by ascending entry count only where that at least halves the modelled
+// cost (a few dense constraints among many sparse ones); elsewhere the constraint order,
+// which forms M exactly as the sparse path does.
+void ChooseDenseOrder(ConstraintStructure::DenseBlock* blk) {
+  const int num_parts = static_cast<int>(blk->parts.size());
+  std::vector<int> natural(num_parts);
+  for (int p = 0; p < num_parts; ++p) natural[p] = p;
+  std::vector<int> sorted = natural;
+  std::stable_sort(sorted.begin(), sorted.end(), [blk](int a, int b) {
+    return blk->parts[a].values.size() < blk->parts[b].values.size();
+  });
+  std::vector<char> natural_gemm, sorted_gemm;
+  const double natural_cost = PairingCost(*blk, natural, &natural_gemm);
+  const double sorted_cost = PairingCost(*blk, sorted, &sorted_gemm);
+  if (sorted_cost < 0.5 * natural_cost) {
+    blk->by_entries = std::move(sorted);
+    blk->by_entries_gemm = std::move(sorted_gemm);
+  } else {
+    blk->by_entries = std::move(natural);
+    blk->by_entries_gemm = std::move(natural_gemm);
+  }
+}
+
+}  // namespace
+
 ConstraintStructure::ConstraintStructure(const Problem& problem) {
   const int m = problem.num_variables();
   const int nb = static_cast<int>(problem.blocks.size());
@@ -20,7 +74,10 @@ ConstraintStructure::ConstraintStructure(const Problem& problem) {
   for (int b = 0; b < nb; ++b) {
     if (problem.blocks[b].type == BlockType::kSymmetric) {
       dense_index[b] = static_cast<int>(dense_blocks.size());
-      dense_blocks.push_back(DenseBlock{b, problem.blocks[b].size, {}});
+      DenseBlock blk;
+      blk.block = b;
+      blk.n = problem.blocks[b].size;
+      dense_blocks.push_back(std::move(blk));
     } else {
       diagonal_index[b] = static_cast<int>(diagonal_blocks.size());
       DiagonalBlock d;
@@ -60,9 +117,8 @@ ConstraintStructure::ConstraintStructure(const Problem& problem) {
       }
     }
   }
-  // Row sets and the GEMM/sparse choice. With E_p the number of entries of the parts
-  // q <= p, the sparse path costs ~|S| E_p multiply-adds in short dot products, the
-  // GEMM path n^2 |S| vectorised ones (counted at a quarter) plus E_p.
+  // Row sets and the GEMM/sparse choice (GemmPays), over the parts q <= p in constraint
+  // order (the sparse path's columns) and in the dense path's order by entries.
   for (DenseBlock& blk : dense_blocks) {
     long long entries_so_far = 0;
     for (DenseBlockPart& part : blk.parts) {
@@ -77,10 +133,9 @@ ConstraintStructure::ConstraintStructure(const Problem& problem) {
             part.row_set.begin());
       }
       entries_so_far += static_cast<long long>(part.rows.size());
-      const double s = static_cast<double>(part.row_set.size());
-      const double n = blk.n;
-      part.gemm_path = s > 1 && s * entries_so_far > 0.25 * n * n * s + entries_so_far;
+      part.gemm_path = GemmPays(part.row_set.size(), entries_so_far, blk.n);
     }
+    ChooseDenseOrder(&blk);
   }
   // Upper pattern of M.
   column_start.assign(m + 1, 0);
@@ -160,68 +215,101 @@ SchurComplement::SchurComplement(const Problem& problem, SchurFactorization requ
     a_rows_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
     t_rows_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
     g_.emplace_back(MatrixXd::Zero(blk.n, blk.n));
+    if (natural_order_.size() < blk.parts.size()) {
+      const int first = static_cast<int>(natural_order_.size());
+      natural_order_.resize(blk.parts.size());
+      for (int q = first; q < static_cast<int>(natural_order_.size()); ++q) natural_order_[q] = q;
+    }
   }
 }
 
 SchurComplement::~SchurComplement() = default;
 
-// M_ij = tr(F_i A F_j B), column by column (rows i <= j). For column j and a symmetric
-// block: T = (F_j B)(S_j, :) and AS = A(S_j, :) cost n nnz(F_j); then
-// (A F_j B)(c, r) = AS(:, c) . T(:, r), and tr(F_i A F_j B) = sum_(r,c) F_i(r,c) G(c,r).
-void SchurComplement::Form(const BlockMatrix& A, const BlockMatrix& B) {
-  const bool dense = used_ == SchurFactorization::kDenseCholesky;
+// M_ij = tr(F_i A F_j B). For F_j's part of a symmetric block: T = (F_j B)(S_j, :) and
+// AS = A(S_j, :) cost n nnz(F_j); then (A F_j B)(c, r) = AS(:, c) . T(:, r), and
+// tr(F_i A F_j B) = sum_(r,c) F_i(r,c) G(c,r), for each part F_i it is paired with.
+template <class Emit>
+void SchurComplement::FormPart(int db, int p, bool gemm, const int* pairs, int count,
+                               const BlockMatrix& A, const BlockMatrix& B, Emit emit) {
+  const ConstraintStructure::DenseBlock& blk = structure_.dense_blocks[db];
+  const ConstraintStructure::DenseBlockPart& pj = blk.parts[p];
+  const MatrixXd& Ab = A.blocks[blk.block];
+  const MatrixXd& Bb = B.blocks[blk.block];
+  const int s = static_cast<int>(pj.row_set.size());
+  auto T = t_rows_[db].topRows(s);
+  auto AS = a_rows_[db].topRows(s);
+  T.setZero();
+  for (size_t e = 0; e < pj.values.size(); ++e) {
+    T.row(pj.row_pos[e]).noalias() += pj.values[e] * Bb.col(pj.cols[e]).transpose();
+  }
+  for (int q = 0; q < s; ++q) AS.row(q) = Ab.col(pj.row_set[q]).transpose();
+  if (gemm) {
+    MatrixXd& G = g_[db];
+    G.noalias() = AS.transpose() * T;
+    for (int q = 0; q < count; ++q) {
+      const ConstraintStructure::DenseBlockPart& pi = blk.parts[pairs[q]];
+      double sum = 0.0;
+      for (size_t e = 0; e < pi.values.size(); ++e) sum += pi.values[e] * G(pi.cols[e], pi.rows[e]);
+      emit(pi.constraint, sum);
+    }
+  } else {
+    for (int q = 0; q < count; ++q) {
+      const ConstraintStructure::DenseBlockPart& pi = blk.parts[pairs[q]];
+      double sum = 0.0;
+      for (size_t e = 0; e < pi.values.size(); ++e) {
+        sum += pi.values[e] * AS.col(pi.cols[e]).dot(T.col(pi.rows[e]));
+      }
+      emit(pi.constraint, sum);
+    }
+  }
+}
+
+template <class Emit>
+void SchurComplement::FormDiagonal(int j, const BlockMatrix& A, const BlockMatrix& B, Emit emit) {
+  for (auto [d, k, v] : structure_.occurrences[j].diagonal) {
+    const ConstraintStructure::DiagonalBlock& blk = structure_.diagonal_blocks[d];
+    const double w = v * A.blocks[blk.block](k, 0) * B.blocks[blk.block](k, 0);
+    for (auto [i, u] : blk.by_coordinate[k]) {
+      if (i > j) break;
+      emit(i, u * w);
+    }
+  }
+}
+
+// The dense path pairs the parts of a block in the order of their entry counts, so a
+// dense F_j (gpp's all-ones constraint) is formed once against every sparser part by one
+// GEMM, instead of each sparse column visiting its n^2 entries with short dot products.
+void SchurComplement::FormDense(const BlockMatrix& A, const BlockMatrix& B) {
+  M_.triangularView<Eigen::Upper>().setZero();
+  for (int db = 0; db < static_cast<int>(structure_.dense_blocks.size()); ++db) {
+    const ConstraintStructure::DenseBlock& blk = structure_.dense_blocks[db];
+    for (int q = 0; q < static_cast<int>(blk.by_entries.size()); ++q) {
+      const int j = blk.parts[blk.by_entries[q]].constraint;
+      FormPart(db, blk.by_entries[q], blk.by_entries_gemm[q] != 0, blk.by_entries.data(), q + 1, A, B,
+               [this, j](int i, double v) { M_(std::min(i, j), std::max(i, j)) += v; });
+    }
+  }
   for (int j = 0; j < m_; ++j) {
-    double* col = dense ? M_.col(j).data() : column_.data();
-    if (dense) M_.col(j).head(j + 1).setZero();
+    FormDiagonal(j, A, B, [this, j](int i, double v) { M_(i, j) += v; });
+  }
+}
+
+// The sparse path forms M column by column (rows i <= j), scattered into the pattern.
+void SchurComplement::Form(const BlockMatrix& A, const BlockMatrix& B) {
+  if (used_ == SchurFactorization::kDenseCholesky) {
+    FormDense(A, B);
+    return;
+  }
+  for (int j = 0; j < m_; ++j) {
     for (auto [db, p] : structure_.occurrences[j].dense) {
-      const ConstraintStructure::DenseBlock& blk = structure_.dense_blocks[db];
-      const ConstraintStructure::DenseBlockPart& pj = blk.parts[p];
-      const MatrixXd& Ab = A.blocks[blk.block];
-      const MatrixXd& Bb = B.blocks[blk.block];
-      const int s = static_cast<int>(pj.row_set.size());
-      auto T = t_rows_[db].topRows(s);
-      auto AS = a_rows_[db].topRows(s);
-      T.setZero();
-      for (size_t e = 0; e < pj.values.size(); ++e) {
-        T.row(pj.row_pos[e]).noalias() += pj.values[e] * Bb.col(pj.cols[e]).transpose();
-      }
-      for (int q = 0; q < s; ++q) AS.row(q) = Ab.col(pj.row_set[q]).transpose();
-      if (pj.gemm_path) {
-        MatrixXd& G = g_[db];
-        G.noalias() = AS.transpose() * T;
-        for (int q = 0; q <= p; ++q) {
-          const ConstraintStructure::DenseBlockPart& pi = blk.parts[q];
-          double sum = 0.0;
-          for (size_t e = 0; e < pi.values.size(); ++e) {
-            sum += pi.values[e] * G(pi.cols[e], pi.rows[e]);
-          }
-          col[pi.constraint] += sum;
-        }
-      } else {
-        for (int q = 0; q <= p; ++q) {
-          const ConstraintStructure::DenseBlockPart& pi = blk.parts[q];
-          double sum = 0.0;
-          for (size_t e = 0; e < pi.values.size(); ++e) {
-            sum += pi.values[e] * AS.col(pi.cols[e]).dot(T.col(pi.rows[e]));
-          }
-          col[pi.constraint] += sum;
-        }
-      }
+      FormPart(db, p, structure_.dense_blocks[db].parts[p].gemm_path, natural_order_.data(), p + 1, A, B,
+               [this](int i, double v) { column_[i] += v; });
     }
-    for (auto [d, k, v] : structure_.occurrences[j].diagonal) {
-      const ConstraintStructure::DiagonalBlock& blk = structure_.diagonal_blocks[d];
-      const double w = v * A.blocks[blk.block](k, 0) * B.blocks[blk.block](k, 0);
-      for (auto [i, u] : blk.by_coordinate[k]) {
-        if (i > j) break;
-        col[i] += u * w;
-      }
-    }
-    if (!dense) {
-      for (int t = structure_.column_start[j]; t < structure_.column_start[j + 1]; ++t) {
-        const int i = structure_.row_index[t];
-        values_[t] = column_[i];
-        column_[i] = 0.0;
-      }
+    FormDiagonal(j, A, B, [this](int i, double v) { column_[i] += v; });
+    for (int t = structure_.column_start[j]; t < structure_.column_start[j + 1]; ++t) {
+      const int i = structure_.row_index[t];
+      values_[t] = column_[i];
+      column_[i] = 0.0;
     }
   }
 }

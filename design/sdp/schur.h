@@ -34,6 +34,12 @@ struct ConstraintStructure {
     int block = 0;
     int n = 0;
     std::vector<DenseBlockPart> parts;  ///< sorted by constraint
+    /// The dense path's pairing order: part indices by ascending entry count (ties by
+    /// constraint), so that each pair is formed in the column of its denser part.
+    std::vector<int> by_entries;
+    /// Per position of `by_entries`: GEMM or short dot products (the same cost rule as
+    /// `gemm_path`, counted over the parts before it in this order).
+    std::vector<char> by_entries_gemm;
   };
   struct DiagonalBlock {
     int block = 0;
@@ -102,8 +108,18 @@ class SchurComplement {
   Eigen::VectorXd column_;
   // Per dense block workspaces: rows S of A (|S| x n), rows S of F_j B, and G (n x n).
   std::vector<Eigen::MatrixXd> a_rows_, t_rows_, g_;
+  std::vector<int> natural_order_;  ///< 0, 1, 2, ...: the sparse path pairs parts q <= p
   Eigen::VectorXd original_diagonal_, rhs_copy_, residual_;
   bool regularized_ = false;
+  // Adds tr(F_i A F_j B) for the part `p` of dense block `db` (F_j's column) and the
+  // parts `pairs[0..count)` to `emit(i, value)`.
+  template <class Emit>
+  void FormPart(int db, int p, bool gemm, const int* pairs, int count, const BlockMatrix& A,
+                const BlockMatrix& B, Emit emit);
+  // Adds the diagonal blocks' tr(F_i A F_j B), i <= j, to `emit(i, value)`.
+  template <class Emit>
+  void FormDiagonal(int j, const BlockMatrix& A, const BlockMatrix& B, Emit emit);
+  void FormDense(const BlockMatrix& A, const BlockMatrix& B);
   void SolveOnce(Eigen::VectorXd* rhs);
   void Multiply(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
 };

@@ -180,6 +180,39 @@ BOOST_AUTO_TEST_CASE(sparse_schur_matches_dense) {
   BOOST_TEST(a.FullReport().find("CHOLMOD") != std::string::npos);
 }
 
+// A graph-partitioning-like SDP (gpp's shape): max tr(F_0 Y) s.t. 1'Y1 = 1 (a dense
+// F_1, listed first) and diag(Y) = 1 (F_{1+i} = e_i e_i'). Y = (1 + 1/n) I - J/n is
+// strictly feasible. The dense path pairs the parts by entry count (the dense F_1 last,
+// written to the other triangle of M); CHOLMOD's path keeps the constraint order, so
+// the two form M in different orders and must agree.
+BOOST_AUTO_TEST_CASE(dense_pairing_order_matches_constraint_order) {
+  const int n = 12;
+  sdp::Problem p = MakeProblem({Sym(n)}, [&] {
+    std::vector<double> c(n + 1, 1.0);
+    return c;
+  }());
+  for (int r = 0; r < n; ++r) {
+    for (int col = r; col < n; ++col) {
+      Add(&p, 0, 0, r, col, std::cos(1.0 + r * col + 0.5 * r));  // F_0, deterministic
+      Add(&p, 1, 0, r, col, 1.0);                                  // F_1 = J
+    }
+    Add(&p, 2 + r, 0, r, r, 1.0);
+  }
+  sdp::SolverOptions dense;
+  dense.schur_factorization = sdp::SchurFactorization::kDenseCholesky;
+  const sdp::SolverSummary d = sdp::Solve(p, dense, nullptr);
+  sdp::SolverOptions sparse;
+  sparse.schur_factorization = sdp::SchurFactorization::kSparseCholmod;
+  const sdp::SolverSummary s = sdp::Solve(p, sparse, nullptr);
+  BOOST_TEST_MESSAGE(d.BriefReport() << "\n" << s.BriefReport());
+  BOOST_TEST(d.schur_factorization_used == sdp::SchurFactorization::kDenseCholesky);
+  BOOST_TEST(s.schur_factorization_used == sdp::SchurFactorization::kSparseCholmod);
+  BOOST_TEST(d.status == sdp::SolverStatus::kSolved);
+  BOOST_TEST(s.status == sdp::SolverStatus::kSolved);
+  BOOST_TEST(d.primal_objective == s.primal_objective, boost::test_tools::tolerance(1e-8));
+  BOOST_TEST(d.dual_objective == s.dual_objective, boost::test_tools::tolerance(1e-8));
+}
+
 BOOST_AUTO_TEST_CASE(options_and_status_names) {
   std::string error;
   sdp::SolverOptions o;
