@@ -7,7 +7,8 @@
 #      off-ramps), exported and run by `rampart sumo run` for 1800 s;
 #   3. weave.*: two lanes at 33 m/s, an on-ramp and an off-ramp 400 m apart (a short
 #      weave), a long on-ramp 1900 m further with a peak that queues behind its merge.
-# Each import is run with the calibrated diagram and merge shares (the default) and the guessed ones.
+# Each import is run with the calibrated diagram, merge shares and capacity per cell (the
+# default), the same with one lane-scaled capacity (--cell-capacity lane-scaled), and the guessed ones.
 # Needs netconvert and sumo for 2 and 3. Usage: examples/import_geometries/run.sh [OUT]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -20,6 +21,8 @@ import() {  # name net edgedata
     "$rampart" import sumo --net "$2" --edgedata "$3" --diagram "$d" --out "$out/$1_$d" --quiet
     echo "$1, $d diagram: sum_k |model - SUMO| / sum_k SUMO = $(count "$out/$1_$d")"
   done
+  "$rampart" import sumo --net "$2" --edgedata "$3" --cell-capacity lane-scaled --out "$out/$1_lane_scaled" --quiet
+  echo "$1, calibrated diagram, lane-scaled capacities: sum_k |model - SUMO| / sum_k SUMO = $(count "$out/$1_lane_scaled")"
 }
 
 byo="$here/../bring_your_own/raw"
