@@ -78,7 +78,7 @@ void DescribeCertifiedGains(const model::Scenario& scenario, const DesignRequest
   const model::Network& net = scenario.network;
   GainFile& g = out.gains;
   g.region = out.region;
-  g.scenario_json = scenario.json_text;
+  g.scenario_json = model::SelfContainedJson(scenario);  // no file outside the gain file
   g.sensor_names.clear();
   for (int k = 0; k < out.layout.NumSensors(); ++k) g.sensor_names.push_back(out.layout.SensorName(net, k));
   g.a_source = out.info.a_source;

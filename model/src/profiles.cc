@@ -163,9 +163,10 @@ std::string InputProfileToCsv(const Network& network, const InputProfile& profil
   return out;
 }
 
-InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
-                                 const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
-  const io::CsvTable t = io::ReadCsvTable(path, "a readable input-profile CSV file");
+namespace {
+
+InputProfile InputProfileFromTable(const io::CsvTable& t, const std::string& path, const Network& network,
+                                   int steps, const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
   const std::vector<std::string> known = InputProfileColumns(network);
   for (size_t c = 0; c < t.header.size(); ++c) {
     if (std::find(known.begin(), known.end(), t.header[c]) == known.end()) {
@@ -224,6 +225,19 @@ InputProfile ReadInputProfileCsv(const std::string& path, const Network& network
   }
   p.Validate(network, path);
   return p;
+}
+
+}  // namespace
+
+InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
+                                 const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
+  return InputProfileFromTable(io::ReadCsvTable(path, "a readable input-profile CSV file"), path, network, steps,
+                               beta, xi);
+}
+
+InputProfile ParseInputProfileCsv(const std::string& text, const std::string& source, const Network& network,
+                                  int steps, const Eigen::VectorXd& beta, const Eigen::VectorXd& xi) {
+  return InputProfileFromTable(io::ParseCsvTable(text, source), source, network, steps, beta, xi);
 }
 
 }  // namespace rampart::model

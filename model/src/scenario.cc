@@ -180,7 +180,17 @@ double DefaultXi(const Network& network) { return network.fd.congestion_wave_spe
 InputProfile Scenario::BuildInputProfile() const {
   if (input_source == InputSource::kGenerator)
     return GenerateInputProfile(network, generator, split_ratio, xi, steps, seed);
+  if (input_csv.empty())
+    return ParseInputProfileCsv(input_csv_text, source + ": inputs.csv_text", network, steps, split_ratio, xi);
   return ReadInputProfileCsv(input_csv.string(), network, steps, split_ratio, xi);
+}
+
+std::string SelfContainedJson(const Scenario& scenario) {
+  if (scenario.input_source != InputSource::kCsv || scenario.input_csv.empty()) return scenario.json_text;
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(scenario.json_text);
+  j["inputs"] = {{"csv_text", io::ReadFile(scenario.input_csv.string(), io::kDefaultMaxFileBytes,
+                                           "a readable input-profile CSV file")}};
+  return j.dump(2) + "\n";
 }
 
 MeasurementModel Scenario::BuildMeasurementModel() const {
@@ -321,11 +331,17 @@ void ParseScenarioInitialState(const Obj& top, const std::string& file, Scenario
 void ParseScenarioInputs(const Obj& top, const std::string& file, const std::filesystem::path& base_dir,
                          Scenario* s) {
   // inputs
-  const Obj inputs = top.Child("inputs", {"generator", "csv"});
-  if (inputs.Has("generator") == inputs.Has("csv"))
-    throw InputError(file, "inputs", "exactly one of 'generator' or 'csv'",
-                     inputs.Has("csv") ? "both" : "neither");
-  if (inputs.Has("csv")) {
+  const Obj inputs = top.Child("inputs", {"generator", "csv", "csv_text"});
+  const int given = inputs.Has("generator") + inputs.Has("csv") + inputs.Has("csv_text");
+  if (given != 1)
+    throw InputError(file, "inputs", "exactly one of 'generator', 'csv' or 'csv_text'",
+                     given == 0 ? "none" : "more than one");
+  if (inputs.Has("csv_text")) {
+    s->input_source = InputSource::kCsv;
+    const json& v = inputs.raw()["csv_text"];
+    if (!v.is_string()) throw InputError(file, "inputs.csv_text", "the CSV text (a string)", DescribeJson(v));
+    s->input_csv_text = v.get<std::string>();
+  } else if (inputs.Has("csv")) {
     s->input_source = InputSource::kCsv;
     const json& v = inputs.raw()["csv"];
     if (!v.is_string()) throw InputError(file, "inputs.csv", "a file path (string)", DescribeJson(v));

@@ -194,6 +194,43 @@ BOOST_AUTO_TEST_CASE(profile_csv_round_trip) {
   BOOST_TEST(Contains(nan, "'NaN'"));
 }
 
+// A scenario with a CSV input file, made self-contained (what a gain file embeds): it
+// parses without the file, from any folder, to the same profile; bad inline text is
+// refused naming inputs.csv_text.
+BOOST_AUTO_TEST_CASE(self_contained_json_needs_no_file) {
+  rm::Scenario s = rm::DefaultScenario();
+  s.steps = 200;
+  const rm::InputProfile p = s.BuildInputProfile();
+  BOOST_TEST(rm::SelfContainedJson(s) == s.json_text);  // generator inputs: unchanged
+  const ScratchDir scratch("scenario_inline");
+  rm::WriteFileAtomically(scratch.dir / "profile.csv", rm::InputProfileToCsv(s.network, p));
+  json j = json::parse(rm::DefaultScenarioJson());
+  j["inputs"] = {{"csv", "profile.csv"}};
+  j["steps"] = 200;
+  rm::WriteFileAtomically(scratch.dir / "scenario.json", j.dump(2));
+  const rm::Scenario from_file = rm::LoadScenario((scratch.dir / "scenario.json").string());
+  const std::string inline_json = rm::SelfContainedJson(from_file);
+  fs::remove(scratch.dir / "profile.csv");
+  const rm::Scenario again = rm::ParseScenario(inline_json, "gains.json: scenario", "/nonexistent");
+  BOOST_TEST(rm::ToString(again.input_source) == "csv");
+  BOOST_TEST(again.input_csv.empty());
+  const rm::InputProfile q = again.BuildInputProfile();
+  BOOST_TEST((p.u - q.u).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((p.beta - q.beta).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST(rm::SelfContainedJson(again) == again.json_text);  // already self-contained
+  json bad = json::parse(inline_json);
+  bad["inputs"]["csv_text"] = "step,time_s,f_in\n0,0,nan\n";
+  try {
+    rm::ParseScenario(bad.dump(), "gains.json: scenario").BuildInputProfile();
+    BOOST_FAIL("bad inline CSV accepted");
+  } catch (const rampart::InputError& e) {
+    BOOST_TEST(Contains(e.what(), "inputs.csv_text"));
+  }
+  bad["inputs"] = {{"csv_text", 3}};
+  BOOST_TEST(Contains(ErrorOf([&](json& k) { k["inputs"] = bad["inputs"]; }), "inputs.csv_text"));
+  BOOST_TEST(Contains(ErrorOf([](json& k) { k["inputs"]["csv_text"] = "x"; }), "exactly one of"));
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
   using rm::DefaultScenarioJson;
   std::string m;
@@ -230,7 +267,7 @@ BOOST_AUTO_TEST_CASE(bad_input_messages_name_file_and_field) {
       Contains(m, "field 'initial_state.sections_veh_per_m': expected densities in [0, rho_m]"), m);
   m = ErrorOf([](json& j) { j["inputs"] = json::object(); });
   BOOST_TEST(
-      Contains(m, "field 'inputs': expected exactly one of 'generator' or 'csv', got neither"), m);
+      Contains(m, "field 'inputs': expected exactly one of 'generator', 'csv' or 'csv_text', got none"), m);
   // A bare NaN is not JSON: the message still names the field, line and column.
   std::string text = DefaultScenarioJson();
   const std::string key = "\"jam_density_veh_per_m\": 0.1333";

@@ -78,5 +78,9 @@ std::string InputProfileToCsv(const Network& network, const InputProfile& profil
 /// the row and the column.
 InputProfile ReadInputProfileCsv(const std::string& path, const Network& network, int steps,
                                  const Eigen::VectorXd& beta, const Eigen::VectorXd& xi);
+/// The same for CSV text held in memory (a gain file's embedded scenario, "inputs":
+/// {"csv_text": ...}); `source` names it in messages.
+InputProfile ParseInputProfileCsv(const std::string& text, const std::string& source, const Network& network,
+                                  int steps, const Eigen::VectorXd& beta, const Eigen::VectorXd& xi);
 
 }  // namespace rampart::model
