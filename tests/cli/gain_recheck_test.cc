@@ -5,6 +5,7 @@
 // `verify`, `compare`, `estimate` and `lipschitz` refuse the file (exit 3) unless
 // --allow-uncertified is given, which prints a warning and runs it.
 #include <boost/test/unit_test.hpp>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -132,6 +133,32 @@ BOOST_AUTO_TEST_CASE(valid_file_is_certified) {
   BOOST_TEST(r.exit_code == 0, r.out << r.err);
   BOOST_TEST(Contains(r.out, "certificate HOLDS"), r.out);
   BOOST_TEST(Contains(r.out, "derived: multiplier structure"), r.out);
+}
+
+// A scenario whose inputs come from a CSV in its own folder, designed into a gain file in
+// another folder: the gain file embeds the CSV's text, so check-gains holds there and
+// still holds once the CSV is gone (the embedded scenario used to keep the relative path,
+// which resolved against the gain file's folder and was refused).
+BOOST_AUTO_TEST_CASE(gain_file_beside_the_scenario_folder_rechecks_alone) {
+  Sandbox box;
+  WriteSmallScenario(box);
+  const CliResult sim = box.Run("simulate --scenario small.json --out data --quiet");
+  BOOST_TEST_REQUIRE(sim.exit_code == 0, sim.out << sim.err);
+  json sc = json::parse(rampart::testing::kSmallScenario);
+  sc["inputs"] = {{"csv", "inputs.csv"}};
+  rampart::testing::WriteText(box.dir / "data" / "scenario.json", sc.dump(1));
+  std::filesystem::create_directory(box.dir / "out");
+  const CliResult d = box.Run(
+      "design --scenario data/scenario.json --formulation multiplier --region uncongested --out out/g.json");
+  BOOST_TEST_REQUIRE(d.exit_code == 0, d.out << d.err);
+  const json g = json::parse(rampart::testing::ReadText(box.dir / "out" / "g.json"));
+  BOOST_TEST(g["scenario"]["inputs"].contains("csv_text"));
+  CliResult r = box.Run("check-gains out/g.json");
+  BOOST_TEST(r.exit_code == 0, r.out << r.err);
+  std::filesystem::remove(box.dir / "data" / "inputs.csv");
+  r = box.Run("check-gains out/g.json");
+  BOOST_TEST(r.exit_code == 0, r.out << r.err);
+  BOOST_TEST(Contains(r.out, "certificate HOLDS"), r.out);
 }
 
 BOOST_AUTO_TEST_CASE(every_tampering_is_refused_by_check_gains) {
