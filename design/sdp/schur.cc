@@ -42,9 +42,10 @@ double PairingCost(const ConstraintStructure::DenseBlock& blk, const std::vector
   return cost;
 }
 
-// Pairs the parts by ascending entry count only where that at least halves the modelled
-// cost (a few dense constraints among many sparse ones); elsewhere the constraint order,
-// which forms M exactly as the sparse path does.
+// Sets each part's `gemm_path` (the constraint order's choice, the sparse path's) and pairs
+// the parts by ascending entry count only where that at least halves the modelled cost (a
+// few dense constraints among many sparse ones); elsewhere the constraint order, which
+// forms M exactly as the sparse path does.
 void ChooseDenseOrder(ConstraintStructure::DenseBlock* blk) {
   const int num_parts = static_cast<int>(blk->parts.size());
   std::vector<int> natural(num_parts);
@@ -56,6 +57,7 @@ void ChooseDenseOrder(ConstraintStructure::DenseBlock* blk) {
   std::vector<char> natural_gemm, sorted_gemm;
   const double natural_cost = PairingCost(*blk, natural, &natural_gemm);
   const double sorted_cost = PairingCost(*blk, sorted, &sorted_gemm);
+  for (int p = 0; p < num_parts; ++p) blk->parts[p].gemm_path = natural_gemm[p] != 0;
   if (sorted_cost < 0.5 * natural_cost) {
     blk->by_entries = std::move(sorted);
     blk->by_entries_gemm = std::move(sorted_gemm);
@@ -120,7 +122,6 @@ ConstraintStructure::ConstraintStructure(const Problem& problem) {
   // Row sets and the GEMM/sparse choice (GemmPays), over the parts q <= p in constraint
   // order (the sparse path's columns) and in the dense path's order by entries.
   for (DenseBlock& blk : dense_blocks) {
-    long long entries_so_far = 0;
     for (DenseBlockPart& part : blk.parts) {
       part.row_set = part.rows;
       std::sort(part.row_set.begin(), part.row_set.end());
@@ -132,8 +133,6 @@ ConstraintStructure::ConstraintStructure(const Problem& problem) {
             std::lower_bound(part.row_set.begin(), part.row_set.end(), part.rows[e]) -
             part.row_set.begin());
       }
-      entries_so_far += static_cast<long long>(part.rows.size());
-      part.gemm_path = GemmPays(part.row_set.size(), entries_so_far, blk.n);
     }
     ChooseDenseOrder(&blk);
   }

@@ -35,7 +35,7 @@ struct ConstraintStructure {
     int n = 0;
     std::vector<DenseBlockPart> parts;  ///< sorted by constraint
     /// The dense path's pairing order: part indices by ascending entry count (ties by
-    /// constraint), so that each pair is formed in the column of its denser part.
+    /// constraint) where that halves the modelled cost, else the constraint order.
     std::vector<int> by_entries;
     /// Per position of `by_entries`: GEMM or short dot products (the same cost rule as
     /// `gemm_path`, counted over the parts before it in this order).
