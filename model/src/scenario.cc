@@ -180,16 +180,16 @@ double DefaultXi(const Network& network) { return network.fd.congestion_wave_spe
 InputProfile Scenario::BuildInputProfile() const {
   if (input_source == InputSource::kGenerator)
     return GenerateInputProfile(network, generator, split_ratio, xi, steps, seed);
-  if (input_csv.empty())
-    return ParseInputProfileCsv(input_csv_text, source + ": inputs.csv_text", network, steps, split_ratio, xi);
-  return ReadInputProfileCsv(input_csv.string(), network, steps, split_ratio, xi);
+  // The text read when the scenario was parsed: the profile and an embedded copy
+  // (SelfContainedJson) are made from the same bytes.
+  const std::string name = input_csv.empty() ? source + ": inputs.csv_text" : input_csv.string();
+  return ParseInputProfileCsv(input_csv_text, name, network, steps, split_ratio, xi);
 }
 
 std::string SelfContainedJson(const Scenario& scenario) {
   if (scenario.input_source != InputSource::kCsv || scenario.input_csv.empty()) return scenario.json_text;
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(scenario.json_text);
-  j["inputs"] = {{"csv_text", io::ReadFile(scenario.input_csv.string(), io::kDefaultMaxFileBytes,
-                                           "a readable input-profile CSV file")}};
+  j["inputs"] = {{"csv_text", scenario.input_csv_text}};
   return j.dump(2) + "\n";
 }
 
@@ -350,6 +350,7 @@ void ParseScenarioInputs(const Obj& top, const std::string& file, const std::fil
     s->input_csv = p;
     if (!std::filesystem::is_regular_file(p))
       throw InputError(file, "inputs.csv", "an existing CSV file", "'" + p.string() + "'");
+    s->input_csv_text = io::ReadFile(p, io::kDefaultMaxFileBytes, "a readable input-profile CSV file");
   } else {
     s->input_source = InputSource::kGenerator;
     const Obj gen = inputs.Child(

@@ -38,8 +38,8 @@ struct Scenario {
   InputSource input_source = InputSource::kGenerator;
   ProfileGeneratorSpec generator;
   std::filesystem::path input_csv;  ///< resolved path (relative to the scenario file)
-  /// The profile CSV's text when the scenario holds it inline ("inputs": {"csv_text": ...},
-  /// as a gain file embeds it); `input_csv` is then empty.
+  /// The profile CSV's text: the file's, read once when parsed, or the scenario's own
+  /// ("inputs": {"csv_text": ...}, as a gain file embeds it; `input_csv` is then empty).
   std::string input_csv_text;
   /// What estimators know and what disturbs the truth (protocol.h); `present` false
   /// without an "estimation" section (the paper's setting).
@@ -58,8 +58,8 @@ struct Scenario {
 
 /// `json_text` with a CSV input file replaced by its text ("inputs": {"csv_text": ...}), so
 /// the scenario can be parsed again without the file (a gain file's embedded scenario:
-/// check-gains and every reader of the gain file rebuild the design from it alone). Other
-/// scenarios: `json_text` as it is. Throws rampart::InputError when the file cannot be read.
+/// check-gains and every reader of the gain file rebuild the design from it alone), the
+/// bytes the scenario read when parsed. Other scenarios: `json_text` as it is.
 std::string SelfContainedJson(const Scenario& scenario);
 
 /// xi default when a scenario gives none: w_c / 2 (docs/model.md, "xi").
