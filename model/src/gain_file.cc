@@ -16,6 +16,32 @@
 #include "gain_schedule_json.h"
 
 namespace rampart::model {
+
+Eigen::MatrixXd GainMatrixFromJson(const std::string& path, const nlohmann::json& v, const std::string& field,
+                                   int rows, int cols) {
+  if (!v.is_array()) throw InputError(path, field, "an array of rows", v.dump().substr(0, 40));
+  const int r = static_cast<int>(v.size());
+  const int c = r > 0 && v[0].is_array() ? static_cast<int>(v[0].size()) : 0;
+  // Every row's shape before the r x c allocation: [[c numbers], [], [], ...] would
+  // otherwise allocate r c doubles for a file of about 3 r + 2 c bytes.
+  for (int i = 0; i < r; ++i)
+    if (!v[i].is_array() || static_cast<int>(v[i].size()) != c)
+      throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", c),
+                       v[i].dump().substr(0, 40));
+  Eigen::MatrixXd m(r, c);
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < c; ++j) {
+      if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
+        throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number",
+                         v[i][j].dump());
+      m(i, j) = v[i][j].get<double>();
+    }
+  }
+  if ((rows >= 0 && r != rows) || (cols >= 0 && c != cols))
+    throw InputError(path, field, fmt::format("a {} x {} matrix", rows, cols), fmt::format("{} x {}", r, c));
+  return m;
+}
+
 namespace {
 
 using nlohmann::json;
@@ -56,27 +82,7 @@ struct Reader {
     return ParseMatrix(root.at(field), field, -1, -1);
   }
   Eigen::MatrixXd ParseMatrix(const json& v, const std::string& field, int rows, int cols) const {
-    if (!v.is_array()) throw InputError(path, field, "an array of rows", v.dump().substr(0, 40));
-    const int r = static_cast<int>(v.size());
-    const int c = r > 0 && v[0].is_array() ? static_cast<int>(v[0].size()) : 0;
-    // Every row's shape before the r x c allocation: [[c numbers], [], [], ...] would
-    // otherwise allocate r c doubles for a file of about 3 r + 2 c bytes.
-    for (int i = 0; i < r; ++i)
-      if (!v[i].is_array() || static_cast<int>(v[i].size()) != c)
-        throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", c),
-                         v[i].dump().substr(0, 40));
-    Eigen::MatrixXd m(r, c);
-    for (int i = 0; i < r; ++i) {
-      for (int j = 0; j < c; ++j) {
-        if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
-          throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number",
-                           v[i][j].dump());
-        m(i, j) = v[i][j].get<double>();
-      }
-    }
-    if ((rows >= 0 && r != rows) || (cols >= 0 && c != cols))
-      throw InputError(path, field, fmt::format("a {} x {} matrix", rows, cols), fmt::format("{} x {}", r, c));
-    return m;
+    return GainMatrixFromJson(path, v, field, rows, cols);
   }
   Eigen::VectorXd Vector(const json& v, const std::string& field) const {
     if (!v.is_array()) throw InputError(path, field, "an array of numbers", v.dump().substr(0, 40));

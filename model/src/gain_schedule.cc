@@ -125,23 +125,6 @@ double PositiveNumber(const std::string& path, const json& object, const std::st
   return v.get<double>();
 }
 
-Eigen::MatrixXd ParseMatrix(const std::string& path, const json& v, const std::string& field, int rows, int cols) {
-  if (!v.is_array() || static_cast<int>(v.size()) != rows)
-    throw InputError(path, field, fmt::format("an array of {} rows", rows), v.dump().substr(0, 40));
-  Eigen::MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    if (!v[i].is_array() || static_cast<int>(v[i].size()) != cols)
-      throw InputError(path, fmt::format("{}[{}]", field, i + 1), fmt::format("a row of {} numbers", cols),
-                       v[i].dump().substr(0, 40));
-    for (int j = 0; j < cols; ++j) {
-      if (!v[i][j].is_number() || !std::isfinite(v[i][j].get<double>()))
-        throw InputError(path, fmt::format("{}[{}][{}]", field, i + 1, j + 1), "a finite number", v[i][j].dump());
-      m(i, j) = v[i][j].get<double>();
-    }
-  }
-  return m;
-}
-
 }  // namespace
 
 json GainMatrixToJson(const Eigen::MatrixXd& m) {
@@ -276,8 +259,8 @@ GainSchedule ParseGainSchedule(const std::string& path, const json& v, int n, in
         throw InputError(path, prefix + "training_steps", "an integer >= 0", jc["training_steps"].dump().substr(0, 40));
       k.training_steps = jc["training_steps"].get<std::int64_t>();
     }
-    k.jacobian = ParseMatrix(path, Field(path, jc, prefix, "jacobian"), prefix + "jacobian", n, n);
-    k.L = ParseMatrix(path, Field(path, jc, prefix, "L"), prefix + "L", n, p);
+    k.jacobian = GainMatrixFromJson(path, Field(path, jc, prefix, "jacobian"), prefix + "jacobian", n, n);
+    k.L = GainMatrixFromJson(path, Field(path, jc, prefix, "L"), prefix + "L", n, p);
     s.classes.push_back(std::move(k));
   }
   return s;

@@ -13,6 +13,11 @@ namespace rampart::model {
 
 /// A matrix as an array of rows (the gain file's matrix encoding, used by gain_file.cc too).
 nlohmann::json GainMatrixToJson(const Eigen::MatrixXd& m);
+/// Reads that encoding: every row's shape is checked before the allocation, every entry
+/// must be finite, and a `rows` x `cols` matrix is required (-1: any). Throws
+/// rampart::InputError naming `path` and `field` ("L[2][3]"). Defined in gain_file.cc.
+Eigen::MatrixXd GainMatrixFromJson(const std::string& path, const nlohmann::json& value, const std::string& field,
+                                   int rows, int cols);
 nlohmann::json GainScheduleToJson(const GainSchedule& schedule);
 /// Reads and validates `schedule` of a gain file with n states and p sensors; throws
 /// rampart::InputError naming `path` and the field ("schedule.classes[2].L").
