@@ -24,6 +24,7 @@
 #include "design_cli.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/verify/estimation_study.h"
+#include "rampart/verify/fitted_gain_design.h"
 #include "rampart/verify/gain_schedule_design.h"
 #include "rampart/verify/observer_tuning.h"
 
@@ -55,6 +56,17 @@ struct TuneObserverOptions {
   std::vector<int> schedule_margins = {-1, 0, 1, 2, 3};
   std::vector<double> schedule_thresholds = {0.0, 0.05, 0.1, 0.25};
   int schedule_min_steps = 0;
+  /// --fitted (the default; --no-fitted, or --schedule, leaves it out): the selected design
+  /// with gain rows fitted to the training runs, one candidate per (lambda, radius), scored
+  /// on each run by a fit on the other runs.
+  bool fitted = true;
+  bool fitted_given = false;  ///< --fitted or --no-fitted on the command line
+  // The strongest regularisation first (nearest L0): preferred within the spread.
+  std::vector<double> fitted_lambdas = {10, 3, 1, 0.3, 0.1, 0.03, 0.01};
+  std::vector<int> fitted_radii = {1};
+  double fitted_threshold = 0.0;
+  int fitted_min_steps = 10;
+  int fitted_iterations = 3;
 };
 
 /// One cell of the grid.
@@ -127,7 +139,21 @@ class TuneObserverRun {
           if (!(v > 0.0) || !std::isfinite(v)) throw InputError(name, "", "finite variances > 0", fmt::format("{}", v));
       }
     }
+    if (o_.schedule && o_.fitted && o_.fitted_given)
+      throw InputError("--fitted", "", "either --schedule or --fitted (one schedule per file)", "both");
+    if (Fitted()) {
+      if (o_.design.formulation == "switched")
+        throw InputError("--fitted", "", "a multiplier or derived design (a switched file has no schedule)", "switched");
+      if (o_.fitted_lambdas.empty()) throw InputError("--fitted-lambdas", "", "at least one lambda > 0", "an empty grid");
+      for (double v : o_.fitted_lambdas)
+        if (!(v > 0.0) || !std::isfinite(v))
+          throw InputError("--fitted-lambdas", "", "finite numbers > 0", fmt::format("{}", v));
+      if (o_.fitted_radii.empty()) throw InputError("--fitted-radii", "", "at least one radius in 0..2", "an empty grid");
+    }
   }
+
+  // --fitted by default; an explicit --schedule replaces it unless --fitted is given too (refused above).
+  bool Fitted() const { return o_.fitted && !(o_.schedule && !o_.fitted_given); }
 
   // Stage 2: the training runs against the scenario: a protocol, seeds other than the test seed.
   void CheckTraining() {
@@ -321,6 +347,39 @@ class TuneObserverRun {
     return out;
   }
 
+  // The rule over a schedule stage's candidates (the first: the design without a
+  // schedule), its table (per candidate: classes or rows, the scores, mean and spread), the
+  // mean and tie written into `candidates`, the files of --candidates (PREFIX-N.json) kept,
+  // and the selected schedule set on `g`.
+  verify::ObserverSelection ChooseScheduleCandidate(const std::string& heading, const std::string& prefix,
+                                                    const std::vector<std::string>& labels,
+                                                    const std::vector<std::vector<double>>& scores,
+                                                    const std::vector<model::GainSchedule>& schedules, Json* candidates,
+                                                    design::GainFile* g) {
+    const verify::ObserverSelection sel = verify::SelectObserverCandidate(scores, labels);
+    std::cout << "\n" << heading << ":\n";
+    for (size_t i = 0; i < labels.size(); ++i) {
+      const char* mark = static_cast<int>(i) == sel.selected ? "* " : sel.tied[i] ? "= " : "  ";
+      const size_t size = schedules[i].fitted() ? schedules[i].row_gains.size() : schedules[i].classes.size();
+      std::string line = fmt::format("{}{:<52} {:>8}", mark, labels[i], size);
+      for (double x : scores[i]) line += fmt::format(" {:>10.4f}", x);
+      line += sel.eligible[i] ? fmt::format(" {:>10.4f} {:>9.2g}", sel.mean[i], sel.spread[i]) : std::string(" -");
+      std::cout << line << "\n";
+      (*candidates)[i]["mean_rmse"] = sel.eligible[i] ? Json(sel.mean[i]) : Json(nullptr);
+      (*candidates)[i]["tied_with_best"] = static_cast<bool>(sel.tied[i]);
+    }
+    std::cout << sel.reason << "\n";
+    if (!o_.candidates_dir.empty())
+      for (size_t i = 1; i < schedules.size(); ++i)
+        if (schedules[i].present()) {
+          design::GainFile candidate = *g;
+          candidate.schedule = schedules[i];
+          schedule_files_.emplace_back(fmt::format("{}-{}.json", prefix, i), std::move(candidate));
+        }
+    g->schedule = schedules[sel.selected];
+    return sel;
+  }
+
   // Stage 7 (--schedule): the selected design with a gain scheduled on the regime
   // (verify/gain_schedule_design.h), one candidate per (q, r), the design without a schedule
   // first (preferred within the spread); every schedule is designed on the training runs.
@@ -375,28 +434,81 @@ class TuneObserverRun {
        }
       }
     }
-    const verify::ObserverSelection sel = verify::SelectObserverCandidate(scores, labels);
-    std::cout << "\nschedule on the selected design (correction interval H = " << base_horizon_ << " steps):\n";
-    for (size_t i = 0; i < labels.size(); ++i) {
-      const char* mark = static_cast<int>(i) == sel.selected ? "* " : sel.tied[i] ? "= " : "  ";
-      std::string line = fmt::format("{}{:<52} {:>8}", mark, labels[i], schedules[i].classes.size());
-      for (double x : scores[i]) line += fmt::format(" {:>10.4f}", x);
-      line += sel.eligible[i] ? fmt::format(" {:>10.4f} {:>9.2g}", sel.mean[i], sel.spread[i]) : std::string(" -");
-      std::cout << line << "\n";
-      candidates[i]["mean_rmse"] = sel.eligible[i] ? Json(sel.mean[i]) : Json(nullptr);
-      candidates[i]["tied_with_best"] = static_cast<bool>(sel.tied[i]);
-    }
-    std::cout << sel.reason << "\n";
-    if (!o_.candidates_dir.empty())
-      for (size_t i = 1; i < schedules.size(); ++i)
-        if (schedules[i].present()) {
-          design::GainFile candidate = *g;
-          candidate.schedule = schedules[i];
-          schedule_files_.emplace_back(fmt::format("schedule-{}.json", i), std::move(candidate));
-        }
-    g->schedule = schedules[sel.selected];
+    const verify::ObserverSelection sel = ChooseScheduleCandidate(
+        fmt::format("schedule on the selected design (correction interval H = {} steps)", base_horizon_), "schedule",
+        labels, scores, schedules, &candidates, g);
     return {{"rule", "the same rule over the selected design without a schedule (first) and with a schedule per (q, r)"},
             {"correction_interval_steps", base_horizon_},
+            {"candidates", candidates},
+            {"selected", labels[sel.selected]},
+            {"reason", sel.reason}};
+  }
+
+  // Stage 7b (--fitted): the selected design with gain rows fitted to the training runs
+  // (verify/fitted_gain_design.h), one candidate per (lambda, radius). A fitted candidate's
+  // score on run j is that of the rows fitted on the other runs (leave one run out), so a
+  // fit is never scored on the run it was fitted to; with one training run it is scored on
+  // that run and the record says so. The rows written are fitted on every run.
+  Json ChooseFitted(const Candidate& base, design::GainFile* g) {
+    const model::ActmModel model(context_->scenario.network);
+    verify::EstimationStudyOptions eo;
+    eo.estimators = {"observer"};
+    const bool held_out = runs_.size() >= 2;
+    std::vector<std::vector<double>> scores = {base.rmse};
+    std::vector<std::string> labels = {"no schedule"};
+    std::vector<model::GainSchedule> schedules(1);
+    Json candidates = Json::array();
+    candidates.push_back({{"label", labels[0]}, {"rows", 0}, {"training_rmse", base.rmse}});
+    auto score = [&](const model::GainSchedule& s, const verify::TrainingRun& t) {
+      design::GainFile candidate = *g;
+      candidate.schedule = s;
+      return verify::RunEstimators(model, t.geometry, t.Data(), &candidate, eo, nullptr, nullptr).front().metrics.rmse;
+    };
+    for (int radius : o_.fitted_radii) {
+      for (double lambda : o_.fitted_lambdas) {
+        verify::FittedGainOptions fo;
+        fo.regularisation = lambda;
+        fo.neighbourhood_radius = radius;
+        fo.key_threshold_fraction = o_.fitted_threshold;
+        fo.min_pattern_steps = o_.fitted_min_steps;
+        fo.iterations = o_.fitted_iterations;
+        std::vector<std::string> notes;
+        model::GainSchedule all = verify::FitGainRows(model, *g, runs_, fo, &notes);
+        std::vector<double> rmse;
+        for (size_t j = 0; j < runs_.size(); ++j) {
+          if (!held_out) {
+            rmse.push_back(score(all, runs_[j]));
+            continue;
+          }
+          std::vector<verify::TrainingRun> others;
+          for (size_t i = 0; i < runs_.size(); ++i)
+            if (i != j) others.push_back(runs_[i]);
+          rmse.push_back(score(verify::FitGainRows(model, *g, others, fo), runs_[j]));
+        }
+        labels.push_back(fmt::format("fitted rows, lambda {:.0e}, radius {}", lambda, radius));
+        std::string line;
+        for (double x : rmse) line += fmt::format(" {:.4f}", x);
+        std::cerr << fmt::format("tune-observer: {}: {} rows; {} RMSE{}\n", labels.back(), all.row_gains.size(),
+                                 held_out ? "held-out" : "training", line);
+        candidates.push_back({{"label", labels.back()},
+                              {"regularisation", lambda},
+                              {"neighbourhood_radius", radius},
+                              {"rows", all.row_gains.size()},
+                              {"notes", notes},
+                              {"training_rmse", rmse}});
+        if (!all.present()) rmse.clear();  // nothing fitted: not a candidate
+        scores.push_back(std::move(rmse));
+        schedules.push_back(std::move(all));
+      }
+    }
+    const verify::ObserverSelection sel = ChooseScheduleCandidate(
+        fmt::format("fitted gain rows on the selected design ({})",
+                    held_out ? "each run scored by the rows fitted on the other runs"
+                             : "one training run: scored on the run it was fitted to"),
+        "fitted", labels, scores, schedules, &candidates, g);
+    return {{"rule", "the same rule over the selected design without a schedule (first) and with rows fitted per "
+                     "(lambda, radius)"},
+            {"scores", held_out ? "each run by the rows fitted on the other runs" : "the run the rows were fitted to"},
             {"candidates", candidates},
             {"selected", labels[sel.selected]},
             {"reason", sel.reason}};
@@ -422,6 +534,7 @@ class TuneObserverRun {
     design::GainFile g = *grid_[sel.selected].gains;
     Json tuning = TuningJson(sel);
     if (o_.schedule) tuning["schedule"] = ChooseSchedule(grid_[sel.selected], &g);
+    if (Fitted()) tuning["fitted"] = ChooseFitted(grid_[sel.selected], &g);
     g.tuning_json = tuning.dump();
     if (!o_.candidates_dir.empty()) {
       model::WriteDirectoryAtomically(o_.candidates_dir, [&](const std::filesystem::path& dir) {
@@ -518,12 +631,41 @@ void RegisterTuneObserver(CLI::App& app, CommandResult& result) {
                   "a class is designed when the training truth spends at least this many steps in it (default: the "
                   "longest sensor period)")
       ->check(CLI::Range(0, 100000000));
+  CLI::Option* fitted = cmd->add_flag(
+      "--fitted,!--no-fitted", o->fitted,
+      "also try the selected design with gain rows fitted to the training runs (the default; --no-fitted leaves it "
+      "out, and so does --schedule; docs/decisions.md, \"Gain rows fitted to the training runs\"): per section row "
+      "and local regime pattern of the estimate, the regularised least-squares row; one candidate per (lambda, "
+      "radius), each run scored by the rows fitted on the other runs, kept only when the rule prefers it to the "
+      "design without a schedule");
+  cmd->add_option("--fitted-lambdas", o->fitted_lambdas,
+                  "the fit's regularisation weights lambda [(veh/m)^2], the first preferred within the spread (default "
+                  "10,3,1,0.3,0.1,0.03,0.01)")
+      ->delimiter(',');
+  cmd->add_option("--fitted-radii", o->fitted_radii,
+                  "the local patterns' radii r: sections i - r .. i + r (default 1)")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 2));
+  cmd->add_option("--fitted-threshold", o->fitted_threshold,
+                  "the key's threshold fraction f: a section is congested above rho_c + f (rho_m - rho_c) (default 0)")
+      ->check(CLI::Range(0.0, 0.999));
+  cmd->add_option("--fitted-min-steps", o->fitted_min_steps,
+                  "a (row, pattern) is fitted when the training runs have at least this many correction steps with it "
+                  "(default 10)")
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--fitted-iterations", o->fitted_iterations,
+                  "fits, each on the observer re-run with the previous fit (default 3)")
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--out", d.out, "the chosen gain file (JSON)")->required();
   cmd->add_option("--candidates", o->candidates_dir,
                   "also write every certified candidate's gain file, DIR/candidate-N.json in grid order, and with "
                   "--schedule the selected design with each schedule, DIR/schedule-N.json in the schedule table's order "
+                  "(with --fitted DIR/fitted-N.json in the fitted table's order) "
                   "(no tuning record: only --out is the tuned design)");
-  cmd->callback([o, &result]() { result.exit_code = TuneObserverRun(*o).Run(); });
+  cmd->callback([o, fitted, &result]() {
+    o->fitted_given = fitted->count() > 0;
+    result.exit_code = TuneObserverRun(*o).Run();
+  });
 }
 
 }  // namespace rampart::cli

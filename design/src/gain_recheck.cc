@@ -283,6 +283,16 @@ bool RecheckSchedule(const GainFile& g, const model::Network& net, const MatrixX
               model::ScheduleKeyThresholds(g.region.upper, net.JamDensities(), s.key_threshold_fraction, s.num_sections),
               s.key_thresholds, fmt::format("the region's upper bound + {:g} (rho_m - upper)", s.key_threshold_fraction));
   if (cmp->failed()) return false;
+  if (s.fitted()) {
+    // Fitted rows (verify/fitted_gain_design.h) come from training runs the file does not
+    // hold: their numbers cannot be derived again. What is checked: the thresholds above,
+    // and that the reader accepted the rows (sections, patterns other than 0, sizes).
+    r->derived.push_back(fmt::format("schedule: {} fitted rows on the key thresholds of the region; the rows come from "
+                                     "training runs the file does not hold and are not derived again; not part of the "
+                                     "certificate",
+                                     s.row_gains.size()));
+    return true;
+  }
   // The Riccati iteration settles to a relative 1e-10: the derived gain agrees to rounding.
   constexpr double kScheduleTolerance = 1e-7;
   for (size_t c = 0; c < s.classes.size(); ++c) {

@@ -45,6 +45,7 @@ BOOST_AUTO_TEST_CASE(records_the_training_runs_the_grid_and_the_selection) {
   BOOST_TEST((t.at("training").at("seeds") == nlohmann::json::array({5, 6, 7})));
   BOOST_TEST(t.at("training").at("test_seed") == 3);
   BOOST_TEST(t.at("training").at("weights_seed") == 4);
+  BOOST_TEST(t.contains("fitted"));  // the fitted rows are a stage of the default
   const nlohmann::json& c = t.at("candidates");
   BOOST_TEST_REQUIRE(c.size() == 4u);
   BOOST_TEST(c[0].at("weights_horizon_steps") == 60);  // 1x: the longest period, 60 s
@@ -88,6 +89,7 @@ BOOST_AUTO_TEST_CASE(schedule_candidates_are_chosen_by_the_same_rule) {
   BOOST_TEST(Contains(r.out, "schedule on the selected design"), r.out);
   const nlohmann::json g = nlohmann::json::parse(ReadText(box.dir / "g.json"));
   const nlohmann::json& s = g.at("tuning").at("schedule");
+  BOOST_TEST(!g.at("tuning").contains("fitted"));  // --schedule replaces the fitted stage
   // q / r: 0.1, 0.01 and 1 (1e-6 / 1e-6); 1e-6 / 1e-5 repeats 0.1 and is left out.
   const nlohmann::json& c = s.at("candidates");
   BOOST_TEST_REQUIRE(c.size() == 7u);
@@ -99,16 +101,59 @@ BOOST_AUTO_TEST_CASE(schedule_candidates_are_chosen_by_the_same_rule) {
                  {"--schedule-r"}, box.Entries());
 }
 
+// --fitted on a congested variant (demand above the sections' capacity): the fitted
+// candidates are scored by the same rule against the design without a schedule, each file
+// of --candidates runs in estimate and passes check-gains, and a malformed row is bad input
+// for both (file and field named, nothing written).
+BOOST_AUTO_TEST_CASE(fitted_candidates_are_chosen_by_the_same_rule) {
+  Sandbox box;
+  nlohmann::json j = rampart::testing::ThreeCellsPaperDiagramScenario();
+  j["steps"] = 300;
+  j["inputs"]["generator"]["mainline_demand_veh_per_s"] = 0.9;
+  WriteText(box.dir / "s.json", j.dump());
+  const auto r = RunOk(box, "tune-observer --scenario s.json --training-seeds 5,6 --weights 1x --alphas 0.05 --fitted "
+                            "--fitted-lambdas 1e-2,1e-4 --fitted-min-steps 2 --candidates c --out g.json");
+  BOOST_TEST(Contains(r.out, "fitted gain rows on the selected design"), r.out);
+  const nlohmann::json g = nlohmann::json::parse(ReadText(box.dir / "g.json"));
+  const nlohmann::json& f = g.at("tuning").at("fitted");
+  BOOST_TEST(f.at("scores") == "each run by the rows fitted on the other runs");
+  const nlohmann::json& c = f.at("candidates");
+  BOOST_TEST_REQUIRE(c.size() == 3u);
+  BOOST_TEST(c[0].at("label") == "no schedule");
+  BOOST_TEST_REQUIRE(c[1].at("rows").get<int>() > 0, c.dump());
+  const std::string selected = f.at("selected");
+  BOOST_TEST(g.contains("schedule") == (selected != "no schedule"), selected);
+  const auto check = RunOk(box, "check-gains c/fitted-1.json");
+  BOOST_TEST(Contains(check.out, "fitted rows"), check.out);
+  RunOk(box, "simulate --scenario s.json --steps 60 --out sim");
+  RunOk(box, "estimate --gains c/fitted-1.json --measurements sim/measurements.csv --inputs "
+                            "sim/inputs.csv --out est");
+  BOOST_TEST(box.Exists("est/summary.json"));
+  nlohmann::json bad = nlohmann::json::parse(ReadText(box.dir / "c" / "fitted-1.json"));
+  bad["schedule"]["row_gains"][0]["pattern"] = 0;
+  WriteText(box.dir / "bad.json", bad.dump());
+  const int entries = box.Entries();
+  ExpectBadInput(box, "check-gains bad.json", {"bad.json", "schedule.row_gains[1].pattern"}, entries);
+  ExpectBadInput(box, "estimate --gains bad.json --measurements sim/measurements.csv --inputs sim/inputs.csv --out e2",
+                 {"bad.json", "schedule.row_gains[1].pattern"}, entries);
+  ExpectBadInput(box, "tune-observer --scenario s.json --training-seeds 5,6 --fitted --fitted-lambdas 0 --out h.json",
+                 {"--fitted-lambdas"}, entries);
+  ExpectBadInput(box, "tune-observer --scenario s.json --training-seeds 5,6 --fitted --schedule --out h.json",
+                 {"--fitted", "either --schedule or --fitted"}, entries);
+}
+
 // Training runs on disk (two `rampart simulate` runs): weights from the first directory,
-// every candidate scored on both, the record names the directories.
+// every candidate scored on both, the record names the directories; --no-fitted leaves out
+// the fitted stage.
 BOOST_AUTO_TEST_CASE(tunes_on_training_directories) {
   Sandbox box;
   WriteScenario(box);
   RunOk(box, "simulate --scenario s.json --seed 11 --out r1 --quiet");
   RunOk(box, "simulate --scenario s.json --seed 12 --out r2 --quiet");
   const auto r = RunOk(box, "tune-observer --scenario s.json --training r1 --training r2 --training-periods 20,20,30,60 "
-                            "--weights 1x,0.5x,none --alphas 0.05 --candidates cands --out g.json");
+                            "--weights 1x,0.5x,none --alphas 0.05 --no-fitted --candidates cands --out g.json");
   const nlohmann::json t = nlohmann::json::parse(ReadText(box.dir / "g.json")).at("tuning");
+  BOOST_TEST(!t.contains("fitted"));  // --no-fitted
   BOOST_TEST(t.at("training").at("source") == "directories");
   BOOST_TEST((t.at("training").at("directories") == nlohmann::json::array({"r1", "r2"})));
   BOOST_TEST(t.at("training").at("weights_directory") == "r1");

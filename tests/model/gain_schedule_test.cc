@@ -61,6 +61,26 @@ rm::GainFile ScheduledThreeCells(const std::vector<std::vector<int>>& classes) {
   return g;
 }
 
+/// ScheduledThreeCells without classes, in the fitted form (radius 1): section 2's row is
+/// 5 when only section 2 is congested (pattern 0b010) and 6 when sections 2 and 3 are
+/// (0b110); section 3's row is 7 when sections 2 and 3 are (pattern 0b011: sections 2, 3).
+rm::GainFile FittedThreeCells() {
+  rm::GainFile g = ScheduledThreeCells({});
+  g.schedule.neighbourhood_radius = 1;
+  g.schedule.regularisation = 0.1;
+  g.schedule.fit_iterations = 2;
+  auto row = [](int section, int pattern, double value) {
+    rm::GainSchedule::RowGain r;
+    r.section = section;
+    r.pattern = pattern;
+    r.training_steps = 40;
+    r.l = Eigen::RowVectorXd::Constant(1, value);
+    return r;
+  };
+  g.schedule.row_gains = {row(2, 0b010, 5.0), row(2, 0b110, 6.0), row(3, 0b011, 7.0)};
+  return g;
+}
+
 fs::path ScheduleTempFile(const std::string& stem) {
   return fs::temp_directory_path() / ("rampart_schedule_" + stem + "_" + std::to_string(::getpid()) + ".json");
 }
@@ -107,8 +127,9 @@ BOOST_AUTO_TEST_CASE(selection_l0_on_the_region_exact_nearest_and_ties) {
   const rm::GainFile g = ScheduledThreeCells({{2}, {2, 3}, {1}});
   const rm::GainSelector sel(g.L, g.region.upper, g.schedule);
   int chosen = 7;
+  MatrixXd workspace;
   auto pick = [&](double a, double b, double c) {
-    const MatrixXd& L = sel.Select(Eigen::Vector3d(a, b, c), &chosen);
+    const MatrixXd& L = sel.Select(Eigen::Vector3d(a, b, c), &workspace, &chosen);
     return L(0, 0);
   };
   BOOST_TEST(pick(0.01, 0.02, 0.03) == 0.0);  // on the upper bound: not congested, L0
@@ -127,7 +148,7 @@ BOOST_AUTO_TEST_CASE(selection_l0_on_the_region_exact_nearest_and_ties) {
   rm::GainFile none = g;
   none.schedule.classes.clear();
   const rm::GainSelector empty(none.L, none.region.upper, none.schedule);
-  BOOST_TEST(empty.Select(Eigen::Vector3d(0.05, 0.05, 0.05), &chosen)(0, 0) == 0.0);
+  BOOST_TEST(empty.Select(Eigen::Vector3d(0.05, 0.05, 0.05), &workspace, &chosen)(0, 0) == 0.0);
   BOOST_TEST(chosen == -1);
 }
 
@@ -214,6 +235,78 @@ BOOST_AUTO_TEST_CASE(reader_names_the_bad_schedule_field) {
   nlohmann::json switched = good;
   switched["formulation"] = "switched";
   BOOST_TEST(ReadMessage("switched", switched.dump()).find("field 'schedule'") != std::string::npos);
+}
+
+// The fitted form: each section's row from its local pattern, L0's row where the file has
+// none and always in free flow (pattern 0), the gain L0 itself when no row is fitted's.
+BOOST_AUTO_TEST_CASE(fitted_rows_follow_the_local_pattern) {
+  BOOST_TEST(rm::LocalPattern(0b110, 2, 1, 3) == 0b110);  // sections 1..3 of key {2, 3}: bits 1, 2
+  BOOST_TEST(rm::LocalPattern(0b110, 3, 1, 3) == 0b011);  // sections 2..4: 2, 3 set, 4 outside
+  BOOST_TEST(rm::LocalPattern(0b001, 1, 1, 3) == 0b010);  // section 0 outside, section 1 set
+  BOOST_TEST(rm::LocalPattern(0b100, 1, 0, 3) == 0);
+  const rm::GainFile g = FittedThreeCells();
+  const rm::GainSelector sel(g.L, g.region.upper, g.schedule);
+  MatrixXd workspace;
+  int chosen = 7;
+  const MatrixXd& free = sel.Select(Eigen::Vector3d(0.03, 0.03, 0.03), &workspace, &chosen);
+  BOOST_TEST(&free == &g.L);  // on the upper bound: L0 itself
+  BOOST_TEST(chosen == -1);
+  MatrixXd L = sel.Select(Eigen::Vector3d(0.01, 0.05, 0.02), &workspace, &chosen);  // {2}
+  BOOST_TEST(L(0, 0) == 0.0);  // section 1: pattern 0b100, not fitted
+  BOOST_TEST(L(1, 0) == 5.0);
+  BOOST_TEST(L(2, 0) == 0.0);  // section 3: pattern 0b001, not fitted
+  BOOST_TEST(chosen == 0);
+  L = sel.Select(Eigen::Vector3d(0.01, 0.05, 0.05), &workspace, &chosen);  // {2, 3}
+  BOOST_TEST(L(0, 0) == 0.0);
+  BOOST_TEST(L(1, 0) == 6.0);
+  BOOST_TEST(L(2, 0) == 7.0);
+  BOOST_TEST(chosen == 1);
+  // {1}: no section's pattern is fitted, so L0 (not the workspace of the last call).
+  const MatrixXd& none = sel.Select(Eigen::Vector3d(0.05, 0.02, 0.02), &workspace, &chosen);
+  BOOST_TEST(&none == &g.L);
+  BOOST_TEST(chosen == -1);
+}
+
+BOOST_AUTO_TEST_CASE(fitted_rows_round_trip_and_the_reader_names_bad_fields) {
+  const rm::GainFile g = FittedThreeCells();
+  const fs::path path = ScheduleTempFile("fitted_round_trip");
+  std::ofstream(path) << rm::EncodeGainJson(g);
+  const rm::GainFile back = rm::ReadGainFile(path.string());
+  fs::remove(path);
+  BOOST_REQUIRE(back.schedule.fitted());
+  BOOST_TEST(back.schedule.classes.empty());
+  BOOST_TEST(back.schedule.neighbourhood_radius == 1);
+  BOOST_TEST(back.schedule.regularisation == 0.1);
+  BOOST_TEST(back.schedule.fit_iterations == 2);
+  BOOST_REQUIRE(back.schedule.row_gains.size() == 3u);
+  BOOST_TEST(back.schedule.row_gains[1].section == 2);
+  BOOST_TEST(back.schedule.row_gains[1].pattern == 0b110);
+  BOOST_TEST(back.schedule.row_gains[1].training_steps == 40);
+  BOOST_TEST(back.schedule.row_gains[2].l(0) == 7.0);
+  BOOST_TEST(rm::EncodeGainMat(g).find("schedule_row_gains") != std::string::npos);
+  const nlohmann::json good = nlohmann::json::parse(rm::EncodeGainJson(g));
+  struct Case {
+    std::string stem, field;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"radius", "schedule.neighbourhood_radius", [](nlohmann::json& s) { s["neighbourhood_radius"] = 3; }},
+      {"lambda", "schedule.regularisation", [](nlohmann::json& s) { s["regularisation"] = -1.0; }},
+      {"rows", "schedule.row_gains", [](nlohmann::json& s) { s["row_gains"] = nlohmann::json::array(); }},
+      {"section", "schedule.row_gains[1].section", [](nlohmann::json& s) { s["row_gains"][0]["section"] = 4; }},
+      {"free", "schedule.row_gains[1].pattern", [](nlohmann::json& s) { s["row_gains"][0]["pattern"] = 0; }},
+      {"pattern", "schedule.row_gains[1].pattern", [](nlohmann::json& s) { s["row_gains"][0]["pattern"] = 8; }},
+      {"order", "schedule.row_gains[2].pattern", [](nlohmann::json& s) { s["row_gains"][1]["pattern"] = 0b010; }},
+      {"width", "schedule.row_gains[3].l", [](nlohmann::json& s) { s["row_gains"][2]["l"] = {1.0, 2.0}; }},
+      {"entry", "schedule.row_gains[3].l[1]", [](nlohmann::json& s) { s["row_gains"][2]["l"][0] = "x"; }},
+      {"both", "schedule.classes", [](nlohmann::json& s) { s["classes"] = nlohmann::json::array(); }},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json edited = good;
+    c.edit(edited["schedule"]);
+    const std::string message = ReadMessage(c.stem, edited.dump());
+    BOOST_TEST(message.find("field '" + c.field + "'") != std::string::npos, c.stem << ": " << message);
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -61,13 +61,14 @@ Eigen::MatrixXd RunObserver(const model::ActmModel& model, const model::Simulati
   xhat.col(0) = xhat0;
   model::StepInputs in;
   Eigen::VectorXd innovation(C.rows()), next(n);
+  Eigen::MatrixXd gain_workspace(n, C.rows());  // the fitted schedule's composed gain
   for (int k = 0; k < K; ++k) {
     sim.inputs.Get(k, &in);
     innovation = sim.measurements.col(k);
     innovation.noalias() -= C * xhat.col(k);
     model.Step(xhat.col(k), in, next);
     if (selector)
-      next.noalias() += selector->Select(xhat.col(k)) * innovation;
+      next.noalias() += selector->Select(xhat.col(k), &gain_workspace) * innovation;
     else
       next.noalias() += L * innovation;
     xhat.col(k + 1) = next;

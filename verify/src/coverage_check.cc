@@ -255,6 +255,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
   }
   Eigen::VectorXd xhat = o.initial_density_fraction * critical, xi(n), f_true(n), f_hat(n), f_obs(n), e(n), a(n);
   Eigen::VectorXd y(p), w1(n), w2(p), w_group_sq(num_groups);
+  Eigen::MatrixXd gain_workspace(n, p);  // the fitted schedule's composed gain
   y = g.C * xhat;  // before a sensor's first reading: no innovation
   model::StepInputs truth_step = nominal, est_step;
   model::MinGraph graph;
@@ -274,7 +275,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     model.UpdateMinGraph(truth_step, &graph);
     bool any = false;
     int scheduled = -1;  // -1: L0, the certified gain
-    const Eigen::MatrixXd& observer_gain = selector ? selector->Select(xhat, &scheduled) : g.L;
+    const Eigen::MatrixXd& observer_gain = selector ? selector->Select(xhat, &gain_workspace, &scheduled) : g.L;
     for (int c = 0; c < num_classes; ++c) {
       applicable[c] = scheduled < 0 && InRegionWithGraph(*classes.regions[c], graph, x, &values, &regime) &&
                       InRegionWithGraph(*classes.regions[c], graph, xhat, &values, &regime);

@@ -52,10 +52,12 @@ std::string ObserverSettings(const model::GainFile& g, bool projection) {
   const model::GainSchedule& s = g.schedule;
   return fmt::format("gain file: formulation {}, region {}, mu = {:.4g}{}{}", g.formulation, g.region.name, g.mu,
                      projection ? ", P-norm projection onto [0, rho_m]" : "",
-                     s.present() ? fmt::format(", schedule of {} classes (q = {:.0e}, r = {:.0e}, H = {})",
-                                               s.classes.size(), s.process_noise_variance,
-                                               s.measurement_noise_variance, s.correction_interval_steps)
-                                 : "");
+                     s.fitted()    ? fmt::format(", {} gain rows fitted to the training runs (lambda {:g}, radius {})",
+                                                 s.row_gains.size(), s.regularisation, s.neighbourhood_radius)
+                     : s.present() ? fmt::format(", schedule of {} classes (q = {:.0e}, r = {:.0e}, H = {})",
+                                                 s.classes.size(), s.process_noise_variance,
+                                                 s.measurement_noise_variance, s.correction_interval_steps)
+                                   : "");
 }
 
 }  // namespace

@@ -60,6 +60,7 @@ struct Shared {
 struct Worker {
   Eigen::VectorXd x, xhat, x_next, xhat_next, e, z, w, w_applied, y, innovation, values;
   Eigen::VectorXd xi, diff, p_diff;                // projected observer: xi and buffers
+  Eigen::MatrixXd gain_workspace;                  // the fitted schedule's composed gain
   std::unique_ptr<PNormBoxProjector> projector;    // null for the plain observer
   model::Regime regime;
   model::StepInputs inputs;
@@ -158,7 +159,7 @@ void StepTrueAndObserver(const Shared& sh, Worker& wk, RunResult* result) {
   wk.innovation = wk.y;
   wk.innovation.noalias() -= g.C * wk.xhat;
   model.Step(wk.xhat, wk.inputs, wk.xhat_next);
-  const Eigen::MatrixXd& gain = sh.selector ? sh.selector->Select(wk.xhat) : g.L;
+  const Eigen::MatrixXd& gain = sh.selector ? sh.selector->Select(wk.xhat, &wk.gain_workspace) : g.L;
   wk.xhat_next.noalias() += gain * wk.innovation;
   model.Step(wk.x, wk.inputs, wk.x_next);
   wk.x_next.noalias() += g.Bw * wk.w;

@@ -70,6 +70,7 @@ MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::Gain
   out.runs = o.runs;
   out.steps = o.steps;
   Eigen::VectorXd xhat(n), next(n), innovation(p), wt(p), stack(n + p), e(n);
+  Eigen::MatrixXd gain_workspace(n, p);  // the fitted schedule's composed gain
   model::StepInputs step;
   for (int r = 0; r < o.runs; ++r) {
     const std::uint64_t seed = model::DeriveSeed(o.seed, 100 + r);
@@ -108,7 +109,7 @@ MultirateCheck CheckMultirate(const model::Scenario& scenario, const model::Gain
       out.max_staleness_noise = std::max(out.max_staleness_noise, wt.norm());
       model.Step(xhat, step, next);
       // The schedule selects L0 on the region (model/gain_schedule.h): covered steps run it.
-      next.noalias() += (selector ? selector->Select(xhat) : gains.L) * innovation;
+      next.noalias() += (selector ? selector->Select(xhat, &gain_workspace) : gains.L) * innovation;
       projector.Project(next);
       xhat = next;
     }

@@ -62,6 +62,7 @@ ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const E
   run.estimates.resize(n, K + 1);
   run.estimates.col(0) = xhat0;
   Eigen::VectorXd xhat = xhat0, next(n), innovation(p);
+  Eigen::MatrixXd gain_workspace(n, p);  // the fitted schedule's composed gain
   std::vector<int> arrived(p);
   model::StepInputs step;
   const auto start = std::chrono::steady_clock::now();
@@ -85,7 +86,7 @@ ReplayRun ReplayObserver(const model::ActmModel& model, const Eigen::Ref<const E
       // The scheduled gain of the estimate's regime: a lookup (model/gain_schedule.h).
       int chosen = -1;
       const Eigen::Ref<const Eigen::MatrixXd> gain =
-          selector ? Eigen::Ref<const Eigen::MatrixXd>(selector->Select(xhat, &chosen)) : L;
+          selector ? Eigen::Ref<const Eigen::MatrixXd>(selector->Select(xhat, &gain_workspace, &chosen)) : L;
       if (chosen >= 0) ++run.scheduled_steps;
       if (num_arrived == p) {
         next.noalias() += gain * innovation;

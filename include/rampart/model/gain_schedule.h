@@ -15,6 +15,14 @@
 // Each class's gain is the steady-state Kalman gain of its stored linearisation J_c
 // (n x n) corrected every H steps (SteadyStateKalmanGain), in every row or only in the rows
 // of the queue's tail (kalman_rows_margin), L0's elsewhere; check-gains derives it again.
+//
+// The fitted form (`row_gains` instead of `classes`; docs/decisions.md, "Gain rows fitted
+// to the training runs") schedules each row of a section on the estimate's local regime:
+//   pattern_i(xhat) = sum_{j = 0..2r} 2^j [section i - r + j exists and xhat of it > t],
+//   row i of L[k] = l_(i, pattern_i(xhat[k]))  when the file has that (row, pattern),
+//                 = row i of L0                 otherwise (always for pattern 0),
+// r the neighbourhood radius; ramp rows are L0's. The rows are fitted to training runs
+// (verify/fitted_gain_design.h), which the file does not hold.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +34,14 @@
 namespace rampart::model {
 
 struct GainSchedule {
+  /// One fitted row of the fitted form: section `section`'s row of L when its local
+  /// pattern is `pattern`.
+  struct RowGain {
+    int section = 0;                      ///< 1-based: the row of L
+    int pattern = 0;                      ///< 1 .. 2^(2r+1) - 1: bit j = section - r + j congested
+    std::int64_t training_steps = 0;      ///< correction steps of the training runs it was fitted on
+    Eigen::RowVectorXd l;                 ///< 1 x p
+  };
   struct Class {
     std::vector<int> congested_sections;  ///< 1-based, increasing, nonempty
     std::int64_t training_steps = 0;      ///< steps of the training truth in this class
@@ -47,8 +63,15 @@ struct GainSchedule {
   std::string procedure;                  ///< one line: how the classes were designed
   std::vector<std::string> training_runs; ///< the runs the linearisations came from
   std::vector<Class> classes;             ///< the first is the most frequent in training
+  /// The fitted form: r of the header (0..2), and its rows (increasing (section, pattern));
+  /// a schedule has classes or row gains, not both.
+  int neighbourhood_radius = 1;
+  double regularisation = 0.0;            ///< lambda of the fit [(veh/m)^2], a record
+  int fit_iterations = 0;                 ///< observer re-runs of the fit, a record
+  std::vector<RowGain> row_gains;
 
-  [[nodiscard]] bool present() const { return !classes.empty(); }
+  [[nodiscard]] bool present() const { return !classes.empty() || !row_gains.empty(); }
+  [[nodiscard]] bool fitted() const { return !row_gains.empty(); }
 };
 
 /// The steady-state gain of the Kalman filter for x+ = J x + w, y = C x + v, Q = q I,
@@ -68,15 +91,25 @@ bool SteadyStateKalmanGain(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eig
 bool ScheduledClassGain(const GainSchedule& schedule, const GainSchedule::Class& c, const Eigen::MatrixXd& L0,
                         const Eigen::MatrixXd& C, Eigen::MatrixXd* L);
 
+/// The local pattern of section `section` (1-based) in a key (bit i - 1: section i
+/// congested) over `sections` sections, radius r: bit j = section - r + j congested.
+int LocalPattern(std::uint64_t key, int section, int radius, int sections);
+
 /// The run-time choice of the header: a lookup and the gain's reference. Holds references
-/// to the gain file's L0 and schedule, which must outlive it. No allocation in Select.
+/// to the gain file's L0 and schedule, which must outlive it. No allocation in Select once
+/// the workspace has L0's size. Select is const and keeps no state: one selector may serve
+/// several threads, each with its own workspace.
 class GainSelector {
  public:
   /// The keys of `schedule.key_thresholds`; `upper` (the certified region's upper bound)
   /// stands in for thresholds the schedule does not have (size >= schedule.num_sections).
   GainSelector(const Eigen::MatrixXd& L0, const Eigen::VectorXd& upper, const GainSchedule& schedule);
-  /// The gain for estimate `xhat`; `chosen` receives -1 for L0, else the class index.
-  const Eigen::MatrixXd& Select(const Eigen::Ref<const Eigen::VectorXd>& xhat, int* chosen = nullptr) const;
+  /// The gain for estimate `xhat`. The class form returns L0 or a class's gain; the fitted
+  /// form composes its rows into `*workspace` (n x p) and returns it, or returns L0 when
+  /// every row is L0's. `chosen` receives -1 for L0, else the class index (the fitted form:
+  /// the number of fitted rows used minus 1).
+  const Eigen::MatrixXd& Select(const Eigen::Ref<const Eigen::VectorXd>& xhat, Eigen::MatrixXd* workspace,
+                                int* chosen = nullptr) const;
   int num_classes() const { return static_cast<int>(keys_.size()); }
 
  private:
@@ -84,6 +117,9 @@ class GainSelector {
   const GainSchedule& schedule_;
   Eigen::VectorXd thresholds_;        ///< N
   std::vector<std::uint64_t> keys_;   ///< bit i - 1 set: section i congested
+  /// The fitted form: row_index_[(section - 1) * 2^(2r+1) + pattern] = the index into
+  /// schedule.row_gains, -1 for L0's row.
+  std::vector<int> row_index_;
 };
 
 /// t of the header: upper_i + f (jam_i - upper_i) for the first `sections` entries.

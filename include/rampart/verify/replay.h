@@ -95,7 +95,7 @@ struct ReplayRun {
   std::int64_t corrections = 0;  ///< sensor readings applied
   std::int64_t skipped = 0;      ///< sensor readings not applied (NaN)
   double seconds = 0.0;
-  /// Observer with a gain schedule: correction steps at which a class's gain, not L0, was applied.
+  /// Observer with a gain schedule: correction steps at which a class's gain or a fitted row, not L0, was applied.
   std::int64_t scheduled_steps = 0;
   UnscentedKalmanFilter::Summary ukf;  ///< UKF only: counters summed over the run
 };
