@@ -3,7 +3,9 @@
 #include <boost/test/unit_test.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli/cli_sandbox.h"
 #include "rampart/model/scenario.h"
@@ -175,6 +177,36 @@ BOOST_AUTO_TEST_CASE(bad_input_files_and_options) {
   r = box.Run("simulate --scenario missing.json --out keep");
   BOOST_TEST(r.exit_code == 2);
   BOOST_TEST(ReadText(box.dir / "keep/old.txt") == "old");
+}
+
+// main.cc registers only the subcommand named by the first argument (start-up time) and
+// all of them for `--help` or an unknown name; every name must still reach its own help.
+BOOST_AUTO_TEST_CASE(every_subcommand_answers_its_own_help) {
+  Sandbox box;
+  const RunResult all = box.Run("--help");
+  BOOST_TEST_REQUIRE(all.exit_code == 0, all.err);
+  std::vector<std::string> listed;
+  const size_t section = all.out.find("Subcommands:\n");
+  BOOST_TEST_REQUIRE(section != std::string::npos, all.out);
+  std::istringstream lines(all.out.substr(section + 13));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  ", 0) == 0 && line.size() > 2 && line[2] != ' ') {
+      listed.push_back(line.substr(2, line.find(' ', 2) - 2));
+    }
+  }
+  const std::vector<std::string> expected = {
+      "simulate", "scenario", "demo",   "sdp",         "calibrate", "sumo",
+      "import",   "estimate", "design", "certify",     "check-gains", "lipschitz",
+      "verify",   "compare",  "sweep",  "layout",      "tune-observer"};
+  BOOST_TEST(listed == expected, boost::test_tools::per_element());
+  for (const std::string& name : listed) {
+    const RunResult r = box.Run(name + " --help");
+    BOOST_TEST(r.exit_code == 0, name << ": " << r.err);
+    BOOST_TEST(Contains(r.out, " " + name + " [OPTIONS]"), name << ": " << r.out);
+  }
+  const RunResult misspelt = box.Run("simulat --steps 3");
+  BOOST_TEST(misspelt.exit_code == 2);
+  BOOST_TEST(Contains(misspelt.err, "A subcommand is required"), misspelt.err);
 }
 
 BOOST_AUTO_TEST_CASE(help_and_demo) {
