@@ -118,6 +118,7 @@ const Eigen::MatrixXd& GainSelector::Select(const Eigen::Ref<const Eigen::Vector
     if (xhat[i] > thresholds_[i]) key |= std::uint64_t{1} << i;
   if (!row_index_.empty()) {
     // The fitted form: each section's row from its local pattern (pattern 0: L0's row).
+    if (workspace == nullptr) throw std::invalid_argument("GainSelector::Select: the fitted form needs a workspace");
     int used = 0;
     if (key != 0) {
       const int radius = schedule_.neighbourhood_radius, patterns = 1 << (2 * radius + 1);

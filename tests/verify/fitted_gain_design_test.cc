@@ -2,25 +2,25 @@
 // against the normal equations written out here from the procedure's definition (an
 // independent computation on the same open-loop replay), the fit lowering the training
 // RMSE of a drifting open loop, and the refusals.
+#include "rampart/verify/fitted_gain_design.h"
+
+#include <Eigen/Dense>
+#include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <boost/test/unit_test.hpp>
-#include <Eigen/Dense>
-#include <nlohmann/json.hpp>
-
+#include "../three_cells_protocol.h"
 #include "rampart/model/actm.h"
 #include "rampart/model/gain_file.h"
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
 #include "rampart/verify/estimation_study.h"
-#include "rampart/verify/fitted_gain_design.h"
 #include "rampart/verify/replay.h"
-#include "../three_cells_protocol.h"
 
 namespace rv = rampart::verify;
 namespace rm = rampart::model;
@@ -39,8 +39,12 @@ rm::Scenario FittedRowsScenario() {
 
 rv::TrainingRun FittedRowsRun(const rm::Scenario& s, std::uint64_t seed) {
   const rm::ProtocolRun run = rm::SimulateProtocol(s, seed);
-  return {"seed " + std::to_string(seed), run.estimator_inputs, run.readings, run.truth.states,
-          0.5 * s.network.CriticalDensities(), rv::GeometryOf(s, run.schedule, false)};
+  return {"seed " + std::to_string(seed),
+          run.estimator_inputs,
+          run.readings,
+          run.truth.states,
+          0.5 * s.network.CriticalDensities(),
+          rv::GeometryOf(s, run.schedule, false)};
 }
 
 /// L0 = 0 (the open loop) and a region bound of 0.4 rho_c, so most steps have congested sections.
@@ -65,7 +69,8 @@ BOOST_AUTO_TEST_CASE(one_fit_solves_the_regularised_normal_equations) {
   const rm::Scenario s = FittedRowsScenario();
   const rm::ActmModel model(s.network);
   const rv::TrainingRun run = FittedRowsRun(s, 11);
-  const int p = static_cast<int>(run.readings.rows()), n = s.network.NumStates(), N = s.network.num_sections;
+  const int p = static_cast<int>(run.readings.rows()), n = s.network.NumStates(),
+            N = s.network.num_sections;
   const rm::GainFile g = FittedRowsGains(s, p);
   rv::FittedGainOptions o;
   o.regularisation = 1e-3;
@@ -111,10 +116,13 @@ BOOST_AUTO_TEST_CASE(one_fit_solves_the_regularised_normal_equations) {
   BOOST_TEST(static_cast<int>(fit.row_gains.size()) == expected_rows);
   for (const rm::GainSchedule::RowGain& r : fit.row_gains) {
     const auto& [nn, nd] = sums.at({r.section, r.pattern});
-    const Eigen::VectorXd l = (nn + o.regularisation * Eigen::MatrixXd::Identity(p, p)).ldlt().solve(nd);
+    const Eigen::VectorXd l =
+        (nn + o.regularisation * Eigen::MatrixXd::Identity(p, p)).ldlt().solve(nd);
     BOOST_TEST(r.training_steps == steps.at({r.section, r.pattern}));
-    BOOST_TEST((r.l.transpose() - l).cwiseAbs().maxCoeff() <= 1e-9 * std::max(1.0, l.cwiseAbs().maxCoeff()),
-               "section " << r.section << ", pattern " << r.pattern << ": " << r.l << " vs " << l.transpose());
+    BOOST_TEST((r.l.transpose() - l).cwiseAbs().maxCoeff() <=
+                   1e-9 * std::max(1.0, l.cwiseAbs().maxCoeff()),
+               "section " << r.section << ", pattern " << r.pattern << ": " << r.l << " vs "
+                          << l.transpose());
   }
 }
 
@@ -134,8 +142,8 @@ BOOST_AUTO_TEST_CASE(fitted_rows_beat_the_drifting_open_loop_on_their_run) {
   BOOST_TEST(notes.size() == 4u);  // L0 and three fits
   const rm::GainSelector selector(g.L, g.region.upper, fit);
   const auto rmse = [&](const rm::GainSelector* sel) {
-    const rv::ReplayRun r =
-        rv::ReplayObserver(model, g.L, run.geometry.sensor_states, run.inputs, run.readings, run.x0, nullptr, sel);
+    const rv::ReplayRun r = rv::ReplayObserver(model, g.L, run.geometry.sensor_states, run.inputs,
+                                               run.readings, run.x0, nullptr, sel);
     return rv::ComputeMetrics(s.network, run.truth, r.estimates).rmse;
   };
   const double open = rmse(nullptr), fitted = rmse(&selector);
@@ -159,7 +167,8 @@ BOOST_AUTO_TEST_CASE(invalid_options_and_runs_are_refused) {
   BOOST_CHECK_THROW(rv::FitGainRows(model, g, {}, rv::FittedGainOptions{}), std::invalid_argument);
   rm::GainFile wrong = g;
   wrong.L = Eigen::MatrixXd::Zero(g.L.rows(), g.L.cols() + 1);
-  BOOST_CHECK_THROW(rv::FitGainRows(model, wrong, {run}, rv::FittedGainOptions{}), std::invalid_argument);
+  BOOST_CHECK_THROW(rv::FitGainRows(model, wrong, {run}, rv::FittedGainOptions{}),
+                    std::invalid_argument);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

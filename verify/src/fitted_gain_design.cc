@@ -1,15 +1,15 @@
 // Gain rows fitted to training runs (include/rampart/verify/fitted_gain_design.h).
 #include "rampart/verify/fitted_gain_design.h"
 
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <stdexcept>
 #include <utility>
-
-#include <Eigen/Cholesky>
-#include <fmt/format.h>
 
 #include "rampart/verify/replay.h"
 
@@ -42,7 +42,8 @@ struct RowSums {
 
 // Step 2 of the procedure on one run's replay: the sums of every (section, pattern).
 void Accumulate(const model::ActmModel& model, const TrainingRun& run, const Eigen::MatrixXd& xhat,
-                const Eigen::VectorXd& thresholds, int radius, std::map<std::pair<int, int>, RowSums>* sums) {
+                const Eigen::VectorXd& thresholds, int radius,
+                std::map<std::pair<int, int>, RowSums>* sums) {
   const int n = model.num_states(), N = static_cast<int>(thresholds.size());
   const int p = static_cast<int>(run.readings.rows()), K = static_cast<int>(xhat.cols()) - 1;
   Eigen::VectorXd nu(p), f(n);
@@ -79,32 +80,38 @@ void Accumulate(const model::ActmModel& model, const TrainingRun& run, const Eig
 }  // namespace
 
 model::GainSchedule FitGainRows(const model::ActmModel& model, const model::GainFile& gains,
-                                const std::vector<TrainingRun>& runs, const FittedGainOptions& options,
-                                std::vector<std::string>* notes) {
+                                const std::vector<TrainingRun>& runs,
+                                const FittedGainOptions& options, std::vector<std::string>* notes) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("FitGainRows: " + error);
   if (runs.empty()) throw std::invalid_argument("FitGainRows: no training run");
   const model::Network& net = model.network();
   const int n = model.num_states(), N = net.num_sections, p = static_cast<int>(gains.L.cols());
-  if (N > 64) throw std::invalid_argument("FitGainRows: a schedule's key covers at most 64 sections");
+  if (N > 64)
+    throw std::invalid_argument("FitGainRows: a schedule's key covers at most 64 sections");
   if (gains.region.upper.size() != n || gains.L.rows() != n)
     throw std::invalid_argument("FitGainRows: the gain file does not fit the model");
   for (const TrainingRun& run : runs)
-    if (run.truth.rows() != n || run.readings.rows() != p || run.truth.cols() != run.readings.cols() ||
+    if (run.truth.rows() != n || run.readings.rows() != p ||
+        run.truth.cols() != run.readings.cols() ||
         static_cast<int>(run.geometry.sensor_states.size()) != p)
-      throw std::invalid_argument(fmt::format("FitGainRows: the training run {} does not fit the gain file", run.name));
+      throw std::invalid_argument(
+          fmt::format("FitGainRows: the training run {} does not fit the gain file", run.name));
   model::GainSchedule s;
   s.num_sections = N;
   s.neighbourhood_radius = options.neighbourhood_radius;
   s.regularisation = options.regularisation;
   s.key_threshold_fraction = options.key_threshold_fraction;
-  s.key_thresholds =
-      model::ScheduleKeyThresholds(gains.region.upper, net.JamDensities(), options.key_threshold_fraction, N);
+  s.key_thresholds = model::ScheduleKeyThresholds(gains.region.upper, net.JamDensities(),
+                                                  options.key_threshold_fraction, N);
   for (const TrainingRun& run : runs) s.training_runs.push_back(run.name);
   s.procedure = fmt::format(
-      "per section row and local pattern (sections i - {0} .. i + {0} of the estimate above rho_c + {1:g} (rho_m - "
-      "rho_c)) with at least {2} correction steps of the training runs: the row minimising the squared one-step "
-      "residual of the truth plus {3:g} |l - L0_i|^2, refitted {4} times on the observer re-run with the fitted "
+      "per section row and local pattern (sections i - {0} .. i + {0} of the estimate above rho_c "
+      "+ {1:g} (rho_m - "
+      "rho_c)) with at least {2} correction steps of the training runs: the row minimising the "
+      "squared one-step "
+      "residual of the truth plus {3:g} |l - L0_i|^2, refitted {4} times on the observer re-run "
+      "with the fitted "
       "gains (the iteration of least training RMSE kept); L0's rows elsewhere",
       options.neighbourhood_radius, options.key_threshold_fraction, options.min_pattern_steps,
       options.regularisation, options.iterations);
@@ -117,16 +124,19 @@ model::GainSchedule FitGainRows(const model::ActmModel& model, const model::Gain
     {
       const model::GainSelector selector(gains.L, gains.region.upper, current);
       for (const TrainingRun& run : runs) {
-        const ReplayRun replay = ReplayObserver(model, gains.L, run.geometry.sensor_states, run.inputs, run.readings,
-                                                run.x0, nullptr, current.present() ? &selector : nullptr);
+        const ReplayRun replay =
+            ReplayObserver(model, gains.L, run.geometry.sensor_states, run.inputs, run.readings,
+                           run.x0, nullptr, current.present() ? &selector : nullptr);
         rmse += ComputeMetrics(net, run.truth, replay.estimates).rmse;
         if (it < options.iterations)
-          Accumulate(model, run, replay.estimates, s.key_thresholds, options.neighbourhood_radius, &sums);
+          Accumulate(model, run, replay.estimates, s.key_thresholds, options.neighbourhood_radius,
+                     &sums);
       }
     }
     if (it > 0) {
       if (notes)
-        notes->push_back(fmt::format("fit {}: {} rows, summed training RMSE {:.4f}", it, current.row_gains.size(), rmse));
+        notes->push_back(fmt::format("fit {}: {} rows, summed training RMSE {:.4f}", it,
+                                     current.row_gains.size(), rmse));
       if (rmse < best_rmse) {
         best_rmse = rmse;
         best = current;
@@ -138,14 +148,16 @@ model::GainSchedule FitGainRows(const model::ActmModel& model, const model::Gain
     // Step 3: the regularised least-squares row of every (section, pattern) with enough steps.
     model::GainSchedule next = s;
     next.fit_iterations = it + 1;
-    const Eigen::MatrixXd lambda_identity = options.regularisation * Eigen::MatrixXd::Identity(p, p);
+    const Eigen::MatrixXd lambda_identity =
+        options.regularisation * Eigen::MatrixXd::Identity(p, p);
     for (const auto& [key, sum] : sums) {  // std::map: increasing (section, pattern)
       if (sum.steps < options.min_pattern_steps) continue;
       model::GainSchedule::RowGain g;
       g.section = key.first;
       g.pattern = key.second;
       g.training_steps = sum.steps;
-      const Eigen::VectorXd rhs = sum.nd + options.regularisation * gains.L.row(key.first - 1).transpose();
+      const Eigen::VectorXd rhs =
+          sum.nd + options.regularisation * gains.L.row(key.first - 1).transpose();
       g.l = (sum.nn + lambda_identity).ldlt().solve(rhs).transpose();
       if (!g.l.allFinite()) continue;
       next.row_gains.push_back(std::move(g));

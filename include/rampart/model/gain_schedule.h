@@ -107,7 +107,8 @@ class GainSelector {
   /// The gain for estimate `xhat`. The class form returns L0 or a class's gain; the fitted
   /// form composes its rows into `*workspace` (n x p) and returns it, or returns L0 when
   /// every row is L0's. `chosen` receives -1 for L0, else the class index (the fitted form:
-  /// the number of fitted rows used minus 1).
+  /// the number of fitted rows used minus 1). Throws std::invalid_argument when the fitted
+  /// form is given no workspace.
   const Eigen::MatrixXd& Select(const Eigen::Ref<const Eigen::VectorXd>& xhat, Eigen::MatrixXd* workspace,
                                 int* chosen = nullptr) const;
   int num_classes() const { return static_cast<int>(keys_.size()); }

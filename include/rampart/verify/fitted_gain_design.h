@@ -17,7 +17,7 @@ namespace rampart::verify {
 struct FittedGainOptions {
   /// lambda [(veh/m)^2]: the weight of |l - L0_i|^2 against the summed squared residuals.
   double regularisation = 1e-3;
-  int neighbourhood_radius = 1;        ///< r of model/gain_schedule.h, 0..2
+  int neighbourhood_radius = 1;         ///< r of model/gain_schedule.h, 0..2
   double key_threshold_fraction = 0.0;  ///< model::GainSchedule::key_threshold_fraction
   /// A (row, pattern) is fitted when the training runs have at least this many correction
   /// steps with it (fewer: L0's row).
@@ -40,7 +40,8 @@ struct FittedGainOptions {
 /// is not present()). Throws std::invalid_argument on invalid options, an empty `runs` or
 /// runs that do not fit the model and the gain file.
 model::GainSchedule FitGainRows(const model::ActmModel& model, const model::GainFile& gains,
-                                const std::vector<TrainingRun>& runs, const FittedGainOptions& options,
+                                const std::vector<TrainingRun>& runs,
+                                const FittedGainOptions& options,
                                 std::vector<std::string>* notes = nullptr);
 
 }  // namespace rampart::verify
