@@ -275,6 +275,20 @@ InteriorPoint::Candidate InteriorPoint::AcceptCleanedRay(const std::vector<Matri
   return Candidate::kRejected;
 }
 
+void AppendRun(const SolverSummary& run, SolverSummary* summary) {
+  summary->iterations += run.iterations;
+  summary->schur_seconds += run.schur_seconds;
+  summary->factorization_seconds += run.factorization_seconds;
+  summary->step_seconds += run.step_seconds;
+  summary->total_seconds += run.total_seconds;
+  summary->factorization_retries += run.factorization_retries;
+  const int offset = static_cast<int>(summary->log.size());
+  for (IterationLog row : run.log) {
+    row.iteration += offset;
+    summary->log.push_back(row);
+  }
+}
+
 namespace {
 
 /// Phase-1 problem for a suspected primal infeasibility (docs/sdp-solver.md):
@@ -303,17 +317,7 @@ void AppendPhaseOne(const SolverSummary& s1, SolverSummary* summary) {
   summary->phase_one_ran = true;
   summary->phase_one_status = s1.status;
   summary->phase_one_iterations = s1.iterations;
-  summary->iterations += s1.iterations;
-  summary->schur_seconds += s1.schur_seconds;
-  summary->factorization_seconds += s1.factorization_seconds;
-  summary->step_seconds += s1.step_seconds;
-  summary->total_seconds += s1.total_seconds;
-  summary->factorization_retries += s1.factorization_retries;
-  const int offset = static_cast<int>(summary->log.size());
-  for (IterationLog row : s1.log) {
-    row.iteration += offset;
-    summary->log.push_back(row);
-  }
+  AppendRun(s1, summary);
 }
 
 /// Either a phase-1 iterate already passed a ray test on the original constraints

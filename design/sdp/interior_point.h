@@ -294,4 +294,16 @@ class InteriorPoint {
 void RunPhaseOne(const Problem& problem, const SolverOptions& options, SolverSummary* summary,
                  Solution* solution);
 
+/// Adds a further run's iterations, times, factorization retries and log rows (numbered
+/// on from the summary's) to *summary (phase 1, the NT retry).
+void AppendRun(const SolverSummary& run, SolverSummary* summary);
+
+/// The NT retry after an undecided HKM run (solver.cc; docs/sdp-solver.md, "Retry with
+/// the NT direction"): when the HKM run, and phase 1 if it ran, ended kInsufficientProgress
+/// or kNumericalError, solves the problem again from the start with the NT direction in
+/// the iterations left, and keeps that run when it ends Solved or AlmostSolved. Updates
+/// *summary and *solution.
+void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSummary* summary,
+                 Solution* solution);
+
 }  // namespace rampart::sdp::internal

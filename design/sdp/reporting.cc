@@ -72,12 +72,15 @@ bool FromString(const std::string& name, ChordalMode* mode) { return io::ValueOf
 std::string SolverSummary::BriefReport() const {
   return fmt::format(
       "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
-      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}",
+      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}{}",
       ToString(status), iterations, primal_objective, dual_objective, relative_gap,
       primal_infeasibility, dual_infeasibility, total_seconds,
       phase_one_ran ? fmt::format(" (phase 1: {} iterations, {})", phase_one_iterations,
                                   ToString(phase_one_status))
                     : std::string(),
+      nt_retry_ran ? fmt::format(" (NT retry: {} iterations, {})", nt_retry_iterations,
+                                 ToString(nt_retry_status))
+                   : std::string(),
       chordal_used ? fmt::format(" [{} cliques, largest {}]", num_cliques, largest_clique)
                    : std::string());
 }
@@ -103,6 +106,10 @@ std::string SolverSummary::FullReport() const {
                        phase_one_iterations, ToString(phase_one_status));
   } else {
     out += "  phase 1                not run\n";
+  }
+  if (nt_retry_ran) {
+    out += fmt::format("  NT retry               ran: {} of the iterations, ended {}\n",
+                       nt_retry_iterations, ToString(nt_retry_status));
   }
   out += fmt::format("  primal objective c'x   {:.15g}\n", primal_objective);
   out += fmt::format("  dual objective F0.Y    {:.15g}\n", dual_objective);
@@ -151,6 +158,9 @@ nlohmann::json SolverSummary::ToJson() const {
   j["phase_one_ran"] = phase_one_ran;
   j["phase_one_status"] = ToString(phase_one_status);
   j["phase_one_iterations"] = phase_one_iterations;
+  j["nt_retry_ran"] = nt_retry_ran;
+  j["nt_retry_status"] = ToString(nt_retry_status);
+  j["nt_retry_iterations"] = nt_retry_iterations;
   if (IsInfeasible(status)) j["certificate_residual"] = certificate_residual;
   j["certificate_margin"] = certificate_margin;
   j["chordal_used"] = chordal_used;

@@ -1,6 +1,6 @@
 // rampart's SDP solver, the entry point (docs/sdp-solver.md): option checks, the choice
-// between the sparse (chordal) and the dense path, the main run and phase 1. The
-// interior-point iteration and its stages are in interior_point.h.
+// between the sparse (chordal) and the dense path, the main run, phase 1 and the NT
+// retry. The interior-point iteration and its stages are in interior_point.h.
 //
 //   primal  min c'x   s.t.  X = sum_i F_i x_i - F_0 >= 0
 //   dual    max tr(F_0 Y)  s.t.  tr(F_i Y) = c_i,  Y >= 0
@@ -10,6 +10,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
+
+#include <fmt/format.h>
 
 #include "chordal.h"
 #include "interior_point.h"
@@ -71,8 +74,71 @@ SolverSummary Solve(const Problem& problem, const SolverOptions& options, Soluti
     summary = ipm.Run(solution);
   }
   internal::RunPhaseOne(problem, options, &summary, solution);
+  internal::RetryWithNt(problem, options, &summary, solution);
   return summary;
 }
+
+namespace internal {
+
+void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSummary* summary,
+                 Solution* solution) {
+  const bool undecided = summary->status == SolverStatus::kInsufficientProgress ||
+                         summary->status == SolverStatus::kNumericalError;
+  const int iterations_left = options.max_iterations - summary->iterations;
+  const double seconds_left = options.max_time_seconds - summary->total_seconds;
+  if (!options.retry_with_nt || options.direction != SearchDirection::kHkm || !undecided ||
+      iterations_left < 1 || !(seconds_left > 0.0)) {
+    return;
+  }
+  SolverOptions nt = options;
+  nt.direction = SearchDirection::kNt;
+  nt.max_iterations = iterations_left;
+  nt.max_time_seconds = seconds_left;
+  if (options.verbosity > 0) {
+    fmt::print(stderr, "NT retry: the HKM run ended {}; again from the start with NT\n",
+               ToString(summary->status));
+  }
+  Solution nt_solution;
+  SolverSummary retry;
+  {
+    InteriorPoint ipm(problem, nt);
+    retry = ipm.Run(&nt_solution);
+  }
+  // Only an optimum is taken from the retry: infeasibility is phase 1's to prove (the NT
+  // run's own ray test is not checked against the data as phase 1's certificate is).
+  if (!IsSolutionUsable(retry.status)) {
+    AppendRun(retry, summary);
+    summary->nt_retry_ran = true;
+    summary->nt_retry_status = retry.status;
+    summary->nt_retry_iterations = retry.iterations;
+    summary->message += fmt::format("; an NT retry ended {} after {} iterations",
+                                    ToString(retry.status), retry.iterations);
+    return;
+  }
+  // The retry's optimum replaces the HKM run's result; its iterations, times and log rows
+  // follow the HKM run's (and phase 1's).
+  SolverSummary kept = retry;
+  kept.iterations = summary->iterations;
+  kept.schur_seconds = summary->schur_seconds;
+  kept.factorization_seconds = summary->factorization_seconds;
+  kept.step_seconds = summary->step_seconds;
+  kept.total_seconds = summary->total_seconds;
+  kept.factorization_retries = summary->factorization_retries;
+  kept.log = summary->log;
+  AppendRun(retry, &kept);
+  kept.phase_one_ran = summary->phase_one_ran;
+  kept.phase_one_status = summary->phase_one_status;
+  kept.phase_one_iterations = summary->phase_one_iterations;
+  kept.nt_retry_ran = true;
+  kept.nt_retry_status = retry.status;
+  kept.nt_retry_iterations = retry.iterations;
+  kept.message = fmt::format("{} (NT retry after the HKM run ended {}: {})", retry.message,
+                             ToString(summary->status), summary->message);
+  *summary = kept;
+  if (solution != nullptr) *solution = std::move(nt_solution);
+}
+
+}  // namespace internal
 
 double EstimateWorkspaceBytes(const Problem& problem) {
   double block_entries = 4.0;  // phase 1's extra 2 x 2 block

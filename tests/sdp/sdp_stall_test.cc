@@ -295,6 +295,85 @@ const char kTrial282[] = R"(16
 0 1 4 8 -1.4462708976081222
 0 1 5 8 -0.29496975781677715)";
 
+// Trial 86 of tools/hinf_like.py (its own generator, docs/sdp-solver.md, "hinf-like
+// problems"): A stable (largest real part of an eigenvalue -0.0100). The HKM run stalls
+// with the dual infeasibility near 1 (dual steps 0.002-0.07 from iteration 7) and ends
+// InsufficientProgress at iteration 16, phase 1 diverges; CSDP, SDPA and DSDP report the
+// optimum 219.571179 (SDPA, DSDP) and 219.57086 (CSDP).
+const char kHinfLike086[] = R"(7
+2
+8 3
+0 0 0 0 0 0 1
+0 1 1 7 -0.7299928325963465
+0 1 2 7 0.7632621319141224
+0 1 3 7 -0.4876818179362528
+0 1 1 8 0.45900769250434886
+0 1 2 8 -0.06626066332850365
+0 1 3 8 -0.2839559658157051
+1 1 1 1 0.01877815532439606
+1 1 1 2 -0.18347728619734127
+1 1 1 3 1.5576688254080568
+1 1 1 4 -1.3021653782266498
+1 1 1 5 -0.6954832043771572
+1 1 1 6 0.7247779601796431
+1 2 1 1 1.0
+2 1 1 1 0.36695457239468254
+2 1 1 2 0.01877815532439606
+2 1 1 3 0.05115395206110633
+2 1 1 4 -0.8913907988628396
+2 1 1 5 0.6981492064482426
+2 1 1 6 -2.5939347180691725
+2 1 2 2 -0.36695457239468254
+2 1 2 3 1.5576688254080568
+2 1 2 4 -1.3021653782266498
+2 1 2 5 -0.6954832043771572
+2 1 2 6 0.7247779601796431
+2 2 1 2 1.0
+3 1 1 1 -3.0304068151906387
+3 1 1 2 -0.05115395206110633
+3 1 1 3 0.0771016164485108
+3 1 1 4 -1.579649138243883
+3 1 1 5 -1.182225368083442
+3 1 1 6 -1.399047766152425
+3 1 2 3 -0.18347728619734127
+3 1 3 3 3.1153376508161137
+3 1 3 4 -1.3021653782266498
+3 1 3 5 -0.6954832043771572
+3 1 3 6 0.7247779601796431
+3 2 1 3 1.0
+4 1 1 2 0.18347728619734127
+4 1 2 2 0.01877815532439606
+4 1 2 3 0.05115395206110633
+4 1 2 4 -0.8913907988628396
+4 1 2 5 0.6981492064482426
+4 1 2 6 -2.5939347180691725
+4 2 2 2 1.0
+5 1 1 2 -1.5152034075953194
+5 1 1 3 0.18347728619734127
+5 1 2 2 -0.10230790412221266
+5 1 2 3 0.0771016164485108
+5 1 2 4 -1.579649138243883
+5 1 2 5 -1.182225368083442
+5 1 2 6 -1.399047766152425
+5 1 3 3 0.10230790412221266
+5 1 3 4 -0.8913907988628396
+5 1 3 5 0.6981492064482426
+5 1 3 6 -2.5939347180691725
+5 2 2 3 1.0
+6 1 1 3 -1.5152034075953194
+6 1 2 3 -0.05115395206110633
+6 1 3 3 0.13542507757262554
+6 1 3 4 -1.579649138243883
+6 1 3 5 -1.182225368083442
+6 1 3 6 -1.399047766152425
+6 2 3 3 1.0
+7 1 4 4 1.0
+7 1 5 5 1.0
+7 1 6 6 1.0
+7 1 7 7 1.0
+7 1 8 8 1.0
+)";
+
 /// Solved with the default options, both objectives within 1e-6 relative plus half a unit
 /// of the reference's last printed digit.
 void CheckSolved(const char* data, const char* name, double reference, double half_unit) {
@@ -323,6 +402,33 @@ BOOST_AUTO_TEST_CASE(slow_phase_is_not_a_stall) {
 BOOST_AUTO_TEST_CASE(end_game_dual_direction_refined) {
   // CSDP's primal value (its dual, 4.2733061e+02, came with reduced accuracy).
   CheckSolved(kTrial282, "hinf-like trial 282", 4.2733080e+02, 5e-5);
+}
+
+// The NT retry: where the HKM run ends undecided, the same problem from the start with the
+// NT direction reaches the optimum; without the retry the run stays InsufficientProgress.
+BOOST_AUTO_TEST_CASE(hkm_stall_solved_by_the_nt_retry) {
+  const sdp::Problem p = sdp::ParseSdpa(kHinfLike086, "hinf-like trial 86");
+  sdp::Solution s;
+  const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
+  BOOST_TEST_MESSAGE(summary.BriefReport());
+  BOOST_TEST(sdp::IsSolutionUsable(summary.status), ToString(summary.status));
+  BOOST_TEST(summary.nt_retry_ran);
+  BOOST_TEST(summary.nt_retry_status == summary.status);
+  BOOST_TEST(summary.direction == sdp::SearchDirection::kNt);
+  BOOST_TEST(summary.iterations > summary.nt_retry_iterations);
+  // Three runs (HKM, phase 1, NT), each logged from its iteration 0.
+  BOOST_TEST(summary.phase_one_ran);
+  BOOST_TEST(summary.log.size() == static_cast<size_t>(summary.iterations) + 3);
+  const double reference = 219.571179;
+  const double allowed = 1e-6 * reference + 5e-7;
+  BOOST_TEST(std::fabs(summary.primal_objective - reference) <= allowed, summary.primal_objective);
+  BOOST_TEST(std::fabs(summary.dual_objective - reference) <= allowed, summary.dual_objective);
+  BOOST_TEST(s.x.size() == p.num_variables());
+  sdp::SolverOptions no_retry;
+  no_retry.retry_with_nt = false;
+  const sdp::SolverSummary plain = sdp::Solve(p, no_retry, &s);
+  BOOST_TEST(plain.status == sdp::SolverStatus::kInsufficientProgress, ToString(plain.status));
+  BOOST_TEST(!plain.nt_retry_ran);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -106,6 +106,11 @@ struct SolverOptions {
   double step_fraction_to_boundary = 0.98;
   double max_time_seconds = 1e10;
   SearchDirection direction = SearchDirection::kHkm;
+  /// With the HKM direction: when the run (and phase 1, if it ran) ends
+  /// kInsufficientProgress or kNumericalError, solve again from the start with the NT
+  /// direction in the iterations left, and keep that run when it ends Solved or
+  /// AlmostSolved (docs/sdp-solver.md, "Retry with the NT direction").
+  bool retry_with_nt = true;
   CenteringRule centering = CenteringRule::kAdaptive;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
   ChordalMode chordal = ChordalMode::kAutomatic;
@@ -176,6 +181,13 @@ struct SolverSummary {
   bool phase_one_ran = false;
   SolverStatus phase_one_status = SolverStatus::kNotRun;
   int phase_one_iterations = 0;
+  /// The NT retry (SolverOptions::retry_with_nt): whether it ran, how it ended and its
+  /// iterations (included in `iterations`, its rows appended to `log`). When it ended
+  /// Solved or AlmostSolved, the summary's status, objectives, residuals and `direction`
+  /// are its own.
+  bool nt_retry_ran = false;
+  SolverStatus nt_retry_status = SolverStatus::kNotRun;
+  int nt_retry_iterations = 0;
   std::vector<IterationLog> log;
   /// Sparse path (docs/sdp-solver.md): whether blocks were split into cliques, how many
   /// cliques, the largest clique, the overlap variables added, and a one-line description.
