@@ -637,32 +637,43 @@ void SumoImportRun::ReadRouteDemands() {
 }
 
 void SumoImportRun::CompareModelWithSumo() {
-  // --- The imported model on these inputs vs SUMO's vehicles in the cells.
+  // --- The imported model on these inputs vs SUMO's vehicles in the cells. The first
+  // interval's mean density is SUMO's state at the middle of that interval, not at its
+  // start, so the model starts there, at step k0 = floor(Pk / 2) (0 with 1-step data),
+  // and the steps from k0 on are compared (docs/sumo.md, "Vehicle count").
   if (summary.has_truth) {
+    const int k0 = std::min(Pk / 2, K - 2);
+    const int compared = K - k0;
     const ActmModel model(nw);
     InputProfile run = profile;
-    run.u = profile.u.leftCols(K - 1);
-    run.beta = profile.beta.leftCols(K - 1);
-    run.xi = profile.xi.leftCols(K - 1);
-    const Simulation sim = Simulate(model, run, truth.col(0), nullptr);
+    run.u = profile.u.middleCols(k0, compared - 1);
+    run.beta = profile.beta.middleCols(k0, compared - 1);
+    run.xi = profile.xi.middleCols(k0, compared - 1);
+    const Simulation sim = Simulate(model, run, truth.col(k0), nullptr);
     double sumo = 0.0, model_v = 0.0, diff = 0.0;
+    summary.vehicle_count_first_step = k0;
     summary.sumo_state_vehicles_mean.assign(n, 0.0);
     summary.model_state_vehicles_mean.assign(n, 0.0);
     for (int j = 0; j < n; ++j) {
-      summary.sumo_state_vehicles_mean[j] = nw.Length(j) * truth.row(j).mean();
-      summary.model_state_vehicles_mean[j] = nw.Length(j) * sim.states.row(j).head(K).mean();
+      summary.sumo_state_vehicles_mean[j] = nw.Length(j) * truth.row(j).tail(compared).mean();
+      summary.model_state_vehicles_mean[j] = nw.Length(j) * sim.states.row(j).mean();
     }
-    if (sim.queues.size() > 0) summary.model_queue_mean = sim.queues.leftCols(K).colwise().sum().mean();
-    count_series = Eigen::MatrixXd::Zero(3, K);
+    if (sim.queues.size() > 0) summary.model_queue_mean = sim.queues.colwise().sum().mean();
+    // Steps before k0 have SUMO's count only (the model's columns are nan there).
+    count_series = Eigen::MatrixXd::Constant(3, K, kNaN);
     for (int k = 0; k < K; ++k) {
-      const double a = nw.Vehicles(truth.col(k)), b = nw.Vehicles(sim.states.col(k));
-      count_series.col(k) << a, b, sim.queues.size() > 0 ? sim.queues.col(k).sum() : 0.0;
+      const double a = nw.Vehicles(truth.col(k));
+      count_series(0, k) = a;
+      if (k < k0) continue;
+      const double b = nw.Vehicles(sim.states.col(k - k0));
+      count_series(1, k) = b;
+      count_series(2, k) = sim.queues.size() > 0 ? sim.queues.col(k - k0).sum() : 0.0;
       sumo += a;
       model_v += b;
       diff += std::fabs(a - b);
     }
-    summary.sumo_vehicles_mean = sumo / K;
-    summary.model_vehicles_mean = model_v / K;
+    summary.sumo_vehicles_mean = sumo / compared;
+    summary.model_vehicles_mean = model_v / compared;
     summary.vehicle_count_relative_error = sumo > 0 ? diff / sumo : 0.0;
   }
 }

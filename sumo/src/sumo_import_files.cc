@@ -55,7 +55,8 @@ void SumoImportRun::WriteDataFiles() {
     WriteFileAtomically(out_dir / "vehicle_count.csv",
                         MatrixCsv({"step", "time_s", "sumo_vehicles", "model_vehicles", "model_queued"}, count_series, 1,
                                   "# vehicles in the cells: SUMO's edge data and the imported model run on inputs.csv "
-                                  "from SUMO's first state; vehicles waiting in the model's upstream queues\n"));
+                                  "from SUMO's first interval mean at that interval's middle step (nan before it); "
+                                  "vehicles waiting in the model's upstream queues\n"));
     summary.files.push_back("vehicle_count.csv");
   }
   if (p > 0) {
@@ -198,6 +199,7 @@ void SumoImportRun::WriteImportReport() {
     rep["vehicle_count"] = {{"sumo_mean", summary.sumo_vehicles_mean},
                             {"model_mean", summary.model_vehicles_mean},
                             {"relative_error", summary.vehicle_count_relative_error},
+                            {"first_step", summary.vehicle_count_first_step},
                             {"model_queue_mean", summary.model_queue_mean},
                             {"per_state", per_state}};
   }

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <boost/test/unit_test.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -153,6 +154,55 @@ BOOST_AUTO_TEST_CASE(capacity_per_cell_from_each_cells_discharge) {
   BOOST_TEST(rm::LoadScenario((d.dir / "plain" / "scenario.json").string()).network.capacities.empty());
 }
 
+// The vehicle count (docs/sumo.md, "Vehicle count") on TwoBottleneckEdgeData (60 s windows,
+// T = 1 s): SUMO's first window is its mean over [0, 60 s), its state at 30 s, so the model
+// starts there, at step k0 = 30 from that mean; vehicle_count.csv has SUMO's count at every
+// step and the model's from k0 on (nan before), and import.json's figures are those of the
+// steps k >= k0, recomputed here from the CSV.
+BOOST_AUTO_TEST_CASE(vehicle_count_starts_at_the_first_windows_middle) {
+  if (!HaveSumo()) {
+    BOOST_TEST_MESSAGE("netconvert or sumo not installed: import test skipped");
+    return;
+  }
+  ScratchDir d("import_count_start");
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/><node id="c" x="800" y="0"/>
+    <node id="d" x="1200" y="0"/><node id="e" x="1600" y="0"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+    <edge id="D" from="d" to="e" numLanes="1" speed="25"/></edges>)");
+  BOOST_REQUIRE(Netconvert(d, false));
+  d.Write("ed.xml", TwoBottleneckEdgeData());
+  rm::SumoImportOptions o = Options(d);
+  o.edgedata_path = (d.dir / "ed.xml").string();
+  o.target_cell_length_m = 400.0;
+  fs::create_directory(d.dir / "out");
+  const rm::SumoImportSummary s = rm::ImportSumo(o, d.dir / "out");
+  BOOST_TEST(s.vehicle_count_first_step == 30);
+  std::ifstream report(d.dir / "out" / "import.json");
+  const nlohmann::json count = nlohmann::json::parse(report).at("vehicle_count");
+  BOOST_TEST(count.at("first_step").get<int>() == 30);
+  const rm::CsvTable t = rm::ReadCsvTable((d.dir / "out" / "vehicle_count.csv").string());
+  BOOST_REQUIRE(t.rows.size() == 1200u);
+  const int c_sumo = t.Column("sumo_vehicles"), c_model = t.Column("model_vehicles");
+  double sumo = 0.0, diff = 0.0;
+  for (int k = 0; k < 1200; ++k) {
+    BOOST_TEST(std::isfinite(t.Number(k, c_sumo)), "step " << k);
+    if (k < 30) {
+      BOOST_TEST(std::isnan(t.Number(k, c_model)), "step " << k);
+      continue;
+    }
+    sumo += t.Number(k, c_sumo);
+    diff += std::fabs(t.Number(k, c_model) - t.Number(k, c_sumo));
+  }
+  // The model starts from SUMO's first window mean (36 vehicles in four 400 m cells: A and B
+  // carry 0.3 veh/s at 25 m/s, C 0.3 veh/s at 5 m/s, D 0.45 veh/s at 25 m/s).
+  BOOST_TEST(t.Number(30, c_model) == t.Number(30, c_sumo), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(t.Number(0, c_sumo) == 400.0 * (0.6 / 25.0 + 0.3 / 5.0 + 0.45 / 25.0), boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(s.vehicle_count_relative_error == diff / sumo, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(s.sumo_vehicles_mean == sumo / 1170.0, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(s.vehicle_count_relative_error > 0.0);
+}
+
 // Network 1: the example's lane drop (3 -> 2 lanes) and two on-ramps and an off-ramp with
 // netconvert's auxiliary lanes: the split pieces are merged into cells, ramps attach where they join.
 BOOST_AUTO_TEST_CASE(lane_drop_and_auxiliary_lanes) {
@@ -250,9 +300,10 @@ BOOST_AUTO_TEST_CASE(sumo_run_imports_with_truth_and_sensors) {
   BOOST_TEST(s.num_sensors == 2);
   BOOST_TEST(s.has_truth);
   BOOST_TEST(s.sumo_vehicles_mean > 10.0);
-  // Measured 0.106 with the diagram and the on-ramp's merge share calibrated from this run
-  // (the ramp queues; 0.145 with the default xi = w_c / 2, 0.32 with the guessed diagram):
-  // the 2 % target is missed on this short one-lane run (docs/sumo.md, "Vehicle count").
+  // Measured 0.0980 with the diagram and the on-ramp's merge share calibrated from this run
+  // (the ramp queues), the model started at the first window's middle; started at step 0,
+  // 0.106 (0.145 with the default xi = w_c / 2, 0.32 with the guessed diagram): the 2 %
+  // target is missed on this short one-lane run (docs/sumo.md, "Vehicle count").
   BOOST_TEST(s.diagram_source == "calibrated");
   BOOST_TEST(s.vehicle_count_relative_error < 0.13);
   BOOST_TEST(s.sumo_state_vehicles_mean.size() == 14u);

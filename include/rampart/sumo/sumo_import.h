@@ -61,11 +61,14 @@ struct SumoImportSummary {
   std::vector<std::string> merged;    ///< what was merged (pieces, auxiliary lanes)
   std::vector<std::string> guessed;   ///< what had to be guessed
   std::vector<std::string> warnings;
-  /// SUMO's vehicles in the cells vs the imported model's, run on the imported inputs:
-  /// mean over steps of each, and sum_k |model - sumo| / sum_k sumo.
+  /// SUMO's vehicles in the cells vs the imported model's, run on the imported inputs from
+  /// SUMO's first interval mean placed at that interval's middle step k0 = floor(Pk / 2)
+  /// (Pk steps per data period): mean over the steps k >= k0 of each, and
+  /// sum_k |model - sumo| / sum_k sumo over the same steps.
   double sumo_vehicles_mean = 0.0, model_vehicles_mean = 0.0;
   double vehicle_count_relative_error = 0.0;
-  /// Per state (n): mean vehicles over the run in SUMO and in the model; the model's mean
+  int vehicle_count_first_step = 0;  ///< k0, the first step compared
+  /// Per state (n): mean vehicles over the compared steps in SUMO and in the model; the model's mean
   /// upstream queue (vehicles waiting at the mainline entry and the on-ramps, summed).
   std::vector<double> sumo_state_vehicles_mean, model_state_vehicles_mean;
   double model_queue_mean = 0.0;
