@@ -637,13 +637,11 @@ void SumoImportRun::ReadRouteDemands() {
 }
 
 void SumoImportRun::CompareModelWithSumo() {
-  // --- The imported model on these inputs vs SUMO's vehicles in the cells. The first
-  // interval's mean density is SUMO's state at the middle of that interval, not at its
-  // start, so the model starts there, at step k0 = floor(Pk / 2) (0 with 1-step data),
-  // and the steps from k0 on are compared (docs/sumo.md, "Vehicle count").
+  // --- The imported model on these inputs vs SUMO's vehicles in the cells. SUMO's first interval
+  // mean is its state at the interval's middle, so the model starts there, at step k0 = floor(Pk / 2)
+  // (0 with 1-step data); steps k >= k0 are compared, the model's columns are nan before (docs/sumo.md).
   if (summary.has_truth) {
-    const int k0 = std::min(Pk / 2, K - 2);
-    const int compared = K - k0;
+    const int k0 = std::min(Pk / 2, K - 2), compared = K - k0;
     const ActmModel model(nw);
     InputProfile run = profile;
     run.u = profile.u.middleCols(k0, compared - 1);
@@ -659,14 +657,11 @@ void SumoImportRun::CompareModelWithSumo() {
       summary.model_state_vehicles_mean[j] = nw.Length(j) * sim.states.row(j).mean();
     }
     if (sim.queues.size() > 0) summary.model_queue_mean = sim.queues.colwise().sum().mean();
-    // Steps before k0 have SUMO's count only (the model's columns are nan there).
     count_series = Eigen::MatrixXd::Constant(3, K, kNaN);
     for (int k = 0; k < K; ++k) {
-      const double a = nw.Vehicles(truth.col(k));
-      count_series(0, k) = a;
+      const double a = count_series(0, k) = nw.Vehicles(truth.col(k));
       if (k < k0) continue;
-      const double b = nw.Vehicles(sim.states.col(k - k0));
-      count_series(1, k) = b;
+      const double b = count_series(1, k) = nw.Vehicles(sim.states.col(k - k0));
       count_series(2, k) = sim.queues.size() > 0 ? sim.queues.col(k - k0).sum() : 0.0;
       sumo += a;
       model_v += b;
