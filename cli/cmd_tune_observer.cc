@@ -380,6 +380,34 @@ class TuneObserverRun {
     return sel;
   }
 
+  // The schedule candidates in the order they are tried: q, then r, then the rows margin,
+  // then the key fraction. The gain depends on q / r only, so a (q, r) whose ratio an
+  // earlier pair had is left out.
+  std::vector<verify::GainScheduleOptions> ScheduleGrid() const {
+    std::vector<verify::GainScheduleOptions> grid;
+    std::vector<double> ratios;
+    for (double q : o_.schedule_q) {
+      for (double r : o_.schedule_r) {
+        const auto same_ratio = [&](double x) { return std::abs(x - q / r) <= 1e-12 * x; };
+        if (std::any_of(ratios.begin(), ratios.end(), same_ratio)) continue;
+        ratios.push_back(q / r);
+        for (int margin : o_.schedule_margins) {
+          for (double fraction : o_.schedule_thresholds) {
+            verify::GainScheduleOptions so;
+            so.kalman_rows_margin = margin;
+            so.key_threshold_fraction = fraction;
+            so.process_noise_variance = q;
+            so.measurement_noise_variance = r;
+            so.correction_interval_steps = base_horizon_;
+            so.min_class_steps = o_.schedule_min_steps;
+            grid.push_back(so);
+          }
+        }
+      }
+    }
+    return grid;
+  }
+
   // Stage 7 (--schedule): the selected design with a gain scheduled on the regime
   // (verify/gain_schedule_design.h), one candidate per (q, r), the design without a schedule
   // first (preferred within the spread); every schedule is designed on the training runs.
@@ -392,47 +420,37 @@ class TuneObserverRun {
     std::vector<model::GainSchedule> schedules(1);
     Json candidates = Json::array();
     candidates.push_back({{"label", labels[0]}, {"classes", 0}, {"training_rmse", base.rmse}});
-    std::vector<double> ratios;  // the gain depends on q / r only: one candidate per ratio
-    for (double q : o_.schedule_q) {
-      for (double r : o_.schedule_r) {
-       if (std::any_of(ratios.begin(), ratios.end(), [&](double x) { return std::abs(x - q / r) <= 1e-12 * x; })) continue;
-       ratios.push_back(q / r);
-       for (int margin : o_.schedule_margins) {
-        for (double fraction : o_.schedule_thresholds) {
-        verify::GainScheduleOptions so;
-        so.kalman_rows_margin = margin;
-        so.key_threshold_fraction = fraction;
-        so.process_noise_variance = q;
-        so.measurement_noise_variance = r;
-        so.correction_interval_steps = base_horizon_;
-        so.min_class_steps = o_.schedule_min_steps;
-        std::vector<std::string> notes;
-        design::GainFile candidate = *g;
-        candidate.schedule = verify::DesignGainSchedule(model, *g, runs_, so, &notes);
-        std::vector<double> rmse;
-        if (candidate.schedule.present())
-          for (const verify::TrainingRun& t : runs_)
-            rmse.push_back(
-                verify::RunEstimators(model, t.geometry, t.Data(), &candidate, eo, nullptr, nullptr).front().metrics.rmse);
-        labels.push_back(fmt::format("schedule q {:.0e}, r {:.0e}, rows {}, key f {:g}", q, r,
-                                     margin < 0 ? std::string("all") : fmt::format("tail +- {}", margin), fraction));
-        std::string line;
-        for (double x : rmse) line += fmt::format(" {:.4f}", x);
-        std::cerr << fmt::format("tune-observer: {}: {} classes; training RMSE{}\n", labels.back(),
-                                 candidate.schedule.classes.size(), rmse.empty() ? " -" : line);
-        candidates.push_back({{"label", labels.back()},
-                              {"process_noise_variance", q},
-                              {"measurement_noise_variance", r},
-                              {"kalman_rows_margin", margin},
-                              {"key_threshold_fraction", fraction},
-                              {"classes", candidate.schedule.classes.size()},
-                              {"notes", notes},
-                              {"training_rmse", rmse}});
-        scores.push_back(std::move(rmse));
-        schedules.push_back(std::move(candidate.schedule));
+    for (const verify::GainScheduleOptions& so : ScheduleGrid()) {
+      std::vector<std::string> notes;
+      design::GainFile candidate = *g;
+      candidate.schedule = verify::DesignGainSchedule(model, *g, runs_, so, &notes);
+      std::vector<double> rmse;
+      if (candidate.schedule.present()) {
+        for (const verify::TrainingRun& t : runs_) {
+          rmse.push_back(verify::RunEstimators(model, t.geometry, t.Data(), &candidate, eo, nullptr, nullptr)
+                             .front()
+                             .metrics.rmse);
         }
-       }
       }
+      const int margin = so.kalman_rows_margin;
+      labels.push_back(fmt::format("schedule q {:.0e}, r {:.0e}, rows {}, key f {:g}", so.process_noise_variance,
+                                   so.measurement_noise_variance,
+                                   margin < 0 ? std::string("all") : fmt::format("tail +- {}", margin),
+                                   so.key_threshold_fraction));
+      std::string line;
+      for (double x : rmse) line += fmt::format(" {:.4f}", x);
+      std::cerr << fmt::format("tune-observer: {}: {} classes; training RMSE{}\n", labels.back(),
+                               candidate.schedule.classes.size(), rmse.empty() ? " -" : line);
+      candidates.push_back({{"label", labels.back()},
+                            {"process_noise_variance", so.process_noise_variance},
+                            {"measurement_noise_variance", so.measurement_noise_variance},
+                            {"kalman_rows_margin", margin},
+                            {"key_threshold_fraction", so.key_threshold_fraction},
+                            {"classes", candidate.schedule.classes.size()},
+                            {"notes", notes},
+                            {"training_rmse", rmse}});
+      scores.push_back(std::move(rmse));
+      schedules.push_back(std::move(candidate.schedule));
     }
     const verify::ObserverSelection sel = ChooseScheduleCandidate(
         fmt::format("schedule on the selected design (correction interval H = {} steps)", base_horizon_), "schedule",

@@ -3,15 +3,12 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <boost/test/unit_test.hpp>
 
-#include "rampart/model/gain_file.h"
-#include "rampart/model/input_error.h"
+#include "model/gain_file_message.h"
 
-namespace rm = rampart::model;
 namespace fs = std::filesystem;
 
 BOOST_AUTO_TEST_SUITE(gain_file_test)
@@ -26,14 +23,8 @@ BOOST_AUTO_TEST_CASE(ragged_matrix_refused_before_allocation) {
   for (int i = 1; i < 200000; ++i) c += ",[]";
   c += "]";
   const fs::path path = fs::temp_directory_path() / ("rampart_gain_rows_" + std::to_string(::getpid()) + ".json");
-  std::ofstream(path) << R"({"format": "rampart-gains", "version": 1, "formulation": "derived", "C": )" << c << "}";
-  std::string message;
-  try {
-    rm::ReadGainFile(path.string());
-  } catch (const rampart::InputError& e) {
-    message = e.what();
-  }
-  fs::remove(path);
+  const std::string message = rampart::testing::GainFileReadMessage(
+      path, R"({"format": "rampart-gains", "version": 1, "formulation": "derived", "C": )" + c + "}");
   BOOST_TEST(message.find("field 'C[2]': expected a row of 50000 numbers") != std::string::npos, message);
 }
 

@@ -17,6 +17,7 @@
 #include "rampart/model/gain_file.h"
 #include "rampart/model/gain_schedule.h"
 #include "rampart/model/input_error.h"
+#include "model/gain_file_message.h"
 
 namespace rm = rampart::model;
 namespace fs = std::filesystem;
@@ -87,16 +88,7 @@ fs::path ScheduleTempFile(const std::string& stem) {
 
 /// The reader's message for `text` ("" when it reads).
 std::string ReadMessage(const std::string& stem, const std::string& text) {
-  const fs::path path = ScheduleTempFile(stem);
-  std::ofstream(path) << text;
-  std::string message;
-  try {
-    rm::ReadGainFile(path.string());
-  } catch (const rampart::InputError& e) {
-    message = e.what();
-  }
-  fs::remove(path);
-  return message;
+  return rampart::testing::GainFileReadMessage(ScheduleTempFile(stem), text);
 }
 
 }  // namespace
