@@ -182,7 +182,8 @@ class InteriorPoint {
   /// dx = M^-1 rhs_, dX = A(dx) + P, dY = R - S(dX), refined (both directions).
   void SolveForDirection();
   void RefineDual();
-  /// out = S(V): sym(X^-1 V Y) (HKM), D V D (NT), V o D on diagonal blocks.
+  /// out = S(V): sym(X^-1 V Y) (HKM), sym(D V D) (NT), V o D on diagonal blocks; exactly
+  /// symmetric.
   void ApplyScaling(const BlockMatrix& V, BlockMatrix* out);
   /// Conjugate gradients on A*(S(A(dx))) = rhs for the direction's dual equations, when
   /// the plain refinement stagnates (docs/sdp-solver.md, "Method" 7); r = current residual

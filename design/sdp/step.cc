@@ -40,13 +40,19 @@ void InteriorPoint::ComputeScaling() {
       ginv = eig_[b].eigenvectors();
       Lx.transpose().solveInPlace(ginv);
       ginv = ginv * s.cwiseSqrt().asDiagonal();  // now Ginv'
-      D_.blocks[b].noalias() = ginv * ginv.transpose();
+      T2_.blocks[b].noalias() = ginv * ginv.transpose();
+      D_.blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     }
   }
 }
 
 // Both directions solve M dx = rhs with rhs_i = tr(F_i (R - S(P))) - r_i, where S(V) =
-// sym(X^-1 V Y) (HKM) or D V D (NT), then dX = A(dx) + P and dY = R - S(dX).
+// sym(X^-1 V Y) (HKM) or sym(D V D) (NT), then dX = A(dx) + P and dY = R - S(dX).
+// Every matrix that enters dY is made exactly symmetric (NT: D, S(V) and the corrector's
+// R, whose products are symmetric only to rounding): A*(Y) and the ray tests read Y's
+// upper triangle, its Cholesky factor the lower, while a certificate is the whole matrix.
+// Near a ray dY = R - S(dX) cancels by orders of magnitude, and the NT products' rounding
+// asymmetry accumulated in Y up to 7.5e-4 ||Y||_F (docs/sdp-solver.md, "NT certificates").
 // Predictor (target mu = 0): R = -Y, so rhs = -c - A*(S(P)) (r = c).
 void InteriorPoint::PredictorDirection() {
   for (int b = 0; b < nb_; ++b) {
@@ -59,7 +65,8 @@ void InteriorPoint::PredictorDirection() {
       SP_.blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     } else {
       T1_.blocks[b].noalias() = P_.blocks[b] * D_.blocks[b];
-      SP_.blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
+      T2_.blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
+      SP_.blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     }
     R_.blocks[b] = -SP_.blocks[b];
   }
@@ -109,7 +116,8 @@ void InteriorPoint::CorrectorDirection(double sigma_mu) {
         }
       }
       t1.noalias() = r * gt.transpose();
-      r.noalias() = gt * t1;  // Ginv' R~ Ginv
+      t2.noalias() = gt * t1;  // Ginv' R~ Ginv
+      r = 0.5 * (t2 + t2.transpose());
     }
   }
   // rhs = A*(R - S(P)) - d (the -Y in R supplies -(c - d)); dY_ is the scratch here.
@@ -139,7 +147,8 @@ void InteriorPoint::ApplyScaling(const BlockMatrix& V, BlockMatrix* out) {
       out->blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     } else {
       T1_.blocks[b].noalias() = V.blocks[b] * D_.blocks[b];
-      out->blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
+      T2_.blocks[b].noalias() = D_.blocks[b] * T1_.blocks[b];
+      out->blocks[b] = 0.5 * (T2_.blocks[b] + T2_.blocks[b].transpose());
     }
   }
 }

@@ -108,6 +108,79 @@ Check CheckVerdict(const sdp::Problem& p, int n, const MatrixXd& yr,
   return out;
 }
 
+/// What the random infeasible scan found: verdicts by status, wrong verdicts
+/// (CheckVerdict), the smallest relative margin of a PrimalInfeasible verdict.
+struct InfeasibleScan {
+  int counts[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  int wrong = 0;
+  double min_margin = 1e300;
+};
+
+/// 20,000 random one-block problems (order 2-4, 1-3 variables), primal infeasible by
+/// construction: Yr = V V' (V n x r, r = 1..n, standard normal), F_i = sym. matrices with
+/// entries in Z/2 projected onto Yr's orthogonal complement, F_0 likewise plus
+/// (eps / ||Yr||^2) Yr with eps = 10^-k, k = 0..6; c_i = round(2 N(0,1)). std::mt19937,
+/// seed 12345, libstdc++'s normal_distribution. Every verdict is checked (CheckVerdict).
+InfeasibleScan ScanRandomInfeasible(const sdp::SolverOptions& options) {
+  std::mt19937 gen(12345);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  InfeasibleScan scan;
+  for (int t = 0; t < 20000; ++t) {
+    const int n = 2 + static_cast<int>(gen() % 3);
+    const int m = 1 + static_cast<int>(gen() % 3);
+    const int r = 1 + static_cast<int>(gen() % n);
+    const MatrixXd v = MatrixXd::NullaryExpr(n, r, [&] { return normal(gen); });
+    const MatrixXd yr = v * v.transpose();
+    auto random_symmetric = [&] {
+      const MatrixXd a =
+          MatrixXd::NullaryExpr(n, n, [&] { return std::round(4 * normal(gen)) / 2; });
+      return MatrixXd(a + a.transpose());
+    };
+    std::vector<MatrixXd> f(m + 1);
+    for (int i = 0; i <= m; ++i) f[i] = random_symmetric();
+    for (int i = 1; i <= m; ++i) {
+      f[i] -= (f[i].cwiseProduct(yr).sum() / yr.squaredNorm()) * yr;
+    }
+    const double eps = std::pow(10.0, -static_cast<double>(gen() % 7));
+    f[0] -= (f[0].cwiseProduct(yr).sum() / yr.squaredNorm() - eps / yr.squaredNorm()) * yr;
+    sdp::Problem p;
+    p.blocks = {{sdp::BlockType::kSymmetric, n}};
+    p.c.resize(m);
+    for (int i = 0; i < m; ++i) p.c[i] = std::round(2 * normal(gen));
+    p.constraint_matrices.assign(m + 1, {});
+    for (int i = 0; i <= m; ++i) {
+      for (int a = 0; a < n; ++a) {
+        for (int b = a; b < n; ++b) {
+          if (f[i](a, b) != 0.0) p.constraint_matrices[i].push_back({0, a, b, f[i](a, b)});
+        }
+      }
+    }
+    sdp::Solution sol;
+    const sdp::SolverSummary s = sdp::Solve(p, options, &sol);
+    ++scan.counts[static_cast<int>(s.status)];
+    if (s.status == sdp::SolverStatus::kPrimalInfeasible) {
+      scan.min_margin =
+          std::min(scan.min_margin, s.certificate_margin / (1.0 + Dense(p, 0, n).norm()));
+    }
+    const Check c = CheckVerdict(p, n, yr, s, sol);
+    if (!c.ok) {
+      ++scan.wrong;
+      BOOST_TEST_MESSAGE("problem " << t << " (n " << n << ", m " << m << ", eps " << eps
+                                    << "): " << sdp::ToString(s.status) << ": " << c.why);
+    }
+  }
+  std::string tally;
+  for (int k = 0; k < 9; ++k) {
+    if (scan.counts[k] > 0) {
+      tally += sdp::ToString(static_cast<sdp::SolverStatus>(k)) + " " +
+               std::to_string(scan.counts[k]) + ", ";
+    }
+  }
+  BOOST_TEST_MESSAGE("verdicts: " << tally << "smallest relative certificate margin "
+                                   << scan.min_margin);
+  return scan;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(sdp_near_infeasible_test)
@@ -238,11 +311,51 @@ BOOST_AUTO_TEST_CASE(dual_ray_margin_guard) {
   BOOST_TEST(!strict.IsValid(&error));
 }
 
-// 20,000 random one-block problems (order 2-4, 1-3 variables), primal infeasible by
-// construction: Yr = V V' (V n x r, r = 1..n, standard normal), F_i = sym. matrices with
-// entries in Z/2 projected onto Yr's orthogonal complement, F_0 likewise plus
-// (eps / ||Yr||^2) Yr with eps = 10^-k, k = 0..6; c_i = round(2 N(0,1)). std::mt19937,
-// seed 12345, libstdc++'s normal_distribution. Every verdict is checked (CheckVerdict).
+// The NT direction's certificate is the matrix its ray test checked. Problem 19562 of the
+// random infeasible scan (ScanRandomInfeasible; n 2, m 1, eps 1e-2), data printed with 17
+// digits: Yr has rank 1, tr(F_1 Yr) = 0, tr(F_0 Yr) = 1e-2, so the problem is infeasible
+// by lambda_min(x F_1 - F_0) <= -1e-2 / tr(Yr) = -9.9e-3 for every x. Before the NT
+// directions were symmetrised (docs/sdp-solver.md, "NT certificates") the NT run ended
+// PrimalInfeasible at iteration 11 (projected ray) with certificate_residual 1.4e-14 read
+// from Y's upper triangle, while Y was asymmetric by 4.0e-4 (||Y||_F = 101) and the whole
+// matrix had residual ||(tr(F_1 Y))||_2 = 4.2e-4. Observed since: PrimalInfeasible at
+// iteration 11 (plain ratio test), residual 3.9e-9, margin 9.899e-3.
+BOOST_AUTO_TEST_CASE(nt_certificate_is_the_tested_matrix) {
+  sdp::Problem p;
+  p.blocks = {{sdp::BlockType::kSymmetric, 2}};
+  p.c = Eigen::VectorXd::Constant(1, -1.0);
+  p.constraint_matrices = {
+      {{0, 0, 0, -3.7213610780257458}, {0, 0, 1, -4.0166869439909938},
+       {0, 1, 1, -4.1915995013777954}},
+      {{0, 0, 0, -1.1620295582023605}, {0, 0, 1, -1.4614294305477458},
+       {0, 1, 1, -1.8379704417976395}},
+  };
+  MatrixXd yr(2, 2);
+  yr << 0.61895269603282199, -0.49214920192869488, -0.49214920192869488, 0.39132366416933301;
+  // The premise: tr(F_1 Yr) = 0 to rounding, tr(F_0 Yr) = 1e-2, Yr >= 0.
+  BOOST_TEST(std::abs(Dense(p, 1, 2).cwiseProduct(yr).sum()) <= 1e-14);
+  BOOST_TEST(std::abs(Dense(p, 0, 2).cwiseProduct(yr).sum() - 1e-2) <= 1e-14);
+  BOOST_TEST(LambdaMin(yr) >= -1e-14);
+
+  sdp::SolverOptions nt;
+  nt.direction = sdp::SearchDirection::kNt;
+  nt.retry_with_nt = false;
+  sdp::Solution sol;
+  const sdp::SolverSummary s = sdp::Solve(p, nt, &sol);
+  BOOST_TEST_MESSAGE(s.FullReport());
+  BOOST_TEST_REQUIRE(s.status == sdp::SolverStatus::kPrimalInfeasible);
+  const MatrixXd& y = sol.Y.blocks[0];
+  BOOST_TEST((y - y.transpose()).cwiseAbs().maxCoeff() == 0.0);
+  const Check c = CheckVerdict(p, 2, yr, s, sol);
+  BOOST_TEST(c.ok, c.why);
+  // The reported residual is the stored matrix's, to the rounding of evaluating it.
+  const double residual = std::abs(Dense(p, 1, 2).cwiseProduct(y).sum());
+  BOOST_TEST(std::abs(s.certificate_residual - residual) <= 1e-14 * Dense(p, 1, 2).norm() * y.norm());
+  // About Yr's own margin 1e-2 / tr(Yr) = 9.898e-3.
+  BOOST_TEST(s.certificate_margin >= 0.9e-2 / yr.trace());
+}
+
+// The random infeasible scan (ScanRandomInfeasible) with the default options.
 // Observed with the default options when this test was added: 17265 PrimalInfeasible,
 // 2470 DualInfeasible (both problems infeasible), 15 AlmostSolved, 1 Solved (the case
 // above), 229 InsufficientProgress, 12 NumericalError, 8 MaxIterations; all 16
@@ -251,68 +364,29 @@ BOOST_AUTO_TEST_CASE(dual_ray_margin_guard) {
 // 97 of the 99 runs whose phase 1 gave t* > 0 with a residual above 1e-8 are certified:
 // 17362 PrimalInfeasible, 144 InsufficientProgress, 0 NumericalError, the rest unchanged.
 BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent, *boost::unit_test::label("heavy")) {
-  std::mt19937 gen(12345);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  int counts[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  int wrong = 0;
-  double min_margin = 1e300;  // smallest relative certificate margin of a verdict
-  for (int t = 0; t < 20000; ++t) {
-    const int n = 2 + static_cast<int>(gen() % 3);
-    const int m = 1 + static_cast<int>(gen() % 3);
-    const int r = 1 + static_cast<int>(gen() % n);
-    const MatrixXd v = MatrixXd::NullaryExpr(n, r, [&] { return normal(gen); });
-    const MatrixXd yr = v * v.transpose();
-    auto random_symmetric = [&] {
-      const MatrixXd a =
-          MatrixXd::NullaryExpr(n, n, [&] { return std::round(4 * normal(gen)) / 2; });
-      return MatrixXd(a + a.transpose());
-    };
-    std::vector<MatrixXd> f(m + 1);
-    for (int i = 0; i <= m; ++i) f[i] = random_symmetric();
-    for (int i = 1; i <= m; ++i) {
-      f[i] -= (f[i].cwiseProduct(yr).sum() / yr.squaredNorm()) * yr;
-    }
-    const double eps = std::pow(10.0, -static_cast<double>(gen() % 7));
-    f[0] -= (f[0].cwiseProduct(yr).sum() / yr.squaredNorm() - eps / yr.squaredNorm()) * yr;
-    sdp::Problem p;
-    p.blocks = {{sdp::BlockType::kSymmetric, n}};
-    p.c.resize(m);
-    for (int i = 0; i < m; ++i) p.c[i] = std::round(2 * normal(gen));
-    p.constraint_matrices.assign(m + 1, {});
-    for (int i = 0; i <= m; ++i) {
-      for (int a = 0; a < n; ++a) {
-        for (int b = a; b < n; ++b) {
-          if (f[i](a, b) != 0.0) p.constraint_matrices[i].push_back({0, a, b, f[i](a, b)});
-        }
-      }
-    }
-    sdp::Solution sol;
-    const sdp::SolverSummary s = sdp::Solve(p, sdp::SolverOptions{}, &sol);
-    ++counts[static_cast<int>(s.status)];
-    if (s.status == sdp::SolverStatus::kPrimalInfeasible) {
-      min_margin = std::min(min_margin, s.certificate_margin / (1.0 + Dense(p, 0, n).norm()));
-    }
-    const Check c = CheckVerdict(p, n, yr, s, sol);
-    if (!c.ok) {
-      ++wrong;
-      BOOST_TEST_MESSAGE("problem " << t << " (n " << n << ", m " << m << ", eps " << eps
-                                    << "): " << sdp::ToString(s.status) << ": " << c.why);
-    }
-  }
-  std::string tally;
-  for (int k = 0; k < 9; ++k) {
-    if (counts[k] > 0) {
-      tally += sdp::ToString(static_cast<sdp::SolverStatus>(k)) + " " +
-               std::to_string(counts[k]) + ", ";
-    }
-  }
-  BOOST_TEST_MESSAGE("verdicts: " << tally << "smallest relative certificate margin "
-                                   << min_margin);
-  BOOST_TEST(wrong == 0);
+  const InfeasibleScan scan = ScanRandomInfeasible(sdp::SolverOptions{});
+  BOOST_TEST(scan.wrong == 0);
   // DualInfeasible verdicts are right too (their dual is infeasible as well: the ray is
   // checked above). The certified count (17362 observed; 17265 without the phase-1 ray
   // cleanup) must not fall back.
-  BOOST_TEST(counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17350);
+  BOOST_TEST(scan.counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17350);
+}
+
+// The same scan with the NT direction alone (no HKM run, so no NT retry). Before the NT
+// directions were symmetrised (docs/sdp-solver.md, "NT certificates"), 481 of its 17552
+// PrimalInfeasible verdicts had a certificate residual above the tolerance: Y had drifted
+// from symmetry, the ray tests read tr(F_i Y) from its upper triangle and its Cholesky
+// factor from the lower, while the certificate is the whole matrix. Observed since:
+// 17474 PrimalInfeasible, 2444 DualInfeasible, 10 AlmostSolved, 1 Solved,
+// 46 InsufficientProgress, 17 MaxIterations, 8 NumericalError; no wrong verdict.
+BOOST_AUTO_TEST_CASE(random_infeasible_nt_verdicts_are_consistent,
+                     *boost::unit_test::label("heavy")) {
+  sdp::SolverOptions nt;
+  nt.direction = sdp::SearchDirection::kNt;
+  nt.retry_with_nt = false;
+  const InfeasibleScan scan = ScanRandomInfeasible(nt);
+  BOOST_TEST(scan.wrong == 0);
+  BOOST_TEST(scan.counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17450);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
