@@ -302,8 +302,8 @@ void AppendRun(const SolverSummary& run, SolverSummary* summary);
 /// The NT retry after an undecided HKM run (solver.cc; docs/sdp-solver.md, "Retry with
 /// the NT direction"): when the HKM run, and phase 1 if it ran, ended kInsufficientProgress
 /// or kNumericalError, solves the problem again from the start with the NT direction in
-/// the iterations left, and keeps that run when it ends Solved or AlmostSolved. Updates
-/// *summary and *solution.
+/// the iterations left, and keeps that run when it reaches a verdict (Solved, AlmostSolved
+/// or a checked infeasibility certificate). Updates *summary and *solution.
 void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSummary* summary,
                  Solution* solution);
 

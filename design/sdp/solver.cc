@@ -104,9 +104,10 @@ void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSum
     InteriorPoint ipm(problem, nt);
     retry = ipm.Run(&nt_solution);
   }
-  // Only an optimum is taken from the retry: infeasibility is phase 1's to prove (the NT
-  // run's own ray test is not checked against the data as phase 1's certificate is).
-  if (!IsSolutionUsable(retry.status)) {
+  // A verdict of the retry is kept: an optimum passed the same status tests, and an
+  // infeasibility certificate the same ray tests on the data as the HKM run's (the NT
+  // iterates are exactly symmetric, docs/sdp-solver.md, "NT certificates").
+  if (!IsSolutionUsable(retry.status) && !IsInfeasible(retry.status)) {
     AppendRun(retry, summary);
     summary->nt_retry_ran = true;
     summary->nt_retry_status = retry.status;
@@ -115,7 +116,7 @@ void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSum
                                     ToString(retry.status), retry.iterations);
     return;
   }
-  // The retry's optimum replaces the HKM run's result; its iterations, times and log rows
+  // The retry's verdict replaces the HKM run's result; its iterations, times and log rows
   // follow the HKM run's (and phase 1's).
   SolverSummary kept = retry;
   kept.iterations = summary->iterations;

@@ -363,13 +363,15 @@ BOOST_AUTO_TEST_CASE(nt_certificate_is_the_tested_matrix) {
 // (largest bound 2.4e-7 against 1e-5; docs/sdp-solver.md). With the phase-1 ray cleanup
 // 97 of the 99 runs whose phase 1 gave t* > 0 with a residual above 1e-8 are certified:
 // 17362 PrimalInfeasible, 144 InsufficientProgress, 0 NumericalError, the rest unchanged.
+// With the NT retry keeping its verdicts (25 December 2026): 17452 PrimalInfeasible, 16
+// AlmostSolved, 42 InsufficientProgress, 1 NumericalError, 14 MaxIterations.
 BOOST_AUTO_TEST_CASE(random_infeasible_verdicts_are_consistent, *boost::unit_test::label("heavy")) {
   const InfeasibleScan scan = ScanRandomInfeasible(sdp::SolverOptions{});
   BOOST_TEST(scan.wrong == 0);
   // DualInfeasible verdicts are right too (their dual is infeasible as well: the ray is
-  // checked above). The certified count (17362 observed; 17265 without the phase-1 ray
-  // cleanup) must not fall back.
-  BOOST_TEST(scan.counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17350);
+  // checked above). The certified count (17452 observed; 17362 without the NT retry's
+  // certificates, 17265 without the phase-1 ray cleanup) must not fall back.
+  BOOST_TEST(scan.counts[static_cast<int>(sdp::SolverStatus::kPrimalInfeasible)] >= 17440);
 }
 
 // The same scan with the NT direction alone (no HKM run, so no NT retry). Before the NT

@@ -108,8 +108,8 @@ struct SolverOptions {
   SearchDirection direction = SearchDirection::kHkm;
   /// With the HKM direction: when the run (and phase 1, if it ran) ends
   /// kInsufficientProgress or kNumericalError, solve again from the start with the NT
-  /// direction in the iterations left, and keep that run when it ends Solved or
-  /// AlmostSolved (docs/sdp-solver.md, "Retry with the NT direction").
+  /// direction in the iterations left, and keep that run when it reaches a verdict
+  /// (docs/sdp-solver.md, "Retry with the NT direction").
   bool retry_with_nt = true;
   CenteringRule centering = CenteringRule::kAdaptive;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
@@ -182,9 +182,8 @@ struct SolverSummary {
   SolverStatus phase_one_status = SolverStatus::kNotRun;
   int phase_one_iterations = 0;
   /// The NT retry (SolverOptions::retry_with_nt): whether it ran, how it ended and its
-  /// iterations (included in `iterations`, its rows appended to `log`). When it ended
-  /// Solved or AlmostSolved, the summary's status, objectives, residuals and `direction`
-  /// are its own.
+  /// iterations (included in `iterations`, its rows appended to `log`). When it reached a
+  /// verdict, the summary's status, objectives, residuals and `direction` are its own.
   bool nt_retry_ran = false;
   SolverStatus nt_retry_status = SolverStatus::kNotRun;
   int nt_retry_iterations = 0;
