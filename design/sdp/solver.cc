@@ -106,37 +106,34 @@ void RetryWithNt(const Problem& problem, const SolverOptions& options, SolverSum
   }
   // A verdict of the retry is kept: an optimum passed the same status tests, and an
   // infeasibility certificate the same ray tests on the data as the HKM run's (the NT
-  // iterates are exactly symmetric, docs/sdp-solver.md, "NT certificates").
-  if (!IsSolutionUsable(retry.status) && !IsInfeasible(retry.status)) {
-    AppendRun(retry, summary);
-    summary->nt_retry_ran = true;
-    summary->nt_retry_status = retry.status;
-    summary->nt_retry_iterations = retry.iterations;
-    summary->message += fmt::format("; an NT retry ended {} after {} iterations",
-                                    ToString(retry.status), retry.iterations);
-    return;
+  // iterates are exactly symmetric, docs/sdp-solver.md, "NT certificates"). Otherwise the
+  // HKM result stands. Either way the retry's iterations, times and log rows follow the
+  // earlier runs'.
+  const bool verdict = IsSolutionUsable(retry.status) || IsInfeasible(retry.status);
+  SolverSummary kept = verdict ? retry : *summary;
+  if (verdict) {
+    kept.iterations = summary->iterations;
+    kept.schur_seconds = summary->schur_seconds;
+    kept.factorization_seconds = summary->factorization_seconds;
+    kept.step_seconds = summary->step_seconds;
+    kept.total_seconds = summary->total_seconds;
+    kept.factorization_retries = summary->factorization_retries;
+    kept.log = summary->log;
+    kept.phase_one_ran = summary->phase_one_ran;
+    kept.phase_one_status = summary->phase_one_status;
+    kept.phase_one_iterations = summary->phase_one_iterations;
+    kept.message = fmt::format("{} (NT retry after the HKM run ended {}: {})", retry.message,
+                               ToString(summary->status), summary->message);
+  } else {
+    kept.message += fmt::format("; an NT retry ended {} after {} iterations",
+                                ToString(retry.status), retry.iterations);
   }
-  // The retry's verdict replaces the HKM run's result; its iterations, times and log rows
-  // follow the HKM run's (and phase 1's).
-  SolverSummary kept = retry;
-  kept.iterations = summary->iterations;
-  kept.schur_seconds = summary->schur_seconds;
-  kept.factorization_seconds = summary->factorization_seconds;
-  kept.step_seconds = summary->step_seconds;
-  kept.total_seconds = summary->total_seconds;
-  kept.factorization_retries = summary->factorization_retries;
-  kept.log = summary->log;
   AppendRun(retry, &kept);
-  kept.phase_one_ran = summary->phase_one_ran;
-  kept.phase_one_status = summary->phase_one_status;
-  kept.phase_one_iterations = summary->phase_one_iterations;
   kept.nt_retry_ran = true;
   kept.nt_retry_status = retry.status;
   kept.nt_retry_iterations = retry.iterations;
-  kept.message = fmt::format("{} (NT retry after the HKM run ended {}: {})", retry.message,
-                             ToString(summary->status), summary->message);
-  *summary = kept;
-  if (solution != nullptr) *solution = std::move(nt_solution);
+  *summary = std::move(kept);
+  if (verdict && solution != nullptr) *solution = std::move(nt_solution);
 }
 
 }  // namespace internal
