@@ -105,6 +105,22 @@ std::string TwoBottleneckEdgeData() {
   return xml + "</meandata>\n";
 }
 
+/// Four one-lane 400 m edges in a row (netconvert), TwoBottleneckEdgeData as the edge data
+/// and one cell per edge: the import options of the two tests that read that data.
+rm::SumoImportOptions TwoBottleneckImport(const ScratchDir& d) {
+  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/><node id="c" x="800" y="0"/>
+    <node id="d" x="1200" y="0"/><node id="e" x="1600" y="0"/></nodes>)");
+  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
+    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
+    <edge id="D" from="d" to="e" numLanes="1" speed="25"/></edges>)");
+  BOOST_REQUIRE(Netconvert(d, false));
+  d.Write("ed.xml", TwoBottleneckEdgeData());
+  rm::SumoImportOptions o = Options(d);
+  o.edgedata_path = (d.dir / "ed.xml").string();
+  o.target_cell_length_m = 400.0;
+  return o;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(sumo_import_test)
@@ -119,16 +135,7 @@ BOOST_AUTO_TEST_CASE(capacity_per_cell_from_each_cells_discharge) {
     return;
   }
   ScratchDir d("import_capacity");
-  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/><node id="c" x="800" y="0"/>
-    <node id="d" x="1200" y="0"/><node id="e" x="1600" y="0"/></nodes>)");
-  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
-    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
-    <edge id="D" from="d" to="e" numLanes="1" speed="25"/></edges>)");
-  BOOST_REQUIRE(Netconvert(d, false));
-  d.Write("ed.xml", TwoBottleneckEdgeData());
-  rm::SumoImportOptions o = Options(d);
-  o.edgedata_path = (d.dir / "ed.xml").string();
-  o.target_cell_length_m = 400.0;
+  rm::SumoImportOptions o = TwoBottleneckImport(d);
   fs::create_directory(d.dir / "out");
   rm::ImportSumo(o, d.dir / "out");
   const rm::Scenario sc = rm::LoadScenario((d.dir / "out" / "scenario.json").string());
@@ -165,16 +172,7 @@ BOOST_AUTO_TEST_CASE(vehicle_count_starts_at_the_first_windows_middle) {
     return;
   }
   ScratchDir d("import_count_start");
-  d.Write("n.nod.xml", R"(<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/><node id="c" x="800" y="0"/>
-    <node id="d" x="1200" y="0"/><node id="e" x="1600" y="0"/></nodes>)");
-  d.Write("e.edg.xml", R"(<edges><edge id="A" from="a" to="b" numLanes="1" speed="25"/>
-    <edge id="B" from="b" to="c" numLanes="1" speed="25"/><edge id="C" from="c" to="d" numLanes="1" speed="25"/>
-    <edge id="D" from="d" to="e" numLanes="1" speed="25"/></edges>)");
-  BOOST_REQUIRE(Netconvert(d, false));
-  d.Write("ed.xml", TwoBottleneckEdgeData());
-  rm::SumoImportOptions o = Options(d);
-  o.edgedata_path = (d.dir / "ed.xml").string();
-  o.target_cell_length_m = 400.0;
+  rm::SumoImportOptions o = TwoBottleneckImport(d);
   fs::create_directory(d.dir / "out");
   const rm::SumoImportSummary s = rm::ImportSumo(o, d.dir / "out");
   BOOST_TEST(s.vehicle_count_first_step == 30);
