@@ -123,7 +123,8 @@ void InteriorPoint::SolveGram(VectorXd* v) {
 }
 
 // CSDP's starting point: x = 0, Y = 10 alpha I, X = 10 beta I with
-// alpha = n max_i (1 + |c_i|) / (1 + ||F_i||_F), beta = (1 + max(max_i ||F_i||, ||F_0||)) / sqrt(n).
+// alpha = n max_i (1 + |c_i|) / (1 + ||F_i||_F), beta = (1 + max(max_i ||F_i||, ||F_0||)) /
+// sqrt(n), times start_scale_ (1 except in the retry from a larger start).
 bool InteriorPoint::SetStartingPoint() {
   const double n = static_cast<double>(total_dimension_);
   double alpha0 = 0.0, max_norm = norm_f0_;
@@ -136,8 +137,9 @@ bool InteriorPoint::SetStartingPoint() {
     max_norm = std::max(max_norm, fi);
     alpha0 = std::max(alpha0, n * (1.0 + std::fabs(problem_.c[i])) / (1.0 + fi));
   }
-  const double beta0 = (1.0 + max_norm) / std::sqrt(n);
+  const double beta0 = start_scale_.primal * (1.0 + max_norm) / std::sqrt(n);
   if (alpha0 == 0.0) alpha0 = 1.0;
+  alpha0 *= start_scale_.dual;
   for (int b = 0; b < nb_; ++b) {
     if (diagonal_[b]) {
       X_.blocks[b].setConstant(10.0 * beta0);
@@ -150,6 +152,8 @@ bool InteriorPoint::SetStartingPoint() {
     }
   }
   x_.setZero();
+  start_norm_ = Growth{Norm(X_), Norm(Y_)};
+  largest_norm_ = start_norm_;
   return TryFactor(X_, 0.0, X_, &llt_x_) && TryFactor(Y_, 0.0, Y_, &llt_y_);
 }
 
@@ -174,6 +178,8 @@ SolverSummary InteriorPoint::Run(Solution* solution) {
     // Residuals of the current iterate, the best iterate so far, the log row.
     UpdateResiduals(/*restore_dual=*/true);
     RecordBestIterate();
+    largest_norm_.primal = std::max(largest_norm_.primal, Norm(X_));
+    largest_norm_.dual = std::max(largest_norm_.dual, Norm(Y_));
     LogIteration(iteration, step, start, &summary);
     summary.iterations = iteration;
     // Stopping tests: Solved, a certificate, limits, no progress.

@@ -111,6 +111,17 @@ struct Progress {
   bool rounding_level = false;
 };
 
+/// How far a run's iterates grew: the largest ||X||_F and ||Y||_F over its iterates, over
+/// the starting point's.
+struct Growth {
+  double primal = 1.0;
+  double dual = 1.0;
+};
+
+/// The retry from a larger start runs when an undecided HKM run's iterates grew by at least
+/// this factor on one side (solver.cc; docs/sdp-solver.md, "Retry from a larger start").
+inline constexpr double kRetryGrowth = 100.0;
+
 /// The interior-point iteration. Every workspace is allocated in the constructor.
 class InteriorPoint {
  public:
@@ -122,6 +133,19 @@ class InteriorPoint {
   /// Solves from CSDP's starting point; never throws on a numerical outcome.
   SolverSummary Run(Solution* solution);
 
+  /// For the retry from a larger start: CSDP's starting X scaled by primal_scale and Y by
+  /// dual_scale, and the conjugate-gradient refinement of the dual direction whenever the
+  /// plain refinement leaves an error not small against d, on every iteration (not only in
+  /// the end game): from such a start the scaled iterates span many orders of magnitude
+  /// from the first iteration on. Call before Run.
+  void UseLargerStart(double primal_scale, double dual_scale) {
+    start_scale_ = Growth{primal_scale, dual_scale};
+    refine_throughout_ = true;
+  }
+  /// The growth of the last Run's iterates.
+  Growth growth() const {
+    return Growth{largest_norm_.primal / start_norm_.primal, largest_norm_.dual / start_norm_.dual};
+  }
   /// ||F_0||_F of this problem (the phase-1 problem keeps the original F_0).
   double norm_f0() const { return norm_f0_; }
   /// ||(tr(F_i Y))_i||_2 / scale over the leading ray_constraints constraints (for the
@@ -239,6 +263,11 @@ class InteriorPoint {
   std::vector<Eigen::VectorXd> sigma_nt_;
   static constexpr int kLanczosMinOrder = 40;
   bool exact_steps_ = false;  ///< eigenvalue decompositions instead of Lanczos (end game)
+  // UseLargerStart: the factors of X_0 (primal) and Y_0 (dual), the refinement on every
+  // iteration. ||X_0||_F, ||Y_0||_F and the largest of the run (growth()).
+  Growth start_scale_;
+  bool refine_throughout_ = false;
+  Growth start_norm_, largest_norm_;
   int dual_floor_cuts_ = 0;   ///< consecutive dual steps the safeguard held at its floor
   static constexpr int kFloorStall = 3;
   static constexpr int kLanczosSteps = 30;
@@ -298,6 +327,15 @@ void RunPhaseOne(const Problem& problem, const SolverOptions& options, SolverSum
 /// Adds a further run's iterations, times, factorization retries and log rows (numbered
 /// on from the summary's) to *summary (phase 1, the NT retry).
 void AppendRun(const SolverSummary& run, SolverSummary* summary);
+
+/// The retry from a larger start after an undecided HKM run (solver.cc; docs/sdp-solver.md,
+/// "Retry from a larger start"): when the HKM run, and phase 1 if it ran, ended
+/// kInsufficientProgress or kNumericalError and the HKM run's iterates grew by kRetryGrowth
+/// or more, solves the problem again with HKM from the starting point scaled by that growth
+/// (InteriorPoint::UseLargerStart) in the iterations left, and keeps that run when it
+/// reaches a verdict. Updates *summary and *solution.
+void RetryFromLargerStart(const Problem& problem, const SolverOptions& options,
+                          const Growth& growth, SolverSummary* summary, Solution* solution);
 
 /// The NT retry after an undecided HKM run (solver.cc; docs/sdp-solver.md, "Retry with
 /// the NT direction"): when the HKM run, and phase 1 if it ran, ended kInsufficientProgress

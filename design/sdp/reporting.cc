@@ -72,12 +72,15 @@ bool FromString(const std::string& name, ChordalMode* mode) { return io::ValueOf
 std::string SolverSummary::BriefReport() const {
   return fmt::format(
       "rampart::sdp: {}, {} iterations, primal {:.10g}, dual {:.10g}, rel gap {:.2e}, "
-      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}{}",
+      "infeas p {:.2e} d {:.2e}, {:.3f} s{}{}{}{}",
       ToString(status), iterations, primal_objective, dual_objective, relative_gap,
       primal_infeasibility, dual_infeasibility, total_seconds,
       phase_one_ran ? fmt::format(" (phase 1: {} iterations, {})", phase_one_iterations,
                                   ToString(phase_one_status))
                     : std::string(),
+      start_retry_ran ? fmt::format(" (larger-start retry: {} iterations, {})",
+                                    start_retry_iterations, ToString(start_retry_status))
+                      : std::string(),
       nt_retry_ran ? fmt::format(" (NT retry: {} iterations, {})", nt_retry_iterations,
                                  ToString(nt_retry_status))
                    : std::string(),
@@ -106,6 +109,10 @@ std::string SolverSummary::FullReport() const {
                        phase_one_iterations, ToString(phase_one_status));
   } else {
     out += "  phase 1                not run\n";
+  }
+  if (start_retry_ran) {
+    out += fmt::format("  larger-start retry     ran: {} of the iterations, ended {}\n",
+                       start_retry_iterations, ToString(start_retry_status));
   }
   if (nt_retry_ran) {
     out += fmt::format("  NT retry               ran: {} of the iterations, ended {}\n",
@@ -161,6 +168,9 @@ nlohmann::json SolverSummary::ToJson() const {
   j["nt_retry_ran"] = nt_retry_ran;
   j["nt_retry_status"] = ToString(nt_retry_status);
   j["nt_retry_iterations"] = nt_retry_iterations;
+  j["start_retry_ran"] = start_retry_ran;
+  j["start_retry_status"] = ToString(start_retry_status);
+  j["start_retry_iterations"] = start_retry_iterations;
   if (IsInfeasible(status)) j["certificate_residual"] = certificate_residual;
   j["certificate_margin"] = certificate_margin;
   j["chordal_used"] = chordal_used;

@@ -181,9 +181,10 @@ void InteriorPoint::RefineDual() {
   // lost too much accuracy for it to converge. Conjugate gradients, preconditioned by the
   // same factor, still converge on its few badly approximated directions. Only in the end
   // game (the best iterate within 1e4 times the tolerances, where the dual residual must
-  // reach the tolerance) and when the error is not small against the residual d the step
-  // is meant to remove: a step alpha leaves (1 - alpha) d + alpha e.
-  if (!exact_steps_) return;
+  // reach the tolerance; on every iteration in the retry from a larger start) and when the
+  // error is not small against the residual d the step is meant to remove: a step alpha
+  // leaves (1 - alpha) d + alpha e.
+  if (!exact_steps_ && !refine_throughout_) return;
   ApplyAdjoint(dY_, &e_);
   e_ = d_ - e_;
   const double error = e_.norm();

@@ -275,11 +275,12 @@ BOOST_AUTO_TEST_CASE(summary_json_keys) {
         "schur_seconds", "factorization_seconds", "step_seconds", "dimacs_errors", "direction",
         "schur_factorization", "schur_density", "factorization_retries", "num_variables",
         "total_dimension", "phase_one_ran", "phase_one_status", "phase_one_iterations",
-        "nt_retry_ran", "nt_retry_status", "nt_retry_iterations", "certificate_margin", "chordal_used", "num_cliques", "largest_clique",
-        "overlap_variables", "sparse_path"}) {
+        "nt_retry_ran", "nt_retry_status", "nt_retry_iterations", "start_retry_ran",
+        "start_retry_status", "start_retry_iterations", "certificate_margin", "chordal_used",
+        "num_cliques", "largest_clique", "overlap_variables", "sparse_path"}) {
     BOOST_TEST(j.contains(key), key);
   }
-  BOOST_TEST(j.size() == 31u);
+  BOOST_TEST(j.size() == 34u);
   BOOST_TEST(!j.contains("certificate_residual"));
   BOOST_TEST(j.at("status").get<std::string>() == "Solved");
   BOOST_TEST(j.at("iterations").get<int>() == s.iterations);

@@ -374,6 +374,129 @@ const char kHinfLike086[] = R"(7
 7 1 8 8 1.0
 )";
 
+// Trial 8 of tools/hinf_like.py: A stable by a margin of 1.6e-4, H-infinity norm about 1.4e4,
+// so the optimum has ||Y||_F ~ 6e7 and ||X||_F ~ 3e4 against CSDP's start's 277 and 126. Before
+// the retry from a larger start the HKM run stalled at iteration 27 (dual steps 0.01-0.2,
+// dual infeasibility 0.91 -> 0.44 in 19 iterations while ||Y||_F grew to 3.6e6), phase 1 and
+// the NT retry ended InsufficientProgress. DSDP 5.8 (dsdp5 FILE) reports 14180.8478 for its
+// feasible x (its dual, our primal; its Y infeasible by 2.0); CSDP 6.2 fails.
+const char kHinfLike008[] = R"(11
+2
+8 4
+0 0 0 0 0 0 0 0 0 0 1
+0 1 1 7 0.04670820163005818
+0 1 2 7 1.240454982141219
+0 1 3 7 -0.43741832931612606
+0 1 4 7 -0.2721892006171179
+0 1 1 8 -2.0451159308574853
+0 1 2 8 -0.208661835153116
+0 1 3 8 0.9158265668042819
+0 1 4 8 0.3880747411087919
+1 1 1 1 6.40255901557469e-05
+1 1 1 2 0.11819482338034769
+1 1 1 3 0.40508938474178824
+1 1 1 4 -0.07085017924233031
+1 1 1 5 0.019039754727069567
+1 1 1 6 1.2682003128569936
+1 2 1 1 1.0
+2 1 1 1 -0.19849612632960648
+2 1 1 2 0.005445012027464339
+2 1 1 3 -3.7532701420110834
+2 1 1 4 -0.36164268966662566
+2 1 1 5 1.73911706191473
+2 1 1 6 0.4826448923877748
+2 1 2 2 0.23638964676069538
+2 1 2 3 0.40508938474178824
+2 1 2 4 -0.07085017924233031
+2 1 2 5 0.019039754727069567
+2 1 2 6 1.2682003128569936
+2 2 1 2 1.0
+3 1 1 1 -0.9119520472312135
+3 1 1 2 3.735244412023361
+3 1 1 3 6.40255901557469e-05
+3 1 1 4 -1.3866954552458217
+3 1 1 5 0.2714367737138343
+3 1 1 6 -2.2215101373036803
+3 1 2 3 0.11819482338034769
+3 1 3 3 0.8101787694835765
+3 1 3 4 -0.07085017924233031
+3 1 3 5 0.019039754727069567
+3 1 3 6 1.2682003128569936
+3 2 1 3 1.0
+4 1 1 1 0.1207063060179701
+4 1 1 2 0.36164268966662566
+4 1 1 3 1.3866954552458217
+4 1 1 4 6.40255901557469e-05
+4 1 1 5 -0.9509684768848432
+4 1 1 6 0.6548275813671254
+4 1 2 4 0.11819482338034769
+4 1 3 4 0.40508938474178824
+4 1 4 4 -0.14170035848466062
+4 1 4 5 0.019039754727069567
+4 1 4 6 1.2682003128569936
+4 2 1 4 1.0
+5 1 1 2 -0.09924806316480324
+5 1 2 2 0.01082599846477293
+5 1 2 3 -3.7532701420110834
+5 1 2 4 -0.36164268966662566
+5 1 2 5 1.73911706191473
+5 1 2 6 0.4826448923877748
+5 2 2 2 1.0
+6 1 1 2 -0.45597602361560674
+6 1 1 3 -0.09924806316480324
+6 1 2 2 7.470488824046722
+6 1 2 3 0.005445012027464339
+6 1 2 4 -1.3866954552458217
+6 1 2 5 0.2714367737138343
+6 1 2 6 -2.2215101373036803
+6 1 3 3 -7.506540284022167
+6 1 3 4 -0.36164268966662566
+6 1 3 5 1.73911706191473
+6 1 3 6 0.4826448923877748
+6 2 2 3 1.0
+7 1 1 2 0.06035315300898505
+7 1 1 4 -0.09924806316480324
+7 1 2 2 0.7232853793332513
+7 1 2 3 1.3866954552458217
+7 1 2 4 0.005445012027464339
+7 1 2 5 -0.9509684768848432
+7 1 2 6 0.6548275813671254
+7 1 3 4 -3.7532701420110834
+7 1 4 4 -0.7232853793332513
+7 1 4 5 1.73911706191473
+7 1 4 6 0.4826448923877748
+7 2 2 4 1.0
+8 1 1 3 -0.45597602361560674
+8 1 2 3 3.735244412023361
+8 1 3 3 6.40255901557469e-05
+8 1 3 4 -1.3866954552458217
+8 1 3 5 0.2714367737138343
+8 1 3 6 -2.2215101373036803
+8 2 3 3 1.0
+9 1 1 3 0.06035315300898505
+9 1 1 4 -0.45597602361560674
+9 1 2 3 0.36164268966662566
+9 1 2 4 3.735244412023361
+9 1 3 3 2.7733909104916434
+9 1 3 4 6.40255901557469e-05
+9 1 3 5 -0.9509684768848432
+9 1 3 6 0.6548275813671254
+9 1 4 4 -2.7733909104916434
+9 1 4 5 0.2714367737138343
+9 1 4 6 -2.2215101373036803
+9 2 3 4 1.0
+10 1 1 4 0.06035315300898505
+10 1 2 4 0.36164268966662566
+10 1 3 4 1.3866954552458217
+10 1 4 4 6.40255901557469e-05
+10 1 4 5 -0.9509684768848432
+10 1 4 6 0.6548275813671254
+10 2 4 4 1.0
+11 1 5 5 1.0
+11 1 6 6 1.0
+11 1 7 7 1.0
+11 1 8 8 1.0)";
+
 /// Solved with the default options, both objectives within 1e-6 relative plus half a unit
 /// of the reference's last printed digit.
 void CheckSolved(const char* data, const char* name, double reference, double half_unit) {
@@ -429,6 +552,35 @@ BOOST_AUTO_TEST_CASE(hkm_stall_solved_by_the_nt_retry) {
   const sdp::SolverSummary plain = sdp::Solve(p, no_retry, &s);
   BOOST_TEST(plain.status == sdp::SolverStatus::kInsufficientProgress, ToString(plain.status));
   BOOST_TEST(!plain.nt_retry_ran);
+}
+
+// The retry from a larger start: the HKM run's iterates outgrew CSDP's start by 1e4 before it
+// stalled; from the start scaled by that growth the run reaches the reduced tolerances at
+// DSDP's objective. Without the retry the solve stays InsufficientProgress.
+BOOST_AUTO_TEST_CASE(growing_iterates_solved_by_the_larger_start_retry) {
+  const sdp::Problem p = sdp::ParseSdpa(kHinfLike008, "hinf-like trial 8");
+  sdp::Solution s;
+  const sdp::SolverSummary summary = sdp::Solve(p, sdp::SolverOptions{}, &s);
+  BOOST_TEST_MESSAGE(summary.BriefReport());
+  BOOST_TEST(sdp::IsSolutionUsable(summary.status), ToString(summary.status));
+  BOOST_TEST(summary.start_retry_ran);
+  BOOST_TEST(summary.start_retry_status == summary.status);
+  BOOST_TEST(!summary.nt_retry_ran);
+  BOOST_TEST(summary.direction == sdp::SearchDirection::kHkm);
+  // HKM, phase 1 and the retry, each logged from its iteration 0.
+  BOOST_TEST(summary.log.size() == static_cast<size_t>(summary.iterations) + 3);
+  // The reduced tolerances' 1e-5 relative, around DSDP's value.
+  const double reference = 14180.8478;
+  const double allowed = 1e-5 * reference;
+  BOOST_TEST(std::fabs(summary.primal_objective - reference) <= allowed, summary.primal_objective);
+  BOOST_TEST(std::fabs(summary.dual_objective - reference) <= allowed, summary.dual_objective);
+  BOOST_TEST(s.x.size() == p.num_variables());
+  BOOST_TEST(std::fabs(s.x[p.num_variables() - 1] - summary.primal_objective) <= 1e-9 * reference);
+  sdp::SolverOptions no_retry;
+  no_retry.retry_from_larger_start = false;
+  const sdp::SolverSummary plain = sdp::Solve(p, no_retry, &s);
+  BOOST_TEST(plain.status == sdp::SolverStatus::kInsufficientProgress, ToString(plain.status));
+  BOOST_TEST(!plain.start_retry_ran);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -111,6 +111,13 @@ struct SolverOptions {
   /// direction in the iterations left, and keep that run when it reaches a verdict
   /// (docs/sdp-solver.md, "Retry with the NT direction").
   bool retry_with_nt = true;
+  /// When the HKM run (and phase 1, if it ran) ends kInsufficientProgress or
+  /// kNumericalError after its iterates outgrew the starting point (||X||_F or ||Y||_F at
+  /// least 100 times the start's), solve again, before the NT retry, from the starting
+  /// point scaled by that growth, with the conjugate-gradient refinement of the dual
+  /// direction on every iteration; keep that run when it reaches a verdict
+  /// (docs/sdp-solver.md, "Retry from a larger start").
+  bool retry_from_larger_start = true;
   CenteringRule centering = CenteringRule::kAdaptive;
   SchurFactorization schur_factorization = SchurFactorization::kAutomatic;
   ChordalMode chordal = ChordalMode::kAutomatic;
@@ -187,6 +194,11 @@ struct SolverSummary {
   bool nt_retry_ran = false;
   SolverStatus nt_retry_status = SolverStatus::kNotRun;
   int nt_retry_iterations = 0;
+  /// The retry from a larger start (SolverOptions::retry_from_larger_start), as the NT
+  /// retry's fields.
+  bool start_retry_ran = false;
+  SolverStatus start_retry_status = SolverStatus::kNotRun;
+  int start_retry_iterations = 0;
   std::vector<IterationLog> log;
   /// Sparse path (docs/sdp-solver.md): whether blocks were split into cliques, how many
   /// cliques, the largest clique, the overlap variables added, and a one-line description.
