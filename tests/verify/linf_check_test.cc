@@ -267,4 +267,66 @@ BOOST_AUTO_TEST_CASE(refreshed_graph_gives_the_model_region_test) {
   BOOST_CHECK_LT(inside, states);
 }
 
+BOOST_AUTO_TEST_CASE(initial_states_are_found_on_the_face_a_zero_merge_share_leaves) {
+  // An on-ramp with merge share xi = 0 (what the calibration gives a ramp SUMO jams for good,
+  // docs/sumo.md): its merge node min(v_f rhohat, xi (rho_m - rho), (xi / w_c) C) is on the
+  // free-flow branch only where rhohat = 0 (the other two branches are 0 and win the ties
+  // above it), so the uncongested region is the face rhohat = 0 of its box, of volume 0.
+  // Before the sampler tried that face, RunVerification refused the region as empty.
+  const model::ActmModel m(SmallNetwork());
+  model::StepInputs in = Nominal(m);
+  in.xi.setZero();
+  design::GainFile g = HandCertifiedGains(m, in);
+  g.region = m.UncongestedRegion(in);
+  const int ramp = m.network().num_sections;  // the on-ramp's state
+  verify::VerifyOptions o{.runs = 6, .steps = 20, .seed = 3, .disturbance_bound = 1e-4, .trace_runs = {0, 5}};
+  const verify::VerifySummary s = verify::RunVerification(m, g, in, o);
+  BOOST_TEST_MESSAGE(s.BriefReport());
+  // Step 0 of every run is covered: both initial states are in the region at its inputs.
+  for (const verify::RunResult& r : s.runs) BOOST_CHECK_GE(r.covered_steps, 1);
+  for (const verify::RunTrace& t : s.traces) {
+    const Eigen::VectorXd x0 = t.x.col(0), xhat0 = t.xhat.col(0);
+    BOOST_CHECK_EQUAL(x0[ramp], 0.0);
+    BOOST_CHECK_EQUAL(xhat0[ramp], 0.0);
+    // Not the box's corner: the draws spread over the face.
+    BOOST_CHECK_GT(x0.head(ramp).maxCoeff(), 0.0);
+    BOOST_CHECK_GT((x0 - xhat0).norm(), 0.0);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(an_empty_region_is_reported_with_the_unmet_constraint) {
+  // The uncongested region's branches on a box of states all at half the jam density: there
+  // section 1's supply w_c (rho_m - rho_1) is below its capacity, so S_1 is on its congested
+  // branch at every state of the box. Every node restricted to its free-flow branch makes the
+  // region a down-set of its box, so its lower corner being outside proves it empty.
+  const model::ActmModel m(SmallNetwork());
+  const model::StepInputs in = Nominal(m);
+  design::GainFile g = HandCertifiedGains(m, in);
+  g.region = m.UncongestedRegion(in);
+  g.region.lower = 0.5 * m.network().JamDensities();
+  g.region.upper = g.region.lower;
+  // The message of the run's refusal (empty when it runs).
+  auto refusal = [&](const design::GainFile& gains) {
+    try {
+      verify::RunVerification(m, gains, in, {.runs = 2, .steps = 10, .seed = 3});
+    } catch (const std::invalid_argument& e) {
+      BOOST_TEST_MESSAGE(e.what());
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string message = refusal(g);
+  BOOST_CHECK(message.find("region 'uncongested' is empty") != std::string::npos);
+  BOOST_CHECK(message.find("S_1 (supply of section 1) is on its branch 'w_c (rho_m - rho_1)'") != std::string::npos);
+  // A region that is not a down-set is not called empty: the same box, every branch allowed
+  // for the outflows (states above critical may then take their capacity branch).
+  design::GainFile h = g;
+  const model::MinGraph graph = m.BuildMinGraph(in);
+  for (int j = 0; j < graph.NumNodes(); ++j)
+    if (graph.nodes[j].name.rfind("o_", 0) == 0) h.region.allowed[j].assign(h.region.allowed[j].size(), true);
+  message = refusal(h);
+  BOOST_CHECK(message.find("no state of region 'uncongested' found") != std::string::npos);
+  BOOST_CHECK(message.find("S_1 (supply of section 1)") != std::string::npos);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

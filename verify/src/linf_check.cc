@@ -19,6 +19,7 @@
 #include "rampart/model/random.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
+#include "region_sampler.h"
 #include "worker_threads.h"
 
 namespace rampart::verify {
@@ -69,50 +70,6 @@ struct Worker {
   model::InputProfile profile;
   std::vector<char> applicable;  // switched: classes containing both x[k] and xhat[k]
 };
-
-bool DrawInRegion(const Shared& sh, Worker& wk, model::Random& rng, Eigen::VectorXd* z) {
-  const model::Region& region = sh.gains->region;
-  const int n = static_cast<int>(z->size());
-  auto inside = [&](const Eigen::VectorXd& v) {
-    return InRegionWithGraph(region, wk.graph, v, &wk.values, &wk.regime);
-  };
-  auto uniform_in_box = [&](Eigen::VectorXd* v) {
-    for (int k = 0; k < n; ++k) (*v)[k] = region.lower[k] + (region.upper[k] - region.lower[k]) * rng.Uniform();
-  };
-  // Uniform rejection sampling first: exact for boxes and large regions.
-  for (int attempt = 0; attempt < 200; ++attempt) {
-    uniform_in_box(z);
-    if (inside(*z)) return true;
-  }
-  // Small regions (a regime is a thin polyhedron in the box: the uncongested region of
-  // the paper's network holds about 1e-5 of its box): a point on a random ray from an
-  // anchor inside the region, at a uniform fraction of the ray's extent in the region
-  // (found by bisection; exact for convex regions, and every draw is checked).
-  Eigen::VectorXd anchor(n), target(n), probe(n);
-  bool found = false;
-  for (int j = 0; j <= 40 && !found; ++j) {
-    uniform_in_box(&target);
-    anchor = region.lower + std::ldexp(1.0, -j) * (target - region.lower);
-    found = inside(anchor);
-  }
-  if (!found) return false;
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    uniform_in_box(&target);
-    double lo = 0.0, hi = 1.0;
-    probe = target;
-    if (!inside(probe)) {
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        probe = anchor + mid * (target - anchor);
-        (inside(probe) ? lo : hi) = mid;
-      }
-      hi = lo;
-    }
-    *z = anchor + (hi * rng.Uniform()) * (target - anchor);
-    if (inside(*z)) return true;
-  }
-  return false;
-}
 
 void RedrawInput(const Shared& sh, Worker& wk, model::Random& rng, int index) {
   const VerifyOptions& o = *sh.options;
@@ -296,10 +253,10 @@ void RunOne(const Shared& sh, Worker& wk, int run, RunResult* result, RunTrace* 
     if (wk.graph.NumNodes() == 0) wk.graph = model.BuildMinGraph(wk.inputs);
     model.UpdateMinGraph(wk.inputs, &wk.graph);
   }
-  if (!DrawInRegion(sh, wk, rng, &wk.x) || !DrawInRegion(sh, wk, rng, &wk.xhat))
-    throw std::invalid_argument(fmt::format(
-        "region '{}': no state of the region found at the first step's inputs (region empty?)",
-        g.region.name));
+  if (!detail::DrawStateInRegion(g.region, wk.graph, rng, &wk.x, &wk.values, &wk.regime) ||
+      !detail::DrawStateInRegion(g.region, wk.graph, rng, &wk.xhat, &wk.values, &wk.regime))
+    throw std::invalid_argument(fmt::format("at the first step's inputs of run {}: {}", run + 1,
+                                            detail::NoStateInRegionMessage(g.region, wk.graph)));
   wk.e = wk.x - wk.xhat;
   const double v0 = wk.e.dot(g.P * wk.e);
   result->initial_v = v0;
