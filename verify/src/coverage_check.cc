@@ -13,6 +13,7 @@
 #include <thread>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -61,6 +62,7 @@ Classes ClassesOf(const model::GainFile& g) {
 
 struct RunTotals {
   int64_t steps = 0, claim_steps = 0, claim_violations = 0, violations = 0, reset_steps = 0, no_class_steps = 0;
+  int64_t out_of_range_steps = 0;
   int64_t congested_steps = 0, congested_claim_steps = 0;
   std::vector<int64_t> class_steps;
   double claim_bound_sum = 0.0, claim_error_sum = 0.0, claim_bound_max = 0.0, worst_ratio = 0.0;
@@ -98,6 +100,16 @@ struct CoverageCheckRun {
   // geometry was built with them); the true u[k] moves branch constants only.
   model::StepInputs nominal;
   const double level = o.claim_level_veh_per_km * 1e-3;  // veh/m
+  /// w = [d; v] (Bw = [I 0], Dw = [0 I]), else w = w_map [d; v], w_map = [Bw; Dw]^+ (q x (n + p)),
+  /// and with rank [Bw; Dw] < n + p, range_check = [Bw; Dw] (a step whose (d, v) it does not
+  /// reproduce has no w: the certificate makes no claim about it).
+  bool identity_layout = true;
+  Eigen::MatrixXd w_map, range_check;
+  int w_map_rank = 0;
+  /// The run's (d, v) as the certificate's w into *w; false when (d, v) is not in the range
+  /// of [Bw; Dw] (round-off tolerance 1e-9 relative).
+  bool MapDisturbance(const Eigen::VectorXd& d, const Eigen::VectorXd& v, Eigen::VectorXd* dv,
+                      Eigen::VectorXd* w) const;
   /// The gain file's schedule (model/gain_schedule.h): the certificate claims nothing at a
   /// step whose gain is not L0.
   std::optional<model::GainSelector> selector;
@@ -110,14 +122,27 @@ CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::Gai
                                    const CoverageOptions& options)
     : scenario(std::move(scenario_in)), g(gains), o(options), model(scenario.network),
       n(model.num_states()), p(static_cast<int>(gains.C.rows())) {
-  // The disturbance layout the recursion reads |w| in: Bw = [I 0], Dw = [0 I].
+  // The certificate's w from the run's (d, v): w = [d; v] for Bw = [I 0], Dw = [0 I], else
+  // the least-norm w with [Bw; Dw] w = [d; v] (docs/lmi-derivations.md, "The run's
+  // disturbance in the certificate's w").
   {
     const int q = static_cast<int>(g.Bw.cols());
     Eigen::MatrixXd bw = Eigen::MatrixXd::Zero(n, n + p), dw = Eigen::MatrixXd::Zero(p, n + p);
     bw.leftCols(n).setIdentity();
     dw.rightCols(p).setIdentity();
-    if (q != n + p || g.Bw != bw || g.Dw != dw)
-      throw std::invalid_argument("gain file: the coverage check needs Bw = [I 0] and Dw = [0 I] (rampart's design)");
+    identity_layout = q == n + p && g.Bw == bw && g.Dw == dw;
+    if (!identity_layout) {
+      if (!g.Bw.allFinite() || !g.Dw.allFinite())
+        throw std::invalid_argument("gain file: Bw and Dw must be finite");
+      Eigen::MatrixXd m(n + p, q);
+      m << g.Bw, g.Dw;
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(m);
+      w_map = cod.pseudoInverse();
+      w_map_rank = static_cast<int>(cod.rank());
+      if (w_map_rank < n + p) range_check = m;
+    } else {
+      w_map_rank = n + p;
+    }
   }
   classes = ClassesOf(g);
   if (g.schedule.present()) selector.emplace(g.L, g.region.upper, g.schedule);
@@ -129,8 +154,8 @@ CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::Gai
   // uses sum_g beta_{c,g} |w_g|^2 with the run's own w_g.
   num_groups = model::NumDisturbanceGroups(classes.group_of);
   if (!classes.group_of.empty()) {
-    if (static_cast<int>(classes.group_of.size()) != n + p)
-      throw std::invalid_argument("gain file: disturbance_groups.group_of must have n + p entries");
+    if (classes.group_of.size() != static_cast<size_t>(g.Bw.cols()))
+      throw std::invalid_argument("gain file: disturbance_groups.group_of must have q entries (one per channel of w)");
     for (const Eigen::VectorXd& bg : classes.beta_groups)
       if (bg.size() != num_groups) throw std::invalid_argument("gain file: one gain per disturbance group expected");
   }
@@ -159,6 +184,11 @@ CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::Gai
   s.class_names = classes.names;
   s.class_alpha = classes.alpha;
   s.disturbance_groups = g.disturbance_groups;
+  s.disturbance_map = identity_layout ? "w = [d; v] (Bw = [I 0], Dw = [0 I])"
+                      : w_map_rank == n + p
+                          ? fmt::format("w = [Bw; Dw]^+ [d; v] (rank {} = n + p: every (d, v) has one)", w_map_rank)
+                          : fmt::format("w = [Bw; Dw]^+ [d; v] where [Bw; Dw] w = [d; v] (rank {} < n + p = {})",
+                                        w_map_rank, n + p);
   s.protocol = o.paper_setting || !scenario.estimation.present
                    ? "the seed paper's setting (true inputs, every sensor every step)"
                    : "the scenario's estimation protocol (measured inputs, nominal split ratios, process "
@@ -167,6 +197,20 @@ CoverageCheckRun::CoverageCheckRun(model::Scenario scenario_in, const model::Gai
   trace_index.assign(o.runs, -1);
   for (size_t t = 0; t < o.trace_runs.size(); ++t) trace_index[o.trace_runs[t]] = static_cast<int>(t);
   totals.resize(o.runs);
+}
+
+bool CoverageCheckRun::MapDisturbance(const Eigen::VectorXd& d, const Eigen::VectorXd& v, Eigen::VectorXd* dv,
+                                      Eigen::VectorXd* w) const {
+  dv->head(n) = d;
+  dv->tail(p) = v;
+  if (identity_layout) {
+    *w = *dv;
+    return true;
+  }
+  w->noalias() = w_map * *dv;
+  if (range_check.size() == 0) return true;
+  const double scale = dv->cwiseAbs().maxCoeff();
+  return (range_check * *w - *dv).cwiseAbs().maxCoeff() <= 1e-9 * scale;
 }
 
 double CoverageCheckRun::CellBound(double b, const Eigen::VectorXd& a) const {
@@ -254,7 +298,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     trace->reset.assign(K + 1, 0);
   }
   Eigen::VectorXd xhat = o.initial_density_fraction * critical, xi(n), f_true(n), f_hat(n), f_obs(n), e(n), a(n);
-  Eigen::VectorXd y(p), w1(n), w2(p), w_group_sq(num_groups);
+  Eigen::VectorXd y(p), w1(n), w2(p), dv(n + p), w(g.Bw.cols()), w_group_sq(num_groups);
   Eigen::MatrixXd gain_workspace(n, p);  // the fitted schedule's composed gain
   y = g.C * xhat;  // before a sensor's first reading: no innovation
   model::StepInputs truth_step = nominal, est_step;
@@ -289,20 +333,27 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     model.Step(xhat, est_step, f_obs);
     xi = f_obs;
     xi.noalias() += observer_gain * (y - g.C * xhat);
+    // The run's process error d = w1 and reading error v = w2 as the certificate's w.
     w1 = pr.truth.states.col(k + 1) - f_true - (f_obs - f_hat);
     w2 = y - g.C * x;
-    const double w_sq = w1.squaredNorm() + w2.squaredNorm();
-    t.w_norm_max = std::max(t.w_norm_max, std::sqrt(w_sq));
-    t.w_norm_sum += std::sqrt(w_sq);
-    if (trace) trace->w_norm[k] = std::sqrt(w_sq);
+    const bool in_range = MapDisturbance(w1, w2, &dv, &w);
+    const double w_sq = identity_layout ? w1.squaredNorm() + w2.squaredNorm() : w.squaredNorm();
+    if (in_range) {
+      t.w_norm_max = std::max(t.w_norm_max, std::sqrt(w_sq));
+      t.w_norm_sum += std::sqrt(w_sq);
+    } else {
+      ++t.out_of_range_steps;
+    }
+    if (trace) trace->w_norm[k] = in_range ? std::sqrt(w_sq) : std::numeric_limits<double>::quiet_NaN();
     if (num_groups > 0) {
       w_group_sq.setZero();
-      for (int i = 0; i < n; ++i) w_group_sq[classes.group_of[i]] += w1[i] * w1[i];
-      for (int i = 0; i < p; ++i) w_group_sq[classes.group_of[n + i]] += w2[i] * w2[i];
+      for (int i = 0; i < static_cast<int>(w.size()); ++i) w_group_sq[classes.group_of[i]] += w[i] * w[i];
     }
     double next = std::numeric_limits<double>::infinity();
     int chosen = -1;
-    if (any && std::isfinite(b)) {
+    if (!in_range) {
+      // No w of the certificate gives this step's (d, v): B[k+1] unknown, reset at k + 1.
+    } else if (any && std::isfinite(b)) {
       for (int c = 0; c < num_classes; ++c) {
         if (!applicable[c]) continue;
         const double gain =
@@ -345,6 +396,7 @@ void CoverageCheckRun::AddTotals() {
     s.violations += t.violations;
     s.reset_steps += t.reset_steps;
     s.no_class_steps += t.no_class_steps;
+    s.out_of_range_steps += t.out_of_range_steps;
     s.congested_steps += t.congested_steps;
     s.congested_claim_steps += t.congested_claim_steps;
     for (int c = 0; c < num_classes; ++c) s.class_steps[c] += t.class_steps[c];
@@ -436,6 +488,9 @@ std::string CoverageSummary::FullReport() const {
   }
   out += fmt::format("  resets to the box bound {}, steps with no class containing both states {}\n", reset_steps,
                      no_class_steps);
+  out += fmt::format("  the run's process and reading errors (d, v) as the certificate's w: {}; steps whose (d, v) no w "
+                     "gives (no claim about the next step) {}\n",
+                     disturbance_map, out_of_range_steps);
   out += fmt::format("  disturbance |w| seen by the bound: mean {:.3g}, max {:.3g} veh/m\n",
                      steps > 0 ? w_norm_sum / steps : 0.0, w_norm_max);
   out += fmt::format("  V(e[k]) <= B[k] at every step: {} (worst V/B = {:.4f}, {} violations)\n",
@@ -466,6 +521,8 @@ std::string CoverageSummary::ToJson() const {
   j["worst_ratio"] = worst_ratio;
   j["reset_steps"] = reset_steps;
   j["no_class_steps"] = no_class_steps;
+  j["disturbance_map"] = disturbance_map;
+  j["out_of_range_steps"] = out_of_range_steps;
   j["congested_steps"] = congested_steps;
   j["congested_claim_steps"] = congested_claim_steps;
   j["mean_claim_bound_veh_per_km"] = claim_steps > 0 ? claim_bound_sum / claim_steps : 0.0;

@@ -8,16 +8,20 @@
 // with y[k] each sensor's latest reading (held between readings). Everything that makes
 // the run differ from the certificate's model x+ = F(x, u, beta0), y = C x is a
 // disturbance computed from the run:
-//   w1[k] = x[k+1] - F(x[k], u[k], beta0) - (F(xhat[k], u^[k], beta^[k]) - F(xhat[k], u[k], beta0)),
-//   w2[k] = y[k] - C x[k],
-// (beta0, xi0: the gain file's scenario, as in the certificate's branch geometry), so the
-// certificate's recursion bounds V(e) = e'P e with |w|^2 = |w1|^2 + |w2|^2:
+//   d[k] = x[k+1] - F(x[k], u[k], beta0) - (F(xhat[k], u^[k], beta^[k]) - F(xhat[k], u[k], beta0)),
+//   v[k] = y[k] - C x[k]
+// (beta0, xi0: the gain file's scenario, as in the certificate's branch geometry). The
+// certificate's w[k] is the least-norm w with Bw w = d[k], Dw w = v[k] (w = [d; v] for
+// Bw = [I 0], Dw = [0 I]; docs/lmi-derivations.md, "The run's disturbance in the
+// certificate's w"), and its recursion bounds V(e) = e'P e with that w:
 //   B[0] = Bbox[0],  B[k+1] = min(Bbox[k+1], min_{c : x[k], xhat[k] in R_c} (1 - alpha_c) B[k] + beta_c |w[k]|^2),
 // where Bbox[k] = sum_ij |P_ij| a_i a_j, a_i = max(xhat_i, rho_m,i - xhat_i) >= |e_i| (the
 // truth is in [0, rho_m]), is the bound that needs nothing (a reset). The certificate
 // *makes a claim* at step k when its per-cell bound max_i min(sqrt(B[k] (P^-1)_ii), a_i) is
 // at most the stated claim level; coverage is the share of such steps. Each step checks
-// V(e[k]) <= B[k] (a violation otherwise).
+// V(e[k]) <= B[k] (a violation otherwise). A step whose (d, v) no w gives (rank [Bw; Dw] <
+// n + p, (d, v) outside its range) has no w: B[k+1] is unbounded (the box bound resets it),
+// and the step is counted (out_of_range_steps).
 #pragma once
 
 #include <cstdint>
@@ -76,6 +80,11 @@ struct CoverageSummary {
   int64_t violations = 0;     ///< V(e[k]) > B[k] at any step (refutes the certificate)
   int64_t reset_steps = 0;    ///< steps at which Bbox was the smaller
   int64_t no_class_steps = 0; ///< steps at which no class contained both states
+  /// How the run's process and reading errors (d, v) become the certificate's w (w = [d; v],
+  /// or the least-norm w with [Bw; Dw] w = [d; v]), and the steps at which no w gives them
+  /// (rank [Bw; Dw] < n + p and (d, v) outside its range): B[k+1] is then not bounded (reset).
+  std::string disturbance_map;
+  int64_t out_of_range_steps = 0;
   int64_t congested_steps = 0, congested_claim_steps = 0;  ///< some section above critical
   std::vector<int64_t> class_steps;
   double claim_bound_sum = 0.0, claim_error_sum = 0.0;  ///< veh/km, over claim steps
