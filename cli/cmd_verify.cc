@@ -46,6 +46,7 @@ struct VerifyCliOptions {
   bool protocol = false;
   bool paper_setting = false;
   double claim_level = verify::CoverageOptions().claim_level_veh_per_km;
+  bool componentwise = false;
 };
 
 // --protocol: the certificate's claims along runs of the estimation protocol.
@@ -59,6 +60,10 @@ void RunCoverage(const VerifyCliOptions& o, const design::LoadedGains& loaded, C
   co.claim_level_veh_per_km = o.claim_level;
   co.projection = o.campaign.observer != "plain";
   co.paper_setting = o.paper_setting;
+  co.componentwise = o.componentwise;
+  if (co.componentwise && co.projection)
+    throw InputError("--componentwise", "", "with --observer plain (the bound holds for the unprojected estimate)",
+                     o.campaign.observer);
   if (o.trace_run > 0) {
     if (o.trace_run > co.runs) throw InputError("--trace-run", "", fmt::format("a run in [1, {}]", co.runs), std::to_string(o.trace_run));
     co.trace_runs = {o.trace_run - 1};
@@ -67,10 +72,14 @@ void RunCoverage(const VerifyCliOptions& o, const design::LoadedGains& loaded, C
   std::cout << fmt::format("gain file {} (scenario '{}')\n", o.campaign.gains, loaded.scenario().name) << s.FullReport();
   if (!o.trace_csv.empty() && !s.traces.empty()) {
     const verify::CoverageTrace& t = s.traces.front();
-    std::string csv = "step,cell_bound_veh_per_km,cell_error_veh_per_km,box_bound_veh_per_km,w_norm_veh_per_m,congested_sections,class,reset\n";
-    for (int k = 0; k < t.cell_bound.size(); ++k)
-      csv += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{}\n", k, t.cell_bound[k], t.cell_error[k], t.box_bound[k],
+    const bool cw = t.componentwise_bound.size() > 0;
+    std::string csv = "step,cell_bound_veh_per_km,cell_error_veh_per_km,box_bound_veh_per_km,w_norm_veh_per_m,congested_sections,class,reset";
+    csv += cw ? ",componentwise_bound_veh_per_km\n" : "\n";
+    for (int k = 0; k < t.cell_bound.size(); ++k) {
+      csv += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{}", k, t.cell_bound[k], t.cell_error[k], t.box_bound[k],
                          t.w_norm[k], t.congested[k], t.regime_class[k], int(t.reset[k]));
+      csv += cw ? fmt::format(",{:.9g}\n", t.componentwise_bound[k]) : "\n";
+    }
     model::WriteFileAtomically(o.trace_csv, csv);
     std::cout << fmt::format("wrote the trace of run {} to {}\n", o.trace_run, o.trace_csv);
   }
@@ -161,6 +170,7 @@ int RunShardedVerify(const VerifyCliOptions& o, const design::LoadedGains& loade
 
 void RunVerify(const VerifyCliOptions& o, CommandResult& result) {
   if (!o.json.empty()) io::CheckOutputFile(o.json, "--json");  // before the work, not after
+  if (o.componentwise && !o.protocol) throw InputError("--componentwise", "", "with --protocol", "without it");
   // The recheck that derives, never trusts (LoadGainsForRun): on every rank, before any run.
   const design::LoadedGains loaded = LoadGainsForRun(o.campaign.gains, "", o.allow_uncertified);
   const design::GainFile& gains = loaded.gains;
@@ -254,6 +264,10 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
   sub->add_option("--claim-level", o->claim_level,
                   "with --protocol: per-cell bound [veh/km] at or below which the certificate makes a claim (default 20)")
       ->check(CLI::PositiveNumber);
+  sub->add_flag("--componentwise", o->componentwise,
+                "with --protocol and --observer plain: also the componentwise bound |e_i| <= b_i along each run "
+                "(docs/lmi-derivations.md, \"Componentwise bound\"), its coverage at --claim-level and its violations "
+                "(exit 4 if any)");
   sub->add_option("--shard-runs", o->shard_runs,
                   "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
                   "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")

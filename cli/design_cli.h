@@ -86,9 +86,10 @@ inline void AddSolverIterationsOption(CLI::App* cmd, int* max_iterations) {
 
 /// --gain-radius needs the dilated LMI 1, which the printed formulation does not have.
 inline void CheckGainRadiusFormulation(int gain_radius, const std::string& formulation) {
-  if (gain_radius >= 0 && formulation == "printed")
-    throw InputError("--gain-radius", "", "--formulation derived or multiplier (the printed LMI has no dilated form)",
-                     "printed");
+  if (gain_radius >= 0 && (formulation == "printed" || formulation == "switched"))
+    throw InputError("--gain-radius", "",
+                     "--formulation derived or multiplier (the printed and switched LMIs have no dilated form)",
+                     formulation);
 }
 
 inline void AddDesignOptions(CLI::App* cmd, DesignCliOptions* o) {

@@ -122,6 +122,20 @@ BOOST_AUTO_TEST_CASE(verify) {
   WriteText(box.dir / "broken.json", "{ not json");
   ExpectBadInput(box, "verify --gains broken.json --json v.json", {"broken.json"}, 6);
   ExpectBadInput(box, "verify --gains missing.json --json v.json", {"missing.json"}, 6);
+  // The componentwise bound (theorem C): only with --protocol and the plain observer.
+  ExpectBadInput(box, "verify --gains gains.json --componentwise --json v.json", {"--componentwise", "--protocol"}, 6);
+  ExpectBadInput(box, "verify --gains gains.json --protocol --componentwise --json v.json",
+                 {"--componentwise", "--observer plain"}, 6);
+  r = box.Run("verify --gains gains.json --protocol --componentwise --observer plain --runs 2 --steps 100 --json cw.json");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out << r.err);
+  BOOST_TEST(Contains(r.out, "componentwise bound"), r.out);
+  v = json::parse(ReadText(box.dir / "cw.json"));
+  BOOST_TEST(v["componentwise"]["violations"].get<int>() == 0);
+  BOOST_TEST(v["componentwise"]["coverage_by_level"].size() == 6u);
+  fs::remove(box.dir / "cw.json");
+  // The switched formulation has no local-gain form: refused, not ignored.
+  ExpectBadInput(box, "certify --scenario small.json --formulation switched --gain-radius 0 --out sw.json",
+                 {"--gain-radius", "switched"}, 6);
 }
 
 BOOST_AUTO_TEST_CASE(estimate) {

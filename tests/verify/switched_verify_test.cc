@@ -7,7 +7,8 @@
 // the queue class applies) or a tampered P are refused by the recheck, and the runs refute
 // them (the checks can fail). The coverage check (claims along runs of the scenario's
 // protocol, the bound reset to the physical box) holds for the certificate and refutes a
-// file that claims too fast a decay.
+// file that claims too fast a decay; the componentwise bound (theorem C) holds along the
+// runs of the plain observer and makes claims with local gains.
 #include <boost/test/unit_test.hpp>
 
 #include <nlohmann/json.hpp>
@@ -181,6 +182,37 @@ BOOST_AUTO_TEST_CASE(grouped_certificate_passes_the_full_recheck_and_its_bound_h
   BOOST_CHECK_GT(bad.violations, 0);
 }
 
+BOOST_AUTO_TEST_CASE(componentwise_bound_holds_along_the_protocol_and_claims_below_the_box) {
+  // docs/lmi-derivations.md, "Componentwise bound" (theorem C): |e_i[k]| <= b_i[k] for the
+  // plain observer along every run, whatever the gain; with local gains (each sensor
+  // corrects its own cell) the bound falls below the box in free flow. It fails if the
+  // recursion drops a term (the identity of F = x + f, the readings' |L| |w2|, a branch).
+  const Fixture& f = Designed();
+  design::DesignRequest r = rampart::testing::MultiplierRequest(f.context);
+  r.problem.gain_radius_cells = 0;
+  r.find_witnesses = false;
+  const design::DesignOutcome local = design::RunDesign(f.context, r);
+  BOOST_REQUIRE_MESSAGE(local.summary.is_certified(), local.summary.FullReport());
+  verify::CoverageOptions o = Coverage();
+  o.projection = false;
+  o.componentwise = true;
+  o.trace_runs = {0};
+  for (const design::GainFile* g : {&local.gains, &f.outcome.gains}) {
+    const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, *g, o);
+    BOOST_TEST_MESSAGE(s.FullReport());
+    BOOST_CHECK_EQUAL(s.componentwise.violations, 0);
+    BOOST_CHECK_LE(s.componentwise.worst_ratio, 1.0 + 1e-9);
+    BOOST_CHECK_GT(s.componentwise.worst_ratio, 0.0);
+    BOOST_REQUIRE_EQUAL(s.traces.size(), 1u);
+    BOOST_CHECK_EQUAL(s.traces[0].componentwise_bound.size(), 201);
+    BOOST_CHECK(!s.has_violation());
+  }
+  // The local gain's bound is a claim: below the box (about 130 veh/km here) on most steps.
+  const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, local.gains, o);
+  BOOST_CHECK_GT(s.componentwise.claim_steps, s.steps / 2);
+  BOOST_CHECK_LT(s.componentwise.bound_sum / s.steps, 60.0);
+}
+
 BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
   verify::CoverageOptions o;
   std::string why;
@@ -190,6 +222,13 @@ BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
   o = verify::CoverageOptions();
   o.trace_runs = {o.runs};
   BOOST_CHECK(!o.IsValid(&why));
+  // The componentwise bound holds for the unprojected estimate only.
+  o = verify::CoverageOptions();
+  o.componentwise = true;
+  BOOST_CHECK(!o.IsValid(&why));
+  BOOST_CHECK(why.find("plain observer") != std::string::npos);
+  o.projection = false;
+  BOOST_CHECK(o.IsValid(&why));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

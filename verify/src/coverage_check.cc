@@ -23,6 +23,7 @@
 #include "rampart/verify/linf_check.h"
 #include "rampart/verify/lipschitz.h"
 #include "rampart/verify/projection.h"
+#include "componentwise_bound.h"
 #include "worker_threads.h"
 
 namespace rampart::verify {
@@ -68,7 +69,9 @@ struct RunTotals {
   std::vector<int64_t> level_steps = std::vector<int64_t>(std::size(CoverageSummary::kReportLevels), 0);
   Eigen::VectorXd state_bound_sum;
   std::vector<int64_t> state_claim_steps;
+  ComponentwiseTotals componentwise;
 };
+
 
 // One coverage check: the certificate's data read once (the constructor, in the order of
 // its checks), the runs on threads, then their totals in run order.
@@ -263,9 +266,18 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
   model::Regime regime;
   std::vector<char> applicable(num_classes, 0);
   double b = std::numeric_limits<double>::infinity();
+  std::optional<detail::ComponentwiseBound> componentwise;
+  if (o.componentwise) {
+    componentwise.emplace(n);
+    t.componentwise.level_steps.assign(std::size(CoverageSummary::kReportLevels), 0);
+    if (trace) trace->componentwise_bound.resize(K + 1);
+  }
   for (int k = 0; k <= K; ++k) {
     const auto x = pr.truth.states.col(k);
     ScoreStep(k, x, xhat, trace, &t, &a, &e, &b);
+    if (componentwise)
+      componentwise->Score(k, e, a, (x.head(sections).array() > critical.head(sections).array()).any(), level,
+                           &t.componentwise, trace);
     if (k == K) break;
     // Step k: the true model's inputs (u[k], beta0) and the estimators' (u^[k], beta^[k]).
     pr.truth.inputs.Get(k, &est_step);
@@ -319,6 +331,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
     }
     if (trace) trace->regime_class[k] = chosen + 1;
     b = next;
+    if (componentwise) componentwise->Update(model, graph, x, xhat, observer_gain, g.C, w1, w2);
     if (projector) projector->Project(xi);
     xhat = xi;
   }
@@ -334,6 +347,7 @@ void CoverageCheckRun::RunAll() {
 
 void CoverageCheckRun::AddTotals() {
   s.class_steps.assign(num_classes, 0);
+  if (o.componentwise) s.componentwise.level_steps.assign(std::size(CoverageSummary::kReportLevels), 0);
   s.state_bound_sum = Eigen::VectorXd::Zero(n);
   s.state_claim_steps.assign(n, 0);
   for (const RunTotals& t : totals) {
@@ -357,10 +371,12 @@ void CoverageCheckRun::AddTotals() {
     s.bound_sum += t.bound_sum;
     s.error_sum += t.error_sum;
     for (size_t l = 0; l < s.level_steps.size(); ++l) s.level_steps[l] += t.level_steps[l];
+    if (o.componentwise) s.componentwise.Add(t.componentwise);
   }
 }
 
 }  // namespace
+
 
 bool CoverageOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
@@ -377,6 +393,9 @@ bool CoverageOptions::IsValid(std::string* error) const {
     return fail(fmt::format("initial density fraction must be in [0, 1], got {}", initial_density_fraction));
   for (int r : trace_runs)
     if (r < 0 || r >= runs) return fail(fmt::format("trace run {} is not in [0, {})", r, runs));
+  if (componentwise && projection)
+    return fail("the componentwise bound holds for the plain observer: it needs the estimate unprojected "
+                "(a projection in the P-norm can enlarge single components of the error)");
   return true;
 }
 
@@ -395,6 +414,25 @@ CoverageSummary RunCoverageCheck(const model::Scenario& scenario_in, const model
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return s;
 }
+
+namespace {
+// " 5 veh/km: 1.00%, 10 veh/km: ..." for the report levels.
+std::string LevelShares(const std::vector<int64_t>& level_steps, int64_t steps) {
+  std::string out;
+  for (size_t l = 0; l < level_steps.size(); ++l)
+    out += fmt::format("{} {:g} veh/km: {:.2f}%", l ? "," : "", CoverageSummary::kReportLevels[l],
+                       100.0 * level_steps[l] / steps);
+  return out;
+}
+
+nlohmann::json LevelsJson(const std::vector<int64_t>& level_steps, int64_t steps) {
+  nlohmann::json levels = nlohmann::json::array();
+  for (size_t l = 0; l < level_steps.size(); ++l)
+    levels.push_back({{"level_veh_per_km", CoverageSummary::kReportLevels[l]}, {"steps", level_steps[l]},
+                      {"share", steps > 0 ? static_cast<double>(level_steps[l]) / steps : 0.0}});
+  return levels;
+}
+}  // namespace
 
 std::string CoverageSummary::FullReport() const {
   std::string out = fmt::format(
@@ -419,10 +457,7 @@ std::string CoverageSummary::FullReport() const {
   if (steps > 0) {
     out += fmt::format("  over all steps: mean per-cell bound {:.2f} veh/km, mean actual max |e_i| {:.2f} veh/km\n",
                        bound_sum / steps, error_sum / steps);
-    out += "  share of steps with the per-cell bound at most";
-    for (size_t l = 0; l < level_steps.size(); ++l)
-      out += fmt::format("{} {:g} veh/km: {:.2f}%", l ? "," : "", kReportLevels[l], 100.0 * level_steps[l] / steps);
-    out += "\n";
+    out += "  share of steps with the per-cell bound at most" + LevelShares(level_steps, steps) + "\n";
     int64_t pairs = 0;
     std::string per_state;
     for (int i = 0; i < state_bound_sum.size(); ++i) {
@@ -440,6 +475,21 @@ std::string CoverageSummary::FullReport() const {
                      steps > 0 ? w_norm_sum / steps : 0.0, w_norm_max);
   out += fmt::format("  V(e[k]) <= B[k] at every step: {} (worst V/B = {:.4f}, {} violations)\n",
                      violations == 0 ? "yes" : "NO", worst_ratio, violations);
+  if (options.componentwise && steps > 0) {
+    const ComponentwiseTotals& c = componentwise;
+    out += fmt::format(
+        "componentwise bound (plain observer, docs/lmi-derivations.md \"Componentwise bound\"): max_i b_i[k] <= {:g} "
+        "veh/km at {:.2f}% of steps ({} of {}); of the steps with a section above critical density {:.2f}%\n",
+        options.claim_level_veh_per_km, 100.0 * c.claim_steps / steps, c.claim_steps, steps,
+        congested_steps > 0 ? 100.0 * c.congested_claim_steps / congested_steps : 0.0);
+    if (c.claim_steps > 0)
+      out += fmt::format("  at claim steps: mean bound {:.2f} veh/km, mean actual max |e_i| {:.2f} veh/km\n",
+                         c.claim_bound_sum / c.claim_steps, c.claim_error_sum / c.claim_steps);
+    out += fmt::format("  over all steps: mean max_i b_i {:.2f} veh/km; share of steps with it at most{}\n",
+                       c.bound_sum / steps, LevelShares(c.level_steps, steps));
+    out += fmt::format("  |e_i[k]| <= b_i[k] for every state and step: {} (worst |e_i|/b_i = {:.4f}, {} violations)\n",
+                       c.violations == 0 ? "yes" : "NO", c.worst_ratio, c.violations);
+  }
   out += fmt::format("  {:.1f} s\n", seconds);
   return out;
 }
@@ -473,11 +523,20 @@ std::string CoverageSummary::ToJson() const {
   j["mean_claim_error_veh_per_km"] = claim_steps > 0 ? claim_error_sum / claim_steps : 0.0;
   j["mean_bound_veh_per_km"] = steps > 0 ? bound_sum / steps : 0.0;
   j["mean_error_veh_per_km"] = steps > 0 ? error_sum / steps : 0.0;
-  nlohmann::json levels = nlohmann::json::array();
-  for (size_t l = 0; l < level_steps.size(); ++l)
-    levels.push_back({{"level_veh_per_km", kReportLevels[l]}, {"steps", level_steps[l]},
-                      {"share", steps > 0 ? static_cast<double>(level_steps[l]) / steps : 0.0}});
-  j["coverage_by_level"] = levels;
+  j["coverage_by_level"] = LevelsJson(level_steps, steps);
+  if (options.componentwise) {
+    const ComponentwiseTotals& c = componentwise;
+    j["componentwise"] = {
+        {"claim_steps", c.claim_steps},
+        {"coverage", steps > 0 ? static_cast<double>(c.claim_steps) / steps : 0.0},
+        {"congested_claim_steps", c.congested_claim_steps},
+        {"violations", c.violations},
+        {"worst_ratio", c.worst_ratio},
+        {"mean_bound_veh_per_km", steps > 0 ? c.bound_sum / steps : 0.0},
+        {"mean_claim_bound_veh_per_km", c.claim_steps > 0 ? c.claim_bound_sum / c.claim_steps : 0.0},
+        {"mean_claim_error_veh_per_km", c.claim_steps > 0 ? c.claim_error_sum / c.claim_steps : 0.0},
+        {"coverage_by_level", LevelsJson(c.level_steps, steps)}};
+  }
   int64_t pairs = 0;
   std::vector<double> mean_state_bound;
   for (int i = 0; i < state_bound_sum.size(); ++i) {

@@ -18,6 +18,14 @@
 // *makes a claim* at step k when its per-cell bound max_i min(sqrt(B[k] (P^-1)_ii), a_i) is
 // at most the stated claim level; coverage is the share of such steps. Each step checks
 // V(e[k]) <= B[k] (a violation otherwise).
+//
+// With `componentwise` (the plain observer only), the same runs also carry the
+// componentwise bound of docs/lmi-derivations.md, "Componentwise bound" (theorem C):
+//   b[0] = a[0],  b[k+1] = min(a[k+1], G[k] b[k] + |w1[k]| + |L| |w2[k]|),
+// with G[k]_ij = max(|I + Jlo - L C|_ij, |I + Jhi - L C|_ij) and [Jlo, Jhi] the entrywise
+// enclosure of f's Jacobian over the branches that can be active on the box spanned by x[k]
+// and xhat[k] (the regimes the step visited). It bounds every |e_i[k]| by b_i[k]; it makes a
+// claim at step k when max_i b_i[k] is at most the claim level.
 #pragma once
 
 #include <cstdint>
@@ -47,6 +55,9 @@ struct CoverageOptions {
   double initial_density_fraction = 0.5;
   /// The seed paper's setting (true inputs, no process disturbance, every sensor every step).
   bool paper_setting = false;
+  /// Also evaluate the componentwise bound (theorem C); it holds for the plain observer, so
+  /// it needs projection = false.
+  bool componentwise = false;
   /// Runs (0-based positions) whose per-step record is kept.
   std::vector<int> trace_runs;
   bool IsValid(std::string* error) const;
@@ -61,6 +72,19 @@ struct CoverageTrace {
   std::vector<int> congested;    ///< sections whose true density is above critical
   std::vector<int> regime_class; ///< class that gave B[k+1] (1-based), 0: none applied
   std::vector<char> reset;       ///< B[k] is the box bound (a reset)
+  Eigen::VectorXd componentwise_bound;  ///< max_i b_i[k] (theorem C); empty unless evaluated
+};
+
+/// Totals of the componentwise bound (theorem C) over the checked steps.
+struct ComponentwiseTotals {
+  int64_t claim_steps = 0;            ///< max_i b_i[k] <= claim level
+  int64_t congested_claim_steps = 0;  ///< of them, steps with a section above critical
+  int64_t violations = 0;             ///< steps with some |e_i[k]| > b_i[k] (refutes the bound)
+  double worst_ratio = 0.0;           ///< max over steps and states of |e_i| / b_i
+  double bound_sum = 0.0;             ///< veh/km, sum over steps of max_i b_i[k]
+  double claim_bound_sum = 0.0, claim_error_sum = 0.0;  ///< veh/km, over claim steps
+  std::vector<int64_t> level_steps;   ///< steps with max_i b_i <= each CoverageSummary::kReportLevels
+  void Add(const ComponentwiseTotals& other);
 };
 
 struct CoverageSummary {
@@ -90,11 +114,14 @@ struct CoverageSummary {
   /// steps at which it is at most the claim level (a claim about that state alone).
   Eigen::VectorXd state_bound_sum;
   std::vector<int64_t> state_claim_steps;
+  /// The componentwise bound (theorem C), when options.componentwise.
+  ComponentwiseTotals componentwise;
   double seconds = 0.0;
   std::vector<CoverageTrace> traces;  ///< one per options.trace_runs entry
 
   double coverage() const { return steps > 0 ? static_cast<double>(claim_steps) / steps : 0.0; }
-  [[nodiscard]] bool has_violation() const { return violations > 0; }
+  /// A violation of V(e) <= B or, when evaluated, of |e_i| <= b_i.
+  [[nodiscard]] bool has_violation() const { return violations > 0 || componentwise.violations > 0; }
   std::string FullReport() const;
   std::string ToJson() const;
 };
