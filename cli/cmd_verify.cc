@@ -47,6 +47,7 @@ struct VerifyCliOptions {
   bool paper_setting = false;
   double claim_level = verify::CoverageOptions().claim_level_veh_per_km;
   bool componentwise = false;
+  int componentwise_window = verify::CoverageOptions().componentwise_window;
 };
 
 // --protocol: the certificate's claims along runs of the estimation protocol.
@@ -61,6 +62,7 @@ void RunCoverage(const VerifyCliOptions& o, const design::LoadedGains& loaded, C
   co.projection = o.campaign.observer != "plain";
   co.paper_setting = o.paper_setting;
   co.componentwise = o.componentwise;
+  co.componentwise_window = o.componentwise_window;
   if (co.componentwise && co.projection)
     throw InputError("--componentwise", "", "with --observer plain (the bound holds for the unprojected estimate)",
                      o.campaign.observer);
@@ -268,6 +270,10 @@ void RegisterVerify(CLI::App& app, CommandResult& result) {
                 "with --protocol and --observer plain: also the componentwise bound |e_i| <= b_i along each run "
                 "(docs/lmi-derivations.md, \"Componentwise bound\"), its coverage at --claim-level and its violations "
                 "(exit 4 if any)");
+  sub->add_option("--componentwise-window", o->componentwise_window,
+                  "with --componentwise: also the bound over windows of this many steps (the product of the steps' "
+                  "matrices; 0: one step only; default 10)")
+      ->check(CLI::Range(0, 100000));
   sub->add_option("--shard-runs", o->shard_runs,
                   "run through the sweep runner in shards of this many runs (threads, or MPI ranks under "
                   "mpirun/srun; automatic under MPI and from 100000 runs on); the report keeps totals only")

@@ -126,12 +126,15 @@ BOOST_AUTO_TEST_CASE(verify) {
   ExpectBadInput(box, "verify --gains gains.json --componentwise --json v.json", {"--componentwise", "--protocol"}, 6);
   ExpectBadInput(box, "verify --gains gains.json --protocol --componentwise --json v.json",
                  {"--componentwise", "--observer plain"}, 6);
+  ExpectBadInput(box, "verify --gains gains.json --protocol --componentwise --observer plain --componentwise-window -1 --json v.json",
+                 {"--componentwise-window"}, 6);
   r = box.Run("verify --gains gains.json --protocol --componentwise --observer plain --runs 2 --steps 100 --json cw.json");
   BOOST_TEST_REQUIRE(r.exit_code == 0, r.out << r.err);
   BOOST_TEST(Contains(r.out, "componentwise bound"), r.out);
   v = json::parse(ReadText(box.dir / "cw.json"));
   BOOST_TEST(v["componentwise"]["violations"].get<int>() == 0);
   BOOST_TEST(v["componentwise"]["coverage_by_level"].size() == 6u);
+  BOOST_TEST(v["componentwise"]["window_steps"].get<int>() == 10);
   fs::remove(box.dir / "cw.json");
   // The switched formulation has no local-gain form: refused, not ignored.
   ExpectBadInput(box, "certify --scenario small.json --formulation switched --gain-radius 0 --out sw.json",

@@ -211,6 +211,19 @@ BOOST_AUTO_TEST_CASE(componentwise_bound_holds_along_the_protocol_and_claims_bel
   const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, local.gains, o);
   BOOST_CHECK_GT(s.componentwise.claim_steps, s.steps / 2);
   BOOST_CHECK_LT(s.componentwise.bound_sum / s.steps, 60.0);
+  // The window's bound is the smaller of the two recursions: never above the one-step one,
+  // below it for the dense gain (the product keeps the signs that |I + J - L C| drops),
+  // and it holds (o.componentwise_window is 10 by default).
+  verify::CoverageOptions one = o;
+  one.componentwise_window = 0;
+  for (const design::GainFile* g : {&local.gains, &f.outcome.gains}) {
+    const verify::CoverageSummary w = verify::RunCoverageCheck(f.context.scenario, *g, o);
+    const verify::CoverageSummary b = verify::RunCoverageCheck(f.context.scenario, *g, one);
+    BOOST_CHECK_EQUAL(w.componentwise.violations, 0);
+    BOOST_CHECK_LE(w.componentwise.bound_sum, b.componentwise.bound_sum * (1.0 + 1e-12));
+    BOOST_CHECK_GE(w.componentwise.claim_steps, b.componentwise.claim_steps);
+    if (g == &f.outcome.gains) BOOST_CHECK_LT(w.componentwise.bound_sum, 0.99 * b.componentwise.bound_sum);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {

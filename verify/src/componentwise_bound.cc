@@ -22,8 +22,8 @@ void ComponentwiseTotals::Add(const ComponentwiseTotals& other) {
 
 namespace detail {
 
-ComponentwiseBound::ComponentwiseBound(int n)
-    : b_(Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity())) {
+ComponentwiseBound::ComponentwiseBound(int n, int window)
+    : window_(window), b_(Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity())) {
   box_.name = "the box spanned by x and xhat";
 }
 
@@ -31,6 +31,7 @@ void ComponentwiseBound::Score(int k, const Eigen::VectorXd& e, const Eigen::Vec
                                bool congested, double level, ComponentwiseTotals* t,
                                CoverageTrace* trace) {
   b_ = b_.cwiseMin(a);
+  if (count_ == 0) block_start_ = b_;
   const double m = b_.maxCoeff();
   bool violated = false;
   for (int i = 0; i < e.size(); ++i) {
@@ -65,6 +66,35 @@ void ComponentwiseBound::Update(const model::ActmModel& model, const model::MinG
   next_ = w1.cwiseAbs();
   next_.noalias() += gain.cwiseAbs() * w2.cwiseAbs();
   for (int i = 0; i < n; ++i) next_[i] += RowBound(graph, enc, i);
+  // The window's bound (theorem C, "over a window"): every `window` steps, the product of
+  // the steps' interval matrices carries b from the window's first step.
+  if (window_ > 0) {
+    const int window = window_;
+    if (static_cast<int>(ac_.size()) < window) { ac_.resize(window); ar_.resize(window); d_.resize(window); }
+    Eigen::MatrixXd& c = ac_[count_];
+    c = 0.5 * (enc.lower + enc.upper) - lc_;
+    c.diagonal().array() += 1.0;
+    ar_[count_] = 0.5 * (enc.upper - enc.lower);
+    d_[count_] = w1.cwiseAbs();
+    d_[count_].noalias() += gain.cwiseAbs() * w2.cwiseAbs();
+    if (++count_ == window) {
+      Eigen::MatrixXd pc = Eigen::MatrixXd::Identity(n, n), pr = Eigen::MatrixXd::Zero(n, n);
+      Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
+      for (int j = window - 1; j >= 0; --j) {
+        sum.noalias() += (pc.cwiseAbs() + pr) * d_[j];
+        // (pc +- pr)(ac +- ar) in midpoint-radius form (an enclosure of every product).
+        // The rounding of the product pc ac: at most gamma |pc| |ac| entrywise, gamma = (n + 2) eps.
+        const double gamma = (n + 2) * std::numeric_limits<double>::epsilon();
+        Eigen::MatrixXd nr = pc.cwiseAbs() * (ar_[j] + gamma * ac_[j].cwiseAbs()) + pr * (ac_[j].cwiseAbs() + ar_[j]);
+        Eigen::MatrixXd nc = pc * ac_[j];
+        pc.swap(nc);
+        pr.swap(nr);
+      }
+      const Eigen::VectorXd multi = (pc.cwiseAbs() + pr) * block_start_ + sum;
+      next_ = next_.cwiseMin(multi);
+      count_ = 0;
+    }
+  }
   b_.swap(next_);
 }
 

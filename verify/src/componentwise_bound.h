@@ -15,7 +15,8 @@ namespace rampart::verify::detail {
 
 class ComponentwiseBound {
  public:
-  explicit ComponentwiseBound(int n);
+  /// `window` > 0: also the bound over windows of that many steps (0: one step only).
+  ComponentwiseBound(int n, int window);
   /// Step k: the reset b = min(b, a) (a_i >= |e_i| from [0, rho_m]), then the checks: a
   /// violation when some |e_i| exceeds b_i beyond rounding, the claim at `level` [veh/m].
   void Score(int k, const Eigen::VectorXd& e, const Eigen::VectorXd& a, bool congested,
@@ -44,11 +45,18 @@ class ComponentwiseBound {
   /// Row i with the entrywise enclosure: sum_j max(|I + Jlo - LC|, |I + Jhi - LC|)_ij b_j.
   double HullRow(const model::JacobianEnclosure& enc, int i) const;
 
+  int window_ = 0;
   Eigen::VectorXd b_, next_, row_;
   model::Region box_;
   Eigen::MatrixXd lc_, grad_;
   std::vector<char> in_cone_;
   std::vector<int> cone_, choice_;
+  // The current window: its steps so far, b at its first step, and per step the interval
+  // matrix I + J - L C (midpoint ac_, radius ar_) and the disturbance term |w1| + |L| |w2|.
+  int count_ = 0;
+  Eigen::VectorXd block_start_;
+  std::vector<Eigen::MatrixXd> ac_, ar_;
+  std::vector<Eigen::VectorXd> d_;
 };
 
 }  // namespace rampart::verify::detail

@@ -312,7 +312,7 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
   double b = std::numeric_limits<double>::infinity();
   std::optional<detail::ComponentwiseBound> componentwise;
   if (o.componentwise) {
-    componentwise.emplace(n);
+    componentwise.emplace(n, o.componentwise_window);
     t.componentwise.level_steps.assign(std::size(CoverageSummary::kReportLevels), 0);
     if (trace) trace->componentwise_bound.resize(K + 1);
   }
@@ -445,6 +445,8 @@ bool CoverageOptions::IsValid(std::string* error) const {
     return fail(fmt::format("initial density fraction must be in [0, 1], got {}", initial_density_fraction));
   for (int r : trace_runs)
     if (r < 0 || r >= runs) return fail(fmt::format("trace run {} is not in [0, {})", r, runs));
+  if (componentwise_window < 0)
+    return fail(fmt::format("componentwise window must be >= 0 steps, got {}", componentwise_window));
   if (componentwise && projection)
     return fail("the componentwise bound holds for the plain observer: it needs the estimate unprojected "
                 "(a projection in the P-norm can enlarge single components of the error)");
@@ -533,8 +535,9 @@ std::string CoverageSummary::FullReport() const {
   if (options.componentwise && steps > 0) {
     const ComponentwiseTotals& c = componentwise;
     out += fmt::format(
-        "componentwise bound (plain observer, docs/lmi-derivations.md \"Componentwise bound\"): max_i b_i[k] <= {:g} "
-        "veh/km at {:.2f}% of steps ({} of {}); of the steps with a section above critical density {:.2f}%\n",
+        "componentwise bound (plain observer, {}, docs/lmi-derivations.md \"Componentwise bound\"): max_i b_i[k] <= "
+        "{:g} veh/km at {:.2f}% of steps ({} of {}); of the steps with a section above critical density {:.2f}%\n",
+        options.componentwise_window > 0 ? fmt::format("windows of {} steps", options.componentwise_window) : "one step",
         options.claim_level_veh_per_km, 100.0 * c.claim_steps / steps, c.claim_steps, steps,
         congested_steps > 0 ? 100.0 * c.congested_claim_steps / congested_steps : 0.0);
     if (c.claim_steps > 0)
@@ -584,6 +587,7 @@ std::string CoverageSummary::ToJson() const {
   if (options.componentwise) {
     const ComponentwiseTotals& c = componentwise;
     j["componentwise"] = {
+        {"window_steps", options.componentwise_window},
         {"claim_steps", c.claim_steps},
         {"coverage", steps > 0 ? static_cast<double>(c.claim_steps) / steps : 0.0},
         {"congested_claim_steps", c.congested_claim_steps},

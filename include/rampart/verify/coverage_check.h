@@ -62,6 +62,9 @@ struct CoverageOptions {
   /// Also evaluate the componentwise bound (theorem C); it holds for the plain observer, so
   /// it needs projection = false.
   bool componentwise = false;
+  /// With componentwise: also the bound over windows of this many steps (theorem C, "over a
+  /// window"); 0: the one-step recursion only.
+  int componentwise_window = 10;
   /// Runs (0-based positions) whose per-step record is kept.
   std::vector<int> trace_runs;
   bool IsValid(std::string* error) const;
