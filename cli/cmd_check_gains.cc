@@ -14,6 +14,7 @@
 #include "rampart/design/gain_file.h"
 #include "rampart/design/gain_loader.h"
 #include "rampart/design/gain_recheck.h"
+#include "rampart/verify/coverage_check.h"
 
 namespace rampart::cli {
 
@@ -57,6 +58,15 @@ void RegisterCheckGains(CLI::App& app, CommandResult& result) {
     } else {
       std::cout << "certificate HOLDS\n";
     }
+    // The componentwise bound (theorem C) holds for every gain; what this one makes of it in
+    // free flow is a number of the file alone (information: no part of the verdict).
+    const verify::FreeFlowComponentwise cw = verify::ComponentwiseInFreeFlow(scenario, g);
+    std::cout << fmt::format(
+        "  componentwise bound (docs/lmi-derivations.md, \"Componentwise bound\"): in free flow G = |I + J - L C| has "
+        "spectral radius {:.4f} and largest row sum {:.4f}: {}\n",
+        cw.spectral_radius, cw.row_sum_max,
+        cw.spectral_radius < 1.0 ? "the bound contracts there (verify --protocol --componentwise --observer plain)"
+                                 : "the one-step bound does not contract there (a gain with local support does better)");
     result.exit_code = r.is_certified() ? kExitSuccess : kExitRefuted;
   });
 }

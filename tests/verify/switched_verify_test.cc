@@ -226,6 +226,29 @@ BOOST_AUTO_TEST_CASE(componentwise_bound_holds_along_the_protocol_and_claims_bel
   }
 }
 
+BOOST_AUTO_TEST_CASE(componentwise_free_flow_radius_is_the_transport_diagonal_without_a_gain) {
+  // In free flow the model's Jacobian is acyclic (errors travel downstream), so with L = 0
+  // the spectral radius of |I + J| is its largest diagonal entry, 1 - v_f T / l; a local
+  // gain keeps it below 1.
+  const Fixture& f = Designed();
+  design::GainFile open_loop = f.outcome.gains;
+  open_loop.L.setZero();
+  const verify::FreeFlowComponentwise none = verify::ComponentwiseInFreeFlow(f.context.scenario, open_loop);
+  const model::ActmModel m(f.context.scenario.network);
+  model::StepInputs in;
+  in.u = Eigen::VectorXd::Zero(m.num_inputs());
+  in.beta = f.context.scenario.split_ratio;
+  in.xi = f.context.scenario.xi;
+  const model::MinGraph graph = m.BuildMinGraph(in);
+  model::Regime free_flow;
+  for (const model::MinNode& node : graph.nodes) free_flow.active.push_back(node.free_flow_branch);
+  const Eigen::MatrixXd j = graph.Jacobian(free_flow);
+  const double diagonal = (Eigen::VectorXd::Ones(j.rows()) + j.diagonal()).cwiseAbs().maxCoeff();
+  BOOST_CHECK_CLOSE(none.spectral_radius, diagonal, 1e-6);
+  BOOST_CHECK_LT(none.spectral_radius, 1.0);
+  BOOST_CHECK_GE(none.row_sum_max, none.spectral_radius);
+}
+
 BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
   verify::CoverageOptions o;
   std::string why;

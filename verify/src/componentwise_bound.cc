@@ -2,6 +2,8 @@
 // docs/lmi-derivations.md "Componentwise bound").
 #include "componentwise_bound.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,6 +20,25 @@ void ComponentwiseTotals::Add(const ComponentwiseTotals& other) {
   claim_error_sum += other.claim_error_sum;
   level_steps.resize(std::max(level_steps.size(), other.level_steps.size()), 0);
   for (size_t l = 0; l < other.level_steps.size(); ++l) level_steps[l] += other.level_steps[l];
+}
+
+FreeFlowComponentwise ComponentwiseInFreeFlow(const model::Scenario& scenario, const model::GainFile& gains) {
+  const model::ActmModel model(scenario.network);
+  model::StepInputs inputs;
+  inputs.u = Eigen::VectorXd::Zero(model.num_inputs());  // u moves branch constants only
+  inputs.beta = scenario.split_ratio;
+  inputs.xi = scenario.xi;
+  const model::MinGraph graph = model.BuildMinGraph(inputs);
+  model::Regime free_flow;
+  free_flow.active.resize(graph.NumNodes());
+  for (int j = 0; j < graph.NumNodes(); ++j) free_flow.active[j] = graph.nodes[j].free_flow_branch;
+  Eigen::MatrixXd g = graph.Jacobian(free_flow) - gains.L * gains.C;
+  g.diagonal().array() += 1.0;
+  g = g.cwiseAbs();
+  FreeFlowComponentwise out;
+  out.row_sum_max = g.rowwise().sum().maxCoeff();
+  out.spectral_radius = Eigen::EigenSolver<Eigen::MatrixXd>(g, false).eigenvalues().cwiseAbs().maxCoeff();
+  return out;
 }
 
 namespace detail {

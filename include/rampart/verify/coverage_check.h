@@ -138,6 +138,17 @@ struct CoverageSummary {
   std::string ToJson() const;
 };
 
+/// What a gain says about the componentwise bound (theorem C) in free flow, from the file
+/// alone: with every node on its free-flow branch at the scenario's nominal split ratios and
+/// xi, G = |I + J_free - L0 C| (L0: the file's gain, which a schedule keeps in free flow).
+/// The bound contracts there when spectral_radius < 1; row_sum_max is the largest one-step
+/// growth of max_i b_i.
+struct FreeFlowComponentwise {
+  double spectral_radius = 0.0;
+  double row_sum_max = 0.0;
+};
+FreeFlowComponentwise ComponentwiseInFreeFlow(const model::Scenario& scenario, const model::GainFile& gains);
+
 /// Runs the coverage check of `gains` on `scenario` (its network must be the gain file's).
 /// Throws rampart::InputError or std::invalid_argument on bad options or sizes.
 CoverageSummary RunCoverageCheck(const model::Scenario& scenario, const model::GainFile& gains,
