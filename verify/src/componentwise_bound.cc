@@ -83,7 +83,10 @@ void ComponentwiseBound::Update(const model::ActmModel& model, const model::MinG
   box_.lower = x.cwiseMin(xhat);
   box_.upper = x.cwiseMax(xhat);
   const model::JacobianEnclosure enc = model.EncloseJacobian(box_, graph);
+  // F = x + (T / l) flows whatever the model's A (f = F - A x carries I - A into J_f and into
+  // the enclosure), so I + J_f - L C would count I - A twice: subtract it with L C.
   lc_.noalias() = gain * C;
+  if (graph.linear_part.size() != 0) lc_ += graph.linear_part;
   next_ = w1.cwiseAbs();
   next_.noalias() += gain.cwiseAbs() * w2.cwiseAbs();
   for (int i = 0; i < n; ++i) next_[i] += RowBound(graph, enc, i);
@@ -161,7 +164,7 @@ double ComponentwiseBound::RowBound(const model::MinGraph& graph,
       if (graph.output(i, j) != 0.0) row_ += graph.scale * graph.output(i, j) * gj;
     }
     if (graph.linear_part.size() != 0) row_ += graph.linear_part.row(i).transpose();
-    row_[i] += 1.0;  // F = x + f (A = I)
+    row_[i] += 1.0;  // F = x + flows; lc_ takes the linear part I - A back out
     double sum = 0.0;
     for (int j = 0; j < n; ++j) sum += std::abs(row_[j] - lc_(i, j)) * b_[j];
     best = std::max(best, sum);
