@@ -12,6 +12,10 @@
 #include <boost/test/unit_test.hpp>
 
 #include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "rampart/design/certify.h"
 #include "rampart/design/gain_recheck.h"
@@ -224,6 +228,36 @@ BOOST_AUTO_TEST_CASE(componentwise_bound_holds_along_the_protocol_and_claims_bel
     BOOST_CHECK_GE(w.componentwise.claim_steps, b.componentwise.claim_steps);
     if (g == &f.outcome.gains) BOOST_CHECK_LT(w.componentwise.bound_sum, 0.99 * b.componentwise.bound_sum);
   }
+}
+
+BOOST_AUTO_TEST_CASE(componentwise_bound_holds_for_adversarial_gains) {
+  // Theorem C holds for any gain: scaled, sign-flipped, random dense, and one large enough
+  // that the observer diverges (the bound then grows with the error, and the reset to the
+  // box keeps it finite). Runs with bottleneck queues; windows of 1, 10 and 30 steps.
+  // componentwise_bound_test.cc tries the one-step and window formulas on random networks.
+  const Fixture& f = Designed();
+  std::vector<std::pair<std::string, design::GainFile>> gains;
+  for (const auto& [name, s] : {std::pair<const char*, double>{"3 L", 3.0}, {"-L", -1.0}, {"30 L", 30.0}}) {
+    gains.emplace_back(name, f.outcome.gains);
+    gains.back().second.L *= s;
+  }
+  gains.emplace_back("random dense", f.outcome.gains);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> entry(-0.5, 0.5);
+  for (double& v : gains.back().second.L.reshaped()) v = entry(rng);
+  verify::CoverageOptions o = Coverage();
+  o.projection = false;
+  o.componentwise = true;
+  for (const int window : {1, 10, 30})
+    for (const auto& [name, g] : gains) {
+      o.componentwise_window = window;
+      const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, g, o);
+      BOOST_TEST_MESSAGE(name << ", window " << window << ": worst |e_i| / b_i = " << s.componentwise.worst_ratio
+                              << ", mean max_i b_i = " << s.componentwise.bound_sum / s.steps << " veh/km");
+      BOOST_CHECK_EQUAL(s.componentwise.violations, 0);
+      BOOST_CHECK_LE(s.componentwise.worst_ratio, 1.0 + 1e-9);
+      BOOST_CHECK_GT(s.componentwise.worst_ratio, 0.0);
+    }
 }
 
 BOOST_AUTO_TEST_CASE(componentwise_free_flow_radius_is_the_transport_diagonal_without_a_gain) {
