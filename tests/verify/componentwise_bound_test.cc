@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <boost/test/unit_test.hpp>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -270,6 +271,23 @@ BOOST_AUTO_TEST_CASE(window_bound_covers_observer_runs_with_jumps) {
   BOOST_CHECK_LE(total.worst_ratio, 1.0 + 1e-9);
   // The product is what is tested here: it lowers the bound (else a wrong one could hide).
   BOOST_CHECK_GT(lower_steps, 300);  // 767 of about 10000 steps
+}
+
+BOOST_AUTO_TEST_CASE(an_estimate_that_overflowed_is_a_violation_and_no_claim) {
+  // A diverging observer whose estimate became NaN: no bound holds for it, so the check
+  // counts a violation (exit 4) and makes no claim, instead of skipping the comparison.
+  rampart::verify::detail::ComponentwiseBound bound(2, 0);
+  rampart::verify::ComponentwiseTotals t;
+  t.level_steps.assign(6, 0);
+  const Eigen::VectorXd a = Eigen::VectorXd::Constant(2, 0.1);
+  bound.Score(0, Eigen::VectorXd::Constant(2, 0.01), a, false, 1.0, &t, nullptr);
+  BOOST_CHECK_EQUAL(t.violations, 0);
+  BOOST_CHECK_EQUAL(t.claim_steps, 1);
+  Eigen::VectorXd e(2);
+  e << 0.01, std::numeric_limits<double>::quiet_NaN();
+  bound.Score(1, e, a, false, 1.0, &t, nullptr);
+  BOOST_CHECK_EQUAL(t.violations, 1);
+  BOOST_CHECK_EQUAL(t.claim_steps, 1);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace rampart::verify {
 
@@ -61,7 +62,14 @@ void ComponentwiseBound::Score(int k, const Eigen::VectorXd& e, const Eigen::Vec
     t->worst_ratio = std::max(t->worst_ratio, ratio);
     violated = violated || std::abs(e[i]) > (1.0 + 1e-9) * allowed;
   }
-  if (violated) ++t->violations;
+  // An estimate that overflowed (a diverging observer) is bounded by nothing: counted as a
+  // violation rather than left out of the checks, and it makes no claim.
+  const bool finite = e.allFinite() && std::isfinite(m);
+  if (violated || !finite) ++t->violations;
+  if (!finite) {
+    if (trace) trace->componentwise_bound[k] = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   t->bound_sum += 1e3 * m;
   for (size_t l = 0; l < t->level_steps.size(); ++l)
     if (1e3 * m <= CoverageSummary::kReportLevels[l]) ++t->level_steps[l];
@@ -83,6 +91,9 @@ void ComponentwiseBound::Update(const model::ActmModel& model, const model::MinG
   box_.lower = x.cwiseMin(xhat);
   box_.upper = x.cwiseMax(xhat);
   const model::JacobianEnclosure enc = model.EncloseJacobian(box_, graph);
+  // The box contains x, so some branch of every node is active on it; an empty enclosure
+  // would be a bug of the enclosure, not a state of traffic.
+  if (enc.region_empty) throw std::logic_error("componentwise bound: empty enclosure on the box of x and xhat");
   // F = x + (T / l) flows whatever the model's A (f = F - A x carries I - A into J_f and into
   // the enclosure), so I + J_f - L C would count I - A twice: subtract it with L C.
   lc_.noalias() = gain * C;
