@@ -9,9 +9,13 @@
 // (the region-based certificate; 0 when it certifies on none). mu is the certificate's
 // on that region. Objective coverage: larger coverage, then smaller mu; mu: certified,
 // then smaller mu, then larger coverage; rmse: certified, then the smaller training-run
-// RMSE of the gain (the certified region whose gain estimates best), then coverage, mu.
+// RMSE of the gain (the certified region whose gain estimates best), then coverage, mu;
+// componentwise: certified, then the larger coverage of the componentwise bound (theorem
+// C, docs/lmi-derivations.md "Componentwise bound") at the claim level along protocol
+// runs (the certified region whose gain claims most), then the smaller mean bound, mu.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iterator>
@@ -28,7 +32,7 @@
 
 #include "commands.h"
 #include "design_cli.h"
-#include "layout_evaluation.h"
+#include "layout_planner.h"
 #include "parallel_session.h"
 #include "rampart/cli/exit_codes.h"
 #include "rampart/design/certify.h"
@@ -45,95 +49,14 @@
 #include "rampart/sweep/sweep.h"
 #include "sweep_cli.h"
 
+
 namespace rampart::cli {
-namespace {
 
+LayoutPlanner::LayoutPlanner(const LayoutCliOptions& o, ParallelSession& session) : o_(o), session_(session) {
+  context_ = LoadContext(o.scenario);
+}
 
-struct LayoutCliOptions {
-  std::string scenario;
-  std::string regions = "uncongested";
-  std::string formulation = "multiplier";
-  double alpha = 0.05;
-  std::string candidates = "all";
-  std::string must_keep;
-  std::string forbidden;
-  int k_min = 0, k_max = 0, budget = 0;
-  std::string methods = "witness,backward,forward,swap";
-  int swap_evaluations = 60;
-  std::string out_dir = "layout-output";
-  std::string objective = "coverage";
-  std::string weights_from;  ///< "protocol": every design weighted by its layout's training run
-  int weights_horizon = 0;
-  int p_bandwidth = -1;  ///< structured designs (rampart design --p-bandwidth), -1: dense P
-  int gain_radius = -1;  ///< local gains (rampart design --gain-radius), -1: dense gains
-  int solver_max_iterations = 0;  ///< > 0: the SDP solver's iteration limit
-  SweepRunOptions run;
-};
-
-class Planner {
- public:
-  Planner(const LayoutCliOptions& o, ParallelSession& session) : o_(o), session_(session) {
-    context_ = LoadContext(o.scenario);
-  }
-
-  // Loaded once: the scenario, the regions' coverage shares, the candidate set.
-  void Prepare();
-  int Run();
-
- private:
-  bool Better(const Evaluation& a, const Evaluation& b) const { return cli::Better(a, b, o_.objective); }
-  std::string Tokens(const Layout& l) const {
-    std::string s;
-    for (int j : l) s += (s.empty() ? "" : ",") + design::StateToken(net(), j);
-    return s;
-  }
-  const model::Network& net() const { return context_.scenario.network; }
-  Layout ParseStates(const std::string& list, const std::string& field) const;
-  /// The sweep spec every layout's certify item runs in (and the winner's design).
-  sweep::SweepSpec DesignSpec() const;
-  /// Layout l's certify item on region r.
-  sweep::SweepItem Item(int index, const Layout& l, const std::string& r) const;
-  /// Evaluates the layouts not seen yet (one sweep batch), returns all of them.
-  std::vector<Evaluation> Evaluate(const std::vector<Layout>& layouts, const std::string& method);
-  const Evaluation* Best(const std::vector<Evaluation>& evals) const;
-  void WitnessBound();
-  /// The states with a witness in region r that layout l does not measure.
-  Layout UnmeasuredForced(const Layout& l, const std::string& r) const {
-    Layout out;
-    const auto it = forced_.find(r);
-    if (it == forced_.end()) return out;
-    std::set_difference(it->second.begin(), it->second.end(), l.begin(), l.end(), std::back_inserter(out));
-    return out;
-  }
-  void Backward();
-  void Forward();
-  void Swaps();
-  std::string Report();
-  void WriteOutputs(const std::string& report);
-  bool OutOfTime() const {
-    return o_.run.max_time_seconds > 0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > o_.run.max_time_seconds;
-  }
-
-  const LayoutCliOptions& o_;
-  ParallelSession& session_;
-  design::DesignContext context_;
-  std::vector<std::string> region_specs_;
-  std::vector<double> shares_;
-  Layout candidates_, must_, forbidden_;
-  int k_min_ = 0, k_max_ = 0;
-  std::map<Layout, Evaluation> seen_;
-  std::vector<Layout> order_;  // evaluation order
-  std::map<std::string, Layout> forced_;  // region -> states with a witness
-  std::map<std::string, std::string> witness_notes_;
-  std::vector<std::string> notes_;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  int batches_ = 0;
-  int certify_runs_ = 0;
-  double sweep_seconds_ = 0.0;
-};
-
-Layout Planner::ParseStates(const std::string& list, const std::string& field) const {
+Layout LayoutPlanner::ParseStates(const std::string& list, const std::string& field) const {
   Layout out;
   if (list.empty()) return out;
   const model::SensorLayout l = design::ParseSensorList(list, net());
@@ -147,7 +70,7 @@ Layout Planner::ParseStates(const std::string& list, const std::string& field) c
   return out;
 }
 
-void Planner::Prepare() {
+void LayoutPlanner::Prepare() {
   const int n = net().NumStates();
   // Regions and the share of the scenario's simulated steps in each.
   std::string spec = o_.regions;
@@ -164,6 +87,14 @@ void Planner::Prepare() {
   if (o_.objective == "rmse" && !context_.scenario.estimation.present)
     throw InputError("--objective", "", "a scenario with an estimation section (rmse scores on its training run)",
                      context_.scenario.source);
+  if (o_.objective == "componentwise") {
+    if (!context_.scenario.estimation.present)
+      throw InputError("--objective", "",
+                       "a scenario with an estimation section (componentwise scores along its protocol's runs)",
+                       context_.scenario.source);
+    if (!(o_.claim_level > 0) || !std::isfinite(o_.claim_level))
+      throw InputError("--claim-level", "", "a number of veh/km > 0", fmt::format("{}", o_.claim_level));
+  }
   const model::ActmModel model(net());
   const model::Simulation sim = model::Simulate(context_.scenario);
   for (const std::string& r : region_specs_) {
@@ -193,7 +124,9 @@ void Planner::Prepare() {
       throw InputError("--must-keep", "", "sites among the candidates", design::StateToken(net(), j));
   }
   const int nc = static_cast<int>(candidates_.size());
-  k_min_ = o_.k_min > 0 ? o_.k_min : std::max<int>(1, static_cast<int>(must_.size()));
+  // k-min < 0 (objective componentwise's default): from the scenario's own layout.
+  const int own = static_cast<int>(context_.scenario.sensors.StateIndices(net()).size());
+  k_min_ = o_.k_min > 0 ? o_.k_min : std::max<int>(o_.k_min < 0 ? own : 1, static_cast<int>(must_.size()));
   k_max_ = o_.k_max > 0 ? o_.k_max : nc;
   if (o_.budget > 0) k_max_ = std::min(k_max_, o_.budget);
   if (k_max_ > nc) throw InputError("--k-max", "", fmt::format("at most the {} candidate sites", nc), std::to_string(k_max_));
@@ -203,12 +136,17 @@ void Planner::Prepare() {
   CheckGainRadiusFormulation(o_.gain_radius, o_.formulation);
 }
 
-sweep::SweepSpec Planner::DesignSpec() const {
+sweep::SweepSpec LayoutPlanner::DesignSpec() const {
   sweep::SweepSpec spec;
   spec.source = "layout";
-  // Objective rmse: each certified gain is scored on the protocol's training run.
-  spec.task = o_.objective == "rmse" ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
-  spec.estimate.run = "training";
+  // Objectives rmse and componentwise: each certified gain is scored on the protocol's
+  // training run, or by its componentwise bound along the protocol's runs.
+  const bool scored = o_.objective == "rmse" || o_.objective == "componentwise";
+  spec.task = scored ? sweep::SweepTask::kEstimate : sweep::SweepTask::kCertify;
+  spec.estimate.run = o_.objective == "componentwise" ? "componentwise" : "training";
+  spec.estimate.runs = o_.runs;
+  spec.estimate.steps = o_.steps;
+  spec.estimate.claim_level_veh_per_km = o_.claim_level;
   spec.design.find_witnesses = false;
   spec.design.weights_from = o_.weights_from;
   spec.design.weights_horizon = o_.weights_horizon;
@@ -218,7 +156,7 @@ sweep::SweepSpec Planner::DesignSpec() const {
   return spec;
 }
 
-sweep::SweepItem Planner::Item(int index, const Layout& l, const std::string& r) const {
+sweep::SweepItem LayoutPlanner::Item(int index, const Layout& l, const std::string& r) const {
   sweep::SweepItem item;
   item.index = index;
   item.scenario = o_.scenario;
@@ -230,7 +168,7 @@ sweep::SweepItem Planner::Item(int index, const Layout& l, const std::string& r)
   return item;
 }
 
-std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, const std::string& method) {
+std::vector<Evaluation> LayoutPlanner::Evaluate(const std::vector<Layout>& layouts, const std::string& method) {
   std::vector<Layout> fresh;
   for (const Layout& l : layouts)
     if (!seen_.count(l) && std::find(fresh.begin(), fresh.end(), l) == fresh.end()) fresh.push_back(l);
@@ -274,14 +212,15 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
         const std::string status = row["status"].get<std::string>();
         e.statuses.push_back(status == "error" || status == "failed" ? status + ": " + Reason(row["message"]) : status);
         if (status != "certified") continue;
-        const double mu = row["mu"].get<double>();
-        const double rmse = row.contains("rmse") && row["rmse"].is_number() ? row["rmse"].get<double>() : -1.0;
         // The largest share among the certified regions, then the smallest mu (objective
-        // rmse: the region whose gain estimates best).
-        if (BetterRegion(e, shares_[r], mu, rmse, o_.objective)) {
-          e.coverage = shares_[r];
-          e.mu = mu;
-          e.rmse = rmse;
+        // rmse: the region whose gain estimates best; componentwise: claims most).
+        const Evaluation scores = Scores(row, shares_[r]);
+        if (BetterRegion(e, scores, o_.objective)) {
+          e.coverage = scores.coverage;
+          e.mu = scores.mu;
+          e.rmse = scores.rmse;
+          e.mean_bound = scores.mean_bound;
+          e.congested_share = scores.congested_share;
           e.region = region_specs_[r];
         }
       }
@@ -294,14 +233,31 @@ std::vector<Evaluation> Planner::Evaluate(const std::vector<Layout>& layouts, co
   return out;
 }
 
-const Evaluation* Planner::Best(const std::vector<Evaluation>& evals) const {
+Evaluation LayoutPlanner::Scores(const nlohmann::ordered_json& row, double share) const {
+  const auto number = [&](const char* key) {
+    return row.contains(key) && row[key].is_number() ? row[key].get<double>() : -1.0;
+  };
+  Evaluation s;
+  s.mu = row["mu"].get<double>();
+  s.rmse = number("rmse");
+  s.coverage = share;
+  if (o_.objective == "componentwise") {
+    s.coverage = std::max(0.0, number("componentwise_coverage"));
+    s.mean_bound = number("mean_bound_veh_per_km");
+    const double congested = number("congested_steps");
+    s.congested_share = congested > 0 ? number("congested_claim_steps") / congested : 0.0;
+  }
+  return s;
+}
+
+const Evaluation* LayoutPlanner::Best(const std::vector<Evaluation>& evals) const {
   const Evaluation* best = nullptr;
   for (const Evaluation& e : evals)
     if (!best || Better(e, *best)) best = &e;
   return best;
 }
 
-void Planner::WitnessBound() {
+void LayoutPlanner::WitnessBound() {
   // A state with a decoupling witness in region R is measured by every layout that
   // certifies on R (docs/lmi-derivations.md, "Witnesses"): the forced states.
   const model::ActmModel model(net());
@@ -335,7 +291,7 @@ void Planner::WitnessBound() {
   }
 }
 
-void Planner::Backward() {
+void LayoutPlanner::Backward() {
   Layout current = candidates_;
   Evaluate({current}, "backward");
   while (static_cast<int>(current.size()) > k_min_ && !OutOfTime()) {
@@ -358,7 +314,7 @@ void Planner::Backward() {
   }
 }
 
-void Planner::Forward() {
+void LayoutPlanner::Forward() {
   // Start from the best certified layout of size k_min seen so far (the scenario's own,
   // when k_min is its size), so that every K up to k_max gets a layout; else from the
   // forced states of the largest-share region that the candidates can serve.
@@ -390,11 +346,18 @@ void Planner::Forward() {
     }
     if (next.empty()) break;
     // With no certified layout among them the first in candidate order is taken.
-    current = Best(Evaluate(next, "forward"))->layout;
+    const std::vector<Evaluation> evals = Evaluate(next, "forward");
+    const Evaluation& best = *Best(evals);
+    Layout added;
+    std::set_difference(best.layout.begin(), best.layout.end(), current.begin(), current.end(),
+                        std::back_inserter(added));
+    current = best.layout;
+    if (!o_.run.quiet && session_.is_root())
+      std::cerr << fmt::format("layout: forward K {} (+{}): {}\n", current.size(), Tokens(added), Headline(best));
   }
 }
 
-void Planner::Swaps() {
+void LayoutPlanner::Swaps() {
   // Local search at each K in range: swap one measured site for one unmeasured
   // candidate while it improves, within --swap-evaluations layouts in all.
   int budget = o_.swap_evaluations;
@@ -430,155 +393,7 @@ void Planner::Swaps() {
   }
 }
 
-std::string Planner::Report() {
-  std::string out;
-  out += fmt::format("layout planning: scenario '{}', {} candidate site(s), K in [{}, {}], formulation {}, alpha {}, "
-                     "objective {}\n",
-                     context_.scenario.name, candidates_.size(), k_min_, k_max_, o_.formulation, o_.alpha, o_.objective);
-  if (o_.objective == "rmse")
-    out += fmt::format("  rmse: the certified observer's RMSE (paper's definition) on the protocol's training run "
-                       "(seed {}), the layout's new sites at their kind's longest period\n",
-                       context_.scenario.estimation.training_seed);
-  if (!o_.weights_from.empty())
-    out += "  designs weighted by each layout's model and reading errors on the training run (--weights-from protocol)\n";
-  for (size_t r = 0; r < region_specs_.size(); ++r)
-    out += fmt::format("  region {}: {:.1f}% of the scenario's {} simulated steps inside\n", region_specs_[r],
-                       100.0 * shares_[r], context_.scenario.steps + 1);
-  for (const auto& [r, note] : witness_notes_) out += "  witness bound: " + note + "\n";
-  for (const std::string& n : notes_) out += "  " + n + "\n";
-  out += fmt::format("  {} layouts evaluated ({} certify runs; {} (layout, region) pairs settled by the witness bound) in {} "
-                     "sweep batches, {:.1f} s in the runner\n",
-                     seen_.size(), certify_runs_, seen_.size() * region_specs_.size() - certify_runs_, batches_,
-                     sweep_seconds_);
-  Layout own_layout = context_.scenario.sensors.StateIndices(net());
-  std::sort(own_layout.begin(), own_layout.end());
-  out += VerdictReport(order_, seen_, region_specs_, own_layout, [this](const Layout& l) { return Tokens(l); });
-  // Best per K, then the Pareto front (fewer sensors against coverage and mu).
-  const bool rmse = o_.objective == "rmse";
-  out += rmse ? "\n  K  best coverage  mu        rmse      region        method    layout\n"
-              : "\n  K  best coverage  mu        region        method    layout\n";
-  Evaluation best_so_far;
-  best_so_far.mu = -1;
-  bool have = false;
-  for (int k = k_min_; k <= static_cast<int>(candidates_.size()); ++k) {
-    const Evaluation* best = nullptr;
-    for (const auto& [l, e] : seen_)
-      if (static_cast<int>(l.size()) == k && (!best || Better(e, *best))) best = &e;
-    if (!best) continue;
-    const bool front = best->mu >= 0 && (!have || Better(*best, best_so_far));
-    if (front) {
-      best_so_far = *best;
-      have = true;
-    }
-    out += fmt::format("  {:>2} {:>9.1f}%  {:<9} {}{:<13} {:<9} {}{}\n", k, 100.0 * best->coverage,
-                       best->mu >= 0 ? fmt::format("{:.5f}", best->mu) : "-",
-                       !rmse ? "" : fmt::format("{:<9} ", best->rmse >= 0 ? fmt::format("{:.5f}", best->rmse) : "-"),
-                       best->region.empty() ? "-" : best->region, best->method, Tokens(best->layout),
-                       front ? "  <- front" : "");
-  }
-  // Where the scenario's own layout sits.
-  Layout own = context_.scenario.sensors.StateIndices(net());
-  std::sort(own.begin(), own.end());
-  if (seen_.count(own)) {
-    const Evaluation& e = seen_.at(own);
-    out += fmt::format("\n  the scenario's own layout ({} sensors: {}): coverage {:.1f}%, mu {}{}\n", own.size(), Tokens(own),
-                       100.0 * e.coverage, e.mu >= 0 ? fmt::format("{:.5f}", e.mu) : "not certified",
-                       rmse && e.rmse >= 0 ? fmt::format(", training RMSE {:.5f}", e.rmse) : "");
-  }
-  // The proof where the witness bound meets the greedy.
-  for (const auto& [r, forced] : forced_) {
-    size_t bound = forced.size();
-    for (int j : must_)
-      if (!std::binary_search(forced.begin(), forced.end(), j)) ++bound;
-    int smallest = -1;
-    for (const auto& [l, e] : seen_)
-      for (size_t q = 0; q < region_specs_.size(); ++q)
-        if (region_specs_[q] == r && e.statuses[q] == "certified" && (smallest < 0 || static_cast<int>(l.size()) < smallest))
-          smallest = static_cast<int>(l.size());
-    if (smallest >= 0 && smallest == static_cast<int>(bound))
-      out += fmt::format("  proof: on region {} every certified layout measures the {} forced state(s) (and the must-keep "
-                         "sites), and a layout with exactly {} sensors certifies: {} is the minimum\n",
-                         r, forced.size(), bound, bound);
-    else if (smallest >= 0)
-      out += fmt::format("  region {}: smallest certified layout found has {} sensors, witness bound {} (gap {})\n", r,
-                         smallest, bound, smallest - static_cast<int>(bound));
-    else
-      out += fmt::format("  region {}: no evaluated layout certifies (witness bound {})\n", r, bound);
-  }
-  return out;
-}
-
-void Planner::WriteOutputs(const std::string& report) {
-  std::filesystem::create_directories(o_.out_dir);
-  const std::filesystem::path dir = o_.out_dir;
-  std::string csv = "layout,num_sensors,method,coverage,mu,rmse,region";
-  for (const std::string& r : region_specs_) csv += ",status " + std::filesystem::path(r).filename().string();
-  csv += "\n";
-  for (const Layout& l : order_) {
-    const Evaluation& e = seen_.at(l);
-    csv += fmt::format("\"{}\",{},{},{:.6f},{},{},{}", Tokens(l), l.size(), e.method, e.coverage,
-                       e.mu >= 0 ? fmt::format("{:.8g}", e.mu) : "", e.rmse >= 0 ? fmt::format("{:.8g}", e.rmse) : "",
-                       e.region);
-    for (const std::string& s : e.statuses) csv += ",\"" + s.substr(0, s.find('"')) + "\"";
-    csv += "\n";
-  }
-  model::WriteFileAtomically(dir / "evaluations.csv", csv);
-  std::string front = "num_sensors,coverage,mu,rmse,layout\n";
-  const Evaluation* winner = nullptr;
-  for (int k = k_min_; k <= k_max_; ++k) {
-    const Evaluation* best = nullptr;
-    for (const auto& [l, e] : seen_)
-      if (static_cast<int>(l.size()) == k && (!best || Better(e, *best))) best = &e;
-    if (!best || best->mu < 0) continue;
-    front += fmt::format("{},{:.6f},{:.8g},{},\"{}\"\n", k, best->coverage, best->mu,
-                         best->rmse >= 0 ? fmt::format("{:.8g}", best->rmse) : "", Tokens(best->layout));
-    if (!winner || Better(*best, *winner)) winner = best;
-  }
-  model::WriteFileAtomically(dir / "front.csv", front);
-  model::WriteFileAtomically(dir / "report.txt", report);
-  const std::string gp =
-      "set terminal pngcairo size 900,560\nset output 'front.png'\nset datafile separator ','\n"
-      "set xlabel 'sensors K'\nset ylabel 'mu (certified)'\nset y2label 'certified coverage [%]'\n"
-      "set y2tics\nset ytics nomirror\nset grid\nset key top right\n"
-      "set title 'Best certified layout per K (rampart layout)'\n"
-      "plot 'front.csv' skip 1 using 1:3 with linespoints lw 2 title 'mu', \\\n"
-      "     'front.csv' skip 1 using 1:($2*100) axes x1y2 with linespoints lw 2 title 'coverage'" +
-      std::string(o_.objective == "rmse" ? ", \\\n     'front.csv' skip 1 using 1:4 with linespoints lw 2 title 'training RMSE'\n"
-                                         : "\n");
-  model::WriteFileAtomically(dir / "front.gp", gp);
-  const std::string gnuplot = verify::FindOnPath("gnuplot");
-  if (!gnuplot.empty()) {
-    const std::string cmd = fmt::format("cd '{}' && '{}' front.gp >/dev/null 2>&1", dir.string(), gnuplot);
-    if (std::system(cmd.c_str()) != 0) std::cerr << "rampart: warning: gnuplot failed on front.gp\n";
-  }
-  if (!winner) {
-    std::cout << "no certified layout in [" << k_min_ << ", " << k_max_ << "]: no winner written\n";
-    return;
-  }
-  // The winner: a scenario with its sensors (and one protocol period per sensor: kept
-  // sites keep theirs, new ones take their kind's) and a certified gain file.
-  const model::SensorLayout layout = design::ParseSensorList(Tokens(winner->layout), net());
-  const model::Scenario own = model::WithSensorLayout(context_.scenario, layout);
-  nlohmann::ordered_json scenario = nlohmann::ordered_json::parse(own.json_text);
-  scenario["name"] = context_.scenario.name + "_layout";
-  model::WriteFileAtomically(dir / "winner_scenario.json", scenario.dump(2) + "\n");
-  // Weighted, the gain is designed on the winner's scenario (its weights are its sensors').
-  const bool weighted = !o_.weights_from.empty();
-  const design::DesignContext winner_context = weighted ? design::MakeDesignContext(own) : context_;
-  // The request a layout's certify item solves (sweep::MakeDesignRequest), on the winner.
-  const design::DesignOutcome outcome = design::RunDesign(
-      winner_context, sweep::MakeDesignRequest(DesignSpec(), Item(0, winner->layout, winner->region), winner_context));
-  if (outcome.summary.is_certified()) {
-    design::WriteGainFile(outcome.gains, (dir / "winner_gains.json").string());
-    std::cout << fmt::format("winner: {} sensors ({}), coverage {:.1f}%, mu {:.5f}{} on {}: {}/winner_scenario.json, "
-                             "{}/winner_gains.json\n",
-                             winner->layout.size(), Tokens(winner->layout), 100.0 * winner->coverage, winner->mu,
-                             winner->rmse >= 0 ? fmt::format(", training RMSE {:.5f}", winner->rmse) : "",
-                             winner->region, dir.string(), dir.string());
-  }
-}
-
-int Planner::Run() {
+int LayoutPlanner::Run() {
   Prepare();
   const auto has = [&](const std::string& m) { return ("," + o_.methods + ",").find("," + m + ",") != std::string::npos; };
   if (has("witness")) WitnessBound();
@@ -598,7 +413,6 @@ int Planner::Run() {
   return kExitSuccess;
 }
 
-}  // namespace
 
 void RegisterLayout(CLI::App& app, CommandResult& result) {
   auto o = std::make_shared<LayoutCliOptions>();
@@ -606,7 +420,8 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
       "layout",
       "Choose K sensor sites out of candidate sites (sections, on-ramps, off-ramps): objective certified coverage "
       "(share of the scenario's simulated steps inside the largest given region the layout certifies on), then mu; "
-      "or mu; or the certified observer's RMSE on the scenario's estimation training run. "
+      "or mu; or the certified observer's RMSE on the scenario's estimation training run; or the componentwise "
+      "bound's coverage along the scenario's estimation protocol. "
       "Witness lower bound, greedy backward and forward, swaps; every evaluation runs through the sweep runner "
       "(threads, or MPI ranks under mpirun/srun). Writes every evaluated layout, the best per K and the Pareto front "
       "(CSV, gnuplot PNG), and the winner as a scenario and a certified gain file. Exit 0, 2 bad input.");
@@ -627,8 +442,11 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
   sub->add_option("--out-dir", o->out_dir, "output folder (default layout-output)");
   sub->add_option("--objective", o->objective,
                   "coverage (default: certified coverage, then mu) | mu (certified, then mu) | rmse (certified, then the "
-                  "observer's RMSE on the scenario's estimation training run; needs an estimation section)")
-      ->check(CLI::IsMember({"coverage", "mu", "rmse"}));
+                  "observer's RMSE on the scenario's estimation training run; needs an estimation section) | "
+                  "componentwise (certified, then the coverage of the componentwise bound at --claim-level along --runs "
+                  "protocol runs, then the mean bound; needs an estimation section; defaults --gain-radius 0, "
+                  "--methods forward from the scenario's own layout)")
+      ->check(CLI::IsMember({"coverage", "mu", "rmse", "componentwise"}));
   sub->add_option("--weights-from", o->weights_from,
                   "protocol: weight every design's Bw, Dw by its layout's errors on the scenario's estimation training "
                   "run (as `rampart design --weights-from protocol`), so rmse ranks the gains that would be deployed")
@@ -639,11 +457,24 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
   AddStructureOptions(sub, &o->p_bandwidth, &o->gain_radius);
   AddSolverIterationsOption(sub, &o->solver_max_iterations);
   AddSweepRunOptions(sub, &o->run);
-  sub->callback([o, &result]() {
+  sub->add_option("--runs", o->runs, "objective componentwise: protocol runs per layout (default 10)")
+      ->check(CLI::Range(1, 100000000));
+  sub->add_option("--steps", o->steps, "objective componentwise: steps per run (default: the scenario's steps)")
+      ->check(CLI::Range(0, 100000000));
+  sub->add_option("--claim-level", o->claim_level,
+                  "objective componentwise: the level [veh/km] at or below which max_i b_i[k] is a claim (default 20)");
+  sub->callback([o, sub, &result]() {
+    if (o->objective == "componentwise") {
+      // Its defaults (docs/decisions.md, "layout --objective componentwise"): local gains,
+      // the forward greedy from the scenario's own layout.
+      if (sub->count("--gain-radius") == 0) o->gain_radius = 0;
+      if (sub->count("--methods") == 0) o->methods = "forward";
+      if (sub->count("--k-min") == 0) o->k_min = -1;
+    }
     ParallelSession session;
     int code = kExitFailure;
     try {
-      Planner planner(*o, session);
+      LayoutPlanner planner(*o, session);
       code = planner.Run();
     } catch (const std::exception& e) {
       if (session.size() <= 1) throw;

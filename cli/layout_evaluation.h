@@ -23,12 +23,23 @@ struct Evaluation {
   double coverage = 0.0;
   double mu = -1.0;          ///< < 0: certified on no region
   double rmse = -1.0;        ///< objective rmse: the observer's on the training run (< 0: none)
+  /// Objective componentwise: `coverage` is the componentwise bound's coverage at the claim
+  /// level under the protocol; its mean max_i b_i [veh/km] and the share of the congested
+  /// steps with a claim (< 0: none).
+  double mean_bound = -1.0;
+  double congested_share = -1.0;
   std::string region;        ///< the region of the coverage (and of mu, rmse)
   std::vector<std::string> statuses;  ///< per region
 };
 
 inline bool Better(const Evaluation& a, const Evaluation& b, const std::string& objective) {
   if (objective == "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
+  if (objective == "componentwise") {
+    // Certified, then the larger componentwise coverage, then the smaller mean bound.
+    if ((a.mu >= 0) != (b.mu >= 0)) return a.mu >= 0;
+    if (a.coverage != b.coverage) return a.coverage > b.coverage;
+    if (a.mean_bound != b.mean_bound) return a.mean_bound >= 0 && (b.mean_bound < 0 || a.mean_bound < b.mean_bound);
+  }
   if ((a.mu >= 0) != (b.mu >= 0)) return a.mu >= 0;
   if (objective == "rmse" && a.rmse != b.rmse) return a.rmse >= 0 && (b.rmse < 0 || a.rmse < b.rmse);
   if (objective != "coverage" && a.coverage != b.coverage) return a.coverage > b.coverage;
@@ -36,11 +47,14 @@ inline bool Better(const Evaluation& a, const Evaluation& b, const std::string& 
   return a.layout < b.layout;
 }
 
-// Whether region r of a layout (mu, rmse, share) replaces the one chosen so far.
-inline bool BetterRegion(const Evaluation& e, double share, double mu, double rmse, const std::string& objective) {
+// Whether a certified region's scores `r` (coverage, mu, rmse, mean bound) replace those of
+// the region chosen so far for the layout, `e`.
+inline bool BetterRegion(const Evaluation& e, const Evaluation& r, const std::string& objective) {
   if (e.mu < 0) return true;
-  if (objective == "rmse" && rmse != e.rmse) return rmse < e.rmse;
-  return share > e.coverage || (share == e.coverage && mu < e.mu);
+  if (objective == "rmse" && r.rmse != e.rmse) return r.rmse < e.rmse;
+  if (objective == "componentwise" && r.coverage == e.coverage && r.mean_bound != e.mean_bound)
+    return r.mean_bound < e.mean_bound;
+  return r.coverage > e.coverage || (r.coverage == e.coverage && r.mu < e.mu);
 }
 
 // A row's message without the design's headline: for a failed row the solver's status,

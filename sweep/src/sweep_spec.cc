@@ -177,10 +177,26 @@ void ReadDesignBlock(const SpecReader& r, const Json& d, SweepDesignOptions* o) 
 }
 
 void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions* e) {
-  r.AllowOnly(v, "estimate", {"run", "estimators", "projection"});
+  r.AllowOnly(v, "estimate", {"run", "estimators", "projection", "runs", "steps", "seed", "claim_level_veh_per_km"});
   if (v.contains("run")) {
     e->run = r.String(v["run"], "estimate.run");
-    if (e->run != "test" && e->run != "training") r.Fail("estimate.run", "expected test or training, got " + v["run"].dump());
+    if (e->run != "test" && e->run != "training" && e->run != "componentwise")
+      r.Fail("estimate.run", "expected test, training or componentwise, got " + v["run"].dump());
+  }
+  const bool componentwise = e->run == "componentwise";
+  for (const char* key : {"runs", "steps", "seed", "claim_level_veh_per_km"})
+    if (v.contains(key) && !componentwise) r.Fail(std::string("estimate.") + key, "only with run \"componentwise\"");
+  if (componentwise) {
+    for (const char* key : {"estimators", "projection"})
+      if (v.contains(key)) r.Fail(std::string("estimate.") + key, "not with run \"componentwise\" (the plain observer alone)");
+    if (v.contains("runs")) e->runs = static_cast<int>(r.Integer(v["runs"], "estimate.runs", 1, 100000000));
+    if (v.contains("steps")) e->steps = static_cast<int>(r.Integer(v["steps"], "estimate.steps", 0, 100000000));
+    if (v.contains("seed")) e->seed = static_cast<uint64_t>(r.Integer(v["seed"], "estimate.seed", 0, INT64_MAX));
+    if (v.contains("claim_level_veh_per_km")) {
+      e->claim_level_veh_per_km = r.Number(v["claim_level_veh_per_km"], "estimate.claim_level_veh_per_km");
+      if (!(e->claim_level_veh_per_km > 0))
+        r.Fail("estimate.claim_level_veh_per_km", "expected a number of veh/km > 0, got " + v["claim_level_veh_per_km"].dump());
+    }
   }
   if (v.contains("estimators")) {
     const Json& list = v["estimators"];
@@ -218,6 +234,9 @@ std::string CampaignKey(const SweepSpec& spec) {
   if (spec.task == SweepTask::kEstimate) {
     campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
     for (const std::string& k : spec.estimate.estimators) campaign += k + ",";
+    if (spec.estimate.run == "componentwise")
+      campaign += fmt::format(";runs={};steps={};seed={};claim_level={:.17g}", spec.estimate.runs, spec.estimate.steps,
+                              spec.estimate.seed, spec.estimate.claim_level_veh_per_km);
   }
   return campaign;
 }
@@ -251,7 +270,11 @@ std::vector<std::string> SweepSpec::Columns() const {
             "projected_steps", "projection_expansions", "message", "seconds"};
   std::vector<std::string> columns = {"item",  "key",  "status", "scenario",  "layout",   "num_sensors", "region",
                                       "formulation", "alpha", "seed", "mu", "witnesses", "gain_file"};
-  if (task == SweepTask::kEstimate) {
+  if (task == SweepTask::kEstimate && estimate.run == "componentwise") {
+    for (const char* c : {"run", "runs", "steps", "run_seed", "claim_level_veh_per_km", "componentwise_coverage",
+                          "mean_bound_veh_per_km", "congested_steps", "congested_claim_steps", "componentwise_violations"})
+      columns.push_back(c);
+  } else if (task == SweepTask::kEstimate) {
     for (const char* c : {"run", "run_seed", "rmse", "sections_rmse", "free_rmse", "congested_rmse", "mae"})
       columns.push_back(c);
     for (const std::string& k : estimate.estimators)

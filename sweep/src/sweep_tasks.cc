@@ -13,6 +13,7 @@
 #include "rampart/model/protocol_run.h"
 #include "rampart/model/scenario.h"
 #include "rampart/model/weights_horizon.h"
+#include "rampart/verify/coverage_check.h"
 #include "rampart/verify/estimation_study.h"
 #include "rampart/sweep/sweep.h"
 
@@ -76,11 +77,17 @@ std::string FirstLine(const std::string& text) {
   return end == std::string::npos ? text : text.substr(0, end);
 }
 
+bool IsComponentwise(const SweepSpec& spec) {
+  return spec.task == SweepTask::kEstimate && spec.estimate.run == "componentwise";
+}
+
 design::DesignContext ContextOf(const SweepSpec& spec, const SweepItem& item) {
   model::Scenario s = item.scenario.empty() ? model::DefaultScenario() : model::LoadScenario(item.scenario);
   // Weighted designs: the layout becomes the scenario's own, since the weights, and the
   // recheck that derives them again, are those of the scenario's sensors.
-  if (!spec.design.weights_from.empty() && !item.layout.empty())
+  // Componentwise: so too, since the gain file's scenario must be the one the coverage
+  // runs on (a `rampart verify --protocol` of the gain file reruns the item's runs).
+  if ((!spec.design.weights_from.empty() || IsComponentwise(spec)) && !item.layout.empty())
     s = model::WithSensorLayout(s, design::ParseSensorList(item.layout, s.network));
   return design::MakeDesignContext(s);
 }
@@ -120,6 +127,32 @@ design::DesignOutcome RunDesignItem(const SweepSpec& spec, const SweepItem& item
   return out;
 }
 
+// The componentwise bound's coverage of a certified gain along the protocol's runs
+// (verify/coverage_check.h; docs/lmi-derivations.md, "Componentwise bound").
+void RunComponentwiseCoverage(const SweepEstimateOptions& e, const model::Scenario& scenario,
+                              const model::GainFile& gains, Row* row) {
+  verify::CoverageOptions co;
+  co.runs = e.runs;
+  co.steps = e.steps > 0 ? e.steps : std::max(1, scenario.steps);
+  co.seed = e.seed;
+  co.threads = 1;  // the runner runs items in parallel
+  co.claim_level_veh_per_km = e.claim_level_veh_per_km;
+  co.projection = false;
+  co.componentwise = true;
+  const verify::CoverageSummary s = verify::RunCoverageCheck(scenario, gains, co);
+  const verify::ComponentwiseTotals& c = s.componentwise;
+  (*row)["run"] = e.run;
+  (*row)["runs"] = co.runs;
+  (*row)["steps"] = co.steps;
+  (*row)["run_seed"] = co.seed;
+  (*row)["claim_level_veh_per_km"] = co.claim_level_veh_per_km;
+  (*row)["componentwise_coverage"] = s.steps > 0 ? static_cast<double>(c.claim_steps) / s.steps : 0.0;
+  (*row)["mean_bound_veh_per_km"] = s.steps > 0 ? c.bound_sum / s.steps : 0.0;
+  (*row)["congested_steps"] = s.congested_steps;
+  (*row)["congested_claim_steps"] = c.congested_claim_steps;
+  (*row)["componentwise_violations"] = c.violations;
+}
+
 // Certify the item, then score its observer (and the estimators asked for) on a run of
 // the scenario's estimation protocol with the item's layout (docs/sweeps.md, "Estimate").
 void RunEstimateItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
@@ -131,6 +164,10 @@ void RunEstimateItem(const SweepSpec& spec, const SweepItem& item, Row* row) {
     throw InputError(item.scenario.empty() ? "(paper case study)" : item.scenario, "estimation",
                      "an estimation section (task estimate scores on the protocol's runs)");
   const SweepEstimateOptions& e = spec.estimate;
+  if (e.run == "componentwise") {
+    RunComponentwiseCoverage(e, scenario, out.gains, row);
+    return;
+  }
   verify::EstimationStudyOptions o;
   o.estimators = e.estimators;
   o.projection = e.projection;

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -35,6 +36,17 @@ inline constexpr const char* kScenario = R"({
              "off_ramp_exit_capacity_veh_per_s": 0.5, "relative_variation": 0.15, "correlation_time_s": 60}}
 })";
 
+// kScenario with an estimation protocol (training seed 2, test seed 1).
+inline std::string ProtocolScenario() {
+  std::string s = kScenario;
+  const std::string at = R"("steps": 200, "seed": 1,)";
+  s.replace(s.find(at), at.size(), std::string(at) + R"( "estimation": {"inputs": "measured",
+    "demand_noise_relative": 0.1, "demand_bias_relative": 0.05, "split_ratios": "nominal",
+    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
+    "sensor_periods_s": [20, 20, 30, 60], "training_seed": 2},)");
+  return s;
+}
+
 // 3 layouts x 2 regions x 2 alphas = 12 items, then one item whose layout names a
 // section the network does not have (reported in its row).
 inline std::string Spec(const std::string& extra_items = "") {
@@ -44,6 +56,18 @@ inline std::string Spec(const std::string& extra_items = "") {
     "grid": {"layout": ["s1,s2,s3,on1,off1", "s1,s3,on1,off1", "s2,on1"], "region": ["full", "uncongested"],
              "alpha": [0.05, 0.2]})") +
          extra_items + "}";
+}
+
+// Each (spec, field): `rampart sweep` exits 2 naming the field, and writes no results.
+inline void ExpectRefusedBeforeAnyWork(Sandbox& box, const std::vector<std::pair<std::string, std::string>>& cases) {
+  for (const auto& [spec, field] : cases) {
+    WriteText(box.dir / "bad.json", spec);
+    const auto r = box.Run("sweep bad.json");
+    BOOST_TEST(r.exit_code == 2, spec << ": " << r.err);
+    BOOST_TEST(Contains(r.err, "field '" + field + "'"), spec << ": " << r.err);
+    BOOST_TEST(!box.Exists("r.csv"));
+    BOOST_TEST(!box.Exists("r.txt"));
+  }
 }
 
 // The rows without their last cell (seconds, the only column that differs between runs).

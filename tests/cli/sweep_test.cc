@@ -10,22 +10,6 @@
 using namespace rampart::testing;
 using namespace rampart::testing::sweep;
 
-namespace {
-
-// Each (spec, field): `rampart sweep` exits 2 naming the field, and writes no results.
-void ExpectRefusedBeforeAnyWork(Sandbox& box, const std::vector<std::pair<std::string, std::string>>& cases) {
-  for (const auto& [spec, field] : cases) {
-    WriteText(box.dir / "bad.json", spec);
-    const auto r = box.Run("sweep bad.json");
-    BOOST_TEST(r.exit_code == 2, spec << ": " << r.err);
-    BOOST_TEST(Contains(r.err, "field '" + field + "'"), spec << ": " << r.err);
-    BOOST_TEST(!box.Exists("r.csv"));
-    BOOST_TEST(!box.Exists("r.txt"));
-  }
-}
-
-}  // namespace
-
 BOOST_AUTO_TEST_SUITE(sweep_test)
 
 BOOST_AUTO_TEST_CASE(same_rows_with_one_or_two_threads_and_failing_item_in_its_row) {
@@ -166,17 +150,6 @@ BOOST_AUTO_TEST_CASE(runs_without_verdict_name_the_solver_status_in_layout_sweep
   BOOST_TEST(Contains(c.out, "SolverFailed: the SDP solver reached no conclusion: " + reason), c.out);
   // Without the limit the same request certifies: the limit, not the problem, ended the runs.
   BOOST_TEST(box.Run("certify --scenario small.json --region uncongested --formulation multiplier").exit_code == 0);
-}
-
-// kScenario with an estimation protocol (training seed 2, test seed 1).
-static std::string ProtocolScenario() {
-  std::string s = kScenario;
-  const std::string at = R"("steps": 200, "seed": 1,)";
-  s.replace(s.find(at), at.size(), std::string(at) + R"( "estimation": {"inputs": "measured",
-    "demand_noise_relative": 0.1, "demand_bias_relative": 0.05, "split_ratios": "nominal",
-    "process_disturbance_veh_per_m": 0.0002, "measurement_noise_std_veh_per_m": 0.001,
-    "sensor_periods_s": [20, 20, 30, 60], "training_seed": 2},)");
-  return s;
 }
 
 BOOST_AUTO_TEST_CASE(estimate_items_score_certified_layouts_and_refuted_ones_have_no_estimate) {

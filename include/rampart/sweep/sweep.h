@@ -94,6 +94,15 @@ struct SweepEstimateOptions {
   /// EstimationStudyOptions keys; "observer" is always run and first.
   std::vector<std::string> estimators = {"observer"};
   bool projection = false;  ///< the observer's P-norm projection onto [0, rho_m]
+  /// run "componentwise": the coverage of the componentwise bound (theorem C,
+  /// docs/lmi-derivations.md "Componentwise bound") of the plain observer along `runs`
+  /// protocol runs of `steps` steps (0: the scenario's steps), protocol seeds
+  /// RunSeed(seed, r) as `rampart verify --protocol --componentwise`: the share of checked
+  /// steps with max_i b_i[k] <= claim_level_veh_per_km (no estimators, no projection).
+  int runs = 10;
+  int steps = 0;
+  uint64_t seed = 1;
+  double claim_level_veh_per_km = 20.0;
 };
 
 struct SweepSpec {
