@@ -211,6 +211,42 @@ BOOST_AUTO_TEST_CASE(componentwise_bound_holds_along_the_protocol_and_claims_bel
   const verify::CoverageSummary s = verify::RunCoverageCheck(f.context.scenario, local.gains, o);
   BOOST_CHECK_GT(s.componentwise.claim_steps, s.steps / 2);
   BOOST_CHECK_LT(s.componentwise.bound_sum / s.steps, 60.0);
+  // The window's bound is the smaller of the two recursions: never above the one-step one,
+  // below it for the dense gain (the product keeps the signs that |I + J - L C| drops),
+  // and it holds (o.componentwise_window is 10 by default).
+  verify::CoverageOptions one = o;
+  one.componentwise_window = 0;
+  for (const design::GainFile* g : {&local.gains, &f.outcome.gains}) {
+    const verify::CoverageSummary w = verify::RunCoverageCheck(f.context.scenario, *g, o);
+    const verify::CoverageSummary b = verify::RunCoverageCheck(f.context.scenario, *g, one);
+    BOOST_CHECK_EQUAL(w.componentwise.violations, 0);
+    BOOST_CHECK_LE(w.componentwise.bound_sum, b.componentwise.bound_sum * (1.0 + 1e-12));
+    BOOST_CHECK_GE(w.componentwise.claim_steps, b.componentwise.claim_steps);
+    if (g == &f.outcome.gains) BOOST_CHECK_LT(w.componentwise.bound_sum, 0.99 * b.componentwise.bound_sum);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(componentwise_free_flow_radius_is_the_transport_diagonal_without_a_gain) {
+  // In free flow the model's Jacobian is acyclic (errors travel downstream), so with L = 0
+  // the spectral radius of |I + J| is its largest diagonal entry, 1 - v_f T / l; a local
+  // gain keeps it below 1.
+  const Fixture& f = Designed();
+  design::GainFile open_loop = f.outcome.gains;
+  open_loop.L.setZero();
+  const verify::FreeFlowComponentwise none = verify::ComponentwiseInFreeFlow(f.context.scenario, open_loop);
+  const model::ActmModel m(f.context.scenario.network);
+  model::StepInputs in;
+  in.u = Eigen::VectorXd::Zero(m.num_inputs());
+  in.beta = f.context.scenario.split_ratio;
+  in.xi = f.context.scenario.xi;
+  const model::MinGraph graph = m.BuildMinGraph(in);
+  model::Regime free_flow;
+  for (const model::MinNode& node : graph.nodes) free_flow.active.push_back(node.free_flow_branch);
+  const Eigen::MatrixXd j = graph.Jacobian(free_flow);
+  const double diagonal = (Eigen::VectorXd::Ones(j.rows()) + j.diagonal()).cwiseAbs().maxCoeff();
+  BOOST_CHECK_CLOSE(none.spectral_radius, diagonal, 1e-6);
+  BOOST_CHECK_LT(none.spectral_radius, 1.0);
+  BOOST_CHECK_GE(none.row_sum_max, none.spectral_radius);
 }
 
 BOOST_AUTO_TEST_CASE(coverage_options_are_checked) {
