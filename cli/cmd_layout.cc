@@ -147,6 +147,7 @@ sweep::SweepSpec LayoutPlanner::DesignSpec() const {
   spec.estimate.runs = o_.runs;
   spec.estimate.steps = o_.steps;
   spec.estimate.claim_level_veh_per_km = o_.claim_level;
+  spec.estimate.componentwise_window = o_.componentwise_window;
   spec.design.find_witnesses = false;
   spec.design.weights_from = o_.weights_from;
   spec.design.weights_horizon = o_.weights_horizon;
@@ -463,6 +464,10 @@ void RegisterLayout(CLI::App& app, CommandResult& result) {
       ->check(CLI::Range(0, 100000000));
   sub->add_option("--claim-level", o->claim_level,
                   "objective componentwise: the level [veh/km] at or below which max_i b_i[k] is a claim (default 20)");
+  sub->add_option("--componentwise-window", o->componentwise_window,
+                  "objective componentwise: the bound also over windows of this many steps (as verify; 0: one step "
+                  "only; default 10)")
+      ->check(CLI::Range(0, 100000));
   sub->callback([o, sub, &result]() {
     if (o->objective == "componentwise") {
       // Its defaults (docs/decisions.md, "layout --objective componentwise"): local gains,

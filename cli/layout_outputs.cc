@@ -38,9 +38,10 @@ std::string LayoutPlanner::Report() {
                        "(seed {}), the layout's new sites at their kind's longest period\n",
                        context_.scenario.estimation.training_seed);
   if (o_.objective == "componentwise")
-    out += fmt::format("  componentwise: the plain observer's componentwise bound (theorem C) along {} protocol runs x {} "
-                       "steps (protocol seeds of verify --seed 1), a claim where max_i b_i[k] <= {:g} veh/km; gain "
+    out += fmt::format("  componentwise: the plain observer's componentwise bound (theorem C{}) along {} protocol runs x "
+                       "{} steps (protocol seeds of verify --seed 1), a claim where max_i b_i[k] <= {:g} veh/km; gain "
                        "radius {}, the layout's new sites at their kind's longest period\n",
+                       o_.componentwise_window > 0 ? fmt::format(", windows of {} steps", o_.componentwise_window) : ", one step",
                        o_.runs, ComponentwiseSteps(), o_.claim_level,
                        o_.gain_radius < 0 ? "dense" : std::to_string(o_.gain_radius));
   if (!o_.weights_from.empty())

@@ -40,6 +40,7 @@ struct LayoutCliOptions {
   int runs = 10;
   int steps = 0;
   double claim_level = 20.0;
+  int componentwise_window = 10;  ///< rampart verify --componentwise-window
   SweepRunOptions run;
 };
 

@@ -177,14 +177,15 @@ void ReadDesignBlock(const SpecReader& r, const Json& d, SweepDesignOptions* o) 
 }
 
 void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions* e) {
-  r.AllowOnly(v, "estimate", {"run", "estimators", "projection", "runs", "steps", "seed", "claim_level_veh_per_km"});
+  r.AllowOnly(v, "estimate", {"run", "estimators", "projection", "runs", "steps", "seed", "claim_level_veh_per_km",
+                                  "componentwise_window"});
   if (v.contains("run")) {
     e->run = r.String(v["run"], "estimate.run");
     if (e->run != "test" && e->run != "training" && e->run != "componentwise")
       r.Fail("estimate.run", "expected test, training or componentwise, got " + v["run"].dump());
   }
   const bool componentwise = e->run == "componentwise";
-  for (const char* key : {"runs", "steps", "seed", "claim_level_veh_per_km"})
+  for (const char* key : {"runs", "steps", "seed", "claim_level_veh_per_km", "componentwise_window"})
     if (v.contains(key) && !componentwise) r.Fail(std::string("estimate.") + key, "only with run \"componentwise\"");
   if (componentwise) {
     for (const char* key : {"estimators", "projection"})
@@ -192,6 +193,9 @@ void ReadEstimateBlock(const SpecReader& r, const Json& v, SweepEstimateOptions*
     if (v.contains("runs")) e->runs = static_cast<int>(r.Integer(v["runs"], "estimate.runs", 1, 100000000));
     if (v.contains("steps")) e->steps = static_cast<int>(r.Integer(v["steps"], "estimate.steps", 0, 100000000));
     if (v.contains("seed")) e->seed = static_cast<uint64_t>(r.Integer(v["seed"], "estimate.seed", 0, INT64_MAX));
+    if (v.contains("componentwise_window"))
+      e->componentwise_window =
+          static_cast<int>(r.Integer(v["componentwise_window"], "estimate.componentwise_window", 0, 100000));
     if (v.contains("claim_level_veh_per_km")) {
       e->claim_level_veh_per_km = r.Number(v["claim_level_veh_per_km"], "estimate.claim_level_veh_per_km");
       if (!(e->claim_level_veh_per_km > 0))
@@ -235,8 +239,9 @@ std::string CampaignKey(const SweepSpec& spec) {
     campaign += fmt::format("estimate:run={};projection={};estimators=", spec.estimate.run, spec.estimate.projection);
     for (const std::string& k : spec.estimate.estimators) campaign += k + ",";
     if (spec.estimate.run == "componentwise")
-      campaign += fmt::format(";runs={};steps={};seed={};claim_level={:.17g}", spec.estimate.runs, spec.estimate.steps,
-                              spec.estimate.seed, spec.estimate.claim_level_veh_per_km);
+      campaign += fmt::format(";runs={};steps={};seed={};claim_level={:.17g};window={}", spec.estimate.runs,
+                              spec.estimate.steps, spec.estimate.seed, spec.estimate.claim_level_veh_per_km,
+                              spec.estimate.componentwise_window);
   }
   return campaign;
 }

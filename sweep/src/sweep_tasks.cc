@@ -139,6 +139,7 @@ void RunComponentwiseCoverage(const SweepEstimateOptions& e, const model::Scenar
   co.claim_level_veh_per_km = e.claim_level_veh_per_km;
   co.projection = false;
   co.componentwise = true;
+  co.componentwise_window = e.componentwise_window;
   const verify::CoverageSummary s = verify::RunCoverageCheck(scenario, gains, co);
   const verify::ComponentwiseTotals& c = s.componentwise;
   (*row)["run"] = e.run;

@@ -60,6 +60,7 @@ BOOST_AUTO_TEST_CASE(componentwise_winner_has_the_coverage_of_a_direct_verify) {
   // (front.csv's 6 and 8 significant digits).
   const auto v = box.Run("verify --gains lay/winner_gains.json --protocol --componentwise --observer plain --runs 3 "
                          "--steps 150 --json v.json");
+  BOOST_TEST(nlohmann::json::parse(ReadText(box.dir / "v.json"))["componentwise"]["window_steps"] == 10);
   BOOST_TEST_REQUIRE(v.exit_code == 0, v.out + v.err);
   const nlohmann::json cw = nlohmann::json::parse(ReadText(box.dir / "v.json"))["componentwise"];
   BOOST_TEST(cw["coverage"].get<double>() == coverage, boost::test_tools::tolerance(1e-5));
@@ -72,6 +73,29 @@ BOOST_AUTO_TEST_CASE(componentwise_winner_has_the_coverage_of_a_direct_verify) {
   const double other_bound =
       nlohmann::json::parse(ReadText(box.dir / "other.json"))["componentwise"]["mean_bound_veh_per_km"].get<double>();
   BOOST_TEST(std::fabs(other_bound - mean_bound) > 1e-4 * mean_bound);
+}
+
+// --componentwise-window 0 (the one-step bound) reaches every layout's item: the winner's
+// coverage is the one-step one of verify, not the windowed one (they differ here at K = 2).
+BOOST_AUTO_TEST_CASE(componentwise_window_is_the_one_each_layout_is_scored_with) {
+  Sandbox box;
+  WriteText(box.dir / "small.json", ProtocolScenario());
+  const auto r = box.Run("layout --scenario small.json --objective componentwise --runs 3 --steps 150 --methods "
+                         "backward --k-min 2 --budget 2 --componentwise-window 0 --quiet --threads 1 --out-dir lay");
+  BOOST_TEST_REQUIRE(r.exit_code == 0, r.out + r.err);
+  BOOST_TEST(Contains(r.out, "theorem C, one step"), r.out);
+  const auto rows = CsvCells(ReadText(box.dir / "lay/front.csv"));
+  BOOST_TEST_REQUIRE(rows.size() == 2u);
+  BOOST_TEST_REQUIRE(rows[1].size() >= 2u);
+  const double coverage = std::stod(rows[1][1]);
+  const auto coverage_of = [&](const std::string& window) {
+    const auto v = box.Run("verify --gains lay/winner_gains.json --protocol --componentwise --observer plain --runs 3 "
+                           "--steps 150 --json v.json" + window);
+    BOOST_TEST_REQUIRE(v.exit_code == 0, v.out + v.err);
+    return nlohmann::json::parse(ReadText(box.dir / "v.json"))["componentwise"]["coverage"].get<double>();
+  };
+  BOOST_TEST(coverage_of(" --componentwise-window 0") == coverage, boost::test_tools::tolerance(1e-5));
+  BOOST_TEST(std::fabs(coverage_of("") - coverage) > 1e-3);
 }
 
 BOOST_AUTO_TEST_CASE(componentwise_front_is_the_same_on_two_threads_and_two_ranks) {
@@ -106,6 +130,8 @@ BOOST_AUTO_TEST_CASE(componentwise_bad_input_exits_2_writing_nothing) {
       {"layout --scenario small.json --objective componentwise --claim-level -20 --out-dir bad --quiet",
        "--claim-level"},
       {"layout --scenario small.json --objective componentwise --runs 0 --out-dir bad --quiet", "--runs"},
+      {"layout --scenario small.json --objective componentwise --componentwise-window -1 --out-dir bad --quiet",
+       "--componentwise-window"},
   };
   for (const auto& [command, field] : cases) {
     const auto r = box.Run(command);
@@ -121,6 +147,8 @@ BOOST_AUTO_TEST_CASE(componentwise_bad_input_exits_2_writing_nothing) {
            "items": [{"scenario": "small.json", "layout": "s1"}]})", "estimate.claim_level_veh_per_km"},
       {R"({"task": "estimate", "output": "r.csv", "estimate": {"run": "componentwise", "projection": true},
            "items": [{"scenario": "small.json", "layout": "s1"}]})", "estimate.projection"},
+      {R"({"task": "estimate", "output": "r.csv", "estimate": {"run": "componentwise", "componentwise_window": -2},
+           "items": [{"scenario": "small.json", "layout": "s1"}]})", "estimate.componentwise_window"},
   });
 }
 

@@ -103,6 +103,8 @@ struct SweepEstimateOptions {
   int steps = 0;
   uint64_t seed = 1;
   double claim_level_veh_per_km = 20.0;
+  /// The bound also over windows of this many steps (`verify --componentwise-window`); 0: one step.
+  int componentwise_window = 10;
 };
 
 struct SweepSpec {
