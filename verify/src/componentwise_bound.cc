@@ -9,6 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "rampart/verify/lipschitz.h"
+
 namespace rampart::verify {
 
 void ComponentwiseTotals::Add(const ComponentwiseTotals& other) {
@@ -29,11 +31,7 @@ FreeFlowComponentwise ComponentwiseInFreeFlow(const model::Scenario& scenario, c
   inputs.u = Eigen::VectorXd::Zero(model.num_inputs());  // u moves branch constants only
   inputs.beta = scenario.split_ratio;
   inputs.xi = scenario.xi;
-  const model::MinGraph graph = model.BuildMinGraph(inputs);
-  model::Regime free_flow;
-  free_flow.active.resize(graph.NumNodes());
-  for (int j = 0; j < graph.NumNodes(); ++j) free_flow.active[j] = graph.nodes[j].free_flow_branch;
-  Eigen::MatrixXd g = graph.Jacobian(free_flow) - gains.L * gains.C;
+  Eigen::MatrixXd g = FreeFlowJacobian(model, inputs) - gains.L * gains.C;
   g.diagonal().array() += 1.0;
   g = g.cwiseAbs();
   FreeFlowComponentwise out;

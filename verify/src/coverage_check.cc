@@ -81,8 +81,9 @@ struct CoverageCheckRun {
   CoverageCheckRun(model::Scenario scenario_in, const model::GainFile& gains, const CoverageOptions& options);
   // |e_i| <= min(sqrt(B (P^-1)_ii), a_i): the ellipsoid's extent and the physical box.
   double CellBound(double b, const Eigen::VectorXd& a) const;
-  void ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat, CoverageTrace* trace,
-                 RunTotals* totals_out, Eigen::VectorXd* a_out, Eigen::VectorXd* e_out, double* b_inout) const;
+  /// Returns the number of sections above critical density at x.
+  int ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat, CoverageTrace* trace,
+                RunTotals* totals_out, Eigen::VectorXd* a_out, Eigen::VectorXd* e_out, double* b_inout) const;
   void RunOne(int position, PNormBoxProjector* projector);
   void RunAll();
   void AddTotals();
@@ -224,7 +225,7 @@ double CoverageCheckRun::CellBound(double b, const Eigen::VectorXd& a) const {
 
 // The bounds at step k against the truth x: the reset to the physical box, V(e) <= B, the
 // claim level, the trace.
-void CoverageCheckRun::ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat,
+int CoverageCheckRun::ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::VectorXd& xhat,
                                  CoverageTrace* trace, RunTotals* totals_out, Eigen::VectorXd* a_out,
                                  Eigen::VectorXd* e_out, double* b_inout) const {
   Eigen::VectorXd& a = *a_out;
@@ -278,6 +279,7 @@ void CoverageCheckRun::ScoreStep(int k, const Eigen::Ref<const Eigen::VectorXd>&
     trace->box_bound[k] = 1e3 * a.maxCoeff();
     trace->congested[k] = congested;
   }
+  return congested;
 }
 
 // Run `position` (o.first_run + position) of the protocol, the observer and the recursion
@@ -318,10 +320,8 @@ void CoverageCheckRun::RunOne(int position, PNormBoxProjector* projector) {
   }
   for (int k = 0; k <= K; ++k) {
     const auto x = pr.truth.states.col(k);
-    ScoreStep(k, x, xhat, trace, &t, &a, &e, &b);
-    if (componentwise)
-      componentwise->Score(k, e, a, (x.head(sections).array() > critical.head(sections).array()).any(), level,
-                           &t.componentwise, trace);
+    const int congested = ScoreStep(k, x, xhat, trace, &t, &a, &e, &b);
+    if (componentwise) componentwise->Score(k, e, a, congested > 0, level, &t.componentwise, trace);
     if (k == K) break;
     // Step k: the true model's inputs (u[k], beta0) and the estimators' (u^[k], beta^[k]).
     pr.truth.inputs.Get(k, &est_step);
